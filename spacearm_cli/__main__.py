@@ -1,0 +1,5 @@
+"""Allow ``python -m spacearm_cli``."""
+
+from spacearm_cli.cli import main
+
+main()

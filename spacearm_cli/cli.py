@@ -1,0 +1,106 @@
+"""The `spacearm` command line: load a scenario, build the problem, solve, render. Thin by design."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from spacearm_cli import __version__
+from spacearm_cli.errors import SpacearmError
+
+app = typer.Typer(
+    name="spacearm",
+    help=(
+        "Plan collision-free motions for a multi-joint manipulator on a spacecraft (RRT + FABRIK, "
+        "Xie et al. 2020) and benchmark inverse-kinematics solvers.\n\n"
+        "Scenario files are YAML: lengths in metres, angles in degrees. Bad input exits with code 2."
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_show_locals=False,
+)
+
+ScenarioArg = Annotated[
+    Path,
+    typer.Argument(
+        help="Scenario YAML file.", exists=True, dir_okay=False, readable=True, show_default=False
+    ),
+]
+
+
+@contextmanager
+def _user_errors() -> Iterator[None]:
+    """Turn a `SpacearmError` into one line on stderr and exit code 2 (no traceback)."""
+    from spacearm_cli.report import err_console
+
+    try:
+        yield
+    except SpacearmError as exc:
+        err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        raise typer.Exit(2) from None
+
+
+def _warm_up() -> None:
+    """Load (or, on the first run, compile) the numba kernels, with a status line while it happens."""
+    from spacearm_cli.core.warmup import warm_up
+    from spacearm_cli.report import err_console
+
+    with err_console.status("compiling kernels (first run only, cached afterwards)…"):
+        seconds = warm_up()
+    if seconds > 1.0:
+        err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"spacearm {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+) -> None:
+    """spacearm: RRT + FABRIK motion planning for a space manipulator."""
+
+
+@app.command()
+def validate(scenario: ScenarioArg) -> None:
+    """Check a scenario file and print a summary: arm, reach, obstacles, start clearance, target."""
+    from spacearm_cli.report import console, scenario_summary
+    from spacearm_cli.scenario import load_scenario
+
+    with _user_errors():
+        _warm_up()
+        loaded = load_scenario(scenario)
+        console.print(scenario_summary(loaded))
+
+
+@app.command()
+def show(
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help="PNG file to write.", dir_okay=False)] = Path(
+        "out/scene.png"
+    ),
+) -> None:
+    """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
+    from spacearm_cli.plotting import show_scene
+    from spacearm_cli.report import console
+    from spacearm_cli.scenario import load_scenario
+
+    with _user_errors():
+        _warm_up()
+        problem = load_scenario(scenario).to_problem()
+        show_scene(problem, out)
+    console.print(f"wrote {out}")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

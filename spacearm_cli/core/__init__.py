@@ -1,0 +1,1 @@
+"""Numerics only: kinematics, collision, IK and planning kernels (no CLI, file or plotting imports)."""

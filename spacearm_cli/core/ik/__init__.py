@@ -1,0 +1,1 @@
+"""Inverse-kinematics solvers for revolute modified-DH chains, as compiled kernels over plain arrays."""

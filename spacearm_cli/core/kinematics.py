@@ -1,0 +1,167 @@
+"""Forward kinematics of a modified-DH revolute chain, as compiled kernels over plain arrays.
+
+Conventions (Eq. 1-3 of the paper, Craig's modified DH):
+``T_{i-1,i} = RotX(alpha_{i-1}) · TransX(a_{i-1}) · RotZ(theta_i) · TransZ(d_i)`` with
+``theta_i = dh[i, 3] + q[i]``; the fixed end-effector row ``ee`` is one more such transform.
+
+Inputs: ``dh`` (N, 4) rows ``[a [m], alpha [rad], d [m], theta_offset [rad]]``, ``ee`` (4,), ``q`` (N,)
+[rad]. Outputs are in the base frame (the inertial frame Σ0 for a fixed base), metres.
+``joint_positions`` has N + 1 rows: the origins of joints 1..N, then the end-effector, so that rows
+i and i+1 are the ends of link i.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.types import Chain, FloatArray
+
+
+@njit(cache=True, fastmath=False)
+def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, theta: float) -> None:
+    """In place: ``[R p] <- [R p] · RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``."""
+    ca = np.cos(alpha)
+    sa = np.sin(alpha)
+    ct = np.cos(theta)
+    st = np.sin(theta)
+    # Translation of the step, in the parent frame: (a, -d sin(alpha), d cos(alpha)).
+    tx = a
+    ty = -d * sa
+    tz = d * ca
+    for r in range(3):
+        r0 = R[r, 0]
+        r1 = R[r, 1]
+        r2 = R[r, 2]
+        p[r] += r0 * tx + r1 * ty + r2 * tz
+        # Rotation of the step: RotX(alpha) · RotZ(theta).
+        R[r, 0] = r0 * ct + r1 * st * ca + r2 * st * sa
+        R[r, 1] = -r0 * st + r1 * ct * ca + r2 * ct * sa
+        R[r, 2] = -r1 * sa + r2 * ca
+
+
+@njit(cache=True)
+def joint_positions_into(dh: FloatArray, ee: FloatArray, q: FloatArray, out: FloatArray) -> None:
+    """Write joint origins 1..N and the end-effector, (N+1, 3) [m], into `out`."""
+    n = dh.shape[0]
+    R = np.eye(3)
+    p = np.zeros(3)
+    for i in range(n):
+        _step_frame(R, p, dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        out[i, 0] = p[0]
+        out[i, 1] = p[1]
+        out[i, 2] = p[2]
+    _step_frame(R, p, ee[0], ee[1], ee[2], ee[3])
+    out[n, 0] = p[0]
+    out[n, 1] = p[1]
+    out[n, 2] = p[2]
+
+
+@njit(cache=True)
+def joint_positions(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+    """Joint origins 1..N and the end-effector position, (N+1, 3) [m], in the base frame."""
+    out = np.empty((dh.shape[0] + 1, 3))
+    joint_positions_into(dh, ee, q, out)
+    return out
+
+
+@njit(cache=True)
+def joint_positions_batch(dh: FloatArray, ee: FloatArray, Q: FloatArray) -> FloatArray:
+    """Batched `joint_positions`: Q (K, N) [rad] -> (K, N+1, 3) [m], one compiled loop over K."""
+    k = Q.shape[0]
+    out = np.empty((k, dh.shape[0] + 1, 3))
+    for j in range(k):
+        joint_positions_into(dh, ee, Q[j], out[j])
+    return out
+
+
+@njit(cache=True)
+def axes_and_positions_into(
+    dh: FloatArray, ee: FloatArray, q: FloatArray, z_out: FloatArray, p_out: FloatArray
+) -> None:
+    """Write joint axes z_i (N, 3) (unit, base frame) and positions (N+1, 3) [m].
+
+    Joint i turns about the z axis of its own frame Σi, through its origin p_i (modified DH).
+    """
+    n = dh.shape[0]
+    R = np.eye(3)
+    p = np.zeros(3)
+    for i in range(n):
+        _step_frame(R, p, dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        for r in range(3):
+            z_out[i, r] = R[r, 2]
+            p_out[i, r] = p[r]
+    _step_frame(R, p, ee[0], ee[1], ee[2], ee[3])
+    for r in range(3):
+        p_out[n, r] = p[r]
+
+
+@njit(cache=True)
+def fk_frames(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+    """Homogeneous transforms ``T_base_i`` of frames 1..N and ``T_base_E``, (N+1, 4, 4) (Eq. 3)."""
+    n = dh.shape[0]
+    out = np.zeros((n + 1, 4, 4))
+    R = np.eye(3)
+    p = np.zeros(3)
+    for i in range(n + 1):
+        if i < n:
+            _step_frame(R, p, dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        else:
+            _step_frame(R, p, ee[0], ee[1], ee[2], ee[3])
+        out[i, :3, :3] = R
+        out[i, :3, 3] = p
+        out[i, 3, 3] = 1.0
+    return out
+
+
+@njit(cache=True)
+def position_jacobian_into(
+    dh: FloatArray, ee: FloatArray, q: FloatArray, z: FloatArray, p: FloatArray, J_out: FloatArray
+) -> None:
+    """Write the end-effector position Jacobian (3, N) [m/rad]; `z`, `p` are scratch (N,3), (N+1,3).
+
+    Column i is ``z_i × (p_E − p_i)``: the velocity of the end-effector per unit rate of joint i.
+    """
+    n = dh.shape[0]
+    axes_and_positions_into(dh, ee, q, z, p)
+    for i in range(n):
+        rx = p[n, 0] - p[i, 0]
+        ry = p[n, 1] - p[i, 1]
+        rz = p[n, 2] - p[i, 2]
+        J_out[0, i] = z[i, 1] * rz - z[i, 2] * ry
+        J_out[1, i] = z[i, 2] * rx - z[i, 0] * rz
+        J_out[2, i] = z[i, 0] * ry - z[i, 1] * rx
+
+
+@njit(cache=True)
+def position_jacobian(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+    """End-effector position Jacobian d p_E / d q, (3, N) [m/rad], in the base frame."""
+    n = dh.shape[0]
+    J = np.empty((3, n))
+    position_jacobian_into(dh, ee, q, np.empty((n, 3)), np.empty((n + 1, 3)), J)
+    return J
+
+
+@njit(cache=True)
+def link_lengths(dh: FloatArray, ee: FloatArray) -> FloatArray:
+    """Length of each link, (N,) [m]: joint i -> joint i+1, and joint N -> end-effector.
+
+    The offset from frame i to frame i+1's origin is ``RotX(alpha_i) · (a_i, 0, d_{i+1})``, whose norm
+    does not depend on any joint angle, so link lengths are constants of the chain.
+    """
+    n = dh.shape[0]
+    out = np.empty(n)
+    for i in range(n - 1):
+        out[i] = np.sqrt(dh[i + 1, 0] ** 2 + dh[i + 1, 2] ** 2)
+    out[n - 1] = np.sqrt(ee[0] ** 2 + ee[2] ** 2)
+    return out
+
+
+def reach(chain: Chain) -> float:
+    """Upper bound on the end-effector's distance from joint 1 [m]: the summed link lengths."""
+    return float(np.sum(link_lengths(chain.dh, chain.ee)))
+
+
+def end_effector(chain: Chain, q: FloatArray) -> FloatArray:
+    """End-effector position (3,) [m] of configuration `q` [rad]."""
+    return joint_positions(chain.dh, chain.ee, np.ascontiguousarray(q, dtype=np.float64))[-1]

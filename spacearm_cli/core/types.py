@@ -1,0 +1,90 @@
+"""Core value types: the arm, the obstacles and the planning problem, as read-only arrays.
+
+Everything here is in SI units and radians, expressed in the base frame of the arm, which for a
+fixed base is the inertial frame at the spacecraft's centre of mass (the paper's Σ0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def _frozen(a: object, shape: tuple[int | None, ...], name: str) -> FloatArray:
+    """Return a C-contiguous float64 copy of `a`, checked against `shape` (None = any) and read-only."""
+    arr = np.array(a, dtype=np.float64, order="C", copy=True)
+    if arr.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, arr.shape, strict=True)):
+        raise ValueError(f"{name}: expected shape {shape}, got {arr.shape}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Chain:
+    """A serial chain of N revolute joints in modified (Craig) DH convention.
+
+    Attributes:
+        dh: (N, 4) rows ``[a_{i-1} [m], alpha_{i-1} [rad], d_i [m], theta_offset_i [rad]]``; joint i's
+            angle is ``theta_offset_i + q_i`` (Eq. 1-3).
+        ee: (4,) the fixed end-effector row ``[a [m], alpha [rad], d [m], theta [rad]]``.
+        link_radii: (N,) capsule radius r_Li [m] of link i, the segment joint i -> joint i+1 (link N ends
+            at the end-effector).
+        limits: (N, 2) ``[min, max]`` of each joint variable q_i [rad]; ``±inf`` where unlimited.
+    """
+
+    dh: FloatArray
+    ee: FloatArray
+    link_radii: FloatArray
+    limits: FloatArray
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.dh).shape[0] if np.asarray(self.dh).ndim == 2 else -1
+        object.__setattr__(self, "dh", _frozen(self.dh, (None, 4), "dh"))
+        object.__setattr__(self, "ee", _frozen(self.ee, (4,), "ee"))
+        object.__setattr__(self, "link_radii", _frozen(self.link_radii, (n,), "link_radii"))
+        object.__setattr__(self, "limits", _frozen(self.limits, (n, 2), "limits"))
+
+    @property
+    def n_joints(self) -> int:
+        """Number of revolute joints N."""
+        return int(self.dh.shape[0])
+
+    @classmethod
+    def unlimited(cls, dh: object, ee: object, link_radius: float = 0.01) -> Chain:
+        """A chain with the same radius on every link and no joint limits (convenient in tests)."""
+        dh_arr = np.asarray(dh, dtype=np.float64)
+        n = dh_arr.shape[0]
+        limits = np.tile([-np.inf, np.inf], (n, 1))
+        return cls(dh_arr, np.asarray(ee, dtype=np.float64), np.full(n, link_radius), limits)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Problem:
+    """One planning problem: arm, start, target and obstacles (all in the inertial frame).
+
+    Attributes:
+        chain: the arm.
+        q_start: (N,) start joint variables [rad].
+        target: (3,) end-effector target p_Ed [m].
+        tolerance: the paper's Step 7 "error" [m]: success when |p_E - p_Ed| <= tolerance.
+        obstacles: (M, 4) spheres ``[x, y, z, r]`` [m].
+        name: the scenario's name, for reports.
+    """
+
+    chain: Chain
+    q_start: FloatArray
+    target: FloatArray
+    tolerance: float
+    obstacles: FloatArray
+    name: str = field(default="")
+
+    def __post_init__(self) -> None:
+        n = self.chain.n_joints
+        object.__setattr__(self, "q_start", _frozen(self.q_start, (n,), "q_start"))
+        object.__setattr__(self, "target", _frozen(self.target, (3,), "target"))
+        obstacles = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
+        object.__setattr__(self, "obstacles", _frozen(obstacles, (None, 4), "obstacles"))

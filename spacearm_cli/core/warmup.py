@@ -1,0 +1,30 @@
+"""Compile (or load from numba's on-disk cache) every kernel before the first timed call."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from spacearm_cli.core import collision, kinematics
+from spacearm_cli.core.types import Chain
+
+
+def warm_up() -> float:
+    """Call each kernel once with the argument types real calls use; returns the seconds it took.
+
+    The first run on a machine compiles (seconds); later runs load numba's cache (milliseconds).
+    Arrays of a `Chain` are read-only, which numba treats as a type of its own, so the warm-up goes
+    through a `Chain` too.
+    """
+    t0 = time.perf_counter()
+    chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0])
+    q = np.zeros(2)
+    obstacles = np.array([[1.0, 1.0, 1.0, 0.1]])
+    kinematics.joint_positions(chain.dh, chain.ee, q)
+    kinematics.joint_positions_batch(chain.dh, chain.ee, np.zeros((2, 2)))
+    kinematics.fk_frames(chain.dh, chain.ee, q)
+    kinematics.position_jacobian(chain.dh, chain.ee, q)
+    collision.configuration_clearance(chain, obstacles, q)
+    collision.check_edge(chain, obstacles, q, q + 0.1)
+    return time.perf_counter() - t0

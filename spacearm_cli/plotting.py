@@ -1,0 +1,110 @@
+"""Matplotlib figures (Agg backend). Positions in metres, angles in degrees on the axes."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from spacearm_cli.core.kinematics import joint_positions
+from spacearm_cli.core.types import FloatArray, Problem
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+
+def _pyplot():  # type: ignore[no-untyped-def]
+    """Import pyplot lazily with the non-interactive backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig: Figure, path: Path) -> None:
+    """Write `fig` as PNG atomically: a temporary file in the same folder, then a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        _pyplot().close(fig)
+
+
+def draw_spheres(ax: Axes3D, obstacles: FloatArray, color: str = "tab:red") -> None:
+    """Obstacles as shaded spheres, numbered from 1 as in error messages."""
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    for j, (x, y, z, r) in enumerate(obstacles):
+        ax.plot_surface(
+            x + r * np.cos(u) * np.sin(v),
+            y + r * np.sin(u) * np.sin(v),
+            z + r * np.cos(v),
+            color=color,
+            alpha=0.35,
+            linewidth=0,
+            shade=True,
+        )
+        ax.text(x, y, z + 1.15 * r, f"O{j + 1}", color=color, fontsize=8, ha="center")
+
+
+def draw_arm(
+    ax: Axes3D, points: FloatArray, color: str = "tab:blue", alpha: float = 1.0, label: str | None = None
+) -> None:
+    """Links as lines, joints as filled circles, the end-effector as a red asterisk (as in Figure 7)."""
+    ax.plot(points[:, 0], points[:, 1], points[:, 2], "-", color=color, lw=2, alpha=alpha, label=label)
+    ax.plot(points[:-1, 0], points[:-1, 1], points[:-1, 2], "o", color=color, ms=4, alpha=alpha)
+    ax.plot([points[-1, 0]], [points[-1, 1]], [points[-1, 2]], "*", color="red", ms=9, alpha=alpha)
+
+
+def set_equal_axes(ax: Axes3D, points: FloatArray, pad: float = 0.1) -> None:
+    """Same scale on x, y and z: a cube around `points` (K, 3) [m]."""
+    lo = points.min(axis=0)
+    hi = points.max(axis=0)
+    centre = (lo + hi) / 2
+    half = max(float(np.max(hi - lo)) / 2, 1e-3) + pad
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+
+
+def _scene_extent(problem: Problem, points: FloatArray) -> FloatArray:
+    """Points that the view must contain: the arm, the target, the base and each sphere's box."""
+    obs = problem.obstacles
+    boxes = (
+        np.concatenate([obs[:, :3] - obs[:, 3:], obs[:, :3] + obs[:, 3:]]) if len(obs) else np.empty((0, 3))
+    )
+    return np.concatenate([points, problem.target[None, :], np.zeros((1, 3)), boxes])
+
+
+def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
+    """The arm at its start configuration, the obstacles and the target, equal 3-D scales."""
+    plt = _pyplot()
+    chain = problem.chain
+    points = joint_positions(chain.dh, chain.ee, problem.q_start)
+    fig = plt.figure(figsize=(7, 7))
+    ax = fig.add_subplot(projection="3d")
+    draw_spheres(ax, problem.obstacles)
+    # The green line of Figure 7: from the spacecraft's centre of mass to joint 1.
+    ax.plot([0, points[0, 0]], [0, points[0, 1]], [0, points[0, 2]], "-", color="tab:green", lw=2)
+    ax.plot([0], [0], [0], "s", color="tab:green", ms=6, label="spacecraft CoM (Σ0)")
+    draw_arm(ax, points, label="arm at start")
+    t = problem.target
+    ax.plot([t[0]], [t[1]], [t[2]], "*", color="tab:green", ms=14, label="target $p_{Ed}$")
+    set_equal_axes(ax, _scene_extent(problem, points))
+    ax.set_title(title or f"{problem.name}: start configuration")
+    ax.legend(loc="upper left", fontsize=8)
+    save_figure(fig, path)

@@ -1,0 +1,376 @@
+"""Scenario files: Pydantic models of the YAML format (SPEC §2) and their conversion to core types.
+
+Lengths are metres and angles degrees in the file; `to_problem` converts to radians, the only unit
+inside the code. Every problem with a file is raised as one `ScenarioError` naming the file, the
+field and, where the parser knows it, the YAML line.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal, get_args
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.core.kinematics import joint_positions, reach
+from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.errors import ScenarioError
+
+SCHEMA_VERSION = 1
+
+# Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused.
+Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class JointRow(_Model):
+    """One modified-DH row: a_{i-1} [m], alpha_{i-1} [deg], d_i [m], constant theta offset [deg]."""
+
+    a: Num = Field(description="link length a_{i-1} [m]")
+    alpha: Num = Field(description="link twist alpha_{i-1} [deg]")
+    d: Num = Field(description="link offset d_i [m]")
+    theta: Num = Field(0.0, description="constant offset added to the joint variable [deg]")
+    limits: Annotated[list[Num], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[min, max] of the joint variable [deg]; absent = unlimited"
+    )
+
+    @model_validator(mode="after")
+    def _ordered_limits(self) -> JointRow:
+        if self.limits is not None and not self.limits[0] < self.limits[1]:
+            raise ValueError(f"limits must be [min, max] with min < max, got {self.limits}")
+        return self
+
+
+class EndEffectorRow(_Model):
+    """The fixed end-effector row (last row of Table 1)."""
+
+    a: Num = 0.0
+    alpha: Num = 0.0
+    d: Num = 0.0
+    theta: Num = 0.0
+
+
+class Arm(_Model):
+    """The manipulator: DH rows, the fixed end-effector row and the capsule radius of each link."""
+
+    joints: list[JointRow] = Field(min_length=1, description="one modified-DH row per revolute joint")
+    end_effector: EndEffectorRow = Field(default_factory=EndEffectorRow)
+    link_radius: Positive | list[Positive] = Field(
+        0.01, description="capsule radius r_Li [m]: one number for every link, or one per link"
+    )
+
+
+class Start(_Model):
+    joints: list[Num] = Field(description="start joint variables [deg], one per joint")
+
+
+class Goal(_Model):
+    position: Vec3 = Field(description="end-effector target p_Ed in the inertial frame [m]")
+    tolerance: Positive = Field(0.02, description="the paper's Step 7 'error' [m]")
+
+
+class Obstacle(_Model):
+    center: Vec3 = Field(description="sphere centre p_oj [m]")
+    radius: Positive = Field(description="sphere radius r_oj [m]")
+
+
+class SamplingBounds(_Model):
+    """Axis-aligned box the RRT draws random points from [m]."""
+
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SamplingBounds:
+        if not all(lo < hi for lo, hi in zip(self.min, self.max, strict=True)):
+            raise ValueError(
+                f"sampling bounds need min < max on every axis, got min={self.min} max={self.max}"
+            )
+        return self
+
+
+class Planner(_Model):
+    """Planner settings; the defaults are the paper's where it gives them."""
+
+    algorithm: Literal["rrt"] = Field("rrt", description="rrt: the paper's end-effector RRT")
+    step: Positive = Field(0.2, description="RRT step u [m]")
+    goal_bias: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] = Field(
+        0.01, description="p_goal, probability of drawing the target (0 = paper Case 1)"
+    )
+    max_iterations: Annotated[int, Field(strict=True, gt=0)] = 20000
+    time_limit: Positive | None = Field(None, description="wall-clock limit [s]; none by default")
+    seed: Annotated[int, Field(strict=True, ge=0)] = 0
+    sampling: SamplingBounds | None = Field(
+        None, description="sampling box [m]; default: a cube of half-width reach around joint 1"
+    )
+    ik_solver: Literal["fabrik-paper"] = "fabrik-paper"
+    ik_operations: Annotated[int, Field(strict=True, gt=0)] = Field(
+        1, description="FABRIK operations per node"
+    )
+    clearance_margin: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] = Field(
+        1e-4, description="an edge whose clearance falls to this [m] or below is rejected"
+    )
+
+
+class FixedBase(_Model):
+    type: Literal["fixed"] = "fixed"
+
+
+class Scenario(_Model):
+    """One planning problem, as written in a scenario file (SPEC §2)."""
+
+    schema_version: Literal[1]
+    name: str = Field(min_length=1)
+    description: str = ""
+    arm: Arm
+    start: Start
+    goal: Goal
+    obstacles: list[Obstacle] = Field(default_factory=list)
+    planner: Planner = Field(default_factory=Planner)
+    base: FixedBase = Field(default_factory=FixedBase)
+
+
+# ---------------------------------------------------------------------------------------------
+# Loading, with YAML line numbers for error messages.
+
+Loc = tuple[str | int, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class LoadedScenario:
+    """A validated scenario, the file it came from and the SHA-256 of that file's bytes."""
+
+    scenario: Scenario
+    path: Path
+    sha256: str
+    lines: dict[Loc, int]
+
+    def to_problem(self) -> Problem:
+        return to_problem(self.scenario)
+
+
+def _line_map(node: yaml.Node, loc: Loc, out: dict[Loc, int], path: Path) -> None:
+    """Record the 1-based line of every mapping value and sequence item under `node`."""
+    out[loc] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        seen: set[object] = set()
+        for key_node, value_node in node.value:
+            key = key_node.value
+            if key in seen:
+                raise ScenarioError(path, "duplicate key", _dotted((*loc, key)), key_node.start_mark.line + 1)
+            seen.add(key)
+            _line_map(value_node, (*loc, key), out, path)
+            out[(*loc, key)] = key_node.start_mark.line + 1
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _line_map(item, (*loc, i), out, path)
+
+
+def _dotted(loc: Loc) -> str:
+    """``('arm', 'joints', 2, 'd')`` -> ``arm.joints[2].d``."""
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
+
+
+def _line_of(lines: dict[Loc, int], loc: Loc) -> int | None:
+    """Line of `loc`, or of its nearest ancestor that the file has."""
+    for k in range(len(loc), -1, -1):
+        if loc[:k] in lines:
+            return lines[loc[:k]]
+    return None
+
+
+def _submodel(annotation: Any) -> type[BaseModel] | None:
+    """The model class inside an annotation such as `Model`, `Model | None` or `list[Model]`."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in get_args(annotation):
+        found = _submodel(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _model_fields(loc: Loc) -> list[str]:
+    """Field names allowed at `loc` (for "unknown field" messages), or [] if not a model."""
+    model: type[BaseModel] | None = Scenario
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part) if model is not None else None
+        model = _submodel(field.annotation) if field is not None else None
+    return list(model.model_fields) if model is not None else []
+
+
+def _data_loc(data: Any, loc: Loc, kind: str) -> Loc:
+    """The part of a Pydantic error location that names a place in the file.
+
+    Pydantic puts union-branch tags (e.g. ``constrained-float``) into locations; they are dropped by
+    following the location through the data. A missing field keeps its own name at the end.
+    """
+    out: list[str | int] = []
+    cur = data
+    for i, part in enumerate(loc):
+        if (isinstance(cur, dict) and part in cur) or (
+            isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur)
+        ):
+            out.append(part)
+            cur = cur[part]
+        elif kind == "missing" and i == len(loc) - 1:
+            out.append(part)
+    return tuple(out)
+
+
+def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
+    """Turn one Pydantic error at file location `loc` into (location, a message a user can act on)."""
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        allowed = _model_fields(loc[:-1])
+        hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
+        return loc, f"unknown field{hint}"
+    if kind == "missing":
+        return loc, "missing required field"
+    if kind in ("too_short", "too_long") and loc == ("arm", "joints"):
+        return loc, "the arm has no joints: give at least one DH row"
+    if kind == "finite_number":
+        return loc, f"must be a finite number, got {error['input']!r}"
+    if kind == "literal_error" and loc == ("schema_version",):
+        return (
+            loc,
+            f"unsupported schema_version {error['input']!r}; this spacearm reads version {SCHEMA_VERSION}",
+        )
+    if kind in ("too_short", "too_long"):
+        ctx = error.get("ctx", {})
+        bound = (
+            f"at least {ctx.get('min_length')}" if kind == "too_short" else f"at most {ctx.get('max_length')}"
+        )
+        return loc, f"expected {bound} items, got {ctx.get('actual_length')}"
+    message = error["msg"]
+    value = error.get("input")
+    if isinstance(value, (int, float, str, bool)) or value is None:
+        message = f"{message}, got {value!r}"
+    return loc, message
+
+
+def load_scenario(path: Path | str) -> LoadedScenario:
+    """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks)."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(path, f"cannot read file: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except UnicodeDecodeError:
+        raise ScenarioError(path, "not a text file (expected UTF-8 YAML)") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        line = mark.line + 1 if mark is not None else None
+        raise ScenarioError(path, f"not valid YAML: {problem}", line=line) from None
+    if not isinstance(data, dict) or node is None:
+        raise ScenarioError(path, "expected a YAML mapping of scenario fields at the top level", line=1)
+    lines: dict[Loc, int] = {}
+    _line_map(node, (), lines, path)
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        # The most specific error: for a union (a number or a list), the branch that got deepest.
+        located = [(_data_loc(data, tuple(e["loc"]), e["type"]), e) for e in exc.errors()]
+        best = max(located, key=lambda pair: len(pair[0]))
+        loc, message = _describe(best[1], best[0])
+        raise ScenarioError(path, message, _dotted(loc), _line_of(lines, loc)) from None
+    loaded = LoadedScenario(scenario, path, hashlib.sha256(raw).hexdigest(), lines)
+    _check_semantics(loaded)
+    return loaded
+
+
+def _check_semantics(loaded: LoadedScenario) -> None:
+    """Checks that need more than one field: counts, limits, collisions, reach."""
+    s = loaded.scenario
+
+    def fail(loc: Loc, message: str) -> None:
+        raise ScenarioError(loaded.path, message, _dotted(loc), _line_of(loaded.lines, loc))
+
+    n = len(s.arm.joints)
+    if isinstance(s.arm.link_radius, list) and len(s.arm.link_radius) != n:
+        fail(("arm", "link_radius"), f"expected {n} radii (one per link), got {len(s.arm.link_radius)}")
+    if len(s.start.joints) != n:
+        fail(("start", "joints"), f"expected {n} angles (one per joint), got {len(s.start.joints)}")
+    for i, (row, q) in enumerate(zip(s.arm.joints, s.start.joints, strict=True)):
+        if row.limits is not None and not row.limits[0] <= q <= row.limits[1]:
+            fail(
+                ("start", "joints", i),
+                f"joint {i + 1} starts at {q:g} deg, outside its limits "
+                f"[{row.limits[0]:g}, {row.limits[1]:g}] deg",
+            )
+    problem = to_problem(s)
+    chain = problem.chain
+    c, link, obstacle = configuration_clearance(chain, problem.obstacles, problem.q_start)
+    if c <= 0.0:
+        fail(
+            ("start", "joints"),
+            f"start configuration collides: link {link + 1} with obstacle {obstacle + 1}, "
+            f"penetration {-c:.4f} m",
+        )
+    for j, ob in enumerate(problem.obstacles):
+        gap = float(np.linalg.norm(problem.target - ob[:3]))
+        if gap <= ob[3]:
+            fail(
+                ("goal", "position"),
+                f"target lies inside obstacle {j + 1} (centre {list(ob[:3])}, radius {ob[3]:g} m, "
+                f"{gap:.3f} m from its centre)",
+            )
+    base = joint_positions(chain.dh, chain.ee, problem.q_start)[0]
+    dist = float(np.linalg.norm(problem.target - base))
+    arm_reach = reach(chain)
+    if dist > arm_reach:
+        fail(
+            ("goal", "position"),
+            f"target out of reach: {dist:.3f} m from joint 1, but the links add up to only {arm_reach:.3f} m",
+        )
+
+
+def to_problem(s: Scenario) -> Problem:
+    """Core `Problem` of a validated scenario, in radians."""
+    rows = s.arm.joints
+    n = len(rows)
+    dh = np.array([[r.a, math.radians(r.alpha), r.d, math.radians(r.theta)] for r in rows])
+    e = s.arm.end_effector
+    ee = np.array([e.a, math.radians(e.alpha), e.d, math.radians(e.theta)])
+    radius = s.arm.link_radius
+    radii = np.asarray(radius, dtype=np.float64) if isinstance(radius, list) else np.full(n, radius)
+    limits = np.array([np.radians(r.limits) if r.limits is not None else [-np.inf, np.inf] for r in rows])
+    obstacles = np.array([[*o.center, o.radius] for o in s.obstacles], dtype=np.float64).reshape(-1, 4)
+    return Problem(
+        chain=Chain(dh, ee, radii, limits),
+        q_start=np.radians(np.asarray(s.start.joints, dtype=np.float64)),
+        target=np.asarray(s.goal.position, dtype=np.float64),
+        tolerance=s.goal.tolerance,
+        obstacles=obstacles,
+        name=s.name,
+    )
+
+
+def packaged_scenario(name: str = "xie2020_case2.yaml") -> Path:
+    """Path of a scenario shipped with the package (the wheel's copy, or the source tree's)."""
+    shipped = resources.files("spacearm_cli") / "scenarios" / name
+    if shipped.is_file():
+        return Path(str(shipped))
+    return Path(__file__).resolve().parent.parent / "scenarios" / name

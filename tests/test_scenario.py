@@ -1,0 +1,273 @@
+"""Scenario files: the shipped ones load and reproduce the paper's numbers; every bad-input case of
+SPEC §2 gives one line naming the file, the field and its line, exit code 2, and writes nothing."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from spacearm_cli.cli import app
+from spacearm_cli.core.kinematics import end_effector
+from spacearm_cli.errors import ScenarioError
+from spacearm_cli.scenario import load_scenario, packaged_scenario
+from tests.reference import PAPER_DH, PAPER_EE, PAPER_OBSTACLES, PAPER_Q_START
+
+ROOT = Path(__file__).resolve().parent.parent
+CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"
+runner = CliRunner()
+
+
+@pytest.mark.parametrize("name", ["xie2020_case1.yaml", "xie2020_case2.yaml"])
+def test_paper_scenarios_hold_table_1(name: str) -> None:
+    loaded = load_scenario(ROOT / "scenarios" / name)
+    problem = loaded.to_problem()
+    np.testing.assert_allclose(problem.chain.dh, PAPER_DH, atol=1e-15)
+    np.testing.assert_allclose(problem.chain.ee, PAPER_EE, atol=1e-15)
+    np.testing.assert_allclose(problem.q_start, PAPER_Q_START, atol=1e-15)
+    np.testing.assert_allclose(problem.obstacles, PAPER_OBSTACLES)
+    np.testing.assert_allclose(end_effector(problem.chain, problem.q_start), [-0.86, 1.81, 0.83], atol=1e-9)
+    assert loaded.scenario.planner.goal_bias == (0.0 if "case1" in name else 0.01)
+    np.testing.assert_allclose(problem.chain.limits[6], np.radians([-180, 180]))
+    assert np.all(np.isinf(problem.chain.limits[:6]))
+
+
+def test_packaged_default_scenario_is_case2() -> None:
+    assert load_scenario(packaged_scenario()).scenario.name == "xie2020-case2"
+
+
+def _edit(text: str, old: str, new: str) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+BASE = CASE2.read_text()
+
+# (id, edit of the Case 2 text, expected field in the message, fragment of the message, line or None)
+BAD: list[tuple[str, Callable[[str], str], str, str, int | None]] = [
+    ("not-yaml", lambda t: t + "\narm: [unclosed\n", "", "not valid YAML", None),
+    ("not-a-mapping", lambda t: "- 1\n- 2\n", "", "mapping", 1),
+    ("binary", lambda t: "\udcff", "", "not a text file", None),
+    (
+        "unknown-top",
+        lambda t: t + "colour: red\n",
+        "colour",
+        "unknown field (allowed here: schema_version",
+        None,
+    ),
+    (
+        "unknown-nested",
+        lambda t: _edit(t, "{a: 0.38, alpha: 0,", "{a: 0.38, b: 1, alpha: 0,"),
+        "arm.joints[3].b",
+        "allowed here: a, alpha, d, theta, limits",
+        None,
+    ),
+    (
+        "missing",
+        lambda t: re.sub(r"goal:\n  position: .*\n  tolerance: .*\n", "", t),
+        "goal",
+        "missing",
+        None,
+    ),
+    (
+        "missing-nested",
+        lambda t: _edit(t, "{center: [0.4, 1.0, -0.4], radius: 0.1}", "{center: [0.4, 1.0, -0.4]}"),
+        "obstacles[1].radius",
+        "missing",
+        None,
+    ),
+    ("wrong-type", lambda t: _edit(t, "step: 0.2", "step: fast"), "planner.step", "valid number", None),
+    ("quoted-number", lambda t: _edit(t, "step: 0.2", 'step: "0.2"'), "planner.step", "valid number", None),
+    (
+        "wrong-type-list",
+        lambda t: _edit(t, "position: [-0.26, 0.28, 0.72]", "position: here"),
+        "goal.position",
+        "valid list",
+        None,
+    ),
+    (
+        "vector-length",
+        lambda t: _edit(t, "position: [-0.26, 0.28, 0.72]", "position: [-0.26, 0.28]"),
+        "goal.position",
+        "at least 3",
+        None,
+    ),
+    ("nan", lambda t: _edit(t, "step: 0.2", "step: .nan"), "planner.step", "finite", None),
+    (
+        "inf",
+        lambda t: _edit(t, "[0.4, 1.0, -0.4]", "[0.4, .inf, -0.4]"),
+        "obstacles[1].center[1]",
+        "finite",
+        None,
+    ),
+    (
+        "zero-radius",
+        lambda t: _edit(t, "[0.4, 1.0, -0.4], radius: 0.1", "[0.4, 1.0, -0.4], radius: 0"),
+        "obstacles[1].radius",
+        "greater than 0",
+        None,
+    ),
+    (
+        "negative-link-radius",
+        lambda t: _edit(t, "link_radius: 0.01", "link_radius: -0.01"),
+        "arm.link_radius",
+        "greater than 0",
+        None,
+    ),
+    (
+        "radii-count",
+        lambda t: _edit(t, "link_radius: 0.01", "link_radius: [0.01, 0.01]"),
+        "arm.link_radius",
+        "expected 7 radii",
+        None,
+    ),
+    ("zero-step", lambda t: _edit(t, "step: 0.2", "step: 0"), "planner.step", "greater than 0", None),
+    (
+        "p-goal-high",
+        lambda t: _edit(t, "goal_bias: 0.01", "goal_bias: 1.5"),
+        "planner.goal_bias",
+        "less than or equal to 1",
+        None,
+    ),
+    (
+        "p-goal-low",
+        lambda t: _edit(t, "goal_bias: 0.01", "goal_bias: -0.1"),
+        "planner.goal_bias",
+        "greater than or equal to 0",
+        None,
+    ),
+    (
+        "start-count",
+        lambda t: _edit(t, "[0, -90, 180, -90, 0, 90, 90]", "[0, -90, 180, -90, 0, 90]"),
+        "start.joints",
+        "expected 7 angles (one per joint), got 6",
+        None,
+    ),
+    (
+        "start-outside-limits",
+        lambda t: _edit(t, "[0, -90, 180, -90, 0, 90, 90]", "[0, -90, 180, -90, 0, 90, 190]"),
+        "start.joints[6]",
+        "joint 7 starts at 190 deg, outside its limits [-180, 180] deg",
+        None,
+    ),
+    (
+        "limits-order",
+        lambda t: _edit(t, "limits: [-180, 180]", "limits: [180, -180]"),
+        "arm.joints[6]",
+        "min < max",
+        None,
+    ),
+    (
+        "start-collides",
+        lambda t: _edit(
+            t, "{center: [-0.5, 1.5, 0.3], radius: 0.1}", "{center: [-0.6, 1.51, 0.43], radius: 0.1}"
+        ),
+        "start.joints",
+        "start configuration collides: link 5 with obstacle 3, penetration 0.1100 m",
+        None,
+    ),
+    (
+        "target-in-obstacle",
+        lambda t: _edit(
+            t, "{center: [-0.2, 0.6, 0.0], radius: 0.1}", "{center: [-0.25, 0.3, 0.7], radius: 0.1}"
+        ),
+        "goal.position",
+        "target lies inside obstacle 1",
+        None,
+    ),
+    (
+        "target-out-of-reach",
+        lambda t: _edit(t, "position: [-0.26, 0.28, 0.72]", "position: [3.0, 0.7, 0.0]"),
+        "goal.position",
+        "target out of reach: 3.000 m from joint 1, but the links add up to only 2.800 m",
+        None,
+    ),
+    (
+        "empty-arm",
+        lambda t: re.sub(r"  joints:  .*?\n  end_effector", "  joints: []\n  end_effector", t, flags=re.S),
+        "arm.joints",
+        "the arm has no joints",
+        None,
+    ),
+    ("duplicate-key", lambda t: t + "name: again\n", "name", "duplicate key", None),
+    (
+        "schema-version",
+        lambda t: _edit(t, "schema_version: 1", "schema_version: 2"),
+        "schema_version",
+        "unsupported schema_version 2",
+        13,
+    ),
+    (
+        "bool-as-number",
+        lambda t: _edit(t, "tolerance: 0.02", "tolerance: true"),
+        "goal.tolerance",
+        "valid number",
+        None,
+    ),
+]
+
+
+def _line_of(text: str, needle: str) -> int:
+    for i, line in enumerate(text.splitlines(), start=1):
+        if needle in line:
+            return i
+    raise AssertionError(needle)
+
+
+@pytest.mark.parametrize("command", ["validate", "show"])
+@pytest.mark.parametrize(("case", "edit", "field", "fragment", "line"), BAD, ids=[b[0] for b in BAD])
+def test_bad_input_one_line_exit_2_nothing_written(
+    tmp_path: Path,
+    command: str,
+    case: str,
+    edit: Callable[[str], str],
+    field: str,
+    fragment: str,
+    line: int | None,
+) -> None:
+    path = tmp_path / "bad.yaml"
+    text = edit(BASE)
+    if case == "binary":
+        path.write_bytes(b"\xff\xfe\x00garbage")
+    else:
+        path.write_text(text)
+    out_dir = tmp_path / "out"
+    args = [command, str(path)] + (["--out", str(out_dir / "scene.png")] if command == "show" else [])
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, lines
+    message = lines[0]
+    assert "Traceback" not in result.output
+    assert message.startswith(f"error: {path}")
+    assert fragment in message
+    if field:
+        assert f": {field}: " in message
+    if line is not None:
+        assert message.startswith(f"error: {path}:{line}: ")
+    assert not out_dir.exists()
+
+
+def test_error_names_the_yaml_line_of_the_field(tmp_path: Path) -> None:
+    text = _edit(BASE, "step: 0.2", "step: -1")
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.line == _line_of(text, "step: -1")
+    assert info.value.field == "planner.step"
+    # A joint-row error points at that row's line.
+    text = _edit(BASE, "limits: [-180, 180]", "limits: [180, -180]")
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.line == _line_of(text, "limits: [180, -180]")
+
+
+def test_missing_file_exits_2(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")])
+    assert result.exit_code == 2
