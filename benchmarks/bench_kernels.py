@@ -1,0 +1,197 @@
+"""Kernel micro-benchmarks on the paper arm: FK, batched FK, clearance, certified edge check, compile.
+
+Prints medians (warm, after compilation) and the ratio to a plain-numpy FK baseline run in the same
+process. Two timings per kernel: called from Python (includes numba's dispatch, ~0.1-0.3 µs) and
+inside a compiled loop (what the planner's inner loop pays).
+
+    python benchmarks/bench_kernels.py [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.collision import clearance, edge_check, motion_bound_matrix
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, joint_positions_into
+from spacearm_cli.core.warmup import warm_up
+from spacearm_cli.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def median_time(fn: Callable[[], object], number: int, repeat: int = 15) -> float:
+    """Median over `repeat` runs of the mean time of `number` calls [s]."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def numpy_fk(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Baseline: the paper's Eq. 2-3 as plain numpy 4x4 products (what a direct port would do)."""
+
+    def T(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
+        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+        return np.array(
+            [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -d * sa], [st * sa, ct * sa, ca, d * ca], [0, 0, 0, 1]]
+        )
+
+    M = np.eye(4)
+    out = np.empty((dh.shape[0] + 1, 3))
+    for i in range(dh.shape[0]):
+        M = M @ T(dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        out[i] = M[:3, 3]
+    out[-1] = (M @ T(*ee))[:3, 3]
+    return out
+
+
+@njit(cache=True)
+def _loop_fk(dh, ee, Q, out):  # type: ignore[no-untyped-def]
+    acc = 0.0
+    for k in range(Q.shape[0]):
+        joint_positions_into(dh, ee, Q[k], out)
+        acc += out[-1, 0]
+    return acc
+
+
+@njit(cache=True)
+def _loop_fk_clearance(dh, ee, radii, obstacles, Q, out):  # type: ignore[no-untyped-def]
+    acc = 0.0
+    for k in range(Q.shape[0]):
+        joint_positions_into(dh, ee, Q[k], out)
+        c, _, _ = clearance(out, radii, obstacles)
+        acc += c
+    return acc
+
+
+@njit(cache=True)
+def _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, margin):  # type: ignore[no-untyped-def]
+    steps = 0
+    for k in range(Q0.shape[0]):
+        _, _, _, n = edge_check(dh, ee, radii, obstacles, W, Q0[k], Q1[k], margin, 100000)
+        steps += n
+    return steps
+
+
+WARM_UP_SNIPPET = (
+    "import time; t = time.perf_counter(); from spacearm_cli.core.warmup import warm_up; warm_up(); "
+    "print(time.perf_counter() - t)"
+)
+
+
+def compile_times() -> dict[str, float]:
+    """Cold compile (empty numba cache) and cached load, each in a fresh interpreter [s]."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+
+        def run() -> float:
+            cmd = [sys.executable, "-c", WARM_UP_SNIPPET]
+            return float(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout)
+
+        return {"cold_compile_s": run(), "cached_load_s": run()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, help="also write the records here")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    warm_up()
+    problem = load_scenario(ROOT / "scenarios" / "xie2020_case2.yaml").to_problem()
+    ch = problem.chain
+    dh, ee, radii, obstacles = ch.dh, ch.ee, ch.link_radii, problem.obstacles
+    rng = np.random.default_rng(args.seed)
+    Q = rng.uniform(-np.pi, np.pi, size=(1000, ch.n_joints))
+    q = Q[0].copy()
+    out = np.empty((ch.n_joints + 1, 3))
+    W = motion_bound_matrix(dh, ee)
+    # RRT-like edges: from random collision-free configurations, joint steps of about 0.1 rad each.
+    pts = joint_positions_batch(dh, ee, Q)
+    free = np.array([clearance(p, radii, obstacles)[0] > 0 for p in pts])
+    Q0 = Q[free][:200]
+    Q1 = Q0 + rng.normal(0, 0.1, size=Q0.shape)
+    for _ in range(3):  # compile the loops
+        _loop_fk(dh, ee, Q[:2], out), _loop_fk_clearance(dh, ee, radii, obstacles, Q[:2], out)
+        _loop_edges(dh, ee, radii, obstacles, W, Q0[:2], Q1[:2], 1e-4)
+
+    rec: dict[str, float] = {}
+    rec["numpy_fk_us"] = median_time(lambda: numpy_fk(dh, ee, q), 300) * 1e6
+    rec["fk_python_call_us"] = median_time(lambda: joint_positions(dh, ee, q), 20000) * 1e6
+    rec["fk_in_loop_us"] = median_time(lambda: _loop_fk(dh, ee, Q, out), 20) / len(Q) * 1e6
+    rec["fk_batch_1000_us"] = median_time(lambda: joint_positions_batch(dh, ee, Q), 50) * 1e6
+    p0 = joint_positions(dh, ee, q)
+    rec["clearance_python_call_us"] = median_time(lambda: clearance(p0, radii, obstacles), 20000) * 1e6
+    rec["fk_plus_clearance_in_loop_us"] = (
+        median_time(lambda: _loop_fk_clearance(dh, ee, radii, obstacles, Q, out), 20) / len(Q) * 1e6
+    )
+    rec["edge_check_in_loop_us"] = (
+        median_time(lambda: _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, 1e-4), 5) / len(Q0) * 1e6
+    )
+    rec["edge_check_mean_steps"] = _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, 1e-4) / len(Q0)
+    rec.update(compile_times())
+
+    rows = [
+        ("FK, plain numpy (baseline)", rec["numpy_fk_us"], "µs", 1.0),
+        (
+            "FK, numba, called from Python",
+            rec["fk_python_call_us"],
+            "µs",
+            rec["numpy_fk_us"] / rec["fk_python_call_us"],
+        ),
+        (
+            "FK, numba, in a compiled loop",
+            rec["fk_in_loop_us"],
+            "µs",
+            rec["numpy_fk_us"] / rec["fk_in_loop_us"],
+        ),
+        (
+            "batched FK, 1000 configurations",
+            rec["fk_batch_1000_us"],
+            "µs",
+            1000 * rec["numpy_fk_us"] / rec["fk_batch_1000_us"],
+        ),
+        ("clearance of one configuration (7 links x 3 spheres)", rec["clearance_python_call_us"], "µs", None),
+        ("FK + clearance, in a compiled loop", rec["fk_plus_clearance_in_loop_us"], "µs", None),
+        (
+            f"certified edge check, dq ~ N(0, 0.1 rad), {rec['edge_check_mean_steps']:.1f} steps avg",
+            rec["edge_check_in_loop_us"],
+            "µs",
+            None,
+        ),
+        ("one-time compile of all kernels (empty cache)", rec["cold_compile_s"], "s", None),
+        ("loading the cached kernels", rec["cached_load_s"], "s", None),
+    ]
+    print(
+        "spacearm kernel benchmark — paper arm (7 joints, 3 spheres); "
+        f"{platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}"
+    )
+    print(f"{'what':<62} {'median':>10}   {'vs numpy FK':>11}")
+    for name, value, unit, ratio in rows:
+        r = f"{ratio:>10.0f}x" if ratio else ""
+        print(f"{name:<62} {value:>8.3f} {unit:<2} {r:>11}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"seed": args.seed, **rec}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
