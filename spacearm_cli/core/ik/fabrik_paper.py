@@ -10,8 +10,9 @@ One *operation* is one forward stage plus one backward stage:
   ``A`` of Eq. 22-23 / 29), of ``(p_{i+1} - p_i)`` and ``(p'_{i+1} - p_i)``; the angle is clamped to the
   joint limits and the downstream chain is moved with it before joint i+1 is handled ("frames
   recomputed joint by joint"), so ``p_{i+1}`` is its position *after* joints 1..i have been updated in
-  this stage. That detail, and taking the signed in-plane angle (not Eq. 26's ``arctan(x / y)``), is
-  what reproduces Figure 8's one-operation point (-0.4227, 0.7125, 1.0273) m.
+  this stage. That detail, and taking the signed in-plane angle (not Eq. 26's ``arctan(x / y)`` read
+  literally), is what reproduces Figure 8's one-operation point (-0.4227, 0.7125, 1.0273) m; measuring
+  against the start configuration's p_{i+1} instead gives (-1.013, 0.691, 0.601) m.
 * Where ``p_{i+1}``'s in-plane component is ~0 (the next origin coincides with p_i or lies on z_i, as in
   a spherical wrist), joint i aims the first downstream point ``p_{i+2} .. p_E`` whose in-plane
   component is not ~0 at its forward-stage counterpart; if that point's forward-stage in-plane
@@ -36,7 +37,8 @@ from spacearm_cli.core.types import FloatArray
 # A point whose in-plane distance from a joint axis is at most _EPS_REL · S [m], with S = |p_1| + the sum
 # of the link lengths (the size of the coordinates, hence of their rounding), is treated as lying on the
 # axis: its direction would be rounding noise (~1e-16 S), amplified by the lever arm of the points
-# downstream. This keeps a target equal to the current end-effector a fixed point to ~1e-9 m.
+# downstream. This keeps a target equal to the current end-effector a fixed point to ~1e-9 m on chains
+# without sub-millimetre links (measured <= 5e-11 m; <= 4e-9 m with 1e-5 m offsets beside 0.5 m links).
 _EPS_REL = 1e-6
 # Below this distance [m] the forward stage's line direction (Eq. 19) is taken as undefined. It only
 # guards against 0/0 and squares underflowing: a short but real distance still defines a direction, and
@@ -202,7 +204,7 @@ def fabrik_paper_operation_into(
         q_out[i] = q_new
         if applied != 0.0:
             _rotate_points_about_axis(pts, i + 1, z, o, applied)
-            # Re-aim frame i: undo its old RotZ part by stepping a pure rotation about its own z.
+            # Frame i takes its final angle: R_i <- R_i · RotZ(applied); its origin and z are unchanged.
             c = np.cos(applied)
             s = np.sin(applied)
             for r in range(3):
