@@ -101,6 +101,70 @@ def show(
     console.print(f"wrote {out}")
 
 
+OptionalScenarioArg = Annotated[
+    Path | None,
+    typer.Argument(
+        help="Scenario YAML file [default: the paper's Case 2, shipped with spacearm].",
+        exists=True,
+        dir_okay=False,
+        readable=True,
+        show_default=False,
+    ),
+]
+
+
+@app.command()
+def plan(
+    scenario: OptionalScenarioArg = None,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>].", file_okay=False),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="Random seed [default: planner.seed of the scenario].", min=0)
+    ] = None,
+    goal_bias: Annotated[
+        float | None,
+        typer.Option(help="p_goal in [0, 1], overriding the scenario (0 = paper Case 1).", min=0, max=1),
+    ] = None,
+    time_limit: Annotated[
+        float | None, typer.Option(help="Wall-clock limit [s] (the output says when it fired).", min=0)
+    ] = None,
+    max_iterations: Annotated[
+        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
+    ] = None,
+    goal_connect: Annotated[
+        bool | None,
+        typer.Option(
+            "--goal-connect/--no-goal-connect",
+            help="Try a converging IK solve to the target from nodes within connect_radius (ours); "
+            "--no-goal-connect runs the paper's algorithm exactly [default: the scenario's, true].",
+            show_default=False,
+        ),
+    ] = None,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Write path.json only.")] = False,
+) -> None:
+    """Plan with the paper's RRT + FABRIK; write path.json and Figures 9-12 (exit 1 if no path is found)."""
+    from spacearm_cli.report import console
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
+
+    with _user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        problem = loaded.to_problem()
+        s = loaded.scenario
+        options = rrt_options(
+            s, problem, goal_bias=goal_bias, time_limit=time_limit, max_iterations=max_iterations,
+            goal_connect=goal_connect,
+        )  # fmt: skip
+        seed = s.planner.seed if seed is None else seed
+        out_dir = out if out is not None else Path("out") / s.name
+        _warm_up()
+    from spacearm_cli.runner import run_plan
+
+    ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console)
+    raise typer.Exit(0 if ok else 1)
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacearm_cli.core.kinematics import joint_positions
-from spacearm_cli.core.types import FloatArray, Problem
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.types import FloatArray, PlanResult, Problem
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -108,3 +108,85 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     ax.set_title(title or f"{problem.name}: start configuration")
     ax.legend(loc="upper left", fontsize=8)
     save_figure(fig, path)
+
+
+def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str) -> list[Path]:
+    """Figures 9-12 (13-16) of the paper for one plan; returns the files written.
+
+    tree.png: tree nodes and the end-effector path among the obstacles (Figure 9/13);
+    arm_path.png: the arm at each path node (Figure 10/14); joint_angles.png: joint angles along the
+    path (Figure 11/15); joint_positions.png: x, y, z of every joint along the path (Figure 12/16).
+    """
+    plt = _pyplot()
+    chain = problem.chain
+    Q = result.tree_q[result.path]
+    P = joint_positions_batch(chain.dh, chain.ee, Q) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    written: list[Path] = []
+    start = result.tree_ee[0]
+    t = problem.target
+    extent = _scene_extent(problem, np.concatenate([result.tree_ee, P.reshape(-1, 3)]))
+
+    # Figure 9 / 13: all tree nodes and the planned end-effector path.
+    fig = plt.figure(figsize=(7.5, 7))
+    ax = fig.add_subplot(projection="3d")
+    draw_spheres(ax, problem.obstacles)
+    tree = result.tree_ee
+    ax.scatter(tree[1:, 0], tree[1:, 1], tree[1:, 2], marker="*", s=6, color="tab:gray", alpha=0.5,
+               label=f"tree nodes ({len(tree)})")  # fmt: skip
+    if len(P):
+        ax.plot(P[:, -1, 0], P[:, -1, 1], P[:, -1, 2], "-", color="tab:blue", lw=2.5,
+                label=f"end-effector path ({len(P)} nodes)")  # fmt: skip
+    ax.plot(*[[v] for v in start], "o", color="tab:orange", ms=8, label="start $p_{Es}$")
+    ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
+    set_equal_axes(ax, extent)
+    ax.set_title(f"{label}: random tree and end-effector path")
+    ax.legend(loc="upper left", fontsize=8)
+    written.append(out_dir / "tree.png")
+    save_figure(fig, written[-1])
+
+    if not len(P):
+        return written
+
+    # Figure 10 / 14: the arm at each path node.
+    fig = plt.figure(figsize=(7.5, 7))
+    ax = fig.add_subplot(projection="3d")
+    draw_spheres(ax, problem.obstacles)
+    colours = plt.get_cmap("viridis")(np.linspace(0, 1, len(P)))
+    for k in range(len(P)):
+        draw_arm(ax, P[k], color=colours[k], alpha=0.8)
+    ax.plot(P[:, -1, 0], P[:, -1, 1], P[:, -1, 2], "-", color="red", lw=1)
+    ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
+    set_equal_axes(ax, _scene_extent(problem, P.reshape(-1, 3)))
+    ax.set_title(f"{label}: the arm at each of the {len(P)} path nodes (start dark, end yellow)")
+    ax.legend(loc="upper left", fontsize=8)
+    written.append(out_dir / "arm_path.png")
+    save_figure(fig, written[-1])
+
+    # Figure 11 / 15: joint angles along the path.
+    fig, ax2 = plt.subplots(figsize=(8, 4.5))
+    nodes = np.arange(len(Q))
+    for i in range(chain.n_joints):
+        ax2.plot(nodes, np.degrees(Q[:, i]), marker=".", ms=3, label=f"joint {i + 1}")
+    ax2.set_xlabel("path node")
+    ax2.set_ylabel("joint angle [deg]")
+    ax2.set_title(f"{label}: joint angles along the path")
+    ax2.grid(alpha=0.3)
+    ax2.legend(ncol=4, fontsize=8)
+    written.append(out_dir / "joint_angles.png")
+    save_figure(fig, written[-1])
+
+    # Figure 12 / 16: joint positions along the path, one panel per axis.
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    names = [f"joint {i + 1}" for i in range(chain.n_joints)] + ["end-effector"]
+    for a, axis_name in enumerate("xyz"):
+        for i in range(chain.n_joints + 1):
+            axes[a].plot(nodes, P[:, i, a], marker=".", ms=3, label=names[i],
+                         color="red" if i == chain.n_joints else None)  # fmt: skip
+        axes[a].set_ylabel(f"{axis_name} [m]")
+        axes[a].grid(alpha=0.3)
+    axes[-1].set_xlabel("path node")
+    axes[0].legend(ncol=4, fontsize=8)
+    axes[0].set_title(f"{label}: joint positions along the path")
+    written.append(out_dir / "joint_positions.png")
+    save_figure(fig, written[-1])
+    return written

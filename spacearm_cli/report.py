@@ -13,7 +13,9 @@ from rich.console import Console
 from rich.table import Table
 
 from spacearm_cli.core.collision import configuration_clearance
-from spacearm_cli.core.kinematics import joint_positions, reach
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, reach
+from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.verify import Verification
 from spacearm_cli.scenario import LoadedScenario
 
 console = Console()
@@ -63,3 +65,90 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
     table.add_row("target from joint 1", f"{target_dist:.3f} m")
     table.add_row("sha256", loaded.sha256[:16] + "…")
     return table
+
+
+def _round(a: np.ndarray, decimals: int) -> list[Any]:
+    return np.round(a, decimals).tolist()
+
+
+def path_document(
+    loaded: LoadedScenario,
+    problem: Problem,
+    options: RRTOptions,
+    seed: int,
+    result: PlanResult,
+    verification: Verification | None,
+) -> dict[str, Any]:
+    """The `path.json` document (SPEC §4). Deterministic for a scenario and seed except `timing`.
+
+    Path nodes keep full float precision (FK of `joints_deg` reproduces `joint_positions`); the tree
+    is rounded to 1 µm, being there for plotting.
+    """
+    chain = problem.chain
+    Q = result.tree_q[result.path]
+    P = joint_positions_batch(chain.dh, chain.ee, Q) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    success = result.status.success and verification is not None and verification.passed
+    if not result.status.success:
+        budget = "the time limit" if result.status is Status.TIME_LIMIT else "the iteration budget"
+        reason = (
+            f"{budget} ran out after {result.iterations} iterations with no node within "
+            f"{problem.tolerance:g} m of the target (closest {result.best_distance:.4f} m)"
+        )
+    elif verification is not None and not verification.passed:
+        reason = "independent verification failed: " + "; ".join(verification.failures)
+    else:
+        reason = None
+    ee_len = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1))) if len(P) else 0.0
+    q_len = float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1))) if len(Q) else 0.0
+    return {
+        "schema_version": 1,
+        "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},
+        "planner": {
+            "algorithm": "rrt",
+            "step": options.step,
+            "goal_bias": options.goal_bias,
+            "seed": seed,
+            "max_iterations": options.max_iterations,
+            "time_limit_s": options.time_limit,
+            "ik_solver": "fabrik-paper",
+            "ik_operations": options.ik_operations,
+            "goal_connect": options.goal_connect,
+            "connect_radius_m": options.connect_radius if options.goal_connect else None,
+            "sampling": {"min": list(options.sampling_lo), "max": list(options.sampling_hi)},
+            "edge_check": {
+                "method": "certified: conservative advancement on exact capsule-sphere distances",
+                "clearance_margin_m": options.clearance_margin,
+            },
+        },
+        "success": success,
+        "status": result.status.value,
+        "reason": reason,
+        "stats": {
+            "iterations": result.iterations,
+            "tree_nodes": int(result.tree_ee.shape[0]),
+            "path_nodes": len(result.path),
+            "ee_path_length_m": ee_len,
+            "joint_path_length_rad": q_len,
+            "min_clearance_m": verification.min_clearance if verification is not None else None,
+            "final_distance_m": float(np.linalg.norm(P[-1, -1] - problem.target)) if len(P) else None,
+            "best_distance_m": result.best_distance,
+            "rejected": result.rejected,
+        },
+        "verification": None
+        if verification is None
+        else {
+            "passed": verification.passed,
+            "checks": list(verification.checks),
+            "failures": verification.failures,
+        },
+        "timing": {"planning_s": result.planning_s},
+        "path": [
+            {
+                "joints_deg": np.degrees(Q[k]).tolist(),
+                "joint_positions": P[k].tolist(),
+                "end_effector": P[k, -1].tolist(),
+            }
+            for k in range(len(Q))
+        ],
+        "tree": {"end_effector": _round(result.tree_ee, 6), "parent": result.tree_parent.tolist()},
+    }

@@ -20,7 +20,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.kinematics import joint_positions, reach
-from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.planning.rrt import default_sampling_box
+from spacearm_cli.core.types import Chain, Problem, RRTOptions
 from spacearm_cli.errors import ScenarioError
 
 SCHEMA_VERSION = 1
@@ -122,6 +123,12 @@ class Planner(_Model):
     clearance_margin: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] = Field(
         1e-4, description="an edge whose clearance falls to this [m] or below is rejected"
     )
+    goal_connect: Annotated[bool, Field(strict=True)] = Field(
+        True,
+        description="ours: a new node within connect_radius of the target also tries a converging IK solve "
+        "to the target itself (false = the paper's algorithm exactly)",
+    )
+    connect_radius: Positive | None = Field(None, description="goal-connection radius [m]; default: step")
 
 
 class FixedBase(_Model):
@@ -365,6 +372,34 @@ def to_problem(s: Scenario) -> Problem:
         tolerance=s.goal.tolerance,
         obstacles=obstacles,
         name=s.name,
+    )
+
+
+def rrt_options(
+    s: Scenario,
+    problem: Problem,
+    goal_bias: float | None = None,
+    time_limit: float | None = None,
+    max_iterations: int | None = None,
+    goal_connect: bool | None = None,
+) -> RRTOptions:
+    """Planner options of a scenario, with command-line overrides where given."""
+    p = s.planner
+    if p.sampling is not None:
+        lo, hi = tuple(p.sampling.min), tuple(p.sampling.max)
+    else:
+        lo, hi = default_sampling_box(problem)
+    return RRTOptions(
+        step=p.step,
+        goal_bias=p.goal_bias if goal_bias is None else goal_bias,
+        max_iterations=p.max_iterations if max_iterations is None else max_iterations,
+        sampling_lo=lo,  # type: ignore[arg-type]
+        sampling_hi=hi,  # type: ignore[arg-type]
+        ik_operations=p.ik_operations,
+        clearance_margin=p.clearance_margin,
+        time_limit=p.time_limit if time_limit is None else time_limit,
+        goal_connect=p.goal_connect if goal_connect is None else goal_connect,
+        connect_radius=p.step if p.connect_radius is None else p.connect_radius,
     )
 
 

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+import re
 from pathlib import Path
 
+import numpy as np
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
+from tests.reference import PAPER_DH, PAPER_EE, ref_points
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -44,3 +49,90 @@ def test_show_writes_a_png(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in out.parent.iterdir()] == ["scene.png"]  # no temporary file left behind
+
+
+def _plan(tmp_path: Path, name: str, *args: str):
+    out = tmp_path / name
+    return runner.invoke(app, ["plan", str(CASE2), "--out", str(out), *args]), out
+
+
+def test_plan_writes_path_json_and_the_four_figures(tmp_path: Path) -> None:
+    result, out = _plan(tmp_path, "a", "--seed", "3")
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "path.json").read_text())
+    for key in ("schema_version", "scenario", "planner", "success", "stats", "timing", "path", "tree"):
+        assert key in doc
+    assert doc["success"] is True and doc["planner"]["seed"] == 3
+    assert doc["scenario"]["sha256"] == hashlib.sha256(CASE2.read_bytes()).hexdigest()
+    for key in (
+        "iterations",
+        "tree_nodes",
+        "path_nodes",
+        "ee_path_length_m",
+        "joint_path_length_rad",
+        "min_clearance_m",
+    ):
+        assert key in doc["stats"]
+    first, last = doc["path"][0], doc["path"][-1]
+    assert first["joints_deg"] == [0, -90, 180, -90, 0, 90, 90]
+    assert len(first["joint_positions"]) == 8 and first["joint_positions"][-1] == first["end_effector"]
+    assert np.allclose(first["end_effector"], [-0.86, 1.81, 0.83], atol=1e-9)
+    assert np.linalg.norm(np.array(last["end_effector"]) - [-0.26, 0.28, 0.72]) <= 0.02
+    # FK of every stored configuration reproduces its stored joint positions.
+    for node in doc["path"]:
+        q = np.radians(node["joints_deg"])
+        np.testing.assert_allclose(ref_points(PAPER_DH, PAPER_EE, q), node["joint_positions"], atol=1e-12)
+    assert len(doc["tree"]["end_effector"]) == len(doc["tree"]["parent"]) == doc["stats"]["tree_nodes"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "arm_path.png", "joint_angles.png", "joint_positions.png", "path.json", "tree.png",
+    ]  # fmt: skip
+
+
+def test_plan_same_seed_same_bytes_except_timing(tmp_path: Path) -> None:
+    docs = []
+    for name in ("a", "b"):
+        result, out = _plan(tmp_path, name, "--seed", "5", "--no-plots")
+        assert result.exit_code == 0
+        doc = json.loads((out / "path.json").read_text())
+        doc.pop("timing")
+        docs.append(json.dumps(doc))
+    assert docs[0] == docs[1]
+    raw_a = (tmp_path / "a" / "path.json").read_text()
+    raw_b = (tmp_path / "b" / "path.json").read_text()
+    strip = lambda s: re.sub(r'"planning_s": [0-9.e-]+', "", s)  # noqa: E731
+    assert strip(raw_a) == strip(raw_b)
+
+
+def test_plan_failure_writes_reason_and_exits_1(tmp_path: Path) -> None:
+    result, out = _plan(tmp_path, "f", "--max-iterations", "3", "--no-goal-connect", "--no-plots")
+    assert result.exit_code == 1
+    doc = json.loads((out / "path.json").read_text())
+    assert doc["success"] is False and doc["path"] == []
+    assert "iteration budget ran out after 3 iterations" in doc["reason"]
+
+
+def test_plan_time_limit_is_stated(tmp_path: Path) -> None:
+    result, out = _plan(
+        tmp_path, "t", "--time-limit", "0", "--no-goal-connect", "--goal-bias", "0", "--no-plots"
+    )
+    doc = json.loads((out / "path.json").read_text())
+    if doc["success"]:  # it may finish inside the first compiled chunk
+        assert result.exit_code == 0
+    else:
+        assert result.exit_code == 1 and doc["status"] == "time_limit" and "time limit" in doc["reason"]
+
+
+def test_plan_default_scenario_is_the_packaged_case2(tmp_path: Path) -> None:
+    out = tmp_path / "d"
+    result = runner.invoke(app, ["plan", "--out", str(out), "--no-plots"])
+    assert result.exit_code == 0, result.output
+    assert json.loads((out / "path.json").read_text())["scenario"]["name"] == "xie2020-case2"
+
+
+def test_plan_bad_input_writes_nothing(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CASE2.read_text().replace("step: 0.2", "step: -0.2"))
+    out = tmp_path / "o"
+    result = runner.invoke(app, ["plan", str(bad), "--out", str(out)])
+    assert result.exit_code == 2 and not out.exists()
+    assert "planner.step" in result.stderr

@@ -218,7 +218,7 @@ def _line_of(text: str, needle: str) -> int:
     raise AssertionError(needle)
 
 
-@pytest.mark.parametrize("command", ["validate", "show"])
+@pytest.mark.parametrize("command", ["validate", "show", "plan"])
 @pytest.mark.parametrize(("case", "edit", "field", "fragment", "line"), BAD, ids=[b[0] for b in BAD])
 def test_bad_input_one_line_exit_2_nothing_written(
     tmp_path: Path,
@@ -236,7 +236,8 @@ def test_bad_input_one_line_exit_2_nothing_written(
     else:
         path.write_text(text)
     out_dir = tmp_path / "out"
-    args = [command, str(path)] + (["--out", str(out_dir / "scene.png")] if command == "show" else [])
+    outputs = {"validate": [], "show": ["--out", str(out_dir / "scene.png")], "plan": ["--out", str(out_dir)]}
+    args = [command, str(path), *outputs[command]]
     result = runner.invoke(app, args)
     assert result.exit_code == 2, result.output
     lines = [ln for ln in result.stderr.splitlines() if ln.strip()]

@@ -7,6 +7,7 @@ fixed base is the inertial frame at the spacecraft's centre of mass (the paper's
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -88,3 +89,73 @@ class Problem:
         object.__setattr__(self, "target", _frozen(self.target, (3,), "target"))
         obstacles = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
         object.__setattr__(self, "obstacles", _frozen(obstacles, (None, 4), "obstacles"))
+
+
+class Status(Enum):
+    """How a planner run ended (the values are written to path.json)."""
+
+    EXACT_SOLUTION = "exact_solution"  # a node within goal tolerance of the target
+    ITERATION_LIMIT = "iteration_limit"  # max_iterations ran out first
+    TIME_LIMIT = "time_limit"  # the wall-clock limit fired first
+
+    @property
+    def success(self) -> bool:
+        return self is Status.EXACT_SOLUTION
+
+
+@dataclass(frozen=True, slots=True)
+class RRTOptions:
+    """Settings of the paper's end-effector RRT (Section III.B).
+
+    Attributes:
+        step: u [m], the distance from the nearest node towards the random point (Improved Step 2); a
+            random point nearer than u is taken as it is.
+        goal_bias: p_goal, the probability of drawing the target as the random point.
+        max_iterations: iteration budget (deterministic termination).
+        sampling_lo, sampling_hi: (3,) corners of the box random points are drawn from [m].
+        ik_operations: FABRIK operations per new node (the paper: 1).
+        clearance_margin: an edge whose clearance falls to this or below is rejected [m].
+        time_limit: optional wall-clock limit [s]; when it fires, the output says so.
+        edge_max_steps: conservative-advancement step budget per edge (undecided counts as colliding).
+        goal_connect: try a converging IK solve to the target from each new node within
+            `connect_radius` [m] of it (ours, not the paper's; see planning/rrt.py).
+    """
+
+    step: float
+    goal_bias: float
+    max_iterations: int
+    sampling_lo: tuple[float, float, float]
+    sampling_hi: tuple[float, float, float]
+    ik_operations: int = 1
+    clearance_margin: float = 1e-4
+    time_limit: float | None = None
+    edge_max_steps: int = 100_000
+    goal_connect: bool = True
+    connect_radius: float = 0.2
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PlanResult:
+    """A planner run: its status, the tree it grew and the path read back through parents.
+
+    Attributes:
+        status: how the run ended.
+        iterations: iterations performed.
+        tree_ee: (K, 3) end-effector position of each tree node [m] (node 0 is the start).
+        tree_q: (K, N) configuration of each node [rad].
+        tree_parent: (K,) parent index, -1 for the root.
+        path: (P,) node indices from the start to the node that met the tolerance; empty on failure.
+        best_distance: smallest distance from a node to the target [m].
+        rejected: counts of rejected extensions by reason.
+        planning_s: wall-clock planning time [s] (the only non-deterministic field).
+    """
+
+    status: Status
+    iterations: int
+    tree_ee: FloatArray
+    tree_q: FloatArray
+    tree_parent: NDArray[np.int64]
+    path: NDArray[np.int64]
+    best_distance: float
+    rejected: dict[str, int]
+    planning_s: float

@@ -1,0 +1,87 @@
+"""Jacobian damped least squares (Buss & Kim 2005) for the end-effector position, as a kernel.
+
+Each iteration: ``Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e`` with ``e = target − p_E`` [m], the error clamped to at
+most `max_error_step` metres (Buss & Kim's target clamping, which keeps the linearisation valid far
+from the target), then ``q ← clamp(q + Δq, lo, hi)`` (joint limits, Eq. 17).
+
+Damping: λ is in metres (J is m/rad, so λ² adds to J Jᵀ [m²]). Buss & Kim tune λ to the arm's scale;
+for arms of a few metres, λ = 0.05 m keeps steps bounded near singularities (a singular direction
+moves at most |e| / (2 λ) rad per iteration) while converging quadratically-like away from them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.kinematics import position_jacobian_into
+from spacearm_cli.core.types import FloatArray
+
+DEFAULT_DAMPING = 0.05  # λ [m]
+DEFAULT_MAX_ERROR_STEP = 0.1  # [m]
+
+
+@njit(cache=True)
+def _solve_sym3(A: FloatArray, b: FloatArray, x: FloatArray) -> None:
+    """x = A⁻¹ b for a symmetric positive-definite 3x3 A (adjugate formula; A is damped, so det > 0)."""
+    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
+    c01 = A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]
+    c02 = A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]
+    c11 = A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]
+    c12 = A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]
+    c22 = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
+    x[0] = (c00 * b[0] + c01 * b[1] + c02 * b[2]) / det
+    x[1] = (c01 * b[0] + c11 * b[1] + c12 * b[2]) / det
+    x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
+
+
+@njit(cache=True)
+def dls_solve_into(
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    q: FloatArray,
+    target: FloatArray,
+    max_iters: int,
+    tol: float,
+    damping: float,
+    max_error_step: float,
+    errors_out: FloatArray,
+) -> tuple[int, float]:
+    """Iterate DLS in place on `q` (N,) [rad] until ``|p_E − target| <= tol`` [m] or `max_iters`.
+
+    `errors_out` (>= max_iters,) receives the error after each iteration. Returns (iterations used,
+    final error [m]).
+    """
+    n = dh.shape[0]
+    z = np.empty((n, 3))
+    p = np.empty((n + 1, 3))
+    J = np.empty((3, n))
+    A = np.empty((3, 3))
+    e = np.empty(3)
+    y = np.empty(3)
+    position_jacobian_into(dh, ee, q, z, p, J)
+    err = np.sqrt((target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2)
+    it = 0
+    lam2 = damping * damping
+    while it < max_iters and err > tol:
+        scale = 1.0 if err <= max_error_step else max_error_step / err
+        for r in range(3):
+            e[r] = (target[r] - p[n, r]) * scale
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for k in range(n):
+                    acc += J[r, k] * J[c, k]
+                A[r, c] = acc + (lam2 if r == c else 0.0)
+        _solve_sym3(A, e, y)
+        for k in range(n):
+            dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
+            q[k] = min(max(q[k] + dq, lo[k]), hi[k])
+        position_jacobian_into(dh, ee, q, z, p, J)
+        err = np.sqrt((target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2)
+        errors_out[it] = err
+        it += 1
+    return it, err

@@ -1,0 +1,1 @@
+"""Planners: the paper's end-effector RRT (rrt.py)."""
