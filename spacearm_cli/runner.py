@@ -56,7 +56,9 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
         table.add_row("joint-space path", f"{st['joint_path_length_rad']:.3f} rad")
         table.add_row("min clearance", f"{st['min_clearance_m']:.4f} m along the continuous path")
         table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
-        table.add_row("verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)")
+        table.add_row(
+            "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
+        )
     else:
         table.add_row("closest approach", f"{st['best_distance_m']:.4f} m")
     table.add_row("written to", str(out_dir))

@@ -28,7 +28,7 @@ def warm_up() -> float:
     kinematics.position_jacobian(chain.dh, chain.ee, q)
     collision.configuration_clearance(chain, obstacles, q)
     collision.check_edge(chain, obstacles, q, q + 0.1)
-    problem = Problem(chain, q, [0.1, 0.1, 0.1], 0.01, obstacles)
+    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
     options = RRTOptions(0.05, 0.5, 20, (-0.3, -0.3, -0.3), (0.3, 0.3, 0.3))
     plan_rrt(problem, options, np.random.default_rng(0))
     return time.perf_counter() - t0
