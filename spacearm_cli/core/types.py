@@ -131,7 +131,7 @@ class RRTOptions:
     time_limit: float | None = None
     edge_max_steps: int = 100_000
     goal_connect: bool = True
-    connect_radius: float = 0.2
+    connect_radius: float = 0.3
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -1,8 +1,9 @@
 """Independent re-verification of a returned path, in plain numpy (no compiled kernel is reused).
 
 Forward kinematics here is the paper's Eq. 2-3 as 4x4 matrix products, the distance is Eq. 10-11
-as written, and edges are certified by a conservative advancement of its own (one global speed bound
-for the whole arm, where the planner's kernel uses one per link). A path that passes has: the start
+as written, and edges are certified by a method of its own: interval bounds with one global speed
+bound for the whole arm, refined by bisection (the planner's kernel advances conservatively with one
+bound per link). A path that passes has: the start
 configuration first, the last end-effector within tolerance, joint positions equal to FK of the
 joint angles, joint angles within limits, and clearance > 0 along every continuous edge.
 """
@@ -75,26 +76,54 @@ def clearance_np(P: FloatArray, radii: FloatArray, obstacles: FloatArray) -> Flo
 
 
 def certify_edge_np(
-    chain: Chain, obstacles: FloatArray, q0: FloatArray, q1: FloatArray, max_steps: int = 1_000_000
+    chain: Chain,
+    obstacles: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    grid: int = 64,
+    max_rounds: int = 40,
+    max_evaluations: int = 100_000,
 ) -> tuple[bool, float]:
-    """Conservative advancement with one bound for the whole arm; returns (free, min clearance seen [m]).
+    """Certify the straight joint-space edge q0 -> q1; returns (free, min clearance seen [m]).
 
-    Every point of the arm is within ``sum(link lengths)`` of any joint upstream of it, so no point
-    moves faster than ``R · |dq|_1`` metres per unit of the edge parameter, R = the arm's total length.
+    Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
+    moves faster than ``B = R · |q1 − q0|_1`` metres per unit of the edge parameter s. Between two
+    evaluated parameters s_a < s_b the clearance is then at least
+    ``max(c_a − B (s − s_a), c_b − B (s_b − s)) > 0`` whenever ``c_a + c_b > B (s_b − s_a)``: such an
+    interval is certified. The others are halved (all at once, in batches) until each is certified, a
+    clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations
+    did not settle it (an edge grazing an obstacle; reported as not free).
     """
     lengths = np.linalg.norm(np.diff(points_np(chain.dh, chain.ee, q0[None, :])[0], axis=0), axis=1)
     speed = float(np.sum(lengths) * np.sum(np.abs(q1 - q0)))
-    s = 0.0
-    lowest = np.inf
-    for _ in range(max_steps):
-        P = points_np(chain.dh, chain.ee, (q0 + s * (q1 - q0))[None, :])
-        c = float(clearance_np(P, chain.link_radii, obstacles)[0])
-        lowest = min(lowest, c)
-        if c <= 0.0:
-            return False, lowest
-        if s >= 1.0:
+
+    def clear(s: FloatArray) -> FloatArray:
+        return clearance_np(
+            points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), chain.link_radii, obstacles
+        )
+
+    s = np.linspace(0.0, 1.0, grid + 1)
+    c = clear(s)
+    lowest = float(c.min())
+    if lowest <= 0.0:
+        return False, lowest
+    lo, hi, c_lo, c_hi = s[:-1], s[1:], c[:-1], c[1:]
+    evaluated = s.shape[0]
+    for _ in range(max_rounds):
+        open_ = c_lo + c_hi <= speed * (hi - lo)
+        if not open_.any():
             return True, lowest
-        s = 1.0 if speed == 0.0 else min(1.0, s + c / speed)
+        lo, hi, c_lo, c_hi = lo[open_], hi[open_], c_lo[open_], c_hi[open_]
+        evaluated += lo.shape[0]
+        if evaluated > max_evaluations:
+            return False, lowest
+        mid = (lo + hi) / 2
+        c_mid = clear(mid)
+        lowest = min(lowest, float(c_mid.min()))
+        if lowest <= 0.0:
+            return False, lowest
+        lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
+        c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
     return False, lowest
 
 
@@ -120,7 +149,7 @@ def verify_path(problem: Problem, Q: FloatArray, positions: FloatArray, fk_tol: 
         "ends within goal tolerance",
         f"stored joint positions equal FK of the joint angles (to {fk_tol:g} m)",
         "joint angles within limits at every node (hence along every linear edge)",
-        "clearance > 0 along every continuous edge (conservative advancement, numpy)",
+        "clearance > 0 along every continuous edge (certified by interval bounds, numpy)",
     )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)

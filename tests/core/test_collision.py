@@ -12,6 +12,7 @@ from spacearm_cli.core import collision as C
 from spacearm_cli.core import kinematics as K
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.types import Chain
+from spacearm_cli.core.verify import certify_edge_np
 from tests.reference import (
     PAPER_OBSTACLES,
     PAPER_Q_START,
@@ -144,7 +145,8 @@ def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(cas
     event(f"{status.name}, sampled {'collision' if dense.min() <= 0 else 'free'}")
     if status is EdgeStatus.FREE:
         assert dense.min() > 0.0, f"certified free but sampled clearance {dense.min():.3g} m"
-        assert s == 1.0 and min_c >= dense.min() - 1e-9
+        # Both end configurations are among the visited ones, and every visited clearance was positive.
+        assert s == 1.0 and 0.0 < min_c <= min(dense[0], dense[-1]) + 1e-12
     elif status is EdgeStatus.COLLISION:
         # The witness is real: the configuration where it stopped is within the margin.
         witness = ref_clearance(
@@ -156,6 +158,13 @@ def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(cas
     # Not uselessly conservative: an edge with a comfortable sampled clearance is certified.
     if dense.min() > 0.01:
         assert status is EdgeStatus.FREE
+    # The verifier's independent numpy certification obeys the same two rules.
+    free_np, lowest_np = certify_edge_np(chain, obstacles, q0, q1)
+    if free_np:
+        assert dense.min() > 0.0
+    if dense.min() > 0.01:
+        assert free_np
+    assert lowest_np <= min(dense[0], dense[-1]) + 1e-12
 
 
 def test_edge_check_catches_tunnelling_between_free_end_points() -> None:

@@ -111,7 +111,7 @@ def test_goal_connection_ends_at_the_target() -> None:
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(3))
     _, P = path_of(result)
     assert np.linalg.norm(P[-1, -1] - PAPER_TARGET) <= 1e-5  # the DLS aim, well inside the tolerance
-    assert np.linalg.norm(P[-2, -1] - PAPER_TARGET) <= 0.2  # the node it connected from was within the radius
+    assert np.linalg.norm(P[-2, -1] - PAPER_TARGET) <= 0.3  # the node it connected from was within the radius
 
 
 def test_verifier_catches_corrupted_paths() -> None:

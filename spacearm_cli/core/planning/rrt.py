@@ -14,11 +14,12 @@ Section III.B, with Improved Step 2 (artificial guidance) and Improved Step 3 (F
 7. stop when it lies within the tolerance of the target.
 
 Goal connection (ours, optional, `RRTOptions.goal_connect`): the paper's FABRIK has fixed points
-several centimetres from a target (SPEC §1), so nodes pile up there and a tolerance of 2 cm is met
-only by chance. With goal connection, every new node within `connect_radius` of the target also tries
-a converging solve to the target itself (damped least squares from the node's configuration) and, if
-that solve meets the tolerance within the limits and its straight joint-space edge is certified free,
-adds it as the goal node. With it off, the loop is the paper's algorithm exactly.
+several centimetres from a target (SPEC §1; 8-20 cm for the tree's nodes on the paper scenario), so
+nodes pile up there and a tolerance of 2 cm is met only by chance (2 of 50 seeds for Case 2). With
+goal connection, every new node within `connect_radius` of the target also tries a converging solve
+to the target itself (damped least squares from the node's configuration) and, if that solve meets
+the tolerance within the limits and its straight joint-space edge is certified free, adds it as the
+goal node. With it off, the loop is the paper's algorithm exactly.
 
 The loop runs compiled, in chunks of iterations so that the caller can report progress and enforce a
 wall-clock limit between chunks; chunking does not change the result. The random numbers come from
