@@ -165,6 +165,107 @@ def plan(
     raise typer.Exit(0 if ok else 1)
 
 
+def _floats(text: str, name: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise typer.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=name) from None
+    if not values or any(not 0.0 <= v <= 1.0 for v in values):
+        raise typer.BadParameter(f"every value must lie in [0, 1], got {text!r}", param_hint=name)
+    return values
+
+
+@app.command()
+def compare(
+    scenario: OptionalScenarioArg = None,
+    seeds: Annotated[
+        int, typer.Option(help="Runs per setting, with seeds first-seed .. first-seed+N-1.", min=1)
+    ] = 50,
+    first_seed: Annotated[int, typer.Option(help="First seed.", min=0)] = 0,
+    goal_bias: Annotated[
+        str, typer.Option(help="Comma-separated p_goal values to compare (paper: 0 = Case 1, 0.01 = Case 2).")
+    ] = "0,0.01",
+    goal_connect: Annotated[
+        bool | None,
+        typer.Option(
+            "--goal-connect/--no-goal-connect",
+            help="With or without goal connection (--no-goal-connect: the paper's algorithm exactly) "
+            "[default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    both: Annotated[
+        bool, typer.Option("--both", help="Run every setting with and without goal connection.")
+    ] = False,
+    tolerance: Annotated[
+        float | None,
+        typer.Option(help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT).", min=0),
+    ] = None,
+    max_iterations: Annotated[
+        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-compare].")
+    ] = None,
+) -> None:
+    """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR])."""
+    import dataclasses
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from spacearm_cli.report import (
+        compare_summary,
+        compare_table,
+        console,
+        err_console,
+        setting_label,
+        write_json_atomic,
+    )
+    from spacearm_cli.runner import compare_runs
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
+
+    biases = _floats(goal_bias, "--goal-bias")
+    with _user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        problem = loaded.to_problem()
+        if tolerance is not None:
+            problem = dataclasses.replace(problem, tolerance=tolerance)
+        s = loaded.scenario
+        connects = (
+            [True, False] if both else [s.planner.goal_connect if goal_connect is None else goal_connect]
+        )
+        settings = [
+            rrt_options(s, problem, goal_bias=b, max_iterations=max_iterations, goal_connect=gc)
+            for gc in connects
+            for b in biases
+        ]
+        out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
+        _warm_up()
+    seed_list = list(range(first_seed, first_seed + seeds))
+    columns = (TextColumn("[bold]comparing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=err_console, transient=True) as progress:
+        records = compare_runs(problem, settings, seed_list, progress)
+    summary = compare_summary(records)
+    title = f"{s.name}: {seeds} seeds per setting, tolerance {problem.tolerance:g} m"
+    write_json_atomic(
+        out_dir / "compare.json",
+        {
+            "schema_version": 1,
+            "scenario": {"name": s.name, "sha256": loaded.sha256},
+            "tolerance_m": problem.tolerance,
+            "seeds": seed_list,
+            "summary": summary,
+            "records": records,
+        },
+    )
+    from spacearm_cli.plotting import compare_figure
+
+    labels = {(o.goal_bias, o.goal_connect): setting_label(o.goal_bias, o.goal_connect) for o in settings}
+    compare_figure(records, labels, out_dir / "compare.png", title)  # type: ignore[arg-type]
+    console.print(compare_table(summary, title))
+    console.print(f"wrote {out_dir / 'compare.json'} and {out_dir / 'compare.png'}")
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -190,3 +190,32 @@ def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str
     written.append(out_dir / "joint_positions.png")
     save_figure(fig, written[-1])
     return written
+
+
+def compare_figure(records: list[dict[str, object]], labels: dict[tuple[float, bool], str], path: Path,
+                   title: str) -> None:  # fmt: skip
+    """Distributions over seeds (successful runs) of tree size, iterations, time and path length."""
+    plt = _pyplot()
+    panels = (
+        ("tree_nodes", "tree nodes", 1.0),
+        ("iterations", "iterations", 1.0),
+        ("planning_s", "planning time [ms]", 1e3),
+        ("ee_path_length_m", "end-effector path [m]", 1.0),
+    )
+    keys = list(labels)
+    fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4.5))
+    for ax, (key, name, scale) in zip(axes, panels, strict=True):
+        data = [
+            [float(r[key]) * scale for r in records  # type: ignore[arg-type]
+             if (r["goal_bias"], r["goal_connect"]) == k and r["success"]]
+            for k in keys
+        ]  # fmt: skip
+        ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
+        ax.set_xticks(range(1, len(keys) + 1), [labels[k].replace(", ", "\n") for k in keys], fontsize=8)
+        ax.set_title(name)
+        ax.grid(alpha=0.3, axis="y")
+        if key in ("tree_nodes", "iterations"):
+            ax.set_yscale("log")
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path)

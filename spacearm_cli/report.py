@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from spacearm_cli.core.collision import configuration_clearance
@@ -152,3 +153,63 @@ def path_document(
         ],
         "tree": {"end_effector": _round(result.tree_ee, 6), "parent": result.tree_parent.tolist()},
     }
+
+
+COMPARED = (
+    ("iterations", "iterations", 1.0, "{:.0f}"),
+    ("tree_nodes", "tree nodes", 1.0, "{:.0f}"),
+    ("path_nodes", "path nodes", 1.0, "{:.0f}"),
+    ("planning_s", "time [ms]", 1e3, "{:.2f}"),
+    ("ee_path_length_m", "EE path [m]", 1.0, "{:.2f}"),
+)
+
+
+def setting_label(goal_bias: float, goal_connect: bool) -> str:
+    return f"p_goal={goal_bias:g}" + ("" if goal_connect else ", paper-exact")
+
+
+def compare_summary(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per setting: success rate and, over successful runs, median and quartiles of each quantity."""
+    out = []
+    keys = sorted({(r["goal_bias"], r["goal_connect"]) for r in records}, key=lambda k: (not k[1], k[0]))
+    for goal_bias, goal_connect in keys:
+        runs = [r for r in records if r["goal_bias"] == goal_bias and r["goal_connect"] == goal_connect]
+        ok = [r for r in runs if r["success"]]
+        row: dict[str, Any] = {
+            "goal_bias": goal_bias,
+            "goal_connect": goal_connect,
+            "runs": len(runs),
+            "successes": len(ok),
+            "success_rate": len(ok) / len(runs),
+        }
+        for key, *_ in COMPARED:
+            values = np.array([r[key] for r in ok], dtype=np.float64)
+            row[key] = None
+            if len(values):
+                q25, median, q75 = np.percentile(values, [25, 50, 75])
+                row[key] = {"median": float(median), "q25": float(q25), "q75": float(q75)}
+        out.append(row)
+    return out
+
+
+def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
+    """Medians with the interquartile range [q25–q75], over successful runs."""
+    table = Table(
+        title=escape(f"{title}\nmedian [interquartile range] over successful runs"), title_justify="left"
+    )
+    table.add_column("setting")
+    table.add_column("success", justify="right")
+    for _, label, _, _ in COMPARED:
+        table.add_column(escape(label), justify="right")
+    for row in summary:
+        cells = [setting_label(row["goal_bias"], row["goal_connect"]), f"{row['successes']}/{row['runs']}"]
+        for key, _, scale, fmt in COMPARED:
+            s = row[key]
+            cells.append(
+                "—"
+                if s is None
+                else f"{fmt.format(s['median'] * scale)} [{fmt.format(s['q25'] * scale)}–"
+                f"{fmt.format(s['q75'] * scale)}]"
+            )
+        table.add_row(*(escape(c) for c in cells))
+    return table

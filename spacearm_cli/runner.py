@@ -94,3 +94,43 @@ def run_plan(
         plan_figures(problem, result, out_dir, f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})")
     console.print(summary_table(doc, out_dir))
     return bool(doc["success"])
+
+
+def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, Any]:
+    """One plan reduced to the numbers `compare` reports; success requires the independent verification."""
+    result = solve(problem, options, seed)
+    verification = verify(problem, result)
+    Q = result.tree_q[result.path]
+    ok = verification is not None and verification.passed
+    ee_len = None
+    if ok:
+        P = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
+        ee_len = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1)))
+    return {
+        "goal_bias": options.goal_bias,
+        "goal_connect": options.goal_connect,
+        "seed": seed,
+        "success": ok,
+        "status": result.status.value,
+        "iterations": result.iterations,
+        "tree_nodes": int(result.tree_ee.shape[0]),
+        "path_nodes": len(result.path) if ok else None,
+        "planning_s": result.planning_s,
+        "ee_path_length_m": ee_len,
+        "min_clearance_m": verification.min_clearance if ok and verification is not None else None,
+        "best_distance_m": result.best_distance,
+    }
+
+
+def compare_runs(
+    problem: Problem, settings: list[RRTOptions], seeds: list[int], progress: Progress | None = None
+) -> list[dict[str, Any]]:
+    """Every setting for every seed (a run with seed s is reproduced by `spacearm plan --seed s`)."""
+    task = progress.add_task("comparing", total=len(settings) * len(seeds)) if progress is not None else None
+    records = []
+    for options in settings:
+        for seed in seeds:
+            records.append(run_record(problem, options, seed))
+            if progress is not None and task is not None:
+                progress.advance(task)
+    return records

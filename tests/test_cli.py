@@ -136,3 +136,35 @@ def test_plan_bad_input_writes_nothing(tmp_path: Path) -> None:
     result = runner.invoke(app, ["plan", str(bad), "--out", str(out)])
     assert result.exit_code == 2 and not out.exists()
     assert "planner.step" in result.stderr
+
+
+def test_compare_reports_each_setting_and_writes_json_and_png(tmp_path: Path) -> None:
+    out = tmp_path / "cmp"
+    result = runner.invoke(
+        app, ["compare", str(CASE2), "--seeds", "3", "--goal-bias", "0,0.01", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "compare.json").read_text())
+    assert doc["seeds"] == [0, 1, 2]
+    assert [(row["goal_bias"], row["runs"]) for row in doc["summary"]] == [(0.0, 3), (0.01, 3)]
+    assert len(doc["records"]) == 6
+    for row in doc["summary"]:
+        assert row["success_rate"] == row["successes"] / 3
+        if row["successes"]:
+            stats = row["tree_nodes"]
+            assert stats["q25"] <= stats["median"] <= stats["q75"]
+    # A compare run with seed s is the same run as `plan --seed s`.
+    r0 = next(r for r in doc["records"] if r["goal_bias"] == 0.01 and r["seed"] == 2)
+    _, plan_out = _plan(tmp_path, "p", "--seed", "2", "--no-plots")
+    plan_doc = json.loads((plan_out / "path.json").read_text())
+    assert (
+        plan_doc["stats"]["tree_nodes"] == r0["tree_nodes"]
+        and plan_doc["stats"]["iterations"] == r0["iterations"]
+    )
+    assert (out / "compare.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_compare_rejects_a_bad_goal_bias_list(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["compare", str(CASE2), "--goal-bias", "0,1.5", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2
+    assert not (tmp_path / "x").exists()
