@@ -12,16 +12,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
-import statistics
 import subprocess
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from benchlib import machine_line, median_time, numpy_frames
 from numba import njit
 
 from spacearm_cli.core.collision import clearance, edge_check, motion_bound_matrix
@@ -32,34 +29,9 @@ from spacearm_cli.scenario import load_scenario
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def median_time(fn: Callable[[], object], number: int, repeat: int = 15) -> float:
-    """Median over `repeat` runs of the mean time of `number` calls [s]."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times)
-
-
 def numpy_fk(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Baseline: the paper's Eq. 2-3 as plain numpy 4x4 products (what a direct port would do)."""
-
-    def T(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
-        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-        return np.array(
-            [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -d * sa], [st * sa, ct * sa, ca, d * ca], [0, 0, 0, 1]]
-        )
-
-    M = np.eye(4)
-    out = np.empty((dh.shape[0] + 1, 3))
-    for i in range(dh.shape[0]):
-        M = M @ T(dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
-        out[i] = M[:3, 3]
-    out[-1] = (M @ T(*ee))[:3, 3]
-    return out
+    """Baseline: joint positions from the plain-numpy 4x4 products of Eq. 2-3."""
+    return np.array([T[:3, 3] for T in numpy_frames(dh, ee, q)])
 
 
 @njit(cache=True)
@@ -179,11 +151,7 @@ def main() -> None:
         ("one-time compile of all kernels (empty cache)", rec["cold_compile_s"], "s", None),
         ("loading the cached kernels", rec["cached_load_s"], "s", None),
     ]
-    print(
-        "spacearm kernel benchmark — paper arm (7 joints, 3 spheres); "
-        f"{platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}"
-    )
+    print("spacearm kernel benchmark — paper arm (7 joints, 3 spheres); " + machine_line())
     print(f"{'what':<62} {'median':>10}   {'vs numpy FK':>11}")
     for name, value, unit, ratio in rows:
         r = f"{ratio:>10.0f}x" if ratio else ""

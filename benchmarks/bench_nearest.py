@@ -20,14 +20,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
-import statistics
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from benchlib import machine_line, median_time
 from numba import njit
 
 from spacearm_cli.core.nearest import (
@@ -45,17 +41,6 @@ CENTER = np.array([0.0, 0.7, 0.0])
 HALF = 2.8
 STEP = 0.2
 SIZES = (100, 1_000, 10_000, 100_000)
-
-
-def median_time(fn: Callable[[], object], repeat: int) -> float:
-    """Median wall time of `repeat` calls of `fn` [s] (after one warm call)."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 @njit(cache=True)
@@ -152,16 +137,16 @@ def measure(points: np.ndarray, rng: np.random.Generator, repeat: int) -> dict[s
         assert index_nearest(index, points, q) == brute_force_nearest(points, n, q)
     rec: dict[str, float] = {"n": n}
     rec["query_uniform_us"] = (
-        median_time(lambda: _queries(index, points, uniform), repeat) / len(uniform) * 1e6
+        median_time(lambda: _queries(index, points, uniform), 1, repeat) / len(uniform) * 1e6
     )
-    rec["query_near_us"] = median_time(lambda: _queries(index, points, near), repeat) / len(near) * 1e6
+    rec["query_near_us"] = median_time(lambda: _queries(index, points, near), 1, repeat) / len(near) * 1e6
     n_bf = int(min(len(uniform), max(200, 2e7 // n)))
     rec["brute_force_us"] = (
-        median_time(lambda: _brute_queries(points, n, uniform[:n_bf]), repeat) / n_bf * 1e6
+        median_time(lambda: _brute_queries(points, n, uniform[:n_bf]), 1, repeat) / n_bf * 1e6
     )
     rec["ratio"] = rec["brute_force_us"] / rec["query_uniform_us"]
-    rec["insert_us"] = median_time(lambda: _build(index, points, n), repeat) / n * 1e6
-    rec["step_us"] = median_time(lambda: _interleaved(index, points, n, uniform), repeat) / n * 1e6
+    rec["insert_us"] = median_time(lambda: _build(index, points, n), 1, repeat) / n * 1e6
+    rec["step_us"] = median_time(lambda: _interleaved(index, points, n, uniform), 1, repeat) / n * 1e6
     rec["cells"] = int(index.meta[1])
     rec["max_cells"] = int(index.meta[3])
     rec["used_bytes"] = index_used_nbytes(index)
@@ -187,11 +172,7 @@ def main() -> None:
         for n in SIZES:
             records.append({"points": dist, **measure(make(n, rng), rng, args.repeat)})
 
-    print(
-        "spacearm nearest-neighbour index benchmark (octree, leaf 16, depth 20); "
-        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-        f"Python {platform.python_version()}, numpy {np.__version__}"
-    )
+    print("spacearm nearest-neighbour index benchmark (octree, leaf 16, depth 20); " + machine_line())
     header = (
         f"{'points':<6} {'nodes':>7} {'query µs':>9} {'near µs':>8} {'brute µs':>9} {'speed-up':>9} "
         f"{'insert µs':>10} {'q+ins µs':>9} {'cells':>7} {'used MB':>8} {'alloc MB':>9}"

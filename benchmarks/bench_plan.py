@@ -25,11 +25,11 @@ import os
 import platform
 import statistics
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from benchlib import machine_line, median_time, numpy_frames
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
@@ -47,22 +47,6 @@ LOOP_K = 10_000  # operations per compiled-loop call
 # Same thresholds as fabrik_paper.py (on-axis test relative to the arm's size; undefined direction).
 EPS_REL = 1e-6
 EPS_DIR = 1e-150
-
-
-def median_time(fn: Callable[[], object], number: int, repeat: int = 15) -> float:
-    """Median over `repeat` runs of the mean time of `number` calls [s]."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times)
-
-
-# ---------------------------------------------------------------------------------------------
-# Part 1: planning.
 
 
 def run_plans(loaded: Any, problem: Any, mode: str, case: str, seeds: int) -> list[dict[str, Any]]:
@@ -133,25 +117,6 @@ def ratio(s1: dict[str, Any], s2: dict[str, Any], key: str) -> float | None:
 
 # ---------------------------------------------------------------------------------------------
 # Part 2: one paper-FABRIK operation.
-
-
-def _dh_T(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
-    """Modified-DH step RotX(alpha) TransX(a) RotZ(theta) TransZ(d) as a 4x4 matrix (Eq. 2)."""
-    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-    return np.array(
-        [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -d * sa], [st * sa, ct * sa, ca, d * ca], [0, 0, 0, 1]]
-    )
-
-
-def numpy_frames(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> list[np.ndarray]:
-    """T_base_1 .. T_base_N, T_base_E by plain 4x4 products (Eq. 3)."""
-    M = np.eye(4)
-    out = []
-    for i in range(dh.shape[0]):
-        M = M @ _dh_T(dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
-        out.append(M)
-    out.append(M @ _dh_T(*ee))
-    return out
 
 
 def numpy_fabrik_operation(
@@ -305,11 +270,7 @@ def main() -> None:
     fab = bench_fabrik(problem)
     wall = time.perf_counter() - t_start
 
-    print(
-        "spacearm planner benchmark — paper arm (7 joints), xie2020_case2.yaml; "
-        f"{platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}"
-    )
+    print("spacearm planner benchmark — paper arm (7 joints), xie2020_case2.yaml; " + machine_line())
     print(
         f"\n1. Planning: Case 1 (p_goal 0) vs Case 2 (p_goal 0.01), "
         f"tolerance {problem.tolerance * 100:g} cm, max 20000 iterations, step 0.2 m;"

@@ -15,22 +15,9 @@ from spacearm_cli.core.ik.fabrik_paper import (
     in_plane_signed_angle,
 )
 from spacearm_cli.core.kinematics import fk_frames, joint_positions, link_lengths
+from tests.reference import DEG, PAPER_DH, PAPER_EE, PAPER_Q_START, PAPER_TARGET
 
-DEG = np.pi / 180.0
-PAPER_DH = np.array(
-    [
-        [0.0, -90 * DEG, 0.7, 0.0],
-        [0.0, 90 * DEG, 0.43, 0.0],
-        [0.0, 90 * DEG, 0.43, 0.0],
-        [0.38, 0.0, 0.0, 0.0],
-        [0.0, -90 * DEG, 0.43, 0.0],
-        [0.0, 90 * DEG, 0.43, 0.0],
-        [0.0, 90 * DEG, 0.4, 0.0],
-    ]
-)
-PAPER_EE = np.array([0.0, 90 * DEG, 0.3, 0.0])
-PAPER_Q0 = np.array([0.0, -90.0, 180.0, -90.0, 0.0, 90.0, 90.0]) * DEG
-PAPER_TARGET = np.array([-0.26, 0.28, 0.72])
+PAPER_Q0 = PAPER_Q_START
 FREE_LO = np.full(7, -np.inf)
 FREE_HI = np.full(7, np.inf)
 

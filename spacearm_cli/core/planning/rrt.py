@@ -56,6 +56,27 @@ _CONNECT_AIM = 1e-5
 
 
 @njit(cache=True)
+def _add_node(
+    tree_ee: FloatArray,
+    tree_q: FloatArray,
+    tree_parent: np.ndarray,
+    index: NearestIndex,
+    counters: np.ndarray,
+    p: FloatArray,
+    q: FloatArray,
+    parent: int,
+) -> int:
+    """Append a node (end-effector `p` (3,) [m], configuration `q` (N,) [rad]); returns its index."""
+    i = counters[N_NODES]
+    tree_ee[i, :] = p
+    tree_q[i, :] = q
+    tree_parent[i] = parent
+    index_insert(index, tree_ee, i)
+    counters[N_NODES] = i + 1
+    return i
+
+
+@njit(cache=True)
 def _rrt_chunk(
     dh: FloatArray,
     ee: FloatArray,
@@ -141,14 +162,7 @@ def _rrt_chunk(
             counters[REJ_COLLISION] += 1
             continue
         # Step 6: add the node.
-        i = counters[N_NODES]
-        for k in range(3):
-            tree_ee[i, k] = pts[n, k]
-        for k in range(n):
-            tree_q[i, k] = q_new[k]
-        tree_parent[i] = near
-        index_insert(index, tree_ee, i)
-        counters[N_NODES] = i + 1
+        i = _add_node(tree_ee, tree_q, tree_parent, index, counters, pts[n], q_new, near)
         # Step 7: stopping criterion.
         d_goal = 0.0
         for k in range(3):
@@ -175,15 +189,8 @@ def _rrt_chunk(
                 )
                 counters[EDGE_STEPS] += steps
                 if status == 0:
-                    g = i + 1
                     joint_positions_into(dh, ee, q_goal, pts)
-                    for k in range(3):
-                        tree_ee[g, k] = pts[n, k]
-                    for k in range(n):
-                        tree_q[g, k] = q_goal[k]
-                    tree_parent[g] = i
-                    index_insert(index, tree_ee, g)
-                    counters[N_NODES] = g + 1
+                    g = _add_node(tree_ee, tree_q, tree_parent, index, counters, pts[n], q_goal, i)
                     best[0] = err
                     counters[BEST_NODE] = g
                     counters[GOAL_NODE] = g

@@ -1,0 +1,50 @@
+"""Shared helpers of the benchmark scripts: timing, the plain-numpy baseline, the machine line."""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+
+def median_time(fn: Callable[[], object], number: int = 1, repeat: int = 15) -> float:
+    """Median over `repeat` runs of the mean time of `number` calls of `fn` [s], after one warm call."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def dh_matrix(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
+    """Modified-DH step RotX(alpha) TransX(a) RotZ(theta) TransZ(d) as a 4x4 matrix (Eq. 2)."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -d * sa], [st * sa, ct * sa, ca, d * ca], [0, 0, 0, 1]]
+    )
+
+
+def numpy_frames(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> list[np.ndarray]:
+    """Baseline FK, as a direct numpy port would write it: T_base_1 .. T_base_N, T_base_E (Eq. 3)."""
+    M = np.eye(4)
+    out = []
+    for i in range(dh.shape[0]):
+        M = M @ dh_matrix(dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        out.append(M)
+    out.append(M @ dh_matrix(*ee))
+    return out
+
+
+def machine_line() -> str:
+    """Processor, cores and library versions, printed at the top of every benchmark."""
+    return (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}"
+    )
