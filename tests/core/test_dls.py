@@ -1,0 +1,60 @@
+"""Damped least squares: SPEC §1's claim on the paper target, random targets, limits."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from tests.reference import PAPER_DH, PAPER_EE, PAPER_Q_START, PAPER_TARGET, configurations, paper_chain
+
+FREE = (np.full(7, -np.inf), np.full(7, np.inf))
+
+
+def _solve(q0, target, lo=FREE[0], hi=FREE[1], dh=PAPER_DH, ee=PAPER_EE, iters=200, tol=1e-4):
+    q = np.array(q0, dtype=np.float64)
+    errors = np.empty(iters)
+    it, err = dls_solve_into(
+        dh, ee, lo, hi, q, target, iters, tol, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors
+    )
+    return q, it, err, errors[:it]
+
+
+def test_paper_target_to_1e5_quickly() -> None:
+    # SPEC §1: damped least squares reaches 1e-5 m on the paper target in under 10 iterations (7 here),
+    # and its tail is quadratic-like: the last error is far below the one two iterations before.
+    q, it, err, errors = _solve(PAPER_Q_START, PAPER_TARGET, tol=1e-5)
+    assert err <= 1e-5 and it < 10
+    assert np.isclose(
+        np.linalg.norm(joint_positions(PAPER_DH, PAPER_EE, q)[-1] - PAPER_TARGET), err, atol=1e-15
+    )
+    assert errors[-1] < 0.1 * errors[-3]
+
+
+def test_random_reachable_targets_reach_1e4() -> None:
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(-np.pi, np.pi, size=(200, 7))
+    targets = joint_positions_batch(PAPER_DH, PAPER_EE, Q)[:, -1]
+    ok = sum(_solve(PAPER_Q_START, t)[2] <= 1e-4 for t in targets)
+    assert ok >= 198
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.data())
+def test_limits_hold_and_error_is_fk_consistent(data: st.DataObject) -> None:
+    chain = paper_chain()
+    q0 = data.draw(configurations(7))
+    width = data.draw(st.floats(0.05, 2.0))
+    lo, hi = q0 - width, q0 + width
+    target = joint_positions(PAPER_DH, PAPER_EE, data.draw(configurations(7)))[-1]
+    q, _, err, _ = _solve(q0, target, lo, hi, chain.dh, chain.ee, iters=50)
+    assert np.all(q >= lo) and np.all(q <= hi) and np.all(np.isfinite(q))
+    assert np.isclose(np.linalg.norm(joint_positions(PAPER_DH, PAPER_EE, q)[-1] - target), err, atol=1e-12)
+
+
+def test_target_at_the_end_effector_needs_no_iteration() -> None:
+    target = joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)[-1]
+    q, it, err, _ = _solve(PAPER_Q_START, target)
+    assert it == 0 and err == 0.0 and np.array_equal(q, PAPER_Q_START)
