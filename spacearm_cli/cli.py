@@ -266,6 +266,80 @@ def compare(
     console.print(f"wrote {out_dir / 'compare.json'} and {out_dir / 'compare.png'}")
 
 
+@app.command("bench-ik")
+def bench_ik(
+    scenario: OptionalScenarioArg = None,
+    solvers: Annotated[
+        str, typer.Option(help="Comma-separated solvers: fabrik-paper, fabrik, dls, ccd, jt.")
+    ] = "fabrik-paper,fabrik,dls,ccd,jt",
+    targets: Annotated[
+        int, typer.Option(help="Random reachable targets for the statistics (M).", min=1)
+    ] = 1000,
+    tol: Annotated[float, typer.Option(help="Tolerance on |p_E - target| [m].", min=0)] = 1e-4,
+    max_iters: Annotated[int, typer.Option(help="Iteration budget per solve (K).", min=1)] = 1000,
+    seed: Annotated[int, typer.Option(help="Seed of the random targets.", min=0)] = 0,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-bench-ik]."),
+    ] = None,
+) -> None:
+    """Benchmark IK solvers: the paper's Table 3 and Table 4, then M random reachable targets."""
+    import numpy as np
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from spacearm_cli import bench
+    from spacearm_cli.core.ik.solve import SOLVERS
+    from spacearm_cli.core.kinematics import end_effector
+    from spacearm_cli.report import bench_tables, console, err_console, write_json_atomic
+    from spacearm_cli.scenario import load_scenario, packaged_scenario
+
+    names = [s.strip() for s in solvers.split(",") if s.strip()]
+    unknown = [s for s in names if s not in SOLVERS]
+    if unknown or not names:
+        raise typer.BadParameter(
+            f"unknown solver(s) {unknown}; choose from {', '.join(SOLVERS)}", param_hint="--solvers"
+        )
+    with _user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        problem = loaded.to_problem()
+        out_dir = out if out is not None else Path("out") / f"{loaded.scenario.name}-bench-ik"
+        _warm_up()
+    with err_console.status("Tables 3 and 4…"):
+        t3 = bench.table3(problem)
+        t4 = bench.table4(problem, names, max_iters, tol)
+    _, goals = bench.random_reachable_targets(problem.chain, targets, np.random.default_rng(seed))
+    columns = (TextColumn("[bold]random targets"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=err_console, transient=True) as progress:
+        task = progress.add_task("solves", total=len(names) * targets)
+        records = bench.random_targets_stats(
+            problem, names, goals, max_iters, tol, lambda: progress.advance(task)
+        )
+    start_error = float(np.linalg.norm(end_effector(problem.chain, problem.q_start) - problem.target))
+    doc = {
+        "schema_version": 1,
+        "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},
+        "settings": {
+            "solvers": names,
+            "targets": targets,
+            "tolerance_m": tol,
+            "max_iterations": max_iters,
+            "seed": seed,
+        },
+        "table3": t3,
+        "table4_start_error_m": start_error,
+        "table4": t4,
+        "summary": bench.summarise(records, names),
+        "records": records,
+    }
+    write_json_atomic(out_dir / "bench_ik.json", doc)
+    from spacearm_cli.plotting import bench_figures
+
+    figures = bench_figures(doc, out_dir)
+    for table in bench_tables(doc):
+        console.print(table)
+    console.print(f"wrote {out_dir / 'bench_ik.json'}, " + ", ".join(str(f) for f in figures))
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -219,3 +219,42 @@ def compare_figure(records: list[dict[str, object]], labels: dict[tuple[float, b
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def bench_figures(doc: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Error vs iteration on the paper target (log scale); time and iteration distributions."""
+    plt = _pyplot()
+    written = []
+    tol = doc["settings"]["tolerance_m"]
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for r in doc["table4"]:
+        errors = [doc["table4_start_error_m"], *r["errors_m"]]
+        ax.semilogy(range(len(errors)), errors, label=r["solver"])
+    ax.axhline(tol, color="gray", ls="--", lw=1, label=f"tolerance {tol:g} m")
+    ax.set_xscale("symlog", linthresh=10)
+    ax.set_xlim(left=0)
+    ax.set_xlabel("iteration (FABRIK operation, CCD sweep or Jacobian update)")
+    ax.set_ylabel("|p_E − p_Ed| [m]")
+    ax.set_title("Paper start → paper target: error per iteration")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    written.append(out_dir / "ik_error_curves.png")
+    save_figure(fig, written[-1])
+
+    solvers = [r["solver"] for r in doc["summary"]]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, key, scale, label in (
+        (axes[0], "time_s", 1e6, "time per solve [µs]"),
+        (axes[1], "iterations", 1.0, "iterations"),
+    ):
+        data = [[r[key] * scale for r in doc["records"] if r["solver"] == s] for s in solvers]
+        ax.boxplot(data, showfliers=True)
+        ax.set_xticks(range(1, len(solvers) + 1), solvers)
+        ax.set_yscale("log")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, axis="y", which="both")
+    fig.suptitle(f"{doc['settings']['targets']} random reachable targets, tolerance {tol:g} m")
+    fig.tight_layout()
+    written.append(out_dir / "ik_distributions.png")
+    save_figure(fig, written[-1])
+    return written

@@ -213,3 +213,58 @@ def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
             )
         table.add_row(*(escape(c) for c in cells))
     return table
+
+
+def _us(seconds: float) -> str:
+    return f"{seconds * 1e6:.1f} µs" if seconds < 1e-3 else f"{seconds * 1e3:.2f} ms"
+
+
+def bench_tables(doc: dict[str, Any]) -> list[Table]:
+    """Table 3, Table 4 and the random-target statistics of `bench-ik`, as rich tables."""
+    t3 = Table(
+        title="Table 3 — paper FABRIK, k operations from the start towards the paper target",
+        title_justify="left",
+    )
+    for col in ("operations", "time", "per operation", "paper (MATLAB, i7-4510U)", "ratio", "error after k"):
+        t3.add_column(col, justify="right")
+    for r in doc["table3"]:
+        t3.add_row(
+            str(r["operations"]),
+            _us(r["time_s"]),
+            _us(r["time_per_operation_s"]),
+            _us(r["paper_time_s"]) if r["paper_time_s"] else "—",
+            f"{r['paper_time_s'] / r['time_s']:.0f}× faster" if r["paper_time_s"] else "—",
+            f"{r['final_error_m']:.4f} m",
+        )
+    tol = doc["settings"]["tolerance_m"]
+    budget = doc["settings"]["max_iterations"]
+    t4_title = f"Table 4 — paper start -> paper target, tolerance {tol:g} m, at most {budget} iterations"
+    t4 = Table(title=escape(t4_title), title_justify="left")  # fmt: skip
+    for col in ("solver", "reached", "iterations", "time", "final error"):
+        t4.add_column(col, justify="right")
+    for r in doc["table4"]:
+        t4.add_row(
+            r["solver"],
+            "yes" if r["converged"] else "[red]never[/]",
+            str(r["iterations"]),
+            _us(r["time_s"]),
+            f"{r['final_error_m']:.2e} m",
+        )
+    m = doc["settings"]["targets"]
+    ts_title = (
+        f"{m} random reachable targets (seed {doc['settings']['seed']}), tolerance {tol:g} m, same start"
+    )
+    ts = Table(title=escape(ts_title), title_justify="left")  # fmt: skip
+    for col in ("solver", "success", "median time", "p95 time", "median iters", "p95 iters", "median error"):
+        ts.add_column(col, justify="right")
+    for r in doc["summary"]:
+        ts.add_row(
+            r["solver"],
+            f"{100 * r['success_rate']:.1f} %",
+            _us(r["median_time_s"]),
+            _us(r["p95_time_s"]),
+            f"{r['median_iterations']:.0f}",
+            f"{r['p95_iterations']:.0f}",
+            f"{r['median_final_error_m']:.1e} m",
+        )
+    return [t3, t4, ts]

@@ -168,3 +168,28 @@ def test_compare_rejects_a_bad_goal_bias_list(tmp_path: Path) -> None:
     result = runner.invoke(app, ["compare", str(CASE2), "--goal-bias", "0,1.5", "--out", str(tmp_path / "x")])
     assert result.exit_code == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_bench_ik_tables_json_and_figures(tmp_path: Path) -> None:
+    out = tmp_path / "bik"
+    result = runner.invoke(
+        app, ["bench-ik", str(CASE2), "--targets", "20", "--max-iters", "200", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    for title in ("Table 3", "Table 4", "20 random reachable targets"):
+        assert title in result.stdout
+    doc = json.loads((out / "bench_ik.json").read_text())
+    assert [r["operations"] for r in doc["table3"]] == [1, 10, 100]
+    assert [r["paper_time_s"] for r in doc["table3"]] == [0.00047, 0.0045, 0.048]
+    table4 = {r["solver"]: r for r in doc["table4"]}
+    assert not table4["fabrik-paper"]["converged"] and table4["dls"]["converged"]
+    assert len(doc["records"]) == 5 * 20
+    assert all(r["within_limits"] for r in doc["records"])
+    assert {r["solver"] for r in doc["summary"]} == {"fabrik-paper", "fabrik", "dls", "ccd", "jt"}
+    for name in ("ik_error_curves.png", "ik_distributions.png"):
+        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_bench_ik_rejects_an_unknown_solver(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["bench-ik", "--solvers", "dls,newton", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2 and not (tmp_path / "x").exists()

@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
+from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
 
@@ -31,4 +32,7 @@ def warm_up() -> float:
     problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
     options = RRTOptions(0.05, 0.5, 20, (-0.3, -0.3, -0.3), (0.3, 0.3, 0.3))
     plan_rrt(problem, options, np.random.default_rng(0))
+    for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
+        solve_many(code, chain.dh, chain.ee, chain.limits[:, 0].copy(), chain.limits[:, 1].copy(), q,
+                   np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)  # fmt: skip
     return time.perf_counter() - t0

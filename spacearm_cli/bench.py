@@ -1,0 +1,173 @@
+"""The IK benchmark of `spacearm bench-ik`: the paper's Tables 3 and 4, and statistics over random
+reachable targets. Runners return plain records (dicts of numbers); rendering is elsewhere."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
+from spacearm_cli.core.ik.solve import solve_ik, solve_with_code, solver_code
+from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.types import Chain, FloatArray, Problem
+
+# The paper's Table 3: average runtimes of 1, 10 and 100 FABRIK operations (MATLAB, i7-4510U) [s].
+PAPER_TABLE3_S = {1: 0.00047, 10: 0.0045, 100: 0.048}
+
+
+def _median_call_s(fn: Callable[[], object], min_total_s: float = 0.05, repeats: int = 7) -> float:
+    """Median over `repeats` batches of the mean time of one call [s] (all batches take ~min_total_s)."""
+    fn()
+    t0 = time.perf_counter()
+    fn()
+    one = max(time.perf_counter() - t0, 1e-7)
+    number = max(1, int(min_total_s / repeats / one))
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def _limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
+    return np.ascontiguousarray(chain.limits[:, 0]), np.ascontiguousarray(chain.limits[:, 1])
+
+
+def table3(problem: Problem, operations: tuple[int, ...] = (1, 10, 100)) -> list[dict[str, Any]]:
+    """Time of k paper-FABRIK operations from the start towards the target (tolerance 0: all k run)."""
+    chain = problem.chain
+    lo, hi = _limits(chain)
+    rows = []
+    for k in operations:
+        errors = np.empty(k)
+
+        def run(k: int = k, errors: FloatArray = errors) -> object:
+            return fabrik_paper_solve(
+                chain.dh, chain.ee, lo, hi, problem.q_start, problem.target, k, 0.0, errors
+            )
+
+        seconds = _median_call_s(run)
+        rows.append(
+            {
+                "operations": k,
+                "time_s": seconds,
+                "time_per_operation_s": seconds / k,
+                "paper_time_s": PAPER_TABLE3_S.get(k),
+                "final_error_m": float(errors[k - 1]),
+            }
+        )
+    return rows
+
+
+def table4(problem: Problem, solvers: list[str], max_iters: int, tol: float) -> list[dict[str, Any]]:
+    """Each solver from the paper's start towards its target: iterations to `tol`, time, final error."""
+    chain = problem.chain
+    lo, hi = _limits(chain)
+    target = np.array(problem.target)  # writable, the array type the random-target runs use too
+    rows = []
+    for name in solvers:
+        result = solve_ik(chain, problem.q_start, target, name, max_iters, tol)
+        code = solver_code(name)
+        q = np.empty(chain.n_joints)
+        scratch = np.empty(max_iters)
+
+        def run(code: int = code, q: FloatArray = q, scratch: FloatArray = scratch) -> object:
+            q[:] = problem.q_start
+            return solve_with_code(
+                code, chain.dh, chain.ee, lo, hi, q, problem.target, max_iters, tol, scratch
+            )
+
+        rows.append(
+            {
+                "solver": name,
+                "converged": result.converged,
+                "iterations": result.iterations,
+                "time_s": _median_call_s(run),
+                "final_error_m": result.error,
+                "errors_m": result.errors.tolist(),
+            }
+        )
+    return rows
+
+
+def random_reachable_targets(chain: Chain, m: int, rng: np.random.Generator) -> tuple[FloatArray, FloatArray]:
+    """FK of `m` uniform random configurations within the limits (±pi where unlimited): (Q, targets)."""
+    lo = np.where(np.isfinite(chain.limits[:, 0]), chain.limits[:, 0], -np.pi)
+    hi = np.where(np.isfinite(chain.limits[:, 1]), chain.limits[:, 1], np.pi)
+    Q = rng.uniform(lo, hi, size=(m, chain.n_joints))
+    return Q, np.ascontiguousarray(joint_positions_batch(chain.dh, chain.ee, Q)[:, -1])
+
+
+def random_targets_stats(
+    problem: Problem,
+    solvers: list[str],
+    targets: FloatArray,
+    max_iters: int,
+    tol: float,
+    progress: Callable[[], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Every solver from the same start towards every target: one record per (solver, target).
+
+    Each solve is timed from Python around the compiled call, so the time includes numba's dispatch
+    (about 1 µs).
+    """
+    chain = problem.chain
+    lo, hi = _limits(chain)
+    q = np.empty(chain.n_joints)
+    scratch = np.empty(max_iters)
+    records = []
+    for name in solvers:
+        code = solver_code(name)
+        q[:] = problem.q_start
+        solve_with_code(code, chain.dh, chain.ee, lo, hi, q, targets[0], max_iters, tol, scratch)  # untimed
+        for j in range(targets.shape[0]):
+            q[:] = problem.q_start
+            t0 = time.perf_counter()
+            it, err = solve_with_code(
+                code, chain.dh, chain.ee, lo, hi, q, targets[j], max_iters, tol, scratch
+            )
+            seconds = time.perf_counter() - t0
+            within = bool(np.all((q >= chain.limits[:, 0]) & (q <= chain.limits[:, 1])))
+            records.append(
+                {
+                    "solver": name,
+                    "target": j,
+                    "converged": bool(err <= tol),
+                    "iterations": int(it),
+                    "final_error_m": float(err),
+                    "time_s": seconds,
+                    "within_limits": within,
+                }
+            )
+            if progress is not None:
+                progress()
+    return records
+
+
+def summarise(records: list[dict[str, Any]], solvers: list[str]) -> list[dict[str, Any]]:
+    """Per solver: success rate, median / p95 time and iterations (all targets), median final error."""
+    rows = []
+    for name in solvers:
+        rs = [r for r in records if r["solver"] == name]
+        t = np.array([r["time_s"] for r in rs])
+        it = np.array([r["iterations"] for r in rs], dtype=np.float64)
+        rows.append(
+            {
+                "solver": name,
+                "targets": len(rs),
+                "success_rate": float(np.mean([r["converged"] for r in rs])),
+                "median_time_s": float(np.median(t)),
+                "p95_time_s": float(np.percentile(t, 95)),
+                "median_iterations": float(np.median(it)),
+                "p95_iterations": float(np.percentile(it, 95)),
+                "median_final_error_m": float(np.median([r["final_error_m"] for r in rs])),
+                "all_within_limits": all(r["within_limits"] for r in rs),
+            }
+        )
+    return rows

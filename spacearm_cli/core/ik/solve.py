@@ -1,0 +1,122 @@
+"""One interface for every IK solver: chain, start, target, budget, tolerance -> `IKResult`.
+
+Solvers (SPEC §3): ``fabrik-paper`` (the paper's operation, the reproducible baseline), ``fabrik``
+(a FABRIK-family solver that converges), ``dls`` (damped least squares), ``ccd`` (cyclic coordinate
+descent) and ``jt`` (Jacobian transpose). One iteration is one FABRIK operation, one CCD sweep or one
+Jacobian update. Every solver clamps each joint to its limits whenever it moves it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.ik.ccd import ccd_solve_into
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
+from spacearm_cli.core.ik.fabrik import fabrik_solve_into
+from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
+from spacearm_cli.core.ik.jt import jt_solve_into
+from spacearm_cli.core.types import Chain, FloatArray
+
+SOLVERS = ("fabrik-paper", "fabrik", "dls", "ccd", "jt")
+_CODES = {name: i for i, name in enumerate(SOLVERS)}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class IKResult:
+    """Outcome of one solve.
+
+    Attributes:
+        q: (N,) final joint angles [rad], within the limits.
+        iterations: iterations used (0 if the start already met the tolerance).
+        error: final |p_E − target| [m].
+        converged: error <= tolerance.
+        errors: (iterations,) error after each iteration [m].
+    """
+
+    q: FloatArray
+    iterations: int
+    error: float
+    converged: bool
+    errors: FloatArray
+
+
+@njit(cache=True)
+def solve_with_code(
+    code: int,
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    q: FloatArray,
+    target: FloatArray,
+    max_iters: int,
+    tol: float,
+    errors_out: FloatArray,
+) -> tuple[int, float]:
+    """Run solver `code` (index into SOLVERS) in place on `q`; returns (iterations, final error [m])."""
+    if code == 0:
+        q_new, it, err = fabrik_paper_solve(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
+        q[:] = q_new
+        return it, err
+    if code == 1:
+        return fabrik_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
+    if code == 2:
+        return dls_solve_into(
+            dh, ee, lo, hi, q, target, max_iters, tol, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors_out
+        )
+    if code == 3:
+        return ccd_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
+    return jt_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, DEFAULT_MAX_ERROR_STEP, errors_out)
+
+
+@njit(cache=True)
+def solve_many(
+    code: int,
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    q0: FloatArray,
+    targets: FloatArray,
+    max_iters: int,
+    tol: float,
+) -> tuple[np.ndarray, FloatArray]:
+    """Solve towards each of `targets` (M, 3) from the same start `q0`, in one compiled loop.
+
+    Returns (iterations (M,), final errors (M,) [m]).
+    """
+    m = targets.shape[0]
+    iters = np.empty(m, dtype=np.int64)
+    errs = np.empty(m)
+    q = np.empty(q0.shape[0])
+    scratch = np.empty(max(max_iters, 1))
+    for j in range(m):
+        q[:] = q0
+        iters[j], errs[j] = solve_with_code(code, dh, ee, lo, hi, q, targets[j], max_iters, tol, scratch)
+    return iters, errs
+
+
+def solver_code(name: str) -> int:
+    """Index of a solver name; raises ValueError listing the valid names."""
+    try:
+        return _CODES[name]
+    except KeyError:
+        raise ValueError(f"unknown IK solver {name!r}; choose from {', '.join(SOLVERS)}") from None
+
+
+def solve_ik(
+    chain: Chain, q0: FloatArray, target: FloatArray, solver: str, max_iters: int, tol: float
+) -> IKResult:
+    """Run `solver` from `q0` (N,) [rad] towards `target` (3,) [m] for at most `max_iters` iterations."""
+    code = solver_code(solver)
+    q = np.array(q0, dtype=np.float64)
+    errors = np.empty(max(max_iters, 1))
+    lo = np.ascontiguousarray(chain.limits[:, 0])
+    hi = np.ascontiguousarray(chain.limits[:, 1])
+    iterations, error = solve_with_code(
+        code, chain.dh, chain.ee, lo, hi, q, np.asarray(target, dtype=np.float64), max_iters, tol, errors
+    )
+    return IKResult(q, int(iterations), float(error), bool(error <= tol), errors[:iterations].copy())
