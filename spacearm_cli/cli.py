@@ -159,9 +159,9 @@ def plan(
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
         _warm_up()
-    from spacearm_cli.runner import run_plan
+        from spacearm_cli.runner import run_plan
 
-    ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console)
+        ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console)
     raise typer.Exit(0 if ok else 1)
 
 
@@ -247,21 +247,22 @@ def compare(
         records = compare_runs(problem, settings, seed_list, progress)
     summary = compare_summary(records)
     title = f"{s.name}: {seeds} seeds per setting, tolerance {problem.tolerance:g} m"
-    write_json_atomic(
-        out_dir / "compare.json",
-        {
-            "schema_version": 1,
-            "scenario": {"name": s.name, "sha256": loaded.sha256},
-            "tolerance_m": problem.tolerance,
-            "seeds": seed_list,
-            "summary": summary,
-            "records": records,
-        },
-    )
-    from spacearm_cli.plotting import compare_figure
+    with _user_errors():
+        write_json_atomic(
+            out_dir / "compare.json",
+            {
+                "schema_version": 1,
+                "scenario": {"name": s.name, "sha256": loaded.sha256},
+                "tolerance_m": problem.tolerance,
+                "seeds": seed_list,
+                "summary": summary,
+                "records": records,
+            },
+        )
+        from spacearm_cli.plotting import compare_figure
 
-    labels = {(o.goal_bias, o.goal_connect): setting_label(o.goal_bias, o.goal_connect) for o in settings}
-    compare_figure(records, labels, out_dir / "compare.png", title)  # type: ignore[arg-type]
+        labels = {(o.goal_bias, o.goal_connect): setting_label(o.goal_bias, o.goal_connect) for o in settings}
+        compare_figure(records, labels, out_dir / "compare.png", title)  # type: ignore[arg-type]
     console.print(compare_table(summary, title))
     console.print(f"wrote {out_dir / 'compare.json'} and {out_dir / 'compare.png'}")
 
@@ -331,10 +332,11 @@ def bench_ik(
         "summary": bench.summarise(records, names),
         "records": records,
     }
-    write_json_atomic(out_dir / "bench_ik.json", doc)
-    from spacearm_cli.plotting import bench_figures
+    with _user_errors():
+        write_json_atomic(out_dir / "bench_ik.json", doc)
+        from spacearm_cli.plotting import bench_figures
 
-    figures = bench_figures(doc, out_dir)
+        figures = bench_figures(doc, out_dir)
     for table in bench_tables(doc):
         console.print(table)
     console.print(f"wrote {out_dir / 'bench_ik.json'}, " + ", ".join(str(f) for f in figures))

@@ -23,3 +23,10 @@ class ScenarioError(SpacearmError):
         where = self.path if self.line is None else f"{self.path}:{self.line}"
         what = f"{self.field}: " if self.field else ""
         return f"{where}: {what}{self.message}"
+
+
+class OutputError(SpacearmError):
+    """An output file or folder that cannot be written (exit code 2, like bad input)."""
+
+    def __init__(self, path: Path | str, reason: str) -> None:
+        super().__init__(f"cannot write {path}: {reason}")

@@ -11,6 +11,7 @@ import numpy as np
 
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
+from spacearm_cli.errors import OutputError
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -29,8 +30,12 @@ def _pyplot():  # type: ignore[no-untyped-def]
 
 def save_figure(fig: Figure, path: Path) -> None:
     """Write `fig` as PNG atomically: a temporary file in the same folder, then a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    except OSError as exc:
+        _pyplot().close(fig)
+        raise OutputError(path, exc.strerror or str(exc)) from None
     os.close(fd)
     try:
         fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
@@ -214,7 +219,9 @@ def compare_figure(records: list[dict[str, object]], labels: dict[tuple[float, b
         ax.set_xticks(range(1, len(keys) + 1), [labels[k].replace(", ", "\n") for k in keys], fontsize=8)
         ax.set_title(name)
         ax.grid(alpha=0.3, axis="y")
-        if key in ("tree_nodes", "iterations"):
+        if not any(data):
+            ax.text(0.5, 0.5, "no successful run", transform=ax.transAxes, ha="center", color="gray")
+        elif key in ("tree_nodes", "iterations"):
             ax.set_yscale("log")
     fig.suptitle(title)
     fig.tight_layout()

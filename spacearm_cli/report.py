@@ -17,16 +17,25 @@ from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, reach
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 from spacearm_cli.core.verify import Verification
+from spacearm_cli.errors import OutputError
 from spacearm_cli.scenario import LoadedScenario
 
 console = Console()
 err_console = Console(stderr=True)
 
 
+def finite_or_none(x: float | None) -> float | None:
+    """JSON has no infinity: a clearance of +inf (no obstacles) is written as null."""
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write `data` as JSON: a temporary file in the same folder, then a rename, so no half file is left."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             json.dump(data, fh, indent=1, allow_nan=False)
@@ -130,7 +139,9 @@ def path_document(
             "path_nodes": len(result.path),
             "ee_path_length_m": ee_len,
             "joint_path_length_rad": q_len,
-            "min_clearance_m": verification.min_clearance if verification is not None else None,
+            "min_clearance_m": finite_or_none(verification.min_clearance)
+            if verification is not None
+            else None,
             "final_distance_m": float(np.linalg.norm(P[-1, -1] - problem.target)) if len(P) else None,
             "best_distance_m": result.best_distance,
             "rejected": result.rejected,

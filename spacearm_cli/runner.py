@@ -14,7 +14,7 @@ from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
 from spacearm_cli.core.verify import Verification, verify_path
-from spacearm_cli.report import err_console, path_document, write_json_atomic
+from spacearm_cli.report import err_console, finite_or_none, path_document, write_json_atomic
 from spacearm_cli.scenario import LoadedScenario
 
 
@@ -54,7 +54,11 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
         table.add_row("path nodes", f"{st['path_nodes']}")
         table.add_row("end-effector path", f"{st['ee_path_length_m']:.3f} m (node to node)")
         table.add_row("joint-space path", f"{st['joint_path_length_rad']:.3f} rad")
-        table.add_row("min clearance", f"{st['min_clearance_m']:.4f} m along the continuous path")
+        clearance = st["min_clearance_m"]
+        table.add_row(
+            "min clearance",
+            "no obstacles" if clearance is None else f"{clearance:.4f} m along the continuous path",
+        )
         table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
         table.add_row(
             "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
@@ -117,7 +121,9 @@ def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, An
         "path_nodes": len(result.path) if ok else None,
         "planning_s": result.planning_s,
         "ee_path_length_m": ee_len,
-        "min_clearance_m": verification.min_clearance if ok and verification is not None else None,
+        "min_clearance_m": finite_or_none(verification.min_clearance)
+        if ok and verification is not None
+        else None,
         "best_distance_m": result.best_distance,
     }
 

@@ -120,7 +120,7 @@ class Planner(_Model):
     ik_operations: Annotated[int, Field(strict=True, gt=0)] = Field(
         1, description="FABRIK operations per node"
     )
-    clearance_margin: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] = Field(
+    clearance_margin: Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)] = Field(
         1e-4, description="an edge whose clearance falls to this [m] or below is rejected"
     )
     goal_connect: Annotated[bool, Field(strict=True)] = Field(
@@ -338,6 +338,13 @@ def _check_semantics(loaded: LoadedScenario) -> None:
             ("start", "joints"),
             f"start configuration collides: link {link + 1} with obstacle {obstacle + 1}, "
             f"penetration {-c:.4f} m",
+        )
+    margin = s.planner.clearance_margin
+    if c <= margin:
+        fail(
+            ("start", "joints"),
+            f"start configuration is {c:.2e} m from obstacle {obstacle + 1} (link {link + 1}), within "
+            f"planner.clearance_margin = {margin:g} m, so no motion from it could be certified",
         )
     for j, ob in enumerate(problem.obstacles):
         gap = float(np.linalg.norm(problem.target - ob[:3]))

@@ -193,3 +193,52 @@ def test_bench_ik_tables_json_and_figures(tmp_path: Path) -> None:
 def test_bench_ik_rejects_an_unknown_solver(tmp_path: Path) -> None:
     result = runner.invoke(app, ["bench-ik", "--solvers", "dls,newton", "--out", str(tmp_path / "x")])
     assert result.exit_code == 2 and not (tmp_path / "x").exists()
+
+
+def _without_obstacles(tmp_path: Path) -> Path:
+    text = CASE2.read_text()
+    start = text.index("obstacles:")
+    end = text.index("planner:")
+    path = tmp_path / "free.yaml"
+    path.write_text(text[:start] + "obstacles: []\n" + text[end:])
+    return path
+
+
+def test_plan_and_compare_without_obstacles(tmp_path: Path) -> None:
+    scenario = _without_obstacles(tmp_path)
+    out = tmp_path / "p"
+    result = runner.invoke(app, ["plan", str(scenario), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "path.json").read_text())
+    assert doc["success"] and doc["stats"]["min_clearance_m"] is None  # +inf is written as null
+    assert "no obstacles" in result.stdout
+    result = runner.invoke(app, ["compare", str(scenario), "--seeds", "2", "--out", str(tmp_path / "c")])
+    assert result.exit_code == 0, result.output
+
+
+def test_compare_when_every_run_fails(tmp_path: Path) -> None:
+    out = tmp_path / "c"
+    args = [
+        "compare",
+        str(CASE2),
+        "--seeds",
+        "2",
+        "--max-iterations",
+        "20",
+        "--no-goal-connect",
+        "--out",
+        str(out),
+    ]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "compare.json").read_text())
+    assert all(row["successes"] == 0 and row["tree_nodes"] is None for row in doc["summary"])
+    assert (out / "compare.png").exists()
+
+
+def test_unwritable_output_is_one_line_exit_2(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    result = runner.invoke(app, ["plan", str(CASE2), "--out", str(blocker / "sub"), "--no-plots"])
+    assert result.exit_code == 2
+    assert "cannot write" in result.stderr and "Traceback" not in result.output

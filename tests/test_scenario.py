@@ -171,6 +171,22 @@ BAD: list[tuple[str, Callable[[str], str], str, str, int | None]] = [
         None,
     ),
     (
+        "start-within-margin",
+        lambda t: _edit(
+            t, "{center: [-0.5, 1.5, 0.3], radius: 0.1}", "{center: [-0.5, 1.5, 0.3204], radius: 0.1}"
+        ),
+        "start.joints",
+        "within planner.clearance_margin",
+        None,
+    ),
+    (
+        "margin-zero",
+        lambda t: _edit(t, "max_iterations: 20000", "max_iterations: 20000\n  clearance_margin: 0"),
+        "planner.clearance_margin",
+        "greater than 0",
+        None,
+    ),
+    (
         "target-in-obstacle",
         lambda t: _edit(
             t, "{center: [-0.2, 0.6, 0.0], radius: 0.1}", "{center: [-0.25, 0.3, 0.7], radius: 0.1}"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -158,6 +158,7 @@ def test_random_arms_and_scenes_every_returned_path_verifies(data: st.DataObject
         options_for(problem, goal_bias=0.05, max_iterations=3000),
         np.random.default_rng(data.draw(st.integers(0, 9))),
     )
+    event(result.status.name)
     if result.status is Status.EXACT_SOLUTION:
         Q = result.tree_q[result.path]
         v = verify_path(problem, Q, joint_positions_batch(chain.dh, chain.ee, Q))
