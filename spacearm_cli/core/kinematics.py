@@ -18,11 +18,11 @@ from numba import njit
 from spacearm_cli.core.types import Chain, FloatArray
 
 
-@njit(cache=True, fastmath=False)
-def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, theta: float) -> None:
-    """In place: ``[R p] <- [R p] · RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``."""
-    ca = np.cos(alpha)
-    sa = np.sin(alpha)
+@njit(cache=True)
+def step_frame_cs(
+    R: FloatArray, p: FloatArray, a: float, ca: float, sa: float, d: float, theta: float
+) -> None:
+    """In place: ``[R p] <- [R p] · RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``, given cos/sin(alpha)."""
     ct = np.cos(theta)
     st = np.sin(theta)
     # Translation of the step, in the parent frame: (a, -d sin(alpha), d cos(alpha)).
@@ -38,6 +38,12 @@ def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, 
         R[r, 0] = r0 * ct + r1 * st * ca + r2 * st * sa
         R[r, 1] = -r0 * st + r1 * ct * ca + r2 * ct * sa
         R[r, 2] = -r1 * sa + r2 * ca
+
+
+@njit(cache=True)
+def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, theta: float) -> None:
+    """In place: ``[R p] <- [R p] · RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``."""
+    step_frame_cs(R, p, a, np.cos(alpha), np.sin(alpha), d, theta)
 
 
 @njit(cache=True)

@@ -67,7 +67,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
-from spacearm_cli.core.kinematics import link_lengths
+from spacearm_cli.core.kinematics import link_lengths, step_frame_cs
 from spacearm_cli.core.types import FloatArray
 
 # Weight of the end-effector (aimed at the target) against 1 for each joint origin in the backward stage.
@@ -77,27 +77,6 @@ APPROACH_SWEEPS = 2
 # As in fabrik_paper: a point whose in-plane distance from a joint axis is at most _EPS_REL · S [m]
 # (S = |p_1| + the summed link lengths) lies on the axis, and its in-plane direction is rounding noise.
 _EPS_REL = 1e-6
-
-
-@njit(cache=True)
-def _step(R: FloatArray, p: FloatArray, a: float, ca: float, sa: float, d: float, theta: float) -> None:
-    """`kinematics._step_frame` with cos/sin(alpha) given: ``[R p] <- [R p] · RotX TransX RotZ TransZ``.
-
-    Same arithmetic in the same order, so positions agree bit for bit with `joint_positions_into`.
-    """
-    ct = np.cos(theta)
-    st = np.sin(theta)
-    tx = a
-    ty = -d * sa
-    tz = d * ca
-    for r in range(3):
-        r0 = R[r, 0]
-        r1 = R[r, 1]
-        r2 = R[r, 2]
-        p[r] += r0 * tx + r1 * ty + r2 * tz
-        R[r, 0] = r0 * ct + r1 * st * ca + r2 * st * sa
-        R[r, 1] = -r0 * st + r1 * ct * ca + r2 * ct * sa
-        R[r, 2] = -r1 * sa + r2 * ca
 
 
 @njit(cache=True)
@@ -124,11 +103,11 @@ def _positions_into(
     n = dh.shape[0]
     _base_frame(R, o)
     for i in range(n):
-        _step(R, o, dh[i, 0], cs[i, 0], cs[i, 1], dh[i, 2], dh[i, 3] + q[i])
+        step_frame_cs(R, o, dh[i, 0], cs[i, 0], cs[i, 1], dh[i, 2], dh[i, 3] + q[i])
         pts[i, 0] = o[0]
         pts[i, 1] = o[1]
         pts[i, 2] = o[2]
-    _step(R, o, ee[0], cs[n, 0], cs[n, 1], ee[2], ee[3])
+    step_frame_cs(R, o, ee[0], cs[n, 0], cs[n, 1], ee[2], ee[3])
     pts[n, 0] = o[0]
     pts[n, 1] = o[1]
     pts[n, 2] = o[2]
@@ -139,7 +118,7 @@ def _joint_frame(
     dh: FloatArray, cs: FloatArray, q: FloatArray, i: int, R: FloatArray, o: FloatArray, z: FloatArray
 ) -> None:
     """In place: frame i-1 (R, o) -> frame i at the current q_i; z (3,) <- its axis (base frame)."""
-    _step(R, o, dh[i, 0], cs[i, 0], cs[i, 1], dh[i, 2], dh[i, 3] + q[i])
+    step_frame_cs(R, o, dh[i, 0], cs[i, 0], cs[i, 1], dh[i, 2], dh[i, 3] + q[i])
     z[0] = R[0, 2]
     z[1] = R[1, 2]
     z[2] = R[2, 2]
