@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
+from spacearm_cli.core.floating_base import integrate_edge, slender_link_mass_properties
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
@@ -35,4 +36,7 @@ def warm_up() -> float:
     for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
         solve_many(code, chain.dh, chain.ee, chain.limits[:, 0].copy(), chain.limits[:, 1].copy(), q,
                    np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)  # fmt: skip
+    mass = slender_link_mass_properties(chain.dh, chain.ee, base_mass=100.0, base_com=np.zeros(3),
+                                        base_inertia=np.eye(3))  # fmt: skip
+    integrate_edge(chain.dh, chain.ee, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
     return time.perf_counter() - t0
