@@ -145,6 +145,8 @@ def path_document(
             "final_distance_m": float(np.linalg.norm(P[-1, -1] - problem.target)) if len(P) else None,
             "best_distance_m": result.best_distance,
             "rejected": result.rejected,
+            "edge_check_steps": result.edge_check_steps,
+            "goal_connection_attempts": result.goal_connection_attempts,
         },
         "verification": None
         if verification is None

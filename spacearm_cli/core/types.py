@@ -146,7 +146,9 @@ class PlanResult:
         tree_parent: (K,) parent index, -1 for the root.
         path: (P,) node indices from the start to the node that met the tolerance; empty on failure.
         best_distance: smallest distance from a node to the target [m].
-        rejected: counts of rejected extensions by reason.
+        rejected: counts of rejected extensions by reason (collision, joint_limits, no_progress).
+        edge_check_steps: configurations the certified edge checks evaluated, in all.
+        goal_connection_attempts: converging solves tried towards the target.
         planning_s: wall-clock planning time [s] (the only non-deterministic field).
     """
 
@@ -158,4 +160,6 @@ class PlanResult:
     path: NDArray[np.int64]
     best_distance: float
     rejected: dict[str, int]
+    edge_check_steps: int
+    goal_connection_attempts: int
     planning_s: float

@@ -82,9 +82,7 @@ def test_iteration_budget_is_exact_and_reported() -> None:
     assert result.status is Status.ITERATION_LIMIT
     assert result.iterations == 3000
     assert len(result.path) == 0
-    assert result.tree_ee.shape[0] == 1 + 3000 - sum(
-        v for k, v in result.rejected.items() if k != "edge_check_steps"
-    )
+    assert result.tree_ee.shape[0] == 1 + 3000 - sum(result.rejected.values())
 
 
 def test_time_limit_fires_and_says_so() -> None:
@@ -103,7 +101,7 @@ def test_paper_exact_algorithm_reaches_a_loose_tolerance() -> None:
     results = [plan_rrt(problem, options, np.random.default_rng(s)) for s in range(10)]
     assert sum(r.status is Status.EXACT_SOLUTION for r in results) >= 4
     for r in results:
-        assert r.rejected["goal_connection_attempts"] == 0
+        assert r.goal_connection_attempts == 0
 
 
 def test_goal_connection_ends_at_the_target() -> None:

@@ -276,8 +276,6 @@ def plan_rrt(
             node = int(tree_parent[node])
         path = np.array(chain_back[::-1], dtype=np.int64)
     rejected = {name: int(counters[slot]) for slot, name in _REJECTION_NAMES.items()}
-    rejected["edge_check_steps"] = int(counters[EDGE_STEPS])
-    rejected["goal_connection_attempts"] = int(counters[CONNECTS])
     return PlanResult(
         status=status,
         iterations=int(counters[ITERATIONS]),
@@ -287,5 +285,7 @@ def plan_rrt(
         path=path,
         best_distance=float(best[0]),
         rejected=rejected,
+        edge_check_steps=int(counters[EDGE_STEPS]),
+        goal_connection_attempts=int(counters[CONNECTS]),
         planning_s=planning_s,
     )
