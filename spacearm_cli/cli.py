@@ -146,10 +146,11 @@ def plan(
 ) -> None:
     """Plan with the paper's RRT + FABRIK; write path.json and Figures 9-12 (exit 1 if no path is found)."""
     from spacearm_cli.report import console
-    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, require_fixed_base, rrt_options
 
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        require_fixed_base(loaded)
         problem = loaded.to_problem()
         s = loaded.scenario
         options = rrt_options(
@@ -222,11 +223,12 @@ def compare(
         write_json_atomic,
     )
     from spacearm_cli.runner import compare_runs
-    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, require_fixed_base, rrt_options
 
     biases = _floats(goal_bias, "--goal-bias")
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        require_fixed_base(loaded)
         problem = loaded.to_problem()
         if tolerance is not None:
             problem = dataclasses.replace(problem, tolerance=tolerance)

@@ -73,6 +73,16 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
         table.add_row("start clearance", "no obstacles")
     table.add_row("target", f"{_vec(problem.target)}, tolerance {problem.tolerance:g} m")
     table.add_row("target from joint 1", f"{target_dist:.3f} m")
+    mass = problem.mass
+    if mass is None:
+        table.add_row("base", "fixed (the paper's simplification)")
+    else:
+        arm = float(np.sum(mass.link_masses))
+        table.add_row(
+            "base",
+            f"free-floating: spacecraft {mass.base_mass:g} kg, arm {arm:.1f} kg "
+            f"({100 * arm / mass.base_mass:.1f} % of the spacecraft)",
+        )
     table.add_row("sha256", loaded.sha256[:16] + "…")
     return table
 

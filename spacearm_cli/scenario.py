@@ -16,9 +16,10 @@ from typing import Annotated, Any, Literal, get_args
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.core.floating_base import MassProperties, slender_link_mass_properties
 from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.planning.rrt import default_sampling_box
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
@@ -135,7 +136,51 @@ class Planner(_Model):
 
 
 class FixedBase(_Model):
+    """The paper's simplification: the spacecraft does not move."""
+
     type: Literal["fixed"] = "fixed"
+
+
+def _symmetric_positive_definite(rows: list[list[float]]) -> list[list[float]]:
+    m = np.asarray(rows, dtype=np.float64)
+    if not np.allclose(m, m.T, rtol=1e-9, atol=1e-12):
+        raise ValueError(f"inertia must be symmetric, got {rows}")
+    if np.linalg.eigvalsh(m).min() <= 0.0:
+        raise ValueError(
+            f"inertia must be positive definite, got eigenvalues {np.linalg.eigvalsh(m).round(6).tolist()}"
+        )
+    return rows
+
+
+Inertia = Annotated[
+    list[Vec3], Field(min_length=3, max_length=3), AfterValidator(_symmetric_positive_definite)
+]
+
+
+class Body(_Model):
+    """A rigid body's mass [kg], centre of mass [m] and inertia about it [kg m²], in its own frame."""
+
+    mass: Positive
+    com: Vec3 = Field(description="centre of mass [m]: spacecraft in the base frame, link i in DH frame i")
+    inertia: Inertia = Field(
+        description="3x3 inertia about the centre of mass [kg m²], symmetric positive definite"
+    )
+
+
+class SlenderLinks(_Model):
+    """Every link a uniform solid cylinder along its segment (mass = density x length, CoM mid-link)."""
+
+    model: Literal["slender"]
+    linear_density: Positive = Field(20.0, description="[kg/m]")
+    radius: Positive = Field(0.05, description="cylinder radius [m]")
+
+
+class FreeFloatingBase(_Model):
+    """Free-floating spacecraft (SPEC §5): its motion follows from zero total momentum (Eq. 5-7)."""
+
+    type: Literal["free_floating"]
+    spacecraft: Body
+    links: list[Body] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
 
 
 class Scenario(_Model):
@@ -149,7 +194,7 @@ class Scenario(_Model):
     goal: Goal
     obstacles: list[Obstacle] = Field(default_factory=list)
     planner: Planner = Field(default_factory=Planner)
-    base: FixedBase = Field(default_factory=FixedBase)
+    base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -256,6 +301,11 @@ def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
         return loc, "missing required field"
     if kind in ("too_short", "too_long") and loc == ("arm", "joints"):
         return loc, "the arm has no joints: give at least one DH row"
+    if kind == "union_tag_invalid":
+        ctx = error.get("ctx", {})
+        return (*loc, "type"), f"unknown type {ctx.get('tag')!r}; choose from {ctx.get('expected_tags')}"
+    if kind == "value_error":
+        return loc, str(error["msg"]).removeprefix("Value error, ")
     if kind == "finite_number":
         return loc, f"must be a finite number, got {error['input']!r}"
     if kind == "literal_error" and loc == ("schema_version",):
@@ -321,6 +371,8 @@ def _check_semantics(loaded: LoadedScenario) -> None:
     n = len(s.arm.joints)
     if isinstance(s.arm.link_radius, list) and len(s.arm.link_radius) != n:
         fail(("arm", "link_radius"), f"expected {n} radii (one per link), got {len(s.arm.link_radius)}")
+    if isinstance(s.base, FreeFloatingBase) and isinstance(s.base.links, list) and len(s.base.links) != n:
+        fail(("base", "links"), f"expected {n} link bodies (one per joint), got {len(s.base.links)}")
     if len(s.start.joints) != n:
         fail(("start", "joints"), f"expected {n} angles (one per joint), got {len(s.start.joints)}")
     for i, (row, q) in enumerate(zip(s.arm.joints, s.start.joints, strict=True)):
@@ -375,14 +427,52 @@ def to_problem(s: Scenario) -> Problem:
     radii = np.asarray(radius, dtype=np.float64) if isinstance(radius, list) else np.full(n, radius)
     limits = np.array([np.radians(r.limits) if r.limits is not None else [-np.inf, np.inf] for r in rows])
     obstacles = np.array([[*o.center, o.radius] for o in s.obstacles], dtype=np.float64).reshape(-1, 4)
+    chain = Chain(dh, ee, radii, limits)
     return Problem(
-        chain=Chain(dh, ee, radii, limits),
+        chain=chain,
         q_start=np.radians(np.asarray(s.start.joints, dtype=np.float64)),
         target=np.asarray(s.goal.position, dtype=np.float64),
         tolerance=s.goal.tolerance,
         obstacles=obstacles,
         name=s.name,
+        mass=_mass_properties(s.base, chain) if isinstance(s.base, FreeFloatingBase) else None,
     )
+
+
+def _mass_properties(base: FreeFloatingBase, chain: Chain) -> MassProperties:
+    """Core `MassProperties` of a free-floating base (validated: positive masses, SPD inertias)."""
+    sc = base.spacecraft
+    if isinstance(base.links, SlenderLinks):
+        return slender_link_mass_properties(
+            chain.dh,
+            chain.ee,
+            base_mass=sc.mass,
+            base_com=np.array(sc.com),
+            base_inertia=np.array(sc.inertia),
+            linear_density=base.links.linear_density,
+            radius=base.links.radius,
+        )
+    return MassProperties(
+        sc.mass,
+        np.array(sc.com),
+        np.array(sc.inertia),
+        np.array([b.mass for b in base.links]),
+        np.array([b.com for b in base.links]),
+        np.array([b.inertia for b in base.links]),
+    )
+
+
+def require_fixed_base(loaded: LoadedScenario) -> None:
+    """The planners do not move the base yet: refuse a free-floating scenario with one clear line."""
+    if isinstance(loaded.scenario.base, FreeFloatingBase):
+        loc: Loc = ("base", "type")
+        raise ScenarioError(
+            loaded.path,
+            "planning with a free-floating base is not implemented yet (validate, show and bench-ik accept "
+            "it); use type: fixed to plan",
+            _dotted(loc),
+            _line_of(loaded.lines, loc),
+        )
 
 
 def rrt_options(

@@ -288,3 +288,53 @@ def test_error_names_the_yaml_line_of_the_field(tmp_path: Path) -> None:
 def test_missing_file_exits_2(tmp_path: Path) -> None:
     result = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")])
     assert result.exit_code == 2
+
+
+FREE_FLOATING = ROOT / "scenarios" / "xie2020_free_floating.yaml"
+
+
+def test_free_floating_scenario_holds_the_documented_mass_properties() -> None:
+    from spacearm_cli.core.floating_base import plausible_paper_mass_properties
+
+    mass = load_scenario(FREE_FLOATING).to_problem().mass
+    expected = plausible_paper_mass_properties()
+    assert mass is not None and mass.base_mass == expected.base_mass
+    np.testing.assert_allclose(mass.base_inertia, expected.base_inertia, rtol=1e-6)
+    np.testing.assert_allclose(mass.link_masses, [8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0], atol=1e-12)
+    np.testing.assert_allclose(mass.link_coms, expected.link_coms, atol=1e-15)
+    np.testing.assert_allclose(mass.link_inertias, expected.link_inertias, atol=1e-15)
+    assert load_scenario(CASE2).to_problem().mass is None
+
+
+FF_BASE = FREE_FLOATING.read_text()
+FF_BAD: list[tuple[str, str, str, str, str]] = [
+    ("negative-mass", "    mass: 1000.0 ", "    mass: -5 ", "base.spacecraft.mass", "greater than 0"),
+    ("asymmetric", "[[666.667, 0, 0], [0, 666.667, 0]", "[[666.667, 1, 0], [0, 666.667, 0]",
+     "base.spacecraft.inertia", "must be symmetric"),
+    ("not-pd", "[[666.667, 0, 0], [0, 666.667, 0], [0, 0, 666.667]]", "[[1, 0, 0], [0, 1, 0], [0, 0, -1]]",
+     "base.spacecraft.inertia", "positive definite"),
+    ("unknown-type", "  type: free_floating", "  type: wobbly", "base.type", "unknown type 'wobbly'"),
+    ("link-count", "  links: {model: slender, linear_density: 20.0, radius: 0.05}",
+     "  links: [{mass: 1, com: [0, 0, 0], inertia: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}]",
+     "base.links", "expected 7 link bodies (one per joint), got 1"),
+    ("unknown-link-field", "linear_density: 20.0, radius", "density: 3, radius", "base.links.density",
+     "unknown field"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("case", "old", "new", "field", "fragment"), FF_BAD, ids=[b[0] for b in FF_BAD])
+def test_free_floating_bad_input(
+    tmp_path: Path, case: str, old: str, new: str, field: str, fragment: str
+) -> None:
+    path = tmp_path / "ff.yaml"
+    path.write_text(_edit(FF_BASE, old, new))
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2
+    (message,) = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert f": {field}: " in message and fragment in message
+
+
+def test_plan_refuses_a_free_floating_base_in_one_line(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["plan", str(FREE_FLOATING), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2 and not (tmp_path / "o").exists()
+    assert ": base.type: planning with a free-floating base is not implemented yet" in result.stderr

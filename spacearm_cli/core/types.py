@@ -8,9 +8,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from spacearm_cli.core.floating_base import MassProperties
 
 FloatArray = NDArray[np.float64]
 
@@ -74,6 +78,7 @@ class Problem:
         tolerance: the paper's Step 7 "error" [m]: success when |p_E - p_Ed| <= tolerance.
         obstacles: (M, 4) spheres ``[x, y, z, r]`` [m].
         name: the scenario's name, for reports.
+        mass: mass properties of a free-floating base (spacecraft and links); None for a fixed base.
     """
 
     chain: Chain
@@ -82,6 +87,7 @@ class Problem:
     tolerance: float
     obstacles: FloatArray
     name: str = field(default="")
+    mass: MassProperties | None = None
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
