@@ -297,7 +297,7 @@ def test_free_floating_scenario_holds_the_documented_mass_properties() -> None:
     from spacearm_cli.core.floating_base import plausible_paper_mass_properties
 
     mass = load_scenario(FREE_FLOATING).to_problem().mass
-    expected = plausible_paper_mass_properties()
+    expected = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     assert mass is not None and mass.base_mass == expected.base_mass
     np.testing.assert_allclose(mass.base_inertia, expected.base_inertia, rtol=1e-6)
     np.testing.assert_allclose(mass.link_masses, [8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0], atol=1e-12)

@@ -546,9 +546,7 @@ def slender_link_mass_properties(
     return MassProperties(base_mass, base_com, base_inertia, m, coms, inertias)
 
 
-def plausible_paper_mass_properties(
-    dh: FloatArray | None = None, ee: FloatArray | None = None
-) -> MassProperties:
+def plausible_paper_mass_properties(dh: FloatArray, ee: FloatArray) -> MassProperties:
     """Documented, plausible mass properties for the paper's 7-link arm (its Table 2 is missing).
 
     - Spacecraft: 1000 kg (a small servicing spacecraft), modelled as a uniform 2 m cube, so
@@ -561,22 +559,8 @@ def plausible_paper_mass_properties(
       all, 5.6 % of the spacecraft: a typical small-servicer ratio); centre of mass at mid-link; inertia
       ``m ρ²/2`` axial and ``m (3ρ² + L²)/12`` transverse (see `slender_link_mass_properties`).
 
-    `dh`, `ee` default to the paper's Table 1 (as in tests/reference.py).
+    `dh`, `ee`: the paper's Table 1 (modified-DH rows and the end-effector row, radians).
     """
-    if dh is None or ee is None:
-        deg = np.pi / 180.0
-        dh = np.array(
-            [
-                [0.0, -90 * deg, 0.70, 0.0],
-                [0.0, 90 * deg, 0.43, 0.0],
-                [0.0, 90 * deg, 0.43, 0.0],
-                [0.38, 0.0, 0.0, 0.0],
-                [0.0, -90 * deg, 0.43, 0.0],
-                [0.0, 90 * deg, 0.43, 0.0],
-                [0.0, 90 * deg, 0.40, 0.0],
-            ]
-        )
-        ee = np.array([0.0, 90 * deg, 0.30, 0.0])
     side = 2.0  # [m], the cube's edge
     base_mass = 1000.0  # [kg]
     base_inertia = base_mass * (side**2 + side**2) / 12.0 * np.eye(3)

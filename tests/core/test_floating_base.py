@@ -178,7 +178,7 @@ def check_edge_conserves_momentum(chain, mass, q0, q1, quat0, r_b0, steps: int, 
 
 
 def test_paper_edge_conserves_momentum_and_com() -> None:
-    mass = F.plausible_paper_mass_properties()
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     worst = check_edge_conserves_momentum(paper_chain(), mass, q0, q0 + 0.3, IDENTITY, np.zeros(3), 400, 1e-9)
     assert worst["com"] < 1e-12
@@ -285,7 +285,7 @@ def test_heavy_base_tends_to_the_fixed_base(edge) -> None:
 
 
 def test_paper_heavy_base_limit() -> None:
-    mass = F.plausible_paper_mass_properties()
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     a, d = pose_change(paper_chain(), mass, q0, q0 + 0.3, IDENTITY, np.zeros(3))
     a6, d6 = pose_change(paper_chain(), heavier(mass, 1e6), q0, q0 + 0.3, IDENTITY, np.zeros(3))
@@ -321,7 +321,7 @@ def test_generalized_jacobian_matches_short_integrated_edges(edge) -> None:
 
 
 def test_rk4_converges_at_fourth_order() -> None:
-    mass = F.plausible_paper_mass_properties()
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     q1 = q0 + 1.0  # a long edge, so that the error is well above round-off
 
@@ -336,7 +336,7 @@ def test_rk4_converges_at_fourth_order() -> None:
 
 
 def test_zero_edge_keeps_the_pose() -> None:
-    mass = F.plausible_paper_mass_properties()
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     quat0 = np.array([0.5, 0.5, -0.5, 0.5])
     quats, rbs = F.integrate_edge(PAPER_DH, PAPER_EE, mass, PAPER_Q_START, PAPER_Q_START, quat0, [1, 2, 3], 3)
     np.testing.assert_allclose(quats, np.tile(quat0, (4, 1)), atol=1e-15)
@@ -345,7 +345,7 @@ def test_zero_edge_keeps_the_pose() -> None:
 
 def test_edge_is_reversible() -> None:
     # The base motion depends on the path only: going back along the same edge undoes it.
-    mass = F.plausible_paper_mass_properties()
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0, q1 = PAPER_Q_START, PAPER_Q_START + 0.3
     quats, rbs = F.integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), 100)
     back_q, back_r = F.integrate_edge(PAPER_DH, PAPER_EE, mass, q1, q0, quats[-1], rbs[-1], 100)
@@ -372,8 +372,8 @@ def test_quaternion_helpers() -> None:
 # --- the plausible paper values and validation --------------------------------------------------------
 
 
-def test_plausible_paper_mass_properties() -> None:
-    mass = F.plausible_paper_mass_properties()
+def test_plausible_paper_mass_properties(PAPER_DH, PAPER_EE) -> None:
+    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     assert mass.n_links == 7
     np.testing.assert_allclose(mass.link_masses, [8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0], rtol=1e-12)
     assert mass.total_mass == pytest.approx(1056.0)
@@ -434,7 +434,7 @@ def test_validation_errors_name_the_offender() -> None:
         F.integrate_edge(
             PAPER_DH,
             PAPER_EE,
-            F.plausible_paper_mass_properties(),
+            F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE),
             PAPER_Q_START,
             PAPER_Q_START,
             IDENTITY,
