@@ -372,7 +372,7 @@ def test_quaternion_helpers() -> None:
 # --- the plausible paper values and validation --------------------------------------------------------
 
 
-def test_plausible_paper_mass_properties(PAPER_DH, PAPER_EE) -> None:
+def test_plausible_paper_mass_properties() -> None:
     mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     assert mass.n_links == 7
     np.testing.assert_allclose(mass.link_masses, [8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0], rtol=1e-12)
