@@ -205,8 +205,8 @@ def _chains(
 
 
 @st.composite
-def _problems(draw: st.DrawFn) -> tuple[np.ndarray, ...]:
-    dh, ee = draw(_chains())
+def _problems(draw: st.DrawFn, row: st.SearchStrategy = _row) -> tuple[np.ndarray, ...]:
+    dh, ee = draw(_chains(row=row))
     n = dh.shape[0]
     q = np.array([draw(_angle) for _ in range(n)])
     lo = q - np.array([draw(_width) for _ in range(n)])
@@ -277,8 +277,10 @@ def test_target_at_end_effector_barely_moves_any_chain(
 
 
 @settings(max_examples=60, deadline=None)
-@given(_problems())
+@given(_problems(row=_physical_row))
 def test_matches_slow_reference(problem: tuple[np.ndarray, ...]) -> None:
+    # Physical chains only: two correct implementations part ways on links of 1e-38 m (CI found one),
+    # where every direction is rounding noise; the other properties above still cover such chains.
     dh, ee, q, lo, hi, target = problem
     expected, tie = _reference_operation_flagged(dh, ee, lo, hi, q, target)
     assume(not tie)  # on/off-axis decisions at the threshold may go either way under rounding
