@@ -9,7 +9,6 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core import collision as C
-from spacearm_cli.core import kinematics as K
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify import certify_edge_np
@@ -183,10 +182,19 @@ def test_edge_check_catches_tunnelling_between_free_end_points() -> None:
     assert coarse.min() > 0
 
 
-def test_paper_arm_edge_step_counts_are_small() -> None:
+def test_paper_arm_edges_agree_with_dense_sampling_in_few_steps() -> None:
+    # Small joint steps from the paper's start (2 cm from obstacle 3): the verdict matches dense sampling
+    # wherever sampling is clear-cut, and the advancement needs few configurations.
     chain = paper_chain()
-    q1 = PAPER_Q_START + np.radians([5, -5, 5, -5, 5, -5, 5])
-    status, _, _, steps = C.check_edge(chain, PAPER_OBSTACLES, PAPER_Q_START, q1)
-    assert status in (EdgeStatus.FREE, EdgeStatus.COLLISION)
-    assert steps < 1000
-    assert K.joint_positions(chain.dh, chain.ee, q1).shape == (8, 3)
+    rng = np.random.default_rng(11)
+    verdicts = []
+    for _ in range(40):
+        q1 = PAPER_Q_START + rng.normal(0.0, 0.1, 7)
+        status, _, _, steps = C.check_edge(chain, PAPER_OBSTACLES, PAPER_Q_START, q1)
+        dense = ref_dense_edge_clearance(chain, PAPER_OBSTACLES, PAPER_Q_START, q1).min()
+        if dense <= 0.0:
+            assert status is EdgeStatus.COLLISION
+        elif dense > 1e-3:
+            assert status is EdgeStatus.FREE and steps < 1000
+        verdicts.append(status)
+    assert EdgeStatus.FREE in verdicts and EdgeStatus.COLLISION in verdicts  # both kinds were exercised
