@@ -47,6 +47,12 @@ def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, 
 
 
 @njit(cache=True)
+def distance3(a: FloatArray, b: FloatArray) -> float:
+    """Euclidean distance [m] between 3-vectors `a` and `b` (e.g. an end-effector and its target)."""
+    return np.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
+
+
+@njit(cache=True)
 def joint_positions_into(dh: FloatArray, ee: FloatArray, q: FloatArray, out: FloatArray) -> None:
     """Write joint origins 1..N and the end-effector, (N+1, 3) [m], into `out`."""
     n = dh.shape[0]

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import _in_plane_norm, _rotate_points_about_axis, in_plane_signed_angle
-from spacearm_cli.core.kinematics import _step_frame, link_lengths
+from spacearm_cli.core.kinematics import _step_frame, distance3, link_lengths
 from spacearm_cli.core.types import FloatArray
 
 # A joint is skipped in a sweep when the in-plane (perpendicular to z_i) component of p_E − p_i or of
@@ -135,7 +135,7 @@ def ccd_solve_into(
     _end_effector_into(dh, ee, q, R, o, p_e)
     origin_norm = np.sqrt(dh[0, 2] ** 2 + dh[0, 0] ** 2)  # |p_1|: frame 1 is one step from the base
     eps = _EPS_REL * (origin_norm + np.sum(link_lengths(dh, ee))) + 1e-300
-    err = np.sqrt((target[0] - p_e[0]) ** 2 + (target[1] - p_e[1]) ** 2 + (target[2] - p_e[2]) ** 2)
+    err = distance3(target, p_e)
     it = 0
     while it < max_iters and err > tol:
         R[:, :] = 0.0
@@ -169,7 +169,7 @@ def ccd_solve_into(
         _step_frame(R, o, ee[0], ee[1], ee[2], ee[3])
         for r in range(3):
             p_e[r] = o[r]
-        err = np.sqrt((target[0] - p_e[0]) ** 2 + (target[1] - p_e[1]) ** 2 + (target[2] - p_e[2]) ** 2)
+        err = distance3(target, p_e)
         errors_out[it] = err
         it += 1
     return it, err

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import position_jacobian_into
+from spacearm_cli.core.kinematics import distance3, position_jacobian_into
 from spacearm_cli.core.types import FloatArray
 
 DEFAULT_DAMPING = 0.05  # λ [m]
@@ -66,7 +66,7 @@ def dls_solve_into(
     e = np.empty(3)
     y = np.empty(3)
     position_jacobian_into(dh, ee, q, z, p, J)
-    err = np.sqrt((target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2)
+    err = distance3(target, p[n])
     it = 0
     lam2 = damping * damping
     while it < max_iters and err > tol:
@@ -84,7 +84,7 @@ def dls_solve_into(
             dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
             q[k] = min(max(q[k] + dq, lo[k]), hi[k])
         position_jacobian_into(dh, ee, q, z, p, J)
-        err = np.sqrt((target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2)
+        err = distance3(target, p[n])
         errors_out[it] = err
         it += 1
     return it, err

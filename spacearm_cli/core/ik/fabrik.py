@@ -67,7 +67,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
-from spacearm_cli.core.kinematics import link_lengths, step_frame_cs
+from spacearm_cli.core.kinematics import distance3, link_lengths, step_frame_cs
 from spacearm_cli.core.types import FloatArray
 
 # Weight of the end-effector (aimed at the target) against 1 for each joint origin in the backward stage.
@@ -323,7 +323,7 @@ def fabrik_solve_tuned_into(
     _positions_into(dh, ee, cs, q, pts, R, o)
     scale = np.sqrt(pts[0, 0] ** 2 + pts[0, 1] ** 2 + pts[0, 2] ** 2) + np.sum(lengths)
     eps2 = (_EPS_REL * scale) ** 2 + 1e-300
-    err = np.sqrt((pts[n, 0] - target[0]) ** 2 + (pts[n, 1] - target[1]) ** 2 + (pts[n, 2] - target[2]) ** 2)
+    err = distance3(pts[n], target)
     it = 0
     while it < max_iters and err > tol:
         fabrik_operation_into(dh, cs, lengths, lo, hi, q, target, ee_weight, eps2, pts, pf, R, o, z, acc)
@@ -331,9 +331,7 @@ def fabrik_solve_tuned_into(
             approach_sweep_into(dh, cs, lo, hi, q, target, eps2, pts, R, o, z, acc)
         # Exact FK of the new angles: the next forward stage starts from it, and it is the reported error.
         _positions_into(dh, ee, cs, q, pts, R, o)
-        err = np.sqrt(
-            (pts[n, 0] - target[0]) ** 2 + (pts[n, 1] - target[1]) ** 2 + (pts[n, 2] - target[2]) ** 2
-        )
+        err = distance3(pts[n], target)
         errors_out[it] = err
         it += 1
     return it, err

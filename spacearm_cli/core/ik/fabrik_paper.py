@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import _step_frame, joint_positions_into, link_lengths
+from spacearm_cli.core.kinematics import _step_frame, distance3, joint_positions_into, link_lengths
 from spacearm_cli.core.types import FloatArray
 
 # A point whose in-plane distance from a joint axis is at most _EPS_REL · S [m], with S = |p_1| + the sum
@@ -260,13 +260,11 @@ def fabrik_paper_solve(
     frame = np.empty((5, 3))
     q = q0.copy()
     joint_positions_into(dh, ee, q, pts)
-    err = np.sqrt((pts[n, 0] - target[0]) ** 2 + (pts[n, 1] - target[1]) ** 2 + (pts[n, 2] - target[2]) ** 2)
+    err = distance3(pts[n], target)
     ops = 0
     while ops < max_ops and err > tol:
         fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q, target, pts, pf, frame, q)
-        err = np.sqrt(
-            (pts[n, 0] - target[0]) ** 2 + (pts[n, 1] - target[1]) ** 2 + (pts[n, 2] - target[2]) ** 2
-        )
+        err = distance3(pts[n], target)
         errors_out[ops] = err
         ops += 1
     return q, ops, err

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import position_jacobian_into
+from spacearm_cli.core.kinematics import distance3, position_jacobian_into
 from spacearm_cli.core.types import FloatArray
 
 _MAX_JOINT_STEP = 0.5  # [rad] per joint and iteration
@@ -73,7 +73,7 @@ def jt_solve_into(
     qt = np.empty(n)
     e = np.empty(3)
     position_jacobian_into(dh, ee, q, z, p, J)
-    err = np.sqrt((target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2)
+    err = distance3(target, p[n])
     it = 0
     while it < max_iters and err > tol:
         scale = 1.0 if err <= max_error_step else max_error_step / err
@@ -103,9 +103,7 @@ def jt_solve_into(
             for k in range(n):
                 qt[k] = min(max(q[k] + alpha * g[k], lo[k]), hi[k])
             position_jacobian_into(dh, ee, qt, z, p, J)
-            err_t = np.sqrt(
-                (target[0] - p[n, 0]) ** 2 + (target[1] - p[n, 1]) ** 2 + (target[2] - p[n, 2]) ** 2
-            )
+            err_t = distance3(target, p[n])
             if err_t < err:
                 accepted = True
                 break

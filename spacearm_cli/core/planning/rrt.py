@@ -37,7 +37,7 @@ from numba import njit
 from spacearm_cli.core.collision import edge_check, motion_bound_matrix
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_into, link_lengths
+from spacearm_cli.core.kinematics import distance3, joint_positions, joint_positions_into, link_lengths
 from spacearm_cli.core.nearest import NearestIndex, index_insert, index_nearest, new_index
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
 
@@ -149,10 +149,7 @@ def _rrt_chunk(
         if not within:  # Eq. 17
             counters[REJ_LIMITS] += 1
             continue
-        moved = 0.0
-        for k in range(3):
-            moved += (pts[n, k] - tree_ee[near, k]) ** 2
-        if np.sqrt(moved) < _MIN_PROGRESS:
+        if distance3(pts[n], tree_ee[near]) < _MIN_PROGRESS:
             counters[REJ_STALL] += 1
             continue
         # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16).
@@ -164,10 +161,7 @@ def _rrt_chunk(
         # Step 6: add the node.
         i = _add_node(tree_ee, tree_q, tree_parent, index, counters, pts[n], q_new, near)
         # Step 7: stopping criterion.
-        d_goal = 0.0
-        for k in range(3):
-            d_goal += (pts[n, k] - target[k]) ** 2
-        d_goal = np.sqrt(d_goal)
+        d_goal = distance3(pts[n], target)
         if d_goal < best[0]:
             best[0] = d_goal
             counters[BEST_NODE] = i
