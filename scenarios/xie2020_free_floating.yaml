@@ -38,6 +38,7 @@ planner:
   goal_bias: 0.01            # p_goal; 0 is the paper's Case 1, 0.01 its Case 2
   max_iterations: 20000
   seed: 1
+  reaction_null_space: false # true: extend with steps that keep the spacecraft's attitude (ours)
 base:
   type: free_floating
   spacecraft:                # base frame = the DH base frame, at the spacecraft's centre of mass
@@ -45,3 +46,4 @@ base:
     com: [0.0, 0.0, 0.0]     # m, in the base frame
     inertia: [[666.667, 0, 0], [0, 666.667, 0], [0, 0, 666.667]]   # kg m^2 about the centre of mass
   links: {model: slender, linear_density: 20.0, radius: 0.05}      # kg/m, m (see the header)
+  rk4_steps: 8               # RK4 steps per edge for the base pose (error ~1e-11 on the paper arm)

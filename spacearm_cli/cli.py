@@ -10,7 +10,7 @@ from typing import Annotated
 import typer
 
 from spacearm_cli import __version__
-from spacearm_cli.errors import SpacearmError
+from spacearm_cli.errors import ScenarioError, SpacearmError
 
 app = typer.Typer(
     name="spacearm",
@@ -142,20 +142,34 @@ def plan(
             show_default=False,
         ),
     ] = None,
+    reaction_null_space: Annotated[
+        bool | None,
+        typer.Option(
+            "--reaction-null-space/--no-reaction-null-space",
+            help="Free-floating base: extend with steps that keep the spacecraft's attitude "
+            "[default: the scenario's planner.reaction_null_space].",
+            show_default=False,
+        ),
+    ] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Write path.json only.")] = False,
 ) -> None:
-    """Plan with the paper's RRT + FABRIK; write path.json and Figures 9-12 (exit 1 if no path is found)."""
+    """Plan with the paper's RRT + FABRIK; write path.json and Figures 9-12 (exit 1 if no path is found).
+
+    With a free-floating base the spacecraft moves with the arm (zero momentum): every node stores the
+    base pose, collisions are checked with the arm placed by it, and base_motion.png shows it.
+    """
     from spacearm_cli.report import console
-    from spacearm_cli.scenario import load_scenario, packaged_scenario, require_fixed_base, rrt_options
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
 
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
-        require_fixed_base(loaded)
         problem = loaded.to_problem()
         s = loaded.scenario
+        if reaction_null_space and problem.mass is None:
+            raise ScenarioError(loaded.path, "--reaction-null-space needs base: type: free_floating")
         options = rrt_options(
             s, problem, goal_bias=goal_bias, time_limit=time_limit, max_iterations=max_iterations,
-            goal_connect=goal_connect,
+            goal_connect=goal_connect, reaction_null_space=reaction_null_space,
         )  # fmt: skip
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
@@ -174,6 +188,17 @@ def _floats(text: str, name: str) -> list[float]:
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise typer.BadParameter(f"every value must lie in [0, 1], got {text!r}", param_hint=name)
     return values
+
+
+def _choices(text: str | None, name: str, allowed: tuple[str, ...]) -> list[str]:
+    """A comma-separated option's values, each one of `allowed` (empty when the option is not given)."""
+    if text is None:
+        return []
+    values = [v.strip() for v in text.split(",") if v.strip()]
+    bad = [v for v in values if v not in allowed]
+    if bad or not values:
+        raise typer.BadParameter(f"expected values from {', '.join(allowed)}, got {text!r}", param_hint=name)
+    return list(dict.fromkeys(values))
 
 
 @app.command()
@@ -205,11 +230,28 @@ def compare(
     max_iterations: Annotated[
         int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
     ] = None,
+    bases: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated bases to compare: fixed, free-floating (a free-floating scenario can run "
+            "both; its mass properties are then ignored for 'fixed') [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    rns: Annotated[
+        str | None,
+        typer.Option(
+            help="Reaction null space for free-floating settings: off, on, or off,on for both "
+            "[default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-compare].")
     ] = None,
 ) -> None:
-    """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR])."""
+    """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR]), and
+    the spacecraft's attitude change for a free-floating base."""
     import dataclasses
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -223,30 +265,40 @@ def compare(
         write_json_atomic,
     )
     from spacearm_cli.runner import compare_runs
-    from spacearm_cli.scenario import load_scenario, packaged_scenario, require_fixed_base, rrt_options
+    from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
 
     biases = _floats(goal_bias, "--goal-bias")
+    base_names = _choices(bases, "--bases", ("fixed", "free-floating"))
+    rns_values = [v == "on" for v in _choices(rns, "--rns", ("off", "on"))] if rns is not None else None
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
-        require_fixed_base(loaded)
         problem = loaded.to_problem()
         if tolerance is not None:
             problem = dataclasses.replace(problem, tolerance=tolerance)
         s = loaded.scenario
+        own_base = "fixed" if problem.mass is None else "free-floating"
+        base_names = base_names or [own_base]
+        if "free-floating" in base_names and problem.mass is None:
+            raise ScenarioError(loaded.path, "--bases free-floating needs base: type: free_floating")
+        problems = {"fixed": dataclasses.replace(problem, mass=None), "free-floating": problem}
         connects = (
             [True, False] if both else [s.planner.goal_connect if goal_connect is None else goal_connect]
         )
-        settings = [
-            rrt_options(s, problem, goal_bias=b, max_iterations=max_iterations, goal_connect=gc)
-            for gc in connects
-            for b in biases
-        ]
+        settings = []
+        for base_name in base_names:
+            rns_list = (rns_values or [s.planner.reaction_null_space]) if base_name != "fixed" else [False]
+            for use_rns in rns_list:
+                for gc in connects:
+                    for b in biases:
+                        options = rrt_options(s, problem, goal_bias=b, max_iterations=max_iterations,
+                                              goal_connect=gc, reaction_null_space=use_rns)  # fmt: skip
+                        settings.append((setting_label(options, base_name), problems[base_name], options))
         out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
         _warm_up()
     seed_list = list(range(first_seed, first_seed + seeds))
     columns = (TextColumn("[bold]comparing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Progress(*columns, console=err_console, transient=True) as progress:
-        records = compare_runs(problem, settings, seed_list, progress)
+        records = compare_runs(settings, seed_list, progress)
     summary = compare_summary(records)
     title = f"{s.name}: {seeds} seeds per setting, tolerance {problem.tolerance:g} m"
     with _user_errors():
@@ -263,8 +315,7 @@ def compare(
         )
         from spacearm_cli.plotting import compare_figure
 
-        labels = {(o.goal_bias, o.goal_connect): setting_label(o.goal_bias, o.goal_connect) for o in settings}
-        compare_figure(records, labels, out_dir / "compare.png", title)  # type: ignore[arg-type]
+        compare_figure(records, out_dir / "compare.png", title)
     console.print(compare_table(summary, title))
     console.print(f"wrote {out_dir / 'compare.json'} and {out_dir / 'compare.png'}")
 

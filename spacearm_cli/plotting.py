@@ -9,7 +9,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.floating_base import (
+    attitude_change,
+    path_base_motion,
+    placed_joint_positions,
+    roll_pitch_yaw,
+)
+from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
 from spacearm_cli.errors import OutputError
 
@@ -125,7 +131,8 @@ def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str
     plt = _pyplot()
     chain = problem.chain
     Q = result.tree_q[result.path]
-    P = joint_positions_batch(chain.dh, chain.ee, Q) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    B = result.tree_base[result.path]
+    P = placed_joint_positions(chain.dh, chain.ee, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
     written: list[Path] = []
     start = result.tree_ee[0]
     t = problem.target
@@ -194,29 +201,59 @@ def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str
     axes[0].set_title(f"{label}: joint positions along the path")
     written.append(out_dir / "joint_positions.png")
     save_figure(fig, written[-1])
+
+    if problem.mass is not None:
+        written.append(out_dir / "base_motion.png")
+        base_motion_figure(problem, Q, B, written[-1], label)
     return written
 
 
-def compare_figure(records: list[dict[str, object]], labels: dict[tuple[float, bool], str], path: Path,
-                   title: str) -> None:  # fmt: skip
-    """Distributions over seeds (successful runs) of tree size, iterations, time and path length."""
+def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str) -> None:
+    """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes."""
     plt = _pyplot()
-    panels = (
+    assert problem.mass is not None
+    t, quats, pos = path_base_motion(problem.chain.dh, problem.chain.ee, problem.mass, Q, B)
+    rpy = np.degrees(roll_pitch_yaw(quats))
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    for a, name in enumerate(("roll (x)", "pitch (y)", "yaw (z)")):
+        ax1.plot(t, rpy[:, a], label=name)
+    ax1.plot(t, np.degrees([attitude_change(qt) for qt in quats]), "k--", lw=1, label="rotation angle")
+    ax1.set_ylabel("attitude [deg]")
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=8, ncol=4)
+    for a, name in enumerate("xyz"):
+        ax2.plot(t, pos[:, a] * 1e3, label=f"{name}")
+    ax2.set_ylabel("base-frame origin [mm]")
+    ax2.set_xlabel("path node (between nodes: the base integrated along the edge)")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=8, ncol=3)
+    ax1.set_title(f"{label}: spacecraft attitude and position (zero momentum, Eq. 7)")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> None:
+    """Distributions over seeds (successful runs) of tree size, iterations, time and path length (and the
+    spacecraft's attitude change when a setting has a free-floating base), one box per setting."""
+    plt = _pyplot()
+    panels = [
         ("tree_nodes", "tree nodes", 1.0),
         ("iterations", "iterations", 1.0),
         ("planning_s", "planning time [ms]", 1e3),
         ("ee_path_length_m", "end-effector path [m]", 1.0),
-    )
-    keys = list(labels)
+    ]
+    if any(r["attitude_change_deg"] is not None for r in records):
+        panels.append(("attitude_change_deg", "spacecraft attitude change [deg]", 1.0))
+    keys = list(dict.fromkeys(str(r["setting"]) for r in records))
     fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4.5))
     for ax, (key, name, scale) in zip(axes, panels, strict=True):
         data = [
-            [float(r[key]) * scale for r in records  # type: ignore[arg-type]
-             if (r["goal_bias"], r["goal_connect"]) == k and r["success"]]
+            [float(r[key]) * scale for r in records
+             if r["setting"] == k and r["success"] and r[key] is not None]
             for k in keys
         ]  # fmt: skip
         ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
-        ax.set_xticks(range(1, len(keys) + 1), [labels[k].replace(", ", "\n") for k in keys], fontsize=8)
+        ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=8)
         ax.set_title(name)
         ax.grid(alpha=0.3, axis="y")
         if not any(data):

@@ -14,7 +14,14 @@ from rich.markup import escape
 from rich.table import Table
 
 from spacearm_cli.core.collision import configuration_clearance
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, reach
+from spacearm_cli.core.floating_base import (
+    DRIFT_FLOOR,
+    DRIFT_SAFETY,
+    attitude_change,
+    placed_joint_positions,
+    roll_pitch_yaw,
+)
+from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 from spacearm_cli.core.verify import Verification
 from spacearm_cli.errors import OutputError
@@ -105,8 +112,10 @@ def path_document(
     is rounded to 1 µm, being there for plotting.
     """
     chain = problem.chain
+    floating = problem.mass is not None
     Q = result.tree_q[result.path]
-    P = joint_positions_batch(chain.dh, chain.ee, Q) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    B = result.tree_base[result.path]
+    P = placed_joint_positions(chain.dh, chain.ee, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
     success = result.status.success and verification is not None and verification.passed
     if not result.status.success:
         budget = "the time limit" if result.status is Status.TIME_LIMIT else "the iteration budget"
@@ -136,9 +145,18 @@ def path_document(
             "connect_radius_m": options.connect_radius if options.goal_connect else None,
             "sampling": {"min": list(options.sampling_lo), "max": list(options.sampling_hi)},
             "edge_check": {
-                "method": "certified: conservative advancement on exact capsule-sphere distances",
+                "method": "certified: conservative advancement on exact capsule-sphere distances"
+                + (
+                    "; obstacles seen from the base at the edge start, grown by their drift along the "
+                    f"edge (x{DRIFT_SAFETY:g} + {DRIFT_FLOOR:g} m)"
+                    if floating
+                    else ""
+                ),
                 "clearance_margin_m": options.clearance_margin,
             },
+            "base": "free-floating" if floating else "fixed",
+            "base_rk4_steps_per_edge": options.base_steps if floating else None,
+            "reaction_null_space": options.reaction_null_space,
         },
         "success": success,
         "status": result.status.value,
@@ -157,6 +175,8 @@ def path_document(
             "rejected": result.rejected,
             "edge_check_steps": result.edge_check_steps,
             "goal_connection_attempts": result.goal_connection_attempts,
+            "reaction_null_space_fallbacks": result.rns_fallbacks if options.reaction_null_space else None,
+            "base": _base_stats(B) if floating and len(B) else None,
         },
         "verification": None
         if verification is None
@@ -171,10 +191,31 @@ def path_document(
                 "joints_deg": np.degrees(Q[k]).tolist(),
                 "joint_positions": P[k].tolist(),
                 "end_effector": P[k, -1].tolist(),
+                **({"base": _base_entry(B[k])} if floating else {}),
             }
             for k in range(len(Q))
         ],
         "tree": {"end_effector": _round(result.tree_ee, 6), "parent": result.tree_parent.tolist()},
+    }
+
+
+def _base_entry(pose: np.ndarray) -> dict[str, Any]:
+    """A path node's base pose as written: the quaternion, the position, and Z-Y-X angles in degrees."""
+    return {
+        "quat_wxyz": pose[:4].tolist(),
+        "position_m": pose[4:].tolist(),
+        "roll_pitch_yaw_deg": np.degrees(roll_pitch_yaw(pose[:4])[0]).tolist(),
+    }
+
+
+def _base_stats(B: np.ndarray) -> dict[str, Any]:
+    """The spacecraft's motion from the start to the path's end (and its largest along the path nodes)."""
+    angles = [attitude_change(b[:4]) for b in B]
+    return {
+        "attitude_change_deg": float(np.degrees(angles[-1])),
+        "displacement_m": float(np.linalg.norm(B[-1, 4:])),
+        "max_attitude_change_deg": float(np.degrees(max(angles))),
+        "max_displacement_m": float(np.max(np.linalg.norm(B[:, 4:], axis=1))),
     }
 
 
@@ -184,29 +225,40 @@ COMPARED = (
     ("path_nodes", "path nodes", 1.0, "{:.0f}"),
     ("planning_s", "time [ms]", 1e3, "{:.2f}"),
     ("ee_path_length_m", "EE path [m]", 1.0, "{:.2f}"),
+    ("attitude_change_deg", "attitude [deg]", 1.0, "{:.3f}"),
 )
 
 
-def setting_label(goal_bias: float, goal_connect: bool) -> str:
-    return f"p_goal={goal_bias:g}" + ("" if goal_connect else ", paper-exact")
+def setting_label(options: RRTOptions, base: str) -> str:
+    """How `compare` names a setting: p_goal, then what differs from the defaults."""
+    parts = [f"p_goal={options.goal_bias:g}"]
+    if not options.goal_connect:
+        parts.append("paper-exact")
+    if base != "fixed":
+        parts.append(base)
+    if options.reaction_null_space:
+        parts.append("RNS")
+    return ", ".join(parts)
 
 
 def compare_summary(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per setting: success rate and, over successful runs, median and quartiles of each quantity."""
+    """Per setting (in the order run): success rate and, over successful runs, median and quartiles."""
     out = []
-    keys = sorted({(r["goal_bias"], r["goal_connect"]) for r in records}, key=lambda k: (not k[1], k[0]))
-    for goal_bias, goal_connect in keys:
-        runs = [r for r in records if r["goal_bias"] == goal_bias and r["goal_connect"] == goal_connect]
+    for setting in dict.fromkeys(r["setting"] for r in records):
+        runs = [r for r in records if r["setting"] == setting]
         ok = [r for r in runs if r["success"]]
         row: dict[str, Any] = {
-            "goal_bias": goal_bias,
-            "goal_connect": goal_connect,
+            "setting": setting,
+            "goal_bias": runs[0]["goal_bias"],
+            "goal_connect": runs[0]["goal_connect"],
+            "base": runs[0]["base"],
+            "reaction_null_space": runs[0]["reaction_null_space"],
             "runs": len(runs),
             "successes": len(ok),
             "success_rate": len(ok) / len(runs),
         }
         for key, *_ in COMPARED:
-            values = np.array([r[key] for r in ok], dtype=np.float64)
+            values = np.array([r[key] for r in ok if r[key] is not None], dtype=np.float64)
             row[key] = None
             if len(values):
                 q25, median, q75 = np.percentile(values, [25, 50, 75])
@@ -225,7 +277,7 @@ def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
     for _, label, _, _ in COMPARED:
         table.add_column(escape(label), justify="right")
     for row in summary:
-        cells = [setting_label(row["goal_bias"], row["goal_connect"]), f"{row['successes']}/{row['runs']}"]
+        cells = [row["setting"], f"{row['successes']}/{row['runs']}"]
         for key, _, scale, fmt in COMPARED:
             s = row[key]
             cells.append(

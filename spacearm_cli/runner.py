@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -10,9 +11,9 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.floating_base import attitude_change, placed_joint_positions
 from spacearm_cli.core.planning.rrt import plan_rrt
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
+from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions
 from spacearm_cli.core.verify import Verification, verify_path
 from spacearm_cli.report import err_console, finite_or_none, path_document, write_json_atomic
 from spacearm_cli.scenario import LoadedScenario
@@ -31,12 +32,27 @@ def solve(problem: Problem, options: RRTOptions, seed: int, progress: Progress |
     return plan_rrt(problem, options, rng, progress=update)
 
 
+def path_points(problem: Problem, result: PlanResult) -> FloatArray:
+    """Joint positions and end-effector of each path node in Σ_I (P, N+1, 3) [m], the base placed."""
+    Q = result.tree_q[result.path]
+    return placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, result.tree_base[result.path])
+
+
 def verify(problem: Problem, result: PlanResult) -> Verification | None:
     """Independent re-verification of a found path (None when no path was found)."""
     if not result.status.success:
         return None
     Q = result.tree_q[result.path]
-    return verify_path(problem, Q, joint_positions_batch(problem.chain.dh, problem.chain.ee, Q))
+    poses = result.tree_base[result.path] if problem.mass is not None else None
+    return verify_path(problem, Q, path_points(problem, result), poses)
+
+
+def base_motion(problem: Problem, result: PlanResult) -> tuple[float, float] | None:
+    """Final base attitude change [deg] and displacement [m] along the found path (free-floating base)."""
+    if problem.mass is None or not len(result.path):
+        return None
+    final = result.tree_base[result.path[-1]]
+    return math.degrees(attitude_change(final[:4])), float(np.linalg.norm(final[4:]))
 
 
 def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
@@ -60,6 +76,11 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
             "no obstacles" if clearance is None else f"{clearance:.4f} m along the continuous path",
         )
         table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
+        base = st.get("base")
+        if base is not None:
+            rns = " (reaction null space)" if doc["planner"]["reaction_null_space"] else ""
+            turned, moved = base["attitude_change_deg"], base["displacement_m"] * 1e3
+            table.add_row("spacecraft motion", f"turned {turned:.3f}°, moved {moved:.1f} mm{rns}")
         table.add_row(
             "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
         )
@@ -104,15 +125,17 @@ def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, An
     """One plan reduced to the numbers `compare` reports; success requires the independent verification."""
     result = solve(problem, options, seed)
     verification = verify(problem, result)
-    Q = result.tree_q[result.path]
     ok = verification is not None and verification.passed
     ee_len = None
     if ok:
-        P = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
+        P = path_points(problem, result)
         ee_len = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1)))
+    motion = base_motion(problem, result) if ok else None
     return {
         "goal_bias": options.goal_bias,
         "goal_connect": options.goal_connect,
+        "base": "fixed" if problem.mass is None else "free-floating",
+        "reaction_null_space": options.reaction_null_space,
         "seed": seed,
         "success": ok,
         "status": result.status.value,
@@ -125,18 +148,21 @@ def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, An
         if ok and verification is not None
         else None,
         "best_distance_m": result.best_distance,
+        "attitude_change_deg": None if motion is None else motion[0],
+        "base_displacement_m": None if motion is None else motion[1],
     }
 
 
 def compare_runs(
-    problem: Problem, settings: list[RRTOptions], seeds: list[int], progress: Progress | None = None
+    settings: list[tuple[str, Problem, RRTOptions]], seeds: list[int], progress: Progress | None = None
 ) -> list[dict[str, Any]]:
-    """Every setting for every seed (a run with seed s is reproduced by `spacearm plan --seed s`)."""
+    """Every (label, problem, options) setting for every seed; each record carries its setting's label
+    (a run with seed s is reproduced by `spacearm plan --seed s`)."""
     task = progress.add_task("comparing", total=len(settings) * len(seeds)) if progress is not None else None
     records = []
-    for options in settings:
+    for label, problem, options in settings:
         for seed in seeds:
-            records.append(run_record(problem, options, seed))
+            records.append({"setting": label, **run_record(problem, options, seed)})
             if progress is not None and task is not None:
                 progress.advance(task)
     return records

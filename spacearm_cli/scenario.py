@@ -133,6 +133,11 @@ class Planner(_Model):
         None,
         description="goal-connection radius [m]; default: 1.5 x step (measured: 200/200 on both paper cases)",
     )
+    reaction_null_space: Annotated[bool, Field(strict=True)] = Field(
+        False,
+        description="free-floating base only: extend with steps that keep the spacecraft's attitude "
+        "(reaction null space) where they stay within the joint limits",
+    )
 
 
 class FixedBase(_Model):
@@ -181,6 +186,9 @@ class FreeFloatingBase(_Model):
     type: Literal["free_floating"]
     spacecraft: Body
     links: list[Body] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
+    rk4_steps: Annotated[int, Field(strict=True, gt=0, le=1000)] = Field(
+        8, description="RK4 steps integrating the base pose along each edge (error ~1e-11 at 8, paper arm)"
+    )
 
 
 class Scenario(_Model):
@@ -375,6 +383,14 @@ def _check_semantics(loaded: LoadedScenario) -> None:
         fail(("base", "links"), f"expected {n} link bodies (one per joint), got {len(s.base.links)}")
     if len(s.start.joints) != n:
         fail(("start", "joints"), f"expected {n} angles (one per joint), got {len(s.start.joints)}")
+    if s.planner.reaction_null_space and not isinstance(s.base, FreeFloatingBase):
+        fail(("planner", "reaction_null_space"), "the reaction null space needs base: type: free_floating")
+    if s.planner.reaction_null_space and n < 6:
+        fail(
+            ("planner", "reaction_null_space"),
+            f"the reaction null space needs at least 6 joints (3 for the end-effector, 3 for the "
+            f"attitude), the arm has {n}",
+        )
     for i, (row, q) in enumerate(zip(s.arm.joints, s.start.joints, strict=True)):
         if row.limits is not None and not row.limits[0] <= q <= row.limits[1]:
             fail(
@@ -462,19 +478,6 @@ def _mass_properties(base: FreeFloatingBase, chain: Chain) -> MassProperties:
     )
 
 
-def require_fixed_base(loaded: LoadedScenario) -> None:
-    """The planners do not move the base yet: refuse a free-floating scenario with one clear line."""
-    if isinstance(loaded.scenario.base, FreeFloatingBase):
-        loc: Loc = ("base", "type")
-        raise ScenarioError(
-            loaded.path,
-            "planning with a free-floating base is not implemented yet (validate, show and bench-ik accept "
-            "it); use type: fixed to plan",
-            _dotted(loc),
-            _line_of(loaded.lines, loc),
-        )
-
-
 def rrt_options(
     s: Scenario,
     problem: Problem,
@@ -482,6 +485,7 @@ def rrt_options(
     time_limit: float | None = None,
     max_iterations: int | None = None,
     goal_connect: bool | None = None,
+    reaction_null_space: bool | None = None,
 ) -> RRTOptions:
     """Planner options of a scenario, with command-line overrides where given."""
     p = s.planner
@@ -500,6 +504,8 @@ def rrt_options(
         time_limit=p.time_limit if time_limit is None else time_limit,
         goal_connect=p.goal_connect if goal_connect is None else goal_connect,
         connect_radius=1.5 * p.step if p.connect_radius is None else p.connect_radius,
+        base_steps=s.base.rk4_steps if isinstance(s.base, FreeFloatingBase) else 8,
+        reaction_null_space=p.reaction_null_space if reaction_null_space is None else reaction_null_space,
     )
 
 

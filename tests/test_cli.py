@@ -242,3 +242,49 @@ def test_unwritable_output_is_one_line_exit_2(tmp_path: Path) -> None:
     result = runner.invoke(app, ["plan", str(CASE2), "--out", str(blocker / "sub"), "--no-plots"])
     assert result.exit_code == 2
     assert "cannot write" in result.stderr and "Traceback" not in result.output
+
+
+FREE_FLOATING = ROOT / "scenarios" / "xie2020_free_floating.yaml"
+
+
+def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path) -> None:
+    from spacearm_cli.core.verify import place_np
+
+    out = tmp_path / "ff"
+    result = runner.invoke(app, ["plan", str(FREE_FLOATING), "--seed", "2", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "spacecraft motion" in result.stdout and "turned" in result.stdout
+    doc = json.loads((out / "path.json").read_text())
+    assert doc["success"] and doc["planner"]["base"] == "free-floating"
+    base = doc["stats"]["base"]
+    assert 0.0 < base["attitude_change_deg"] <= base["max_attitude_change_deg"]
+    assert 0.0 < base["displacement_m"] <= base["max_displacement_m"]
+    assert doc["path"][0]["base"]["quat_wxyz"] == [1.0, 0.0, 0.0, 0.0]
+    for node in doc["path"]:  # FK placed by the stored base pose reproduces the stored positions (Σ_I)
+        quat, r_b = np.array(node["base"]["quat_wxyz"]), np.array(node["base"]["position_m"])
+        assert abs(np.linalg.norm(quat) - 1.0) < 1e-14
+        P_b = ref_points(PAPER_DH, PAPER_EE, np.radians(node["joints_deg"]))
+        np.testing.assert_allclose(place_np(P_b[None], quat[None], r_b[None])[0], node["joint_positions"],
+                                   atol=1e-12)  # fmt: skip
+    final = np.array(doc["path"][-1]["base"]["quat_wxyz"])
+    angle = np.degrees(2 * np.arctan2(np.linalg.norm(final[1:]), final[0]))
+    assert abs(angle - base["attitude_change_deg"]) < 1e-9
+    assert (out / "base_motion.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
+    out = tmp_path / "cmp"
+    args = ["compare", str(FREE_FLOATING), "--seeds", "2", "--goal-bias", "0.01", "--bases",
+            "fixed,free-floating", "--rns", "off,on", "--out", str(out)]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "compare.json").read_text())
+    settings = [row["setting"] for row in doc["summary"]]
+    assert settings == ["p_goal=0.01", "p_goal=0.01, free-floating", "p_goal=0.01, free-floating, RNS"]
+    fixed, free, rns = doc["summary"]
+    assert fixed["attitude_change_deg"] is None and fixed["base"] == "fixed"
+    assert free["attitude_change_deg"]["median"] > 0 and rns["reaction_null_space"] is True
+    bad = runner.invoke(app, ["compare", str(CASE2), "--bases", "free-floating", "--out", str(out)])
+    assert bad.exit_code == 2 and "--bases free-floating needs base: type: free_floating" in bad.stderr
+    bad = runner.invoke(app, ["compare", str(CASE2), "--bases", "wobbly", "--out", str(out)])
+    assert bad.exit_code == 2

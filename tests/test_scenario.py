@@ -319,6 +319,9 @@ FF_BAD: list[tuple[str, str, str, str, str]] = [
      "base.links", "expected 7 link bodies (one per joint), got 1"),
     ("unknown-link-field", "linear_density: 20.0, radius", "density: 3, radius", "base.links.density",
      "unknown field"),
+    ("rk4-steps", "  rk4_steps: 8", "  rk4_steps: 0", "base.rk4_steps", "greater than 0"),
+    ("rns-not-bool", "  reaction_null_space: false", "  reaction_null_space: 1",
+     "planner.reaction_null_space", "boolean"),
 ]  # fmt: skip
 
 
@@ -334,7 +337,15 @@ def test_free_floating_bad_input(
     assert f": {field}: " in message and fragment in message
 
 
-def test_plan_refuses_a_free_floating_base_in_one_line(tmp_path: Path) -> None:
-    result = runner.invoke(app, ["plan", str(FREE_FLOATING), "--out", str(tmp_path / "o")])
+def test_reaction_null_space_needs_a_free_floating_base(tmp_path: Path) -> None:
+    fixed = tmp_path / "fixed.yaml"
+    fixed.write_text(
+        _edit(CASE2.read_text(), "  goal_bias: 0.01", "  goal_bias: 0.01\n  reaction_null_space: true")
+    )
+    result = runner.invoke(app, ["validate", str(fixed)])
+    assert result.exit_code == 2
+    (message,) = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert ": planner.reaction_null_space: the reaction null space needs base: type: free_floating" in message
+    result = runner.invoke(app, ["plan", str(CASE2), "--reaction-null-space", "--out", str(tmp_path / "o")])
     assert result.exit_code == 2 and not (tmp_path / "o").exists()
-    assert ": base.type: planning with a free-floating base is not implemented yet" in result.stderr
+    assert "--reaction-null-space needs base: type: free_floating" in result.stderr

@@ -53,26 +53,44 @@ the classical fixed-step RK4 (quaternion renormalised after each step). The base
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import fk_frames, position_jacobian
+from spacearm_cli.core.kinematics import (
+    fk_frames,
+    joint_positions_batch,
+    position_jacobian,
+    position_jacobian_into,
+)
 from spacearm_cli.core.types import FloatArray
 
 __all__ = [
+    "IDENTITY_POSE",
     "BasePose",
     "MassProperties",
+    "attitude_change",
+    "base_edge_into",
     "base_twist",
     "generalized_jacobian",
     "integrate_edge",
+    "integrate_edge_np",
+    "mass_arrays",
     "momentum_matrices",
+    "obstacles_in_base_into",
+    "path_base_motion",
+    "place_points_into",
+    "placed_joint_positions",
     "plausible_paper_mass_properties",
     "quat_multiply",
     "quat_to_matrix",
+    "reaction_null_space_step_into",
+    "roll_pitch_yaw",
     "slender_link_mass_properties",
     "system_com",
+    "to_base_into",
 ]
 
 _SYM_RTOL = 1e-9  # relative asymmetry tolerated in an inertia matrix (round-off of a user's numbers)
@@ -297,10 +315,14 @@ def _check_inputs(
 
 
 def _momentum_base_axes(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray
+    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray, frames: FloatArray | None = None
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """H_b (6,6), H_bm (6,N) in base-frame axes (Eq. 6, derivation in the module docstring), and p_E (3,)."""
-    frames = fk_frames(dh, ee, q)
+    """H_b (6,6), H_bm (6,N) in base-frame axes (Eq. 6, derivation in the module docstring), and p_E (3,).
+
+    `frames` (N+1, 4, 4): FK of q if the caller has it (the verifier passes its own numpy FK).
+    """
+    if frames is None:
+        frames = fk_frames(dh, ee, q)
     R = frames[:-1, :3, :3]  # (N, 3, 3) ^b R_k
     p = frames[:-1, :3, 3]  # (N, 3) joint k's origin in Σ_b
     z = R[:, :, 2]  # (N, 3) joint k's axis in Σ_b
@@ -450,7 +472,7 @@ def integrate_edge(
     return quats, pos
 
 
-def _integrate_edge_np(
+def integrate_edge_np(
     dh: FloatArray,
     ee: FloatArray,
     mass: MassProperties,
@@ -459,14 +481,22 @@ def _integrate_edge_np(
     quat: FloatArray,
     r: FloatArray,
     steps: int,
-) -> tuple[FloatArray, FloatArray]:
-    """Plain-numpy reference of `integrate_edge` (same RK4), used to test the compiled kernel."""
+    frames_fn: Callable[[FloatArray, FloatArray, FloatArray], FloatArray] | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Plain-numpy `integrate_edge` (same RK4): the compiled kernel's reference and the verifier's.
+
+    `frames_fn(dh, ee, q)` -> (N+1, 4, 4) replaces the compiled FK (the verifier passes its own).
+    Returns quats (steps+1, 4), r_b (steps+1, 3) at s = k/steps, and the base twist per unit s in base
+    axes at those parameters, (steps+1, 6) [m, rad].
+    """
     dq = q1 - q0
     # Base twist per unit s in base axes at the RK4 nodes s = k h / 2 (it depends on q(s) only).
     nodes = 2 * steps + 1
     twist = np.empty((nodes, 6))
     for k in range(nodes):
-        H_b, H_bm, _ = _momentum_base_axes(dh, ee, mass, q0 + (k / (nodes - 1)) * dq)
+        qk = q0 + (k / (nodes - 1)) * dq
+        frames = None if frames_fn is None else frames_fn(dh, ee, qk)
+        H_b, H_bm, _ = _momentum_base_axes(dh, ee, mass, qk, frames)
         twist[k] = base_twist(H_b, H_bm, dq)
 
     quats = np.empty((steps + 1, 4))
@@ -489,7 +519,7 @@ def _integrate_edge_np(
         r = r + (h / 6.0) * (k1r + 2 * k2r + 2 * k3r + k4r)
         quats[k + 1] = quat
         pos[k + 1] = r
-    return quats, pos
+    return quats, pos, twist[::2].copy()
 
 
 def generalized_jacobian(
@@ -507,6 +537,54 @@ def generalized_jacobian(
     J_m = position_jacobian(dh, ee, q)
     J_b = np.hstack([np.eye(3), -_skew(p_E)])
     return quat_to_matrix(quat) @ (J_m - J_b @ np.linalg.solve(H_b, H_bm))
+
+
+# --- reading base poses -------------------------------------------------------------------------------
+
+
+def placed_joint_positions(dh: FloatArray, ee: FloatArray, Q: FloatArray, poses: FloatArray) -> FloatArray:
+    """Joint positions and end-effector of K configurations Q (K, N) [rad] in Σ_I, each placed by its
+    base pose (K, 7): (K, N+1, 3) [m]."""
+    P = joint_positions_batch(dh, ee, np.ascontiguousarray(Q, dtype=np.float64))
+    out = np.empty_like(P)
+    for k in range(P.shape[0]):
+        place_points_into(np.ascontiguousarray(poses[k], dtype=np.float64), P[k], out[k])
+    return out
+
+
+def attitude_change(quat: FloatArray) -> float:
+    """Rotation angle [rad] of an attitude quaternion (w, x, y, z) from the identity, in [0, π]."""
+    q = np.asarray(quat, dtype=np.float64)
+    return float(2.0 * np.arctan2(np.linalg.norm(q[1:4]), abs(q[0])))
+
+
+def roll_pitch_yaw(quats: FloatArray) -> FloatArray:
+    """Z-Y-X (yaw, pitch, roll) Euler angles of attitude quaternions (K, 4): (K, 3) ``[roll, pitch, yaw]``
+    [rad], ``R = R_z(yaw) R_y(pitch) R_x(roll)`` (for plots and files; the code keeps quaternions)."""
+    w, x, y, z = (np.atleast_2d(quats) / np.linalg.norm(np.atleast_2d(quats), axis=1, keepdims=True)).T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=1)
+
+
+def path_base_motion(
+    dh: FloatArray, ee: FloatArray, mass: MassProperties, Q: FloatArray, poses: FloatArray, steps: int = 16
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The base pose along a path, integrated edge by edge from each node's stored pose (for figures).
+
+    Returns the path parameter (E·steps + 1,) (edge k spans [k, k+1]), quaternions (…, 4) and base
+    positions (…, 3) [m].
+    """
+    t = [np.zeros(1)]
+    quats = [poses[:1, :4]]
+    pos = [poses[:1, 4:]]
+    for k in range(Q.shape[0] - 1):
+        qk, pk = integrate_edge(dh, ee, mass, Q[k], Q[k + 1], poses[k, :4], poses[k, 4:], steps)
+        t.append(k + np.arange(1, steps + 1) / steps)
+        quats.append(qk[1:])
+        pos.append(pk[1:])
+    return np.concatenate(t), np.concatenate(quats), np.concatenate(pos)
 
 
 # --- mass properties for the paper's arm --------------------------------------------------------------
@@ -652,32 +730,40 @@ def _momentum_base_axes_nb(
 
 
 @njit(cache=True)
-def _base_twist_nb(H_b: FloatArray, H_bm: FloatArray, dq: FloatArray, out: FloatArray) -> None:
-    """out = −H_b⁻¹ H_bm dq by Cholesky (H_b is symmetric positive definite), (6,)."""
-    n = H_bm.shape[1]
-    L = np.zeros((6, 6))
-    for i in range(6):
+def spd_solve_nb(A: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """out = A⁻¹ b for a symmetric positive-definite (n, n) A, by Cholesky (A is left unchanged)."""
+    n = A.shape[0]
+    L = np.zeros((n, n))
+    for i in range(n):
         for j in range(i + 1):
-            acc = H_b[i, j]
+            acc = A[i, j]
             for k in range(j):
                 acc -= L[i, k] * L[j, k]
             if i == j:
                 L[i, i] = np.sqrt(acc)
             else:
                 L[i, j] = acc / L[j, j]
-    y = np.empty(6)
-    for i in range(6):
-        acc = 0.0
-        for k in range(n):
-            acc -= H_bm[i, k] * dq[k]
+    y = np.empty(n)
+    for i in range(n):
+        acc = b[i]
         for k in range(i):
             acc -= L[i, k] * y[k]
         y[i] = acc / L[i, i]
-    for i in range(5, -1, -1):
+    for i in range(n - 1, -1, -1):
         acc = y[i]
-        for k in range(i + 1, 6):
+        for k in range(i + 1, n):
             acc -= L[k, i] * out[k]
         out[i] = acc / L[i, i]
+
+
+@njit(cache=True)
+def _base_twist_nb(H_b: FloatArray, H_bm: FloatArray, dq: FloatArray, out: FloatArray) -> None:
+    """out = −H_b⁻¹ H_bm dq (6,) (Eq. 7); H_b is symmetric positive definite."""
+    rhs = np.zeros(6)
+    for i in range(6):
+        for k in range(H_bm.shape[1]):
+            rhs[i] -= H_bm[i, k] * dq[k]
+    spd_solve_nb(H_b, rhs, out)
 
 
 @njit(cache=True)
@@ -754,3 +840,232 @@ def _integrate_edge_nb(
         r = r + (h / 6.0) * (k1r + 2 * k2r + 2 * k3r + k4r)
         quats[k + 1] = qt
         pos[k + 1] = r
+
+
+# --- kernels of the free-floating planner (plain arrays) ------------------------------------------------
+# A base pose travels as one (7,) array ``[w, x, y, z, r_x, r_y, r_z]``: the attitude quaternion
+# (base-to-inertial) then the base-frame origin in Σ_I [m]. Mass properties travel as the tuple of
+# `mass_arrays`.
+
+# An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
+# inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
+DRIFT_SAFETY = 1.25
+DRIFT_FLOOR = 1e-6
+# Damping λ [m] of the reaction-null-space step's end-effector rows (as in damped least squares).
+RNS_DAMPING = 0.05
+# The reaction-null-space step corrects at most this much accumulated base attitude [rad] per edge.
+RNS_MAX_CORRECTION = 0.02
+
+MassArrays = tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray]
+
+
+def mass_arrays(mass: MassProperties | None, n: int) -> MassArrays:
+    """The tuple the compiled planner takes: (link masses, link CoMs, link inertias, base mass, base CoM,
+    base inertia); placeholders of the right types for a fixed base (None)."""
+    if mass is None:
+        return (np.ones(n), np.zeros((n, 3)), np.tile(np.eye(3), (n, 1, 1)), 1.0, np.zeros(3), np.eye(3))
+    return (
+        np.array(mass.link_masses),
+        np.array(mass.link_coms),
+        np.array(mass.link_inertias),
+        float(mass.base_mass),
+        np.array(mass.base_com),
+        np.array(mass.base_inertia),
+    )
+
+
+IDENTITY_POSE = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+IDENTITY_POSE.setflags(write=False)
+
+
+@njit(cache=True)
+def quat_matrix_into(qt: FloatArray, R: FloatArray) -> None:
+    """R (3, 3) = ``^I R_b`` of the quaternion ``qt[0:4]`` = (w, x, y, z), normalised here."""
+    w, x, y, z = qt[0], qt[1], qt[2], qt[3]
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    R[0, 0] = 1 - s * (y * y + z * z)
+    R[0, 1] = s * (x * y - w * z)
+    R[0, 2] = s * (x * z + w * y)
+    R[1, 0] = s * (x * y + w * z)
+    R[1, 1] = 1 - s * (x * x + z * z)
+    R[1, 2] = s * (y * z - w * x)
+    R[2, 0] = s * (x * z - w * y)
+    R[2, 1] = s * (y * z + w * x)
+    R[2, 2] = 1 - s * (x * x + y * y)
+
+
+@njit(cache=True)
+def place_points_into(pose: FloatArray, x_b: FloatArray, out: FloatArray) -> None:
+    """Base-frame points x_b (K, 3) [m] into Σ_I by a pose (7,): ``out = R_b x_b + r_b`` (K, 3)."""
+    R = np.empty((3, 3))
+    quat_matrix_into(pose, R)
+    for k in range(x_b.shape[0]):
+        x0, x1, x2 = x_b[k, 0], x_b[k, 1], x_b[k, 2]
+        for a in range(3):
+            out[k, a] = R[a, 0] * x0 + R[a, 1] * x1 + R[a, 2] * x2 + pose[4 + a]
+
+
+@njit(cache=True)
+def to_base_into(pose: FloatArray, x_I: FloatArray, out: FloatArray) -> None:
+    """An inertial point x_I (3,) [m] in the base frame of a pose (7,): ``out = R_bᵀ (x_I − r_b)``."""
+    R = np.empty((3, 3))
+    quat_matrix_into(pose, R)
+    d0, d1, d2 = x_I[0] - pose[4], x_I[1] - pose[5], x_I[2] - pose[6]
+    for a in range(3):
+        out[a] = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+
+
+@njit(cache=True)
+def base_edge_into(
+    dh: FloatArray,
+    ee: FloatArray,
+    mass: MassArrays,
+    q0: FloatArray,
+    q1: FloatArray,
+    pose0: FloatArray,
+    steps: int,
+    quats: FloatArray,
+    pos: FloatArray,
+    pose1: FloatArray,
+) -> None:
+    """Integrate the base along the edge q0 -> q1 from pose0 (7,): quats (steps+1, 4), pos (steps+1, 3)
+    at s = k/steps, and the end pose into pose1 (7,) (`integrate_edge` on plain arrays)."""
+    link_m, link_r, link_I, mb, cb, Ib = mass
+    dq = np.empty(q0.shape[0])
+    for k in range(q0.shape[0]):
+        dq[k] = q1[k] - q0[k]
+    _integrate_edge_nb(dh, ee, link_m, link_r, link_I, mb, cb, Ib, q0, dq, pose0[:4].copy(), pose0[4:].copy(),
+                       steps, quats, pos)  # fmt: skip
+    for a in range(4):
+        pose1[a] = quats[steps, a]
+    for a in range(3):
+        pose1[4 + a] = pos[steps, a]
+
+
+@njit(cache=True)
+def obstacles_in_base_into(
+    obstacles: FloatArray, quats: FloatArray, pos: FloatArray, out: FloatArray
+) -> None:
+    """Obstacles (M, 4) seen from the base at the edge start, grown to cover their drift along the edge.
+
+    Obstacle j's centre in the base frame at s_k is ``c_jk = R_kᵀ (o_j − r_k)``. `out[j]` is ``[c_j0,
+    r_j + δ_j]`` with ``δ_j = DRIFT_SAFETY · max_k |c_jk − c_j0| + DRIFT_FLOOR``: an arm that keeps
+    clear of the grown sphere, moving as in a fixed base frame, keeps clear of the real one (Eq. 13-14).
+    """
+    R = np.empty((3, 3))
+    c0 = np.empty(3)
+    for j in range(obstacles.shape[0]):
+        drift = 0.0
+        for k in range(quats.shape[0]):
+            quat_matrix_into(quats[k], R)
+            d0 = obstacles[j, 0] - pos[k, 0]
+            d1 = obstacles[j, 1] - pos[k, 1]
+            d2 = obstacles[j, 2] - pos[k, 2]
+            e2 = 0.0
+            for a in range(3):
+                c = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+                if k == 0:
+                    c0[a] = c
+                e2 += (c - c0[a]) ** 2
+            drift = max(drift, np.sqrt(e2))
+        for a in range(3):
+            out[j, a] = c0[a]
+        out[j, 3] = obstacles[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+
+
+@njit(cache=True)
+def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArray, dp: FloatArray,
+              dphi: FloatArray, out: FloatArray) -> None:  # fmt: skip
+    """out (N,) = the least-norm joint step moving the end-effector by dp (3,) [m] and turning the base by
+    −dphi (3,) [rad], linearised at q_lin (see `reaction_null_space_step_into`)."""
+    link_m, link_r, link_I, mb, cb, Ib = mass
+    n = dh.shape[0]
+    H_b = np.empty((6, 6))
+    H_bm = np.empty((6, n))
+    _momentum_base_axes_nb(dh, ee, link_m, link_r, link_I, mb, cb, Ib, q_lin, H_b, H_bm)
+    T = np.empty((6, n))
+    col = np.empty(6)
+    unit = np.zeros(n)
+    for j in range(n):
+        unit[j] = 1.0
+        _base_twist_nb(H_b, H_bm, unit, col)  # = −T[:, j]
+        unit[j] = 0.0
+        for a in range(6):
+            T[a, j] = -col[a]
+    J = np.empty((3, n))
+    z = np.empty((n, 3))
+    p = np.empty((n + 1, 3))
+    position_jacobian_into(dh, ee, q_lin, z, p, J)
+    pe = p[n]
+    A = np.empty((6, n))
+    for j in range(n):
+        # J_g = J − J_b T with J_b = [E, −S(p_E)]: J_b [v; ω] = v − p_E × ω = v + ω × p_E.
+        v0, v1, v2 = T[0, j], T[1, j], T[2, j]
+        w0, w1, w2 = T[3, j], T[4, j], T[5, j]
+        A[0, j] = J[0, j] - (v0 + w1 * pe[2] - w2 * pe[1])
+        A[1, j] = J[1, j] - (v1 + w2 * pe[0] - w0 * pe[2])
+        A[2, j] = J[2, j] - (v2 + w0 * pe[1] - w1 * pe[0])
+        A[3, j] = w0
+        A[4, j] = w1
+        A[5, j] = w2
+    AAt = np.empty((6, 6))
+    for a in range(6):
+        for c in range(6):
+            acc = 0.0
+            for j in range(n):
+                acc += A[a, j] * A[c, j]
+            AAt[a, c] = acc
+    for a in range(3):
+        AAt[a, a] += RNS_DAMPING * RNS_DAMPING
+        AAt[3 + a, 3 + a] += 1e-12 * (AAt[3, 3] + AAt[4, 4] + AAt[5, 5]) + 1e-300
+    b = np.empty(6)
+    for a in range(3):
+        b[a] = dp[a]
+        b[3 + a] = dphi[a]
+    y = np.empty(6)
+    spd_solve_nb(AAt, b, y)
+    for j in range(n):
+        acc = 0.0
+        for a in range(6):
+            acc += A[a, j] * y[a]
+        out[j] = acc
+
+
+@njit(cache=True)
+def reaction_null_space_step_into(
+    dh: FloatArray, ee: FloatArray, mass: MassArrays, q0: FloatArray, pose0: FloatArray, dp: FloatArray,
+    rounds: int, q1: FloatArray,
+) -> None:  # fmt: skip
+    """q1 = q0 + the joint step that moves the end-effector by dp (3,) [m, base axes] and turns the base
+    back towards its initial attitude (identity) from its attitude in pose0 (7,).
+
+    The reaction null space (the paper's P = E − H_bm⁺ H_bm, restricted to the attitude so that a 7-joint
+    arm keeps the end-effector free): with ``T = H_b⁻¹ H_bm`` (6, N) (base twist = −T q̇, Eq. 7),
+    ``T_ω = T[3:]`` the attitude rate per joint rate and ``J_g = J − [E, −S(p_E)] T`` the generalized
+    Jacobian (end-effector velocity with the base reacting), both in base axes, the step is the damped
+    least-norm solution of ``J_g Δq = dp``, ``T_ω Δq = φ``: ``Δq = Aᵀ (A Aᵀ + D)⁻¹ [dp; φ]``, ``A = [J_g;
+    T_ω]`` (6, N), with φ the rotation vector of pose0's attitude (the base turns by −φ: feedback that
+    undoes what earlier edges left, capped at `RNS_MAX_CORRECTION` rad per step) and D damping the
+    end-effector rows by `RNS_DAMPING`² (near singularities) and the attitude rows only by round-off.
+    A and T are taken at the step's midpoint, refined `rounds` times.
+    """
+    n = dh.shape[0]
+    # φ = 2 atan2(|v|, w) v/|v| of the quaternion (w, v); its axis has the same coordinates in Σ_b and Σ_I.
+    w = pose0[0]
+    vn = np.sqrt(pose0[1] ** 2 + pose0[2] ** 2 + pose0[3] ** 2)
+    dphi = np.zeros(3)
+    if vn > 0.0:
+        angle = 2.0 * np.arctan2(vn, w)
+        if angle > np.pi:
+            angle -= 2.0 * np.pi
+        angle = max(-RNS_MAX_CORRECTION, min(RNS_MAX_CORRECTION, angle))
+        for a in range(3):
+            dphi[a] = angle * pose0[1 + a] / vn
+    step = np.zeros(n)
+    q_mid = np.empty(n)
+    for _ in range(rounds):
+        for j in range(n):
+            q_mid[j] = q0[j] + 0.5 * step[j]
+        _rns_step(dh, ee, mass, q_mid, dp, dphi, step)
+    for j in range(n):
+        q1[j] = q0[j] + step[j]

@@ -125,6 +125,8 @@ class RRTOptions:
         edge_max_steps: conservative-advancement step budget per edge (undecided counts as colliding).
         goal_connect: try a converging IK solve to the target from each new node within
             `connect_radius` [m] of it (ours, not the paper's; see planning/rrt.py).
+        base_steps: RK4 steps per edge integrating a free-floating base's pose (ignored for a fixed base).
+        reaction_null_space: steer each extension towards zero base-attitude change (free-floating base).
     """
 
     step: float
@@ -138,6 +140,8 @@ class RRTOptions:
     edge_max_steps: int = 100_000
     goal_connect: bool = True
     connect_radius: float = 0.3
+    base_steps: int = 8
+    reaction_null_space: bool = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -147,8 +151,10 @@ class PlanResult:
     Attributes:
         status: how the run ended.
         iterations: iterations performed.
-        tree_ee: (K, 3) end-effector position of each tree node [m] (node 0 is the start).
+        tree_ee: (K, 3) end-effector position of each tree node in Σ_I [m] (node 0 is the start).
         tree_q: (K, N) configuration of each node [rad].
+        tree_base: (K, 7) base pose of each node, ``[w, x, y, z, r_x, r_y, r_z]`` (attitude quaternion,
+            base-to-inertial, then the base origin in Σ_I [m]); the identity for a fixed base.
         tree_parent: (K,) parent index, -1 for the root.
         path: (P,) node indices from the start to the node that met the tolerance; empty on failure.
         best_distance: smallest distance from a node to the target [m].
@@ -156,12 +162,15 @@ class PlanResult:
         edge_check_steps: configurations the certified edge checks evaluated, in all.
         goal_connection_attempts: converging solves tried towards the target.
         planning_s: wall-clock planning time [s] (the only non-deterministic field).
+        rns_fallbacks: reaction-null-space steps (extensions and goal connections) that fell back to the
+            plain step (joint limits, or a step too long to stay linear).
     """
 
     status: Status
     iterations: int
     tree_ee: FloatArray
     tree_q: FloatArray
+    tree_base: FloatArray
     tree_parent: NDArray[np.int64]
     path: NDArray[np.int64]
     best_distance: float
@@ -169,3 +178,4 @@ class PlanResult:
     edge_check_steps: int
     goal_connection_attempts: int
     planning_s: float
+    rns_fallbacks: int = 0

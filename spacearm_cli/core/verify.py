@@ -10,6 +10,7 @@ joint angles, joint angles within limits, and clearance > 0 along every continuo
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -75,33 +76,21 @@ def clearance_np(P: FloatArray, radii: FloatArray, obstacles: FloatArray) -> Flo
     return d.min(axis=(1, 2))
 
 
-def certify_edge_np(
-    chain: Chain,
-    obstacles: FloatArray,
-    q0: FloatArray,
-    q1: FloatArray,
+def _certify(
+    clear: Callable[[FloatArray], FloatArray],
+    speed: float,
     grid: int = 64,
     max_rounds: int = 40,
     max_evaluations: int = 100_000,
 ) -> tuple[bool, float]:
-    """Certify the straight joint-space edge q0 -> q1; returns (free, min clearance seen [m]).
+    """Certify clearance > 0 on s in [0, 1] for a clearance function moving at most `speed` m per unit s.
 
-    Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
-    moves faster than ``B = R · |q1 − q0|_1`` metres per unit of the edge parameter s. Between two
-    evaluated parameters s_a < s_b the clearance is then at least
+    Between two evaluated parameters s_a < s_b the clearance is at least
     ``max(c_a − B (s − s_a), c_b − B (s_b − s)) > 0`` whenever ``c_a + c_b > B (s_b − s_a)``: such an
     interval is certified. The others are halved (all at once, in batches) until each is certified, a
     clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations
-    did not settle it (an edge grazing an obstacle; reported as not free).
+    did not settle it (an edge grazing an obstacle; reported as not free). Returns (free, min clearance).
     """
-    lengths = np.linalg.norm(np.diff(points_np(chain.dh, chain.ee, q0[None, :])[0], axis=0), axis=1)
-    speed = float(np.sum(lengths) * np.sum(np.abs(q1 - q0)))
-
-    def clear(s: FloatArray) -> FloatArray:
-        return clearance_np(
-            points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), chain.link_radii, obstacles
-        )
-
     s = np.linspace(0.0, 1.0, grid + 1)
     c = clear(s)
     lowest = float(c.min())
@@ -127,6 +116,89 @@ def certify_edge_np(
     return False, lowest
 
 
+def _arm_length(chain: Chain, q: FloatArray) -> float:
+    """The arm's total length R [m] (summed link lengths), from its joint positions at q."""
+    P = points_np(chain.dh, chain.ee, q[None, :])[0]
+    return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+
+
+def certify_edge_np(
+    chain: Chain, obstacles: FloatArray, q0: FloatArray, q1: FloatArray
+) -> tuple[bool, float]:
+    """Certify the straight joint-space edge q0 -> q1 (fixed base); returns (free, min clearance [m]).
+
+    Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
+    moves faster than ``B = R · |q1 − q0|_1`` metres per unit of the edge parameter s (see `_certify`).
+    """
+    speed = _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
+
+    def clear(s: FloatArray) -> FloatArray:
+        return clearance_np(
+            points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), chain.link_radii, obstacles
+        )
+
+    return _certify(clear, speed)
+
+
+def quat_matrices_np(quats: FloatArray) -> FloatArray:
+    """Rotation matrices (K, 3, 3) of quaternions (K, 4) ``(w, x, y, z)``, normalised here."""
+    w, x, y, z = (quats / np.linalg.norm(quats, axis=1, keepdims=True)).T
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=1,
+    )
+
+
+def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
+    """Base-frame points P_b (K, M, 3) into Σ_I by K base poses: ``R_b x + r_b`` (K, M, 3) [m]."""
+    return np.einsum("kab,kmb->kma", quat_matrices_np(quats), P_b) + r_b[:, None, :]
+
+
+def certify_floating_edge_np(
+    problem: Problem, q0: FloatArray, q1: FloatArray, quat0: FloatArray, r0: FloatArray
+) -> tuple[bool, float, FloatArray]:
+    """Certify an edge of a free-floating arm against obstacles fixed in Σ_I, re-integrating the base.
+
+    The base pose is integrated here (numpy RK4 with numpy FK, `VERIFY_BASE_STEPS` steps) and taken
+    between the grid's parameters by linear interpolation (normalised for the quaternion; its error is
+    of order h² times the pose's second derivative, ~1e-12 m on the paper arm). A point of the arm moves
+    at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ +
+    |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k, ω_k) the base
+    twist at the grid's parameters (25 % for its variation between them). Returns (free, min clearance
+    [m], end pose (7,)).
+    """
+    from spacearm_cli.core.floating_base import integrate_edge_np
+
+    chain = problem.chain
+    assert problem.mass is not None
+    quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, problem.mass, q0, q1, quat0, r0,
+                                          VERIFY_BASE_STEPS, frames_np_single)  # fmt: skip
+    arm = _arm_length(chain, q0)
+    rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
+    v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
+    base_speed = float(np.max(w * rho + v))
+    speed = arm * float(np.sum(np.abs(q1 - q0))) + 1.25 * base_speed
+    grid_s = np.linspace(0.0, 1.0, VERIFY_BASE_STEPS + 1)
+
+    def clear(s: FloatArray) -> FloatArray:
+        qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
+        rb = np.stack([np.interp(s, grid_s, pos[:, a]) for a in range(3)], axis=1)
+        P = place_np(points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), qt, rb)
+        return clearance_np(P, chain.link_radii, problem.obstacles)
+
+    free, lowest = _certify(clear, speed)
+    return free, lowest, np.concatenate([quats[-1], pos[-1]])
+
+
+def frames_np_single(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+    """`frames_np` of one configuration: (N+1, 4, 4)."""
+    return frames_np(dh, ee, q[None, :])[0]
+
+
 @dataclass(frozen=True, slots=True)
 class Verification:
     """Outcome of `verify_path`: which checks failed (empty = passed) and the path's minimum clearance."""
@@ -140,22 +212,50 @@ class Verification:
         return not self.failures
 
 
-def verify_path(problem: Problem, Q: FloatArray, positions: FloatArray, fk_tol: float = 1e-9) -> Verification:
-    """Re-check a path: Q (P, N) [rad] and its stored joint positions (P, N+1, 3) [m]."""
+# RK4 steps per edge when the verifier re-integrates a free-floating base (4x the planner's default).
+VERIFY_BASE_STEPS = 32
+# Stored base poses must match the verifier's re-integration to this (quaternion components, metres).
+BASE_POSE_TOL = 1e-7
+
+
+def verify_path(
+    problem: Problem,
+    Q: FloatArray,
+    positions: FloatArray,
+    base_poses: FloatArray | None = None,
+    fk_tol: float = 1e-9,
+) -> Verification:
+    """Re-check a path: Q (P, N) [rad], its stored joint positions (P, N+1, 3) [m] in Σ_I and, for a
+    free-floating base (`problem.mass`), its stored base poses (P, 7) ``[w, x, y, z, r_b]``."""
     chain = problem.chain
+    floating = problem.mass is not None
     failures: list[str] = []
-    checks = (
+    checks: tuple[str, ...] = (
         "starts at the start configuration",
         "ends within goal tolerance",
         f"stored joint positions equal FK of the joint angles (to {fk_tol:g} m)",
         "joint angles within limits at every node (hence along every linear edge)",
         "clearance > 0 along every continuous edge (certified by interval bounds, numpy)",
     )
+    if floating:
+        checks = (
+            *checks[:2],
+            f"stored joint positions equal FK placed by the stored base pose (to {fk_tol:g} m)",
+            f"stored base poses equal an independent re-integration of the zero-momentum motion "
+            f"({VERIFY_BASE_STEPS} RK4 steps per edge, numpy FK; to {BASE_POSE_TOL:g})",
+            checks[3],
+            "clearance > 0 along every continuous edge, obstacles fixed in the inertial frame and the arm "
+            "placed by the re-integrated base pose (interval bounds including the base's motion, numpy)",
+        )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
     if not np.array_equal(Q[0], problem.q_start):
         failures.append("first node is not the start configuration")
     P = points_np(chain.dh, chain.ee, Q)
+    if floating:
+        if base_poses is None or base_poses.shape != (Q.shape[0], 7):
+            return Verification(["a free-floating path needs a base pose (7,) per node"], np.inf, checks)
+        P = place_np(P, base_poses[:, :4], base_poses[:, 4:])
     goal_error = float(np.linalg.norm(P[-1, -1] - problem.target))
     if goal_error > problem.tolerance:
         failures.append(
@@ -170,8 +270,20 @@ def verify_path(problem: Problem, Q: FloatArray, positions: FloatArray, fk_tol: 
         node, joint = bad[0]
         failures.append(f"node {node}: joint {joint + 1} outside its limits")
     lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
+    pose = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
+    pose_failed = False
     for k in range(Q.shape[0] - 1):
-        free, c = certify_edge_np(chain, problem.obstacles, Q[k], Q[k + 1])
+        if floating:
+            assert base_poses is not None
+            if k == 0 and not np.allclose(base_poses[0], pose, rtol=0.0, atol=BASE_POSE_TOL):
+                failures.append("node 0: the base does not start at the identity pose")
+            free, c, pose = certify_floating_edge_np(problem, Q[k], Q[k + 1], pose[:4], pose[4:])
+            drift = float(np.max(np.abs(pose - base_poses[k + 1])))
+            if drift > BASE_POSE_TOL and not pose_failed:
+                pose_failed = True  # later nodes inherit the difference: report the first only
+                failures.append(f"node {k + 1}: stored base pose is {drift:.3g} off the re-integration")
+        else:
+            free, c = certify_edge_np(chain, problem.obstacles, Q[k], Q[k + 1])
         lowest = min(lowest, c)
         if not free:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")

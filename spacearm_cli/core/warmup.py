@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
-from spacearm_cli.core.floating_base import integrate_edge, slender_link_mass_properties
+from spacearm_cli.core.floating_base import (
+    IDENTITY_POSE,
+    integrate_edge,
+    placed_joint_positions,
+    slender_link_mass_properties,
+)
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
@@ -39,4 +45,9 @@ def warm_up() -> float:
     mass = slender_link_mass_properties(chain.dh, chain.ee, base_mass=100.0, base_com=np.zeros(3),
                                         base_inertia=np.eye(3))  # fmt: skip
     integrate_edge(chain.dh, chain.ee, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
+    # The planner with a free-floating base, with and without the reaction null space.
+    floating = dataclasses.replace(problem, mass=mass)
+    plan_rrt(floating, options, np.random.default_rng(0))
+    plan_rrt(floating, dataclasses.replace(options, reaction_null_space=True), np.random.default_rng(0))
+    placed_joint_positions(chain.dh, chain.ee, np.zeros((1, 2)), IDENTITY_POSE[None, :])
     return time.perf_counter() - t0

@@ -35,6 +35,17 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.collision import edge_check, motion_bound_matrix
+from spacearm_cli.core.floating_base import (
+    IDENTITY_POSE,
+    MassArrays,
+    base_edge_into,
+    mass_arrays,
+    obstacles_in_base_into,
+    place_points_into,
+    quat_matrix_into,
+    reaction_null_space_step_into,
+    to_base_into,
+)
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import distance3, joint_positions, joint_positions_into, link_lengths
@@ -42,9 +53,8 @@ from spacearm_cli.core.nearest import NearestIndex, index_insert, index_nearest,
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
 
 # counters[] slots shared between the compiled loop and Python.
-N_NODES, ITERATIONS, GOAL_NODE, BEST_NODE, REJ_COLLISION, REJ_LIMITS, REJ_STALL, EDGE_STEPS, CONNECTS = range(
-    9
-)
+(N_NODES, ITERATIONS, GOAL_NODE, BEST_NODE, REJ_COLLISION, REJ_LIMITS, REJ_STALL, EDGE_STEPS, CONNECTS,
+ RNS_FALLBACK) = range(10)  # fmt: skip
 _REJECTION_NAMES = {REJ_COLLISION: "collision", REJ_LIMITS: "joint_limits", REJ_STALL: "no_progress"}
 # A new node closer than this to its parent [m] is a stalled IK step, not an extension.
 _MIN_PROGRESS = 1e-9
@@ -53,27 +63,160 @@ CHUNK = 2048
 # Goal connection: DLS iterations per attempt, and the accuracy it aims at (well inside any tolerance).
 _CONNECT_ITERS = 100
 _CONNECT_AIM = 1e-5
+# Goal connection with a moving base: rounds of (solve, integrate, correct the aim).
+_CONNECT_ROUNDS = 6
+# Midpoint refinements of the reaction-null-space projection (see floating_base).
+RNS_ROUNDS = 3
+# A reaction-null-space step moving any joint further than this [rad] falls back to FABRIK.
+_RNS_MAX_JOINT_STEP = 0.5
+# Goal connection under the reaction null space: at most this many greedy steps.
+_RNS_CONNECT_STEPS = 20
 
 
 @njit(cache=True)
 def _add_node(
     tree_ee: FloatArray,
     tree_q: FloatArray,
+    tree_base: FloatArray,
     tree_parent: np.ndarray,
     index: NearestIndex,
     counters: np.ndarray,
     p: FloatArray,
     q: FloatArray,
+    pose: FloatArray,
     parent: int,
 ) -> int:
-    """Append a node (end-effector `p` (3,) [m], configuration `q` (N,) [rad]); returns its index."""
+    """Append a node (end-effector `p` (3,) [m] in Σ_I, configuration `q` (N,) [rad], base pose (7,));
+    returns its index."""
     i = counters[N_NODES]
     tree_ee[i, :] = p
     tree_q[i, :] = q
+    tree_base[i, :] = pose
     tree_parent[i] = parent
     index_insert(index, tree_ee, i)
     counters[N_NODES] = i + 1
     return i
+
+
+@njit(cache=True)
+def _goal_edge_floating(
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    mass: MassArrays,
+    base_steps: int,
+    q_from: FloatArray,
+    pose_from: FloatArray,
+    target: FloatArray,
+    q_goal: FloatArray,
+    pose_goal: FloatArray,
+    pts: FloatArray,
+    quats: FloatArray,
+    pos: FloatArray,
+    dls_errors: FloatArray,
+) -> float:
+    """Goal connection with a moving base: solve for the target in the base frame, integrate the edge,
+    and correct the base-frame aim by the miss in Σ_I until it converges (the base's reaction to the
+    connecting motion is a few millimetres, so a handful of rounds suffice). Returns the miss [m]."""
+    n = dh.shape[0]
+    aim = np.empty(3)
+    to_base_into(pose_from, target, aim)
+    for k in range(n):
+        q_goal[k] = q_from[k]
+    p_I = np.empty((1, 3))
+    miss = np.inf
+    for _ in range(_CONNECT_ROUNDS):
+        dls_solve_into(dh, ee, lo, hi, q_goal, aim, _CONNECT_ITERS, _CONNECT_AIM, DEFAULT_DAMPING,
+                       DEFAULT_MAX_ERROR_STEP, dls_errors)  # fmt: skip
+        base_edge_into(dh, ee, mass, q_from, q_goal, pose_from, base_steps, quats, pos, pose_goal)
+        joint_positions_into(dh, ee, q_goal, pts)
+        place_points_into(pose_goal, pts[n : n + 1], p_I)
+        miss = distance3(p_I[0], target)
+        if miss <= _CONNECT_AIM:
+            break
+        # Aim where the end-effector must be, in the goal pose's base frame, to land on the target.
+        for a in range(3):
+            p_I[0, a] = target[a] - p_I[0, a]
+        R = np.empty((3, 3))
+        quat_matrix_into(pose_goal, R)
+        for a in range(3):
+            aim[a] += R[0, a] * p_I[0, 0] + R[1, a] * p_I[0, 1] + R[2, a] * p_I[0, 2]
+    return miss
+
+
+@njit(cache=True)
+def _rns_connect(
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    target: FloatArray,
+    tol: float,
+    step: float,
+    margin: float,
+    edge_max_steps: int,
+    mass: MassArrays,
+    base_steps: int,
+    rns_rounds: int,
+    tree_ee: FloatArray,
+    tree_q: FloatArray,
+    tree_base: FloatArray,
+    tree_parent: np.ndarray,
+    index: NearestIndex,
+    counters: np.ndarray,
+    start: int,
+) -> tuple[int, float]:
+    """Goal connection under the reaction null space: greedy reaction-null-space steps of at most `step`
+    [m] from node `start` towards the target, each certified and added as a node, until one is within
+    `tol` (returns its index) or a step fails (-1). Returns (node, its distance to the target [m])."""
+    n = dh.shape[0]
+    node = start
+    pts = np.empty((n + 1, 3))
+    aim = np.empty(3)
+    q1 = np.empty(n)
+    pose1 = np.empty(7)
+    p_I = np.empty((1, 3))
+    quats = np.empty((base_steps + 1, 4))
+    pos = np.empty((base_steps + 1, 3))
+    grown = obstacles.copy()
+    miss = distance3(tree_ee[node], target)
+    for _ in range(_RNS_CONNECT_STEPS):
+        q0 = tree_q[node]
+        pose0 = tree_base[node]
+        to_base_into(pose0, target, aim)
+        joint_positions_into(dh, ee, q0, pts)
+        d = 0.0
+        for a in range(3):
+            aim[a] -= pts[n, a]
+            d += aim[a] * aim[a]
+        d = np.sqrt(d)
+        if d > step:
+            for a in range(3):
+                aim[a] *= step / d
+        reaction_null_space_step_into(dh, ee, mass, q0, pose0, aim, rns_rounds, q1)
+        for k in range(n):
+            if q1[k] < lo[k] or q1[k] > hi[k] or abs(q1[k] - q0[k]) > _RNS_MAX_JOINT_STEP:
+                return -1, miss
+        base_edge_into(dh, ee, mass, q0, q1, pose0, base_steps, quats, pos, pose1)
+        obstacles_in_base_into(obstacles, quats, pos, grown)
+        status, _, _, steps = edge_check(dh, ee, radii, grown, W, q0, q1, margin, edge_max_steps)
+        counters[EDGE_STEPS] += steps
+        if status != 0:
+            return -1, miss
+        joint_positions_into(dh, ee, q1, pts)
+        place_points_into(pose1, pts[n : n + 1], p_I)
+        new_miss = distance3(p_I[0], target)
+        if not new_miss < miss:
+            return -1, miss
+        node = _add_node(tree_ee, tree_q, tree_base, tree_parent, index, counters, p_I[0], q1, pose1, node)
+        miss = new_miss
+        if miss <= tol:
+            return node, miss
+    return -1, miss
 
 
 @njit(cache=True)
@@ -96,9 +239,14 @@ def _rrt_chunk(
     margin: float,
     edge_max_steps: int,
     connect_radius: float,
+    floating: bool,
+    mass: MassArrays,
+    base_steps: int,
+    rns_rounds: int,
     rng: np.random.Generator,
     tree_ee: FloatArray,
     tree_q: FloatArray,
+    tree_base: FloatArray,
     tree_parent: np.ndarray,
     index: NearestIndex,
     counters: np.ndarray,
@@ -107,19 +255,29 @@ def _rrt_chunk(
 ) -> bool:
     """Run RRT iterations until `stop_at` iterations in total or the target is reached (returns True).
 
-    State lives in the caller's arrays: the tree (`tree_ee` (K, 3) [m], `tree_q` (K, N) [rad],
-    `tree_parent` (K,)), the nearest-node `index`, `counters` (see the slot names) and `best[0]`, the
-    smallest node-to-target distance so far [m]. `connect_radius` <= 0 turns goal connection off.
+    State lives in the caller's arrays: the tree (`tree_ee` (K, 3) [m] in Σ_I, `tree_q` (K, N) [rad],
+    `tree_base` (K, 7) base poses, `tree_parent` (K,)), the nearest-node `index`, `counters` (see the slot
+    names) and `best[0]`, the smallest node-to-target distance so far [m]. `connect_radius` <= 0 turns
+    goal connection off. With `floating`, the base moves with the arm (`mass`, integrated with
+    `base_steps` RK4 steps per edge) and `rns_rounds` > 0 applies the reaction null space to each step.
     """
     n = dh.shape[0]
     p_rand = np.empty(3)
     p_req = np.empty(3)
+    p_aim = np.empty(3)
+    p_rns = np.empty(3)
     q_new = np.empty(n)
     pts = np.empty((n + 1, 3))
     pf = np.empty((n + 1, 3))
     frame = np.empty((5, 3))
     q_goal = np.empty(n)
     dls_errors = np.empty(_CONNECT_ITERS)
+    p_new = np.empty((1, 3))
+    pose_new = np.empty(7)
+    pose_goal = np.empty(7)
+    quats = np.empty((base_steps + 1, 4))
+    pos = np.empty((base_steps + 1, 3))
+    edge_obstacles = obstacles.copy()
     while counters[ITERATIONS] < stop_at:
         counters[ITERATIONS] += 1
         # Improved Step 2: artificial guidance with probability p_goal.
@@ -135,13 +293,37 @@ def _rrt_chunk(
         frac = min(1.0, step / dist)
         for k in range(3):
             p_req[k] = tree_ee[near, k] + frac * (p_rand[k] - tree_ee[near, k])
-        # Improved Step 3: FABRIK from the nearest node's configuration (Eq. 19-30).
+        # Improved Step 3: FABRIK from the nearest node's configuration (Eq. 19-30), towards p_req
+        # expressed in the base frame of the nearest node's base pose.
         q_near = tree_q[near]
-        for k in range(n):
-            q_new[k] = q_near[k]
-        for _ in range(ik_operations):
-            fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q_new, p_req, pts, pf, frame, q_new)
-        # pts now holds FK(q_new): pts[n] is the new node p_new (Eq. 30).
+        pose_near = tree_base[near]
+        if floating:
+            to_base_into(pose_near, p_req, p_aim)
+        else:
+            p_aim[:] = p_req
+        use_fabrik = True
+        if rns_rounds > 0:
+            # Reaction null space (ours): a generalized-Jacobian step towards p_req that turns the
+            # spacecraft back towards its initial attitude; FABRIK (which knows nothing of the base)
+            # when that step would leave the joint limits or is too long to stay linear.
+            joint_positions_into(dh, ee, q_near, pts)
+            for k in range(3):
+                p_rns[k] = p_aim[k] - pts[n, k]
+            reaction_null_space_step_into(dh, ee, mass, q_near, pose_near, p_rns, rns_rounds, q_new)
+            use_fabrik = False
+            for k in range(n):
+                if q_new[k] < lo[k] or q_new[k] > hi[k] or abs(q_new[k] - q_near[k]) > _RNS_MAX_JOINT_STEP:
+                    use_fabrik = True
+            if use_fabrik:
+                counters[RNS_FALLBACK] += 1
+            else:
+                joint_positions_into(dh, ee, q_new, pts)
+        if use_fabrik:
+            for k in range(n):
+                q_new[k] = q_near[k]
+            for _ in range(ik_operations):
+                fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q_new, p_aim, pts, pf, frame, q_new)
+        # pts now holds FK(q_new) in the base frame: pts[n] placed by the base pose is p_new (Eq. 30).
         within = True
         for k in range(n):
             if q_new[k] < lo[k] or q_new[k] > hi[k]:
@@ -149,19 +331,29 @@ def _rrt_chunk(
         if not within:  # Eq. 17
             counters[REJ_LIMITS] += 1
             continue
-        if distance3(pts[n], tree_ee[near]) < _MIN_PROGRESS:
+        if floating:  # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them
+            base_edge_into(dh, ee, mass, q_near, q_new, pose_near, base_steps, quats, pos, pose_new)
+            obstacles_in_base_into(obstacles, quats, pos, edge_obstacles)
+            place_points_into(pose_new, pts[n : n + 1], p_new)
+        else:
+            pose_new[:] = pose_near
+            p_new[0, :] = pts[n]
+        if distance3(p_new[0], tree_ee[near]) < _MIN_PROGRESS:
             counters[REJ_STALL] += 1
             continue
         # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16).
-        status, _, _, steps = edge_check(dh, ee, radii, obstacles, W, q_near, q_new, margin, edge_max_steps)
+        status, _, _, steps = edge_check(
+            dh, ee, radii, edge_obstacles, W, q_near, q_new, margin, edge_max_steps
+        )
         counters[EDGE_STEPS] += steps
         if status != 0:
             counters[REJ_COLLISION] += 1
             continue
         # Step 6: add the node.
-        i = _add_node(tree_ee, tree_q, tree_parent, index, counters, pts[n], q_new, near)
+        i = _add_node(tree_ee, tree_q, tree_base, tree_parent, index, counters, p_new[0], q_new, pose_new,
+                      near)  # fmt: skip
         # Step 7: stopping criterion.
-        d_goal = distance3(pts[n], target)
+        d_goal = distance3(p_new[0], target)
         if d_goal < best[0]:
             best[0] = d_goal
             counters[BEST_NODE] = i
@@ -171,20 +363,40 @@ def _rrt_chunk(
         if d_goal <= connect_radius:
             # Goal connection: a converging solve from the new node to the target itself.
             counters[CONNECTS] += 1
-            for k in range(n):
-                q_goal[k] = q_new[k]
-            _, err = dls_solve_into(
-                dh, ee, lo, hi, q_goal, target, _CONNECT_ITERS, _CONNECT_AIM, DEFAULT_DAMPING,
-                DEFAULT_MAX_ERROR_STEP, dls_errors,
-            )  # fmt: skip
+            if rns_rounds > 0:
+                g, err = _rns_connect(dh, ee, lo, hi, radii, obstacles, W, target, tol, 0.5 * step, margin,
+                                      edge_max_steps, mass, base_steps, rns_rounds, tree_ee, tree_q,
+                                      tree_base, tree_parent, index, counters, i)  # fmt: skip
+                if err < best[0]:
+                    best[0] = err
+                    counters[BEST_NODE] = counters[N_NODES] - 1
+                if g >= 0:
+                    counters[GOAL_NODE] = g
+                    return True
+                counters[RNS_FALLBACK] += 1  # then the plain connection below, the base free to turn
+            if floating:
+                err = _goal_edge_floating(dh, ee, lo, hi, mass, base_steps, q_new, pose_new, target, q_goal,
+                                          pose_goal, pts, quats, pos, dls_errors)  # fmt: skip
+                if err <= tol:
+                    obstacles_in_base_into(obstacles, quats, pos, edge_obstacles)
+            else:
+                for k in range(n):
+                    q_goal[k] = q_new[k]
+                _, err = dls_solve_into(
+                    dh, ee, lo, hi, q_goal, target, _CONNECT_ITERS, _CONNECT_AIM, DEFAULT_DAMPING,
+                    DEFAULT_MAX_ERROR_STEP, dls_errors,
+                )  # fmt: skip
+                pose_goal[:] = pose_new
             if err <= tol:
                 status, _, _, steps = edge_check(
-                    dh, ee, radii, obstacles, W, q_new, q_goal, margin, edge_max_steps
+                    dh, ee, radii, edge_obstacles, W, q_new, q_goal, margin, edge_max_steps
                 )
                 counters[EDGE_STEPS] += steps
                 if status == 0:
                     joint_positions_into(dh, ee, q_goal, pts)
-                    g = _add_node(tree_ee, tree_q, tree_parent, index, counters, pts[n], q_goal, i)
+                    place_points_into(pose_goal, pts[n : n + 1], p_new)
+                    g = _add_node(tree_ee, tree_q, tree_base, tree_parent, index, counters, p_new[0], q_goal,
+                                  pose_goal, i)  # fmt: skip
                     best[0] = err
                     counters[BEST_NODE] = g
                     counters[GOAL_NODE] = g
@@ -225,14 +437,21 @@ def plan_rrt(
     capacity = options.max_iterations + 2  # one node per iteration, plus a connected goal node
     tree_ee = np.zeros((capacity, 3))
     tree_q = np.zeros((capacity, n))
+    tree_base = np.tile(IDENTITY_POSE, (capacity, 1))
     tree_parent = np.full(capacity, -1, dtype=np.int64)
     start_points = joint_positions(dh, ee, problem.q_start)
     reach = float(np.sum(lengths))
+    floating = problem.mass is not None
+    if options.reaction_null_space and not floating:
+        raise ValueError("the reaction null space needs a free-floating base (Problem.mass)")
+    mass = mass_arrays(problem.mass, n)
+    # A drifting base can carry the end-effector slightly beyond the reach sphere: points outside the
+    # root cube stay exact (see nearest.py), so the cube is only a hint.
     index = new_index(start_points[0], reach * (1.0 + 1e-9) + 1e-9, capacity)
     tree_ee[0] = start_points[-1]
     tree_q[0] = problem.q_start
     index_insert(index, tree_ee, 0)
-    counters = np.zeros(9, dtype=np.int64)
+    counters = np.zeros(10, dtype=np.int64)
     counters[N_NODES] = 1
     counters[GOAL_NODE] = -1
     best = np.array([float(np.linalg.norm(start_points[-1] - problem.target))])
@@ -250,8 +469,9 @@ def plan_rrt(
         reached = _rrt_chunk(
             dh, ee, lengths, lo, hi, chain.link_radii, problem.obstacles, W, problem.target,
             problem.tolerance, options.step, options.goal_bias, box_lo, box_hi, options.ik_operations,
-            options.clearance_margin, options.edge_max_steps, connect_radius, rng, tree_ee, tree_q,
-            tree_parent, index, counters, best, stop_at,
+            options.clearance_margin, options.edge_max_steps, connect_radius, floating, mass,
+            options.base_steps, RNS_ROUNDS if options.reaction_null_space else 0, rng, tree_ee, tree_q,
+            tree_base, tree_parent, index, counters, best, stop_at,
         )  # fmt: skip
         if progress is not None:
             progress(int(counters[ITERATIONS]), int(counters[N_NODES]), float(best[0]))
@@ -275,6 +495,7 @@ def plan_rrt(
         iterations=int(counters[ITERATIONS]),
         tree_ee=tree_ee[:k].copy(),
         tree_q=tree_q[:k].copy(),
+        tree_base=tree_base[:k].copy(),
         tree_parent=tree_parent[:k].copy(),
         path=path,
         best_distance=float(best[0]),
@@ -282,4 +503,5 @@ def plan_rrt(
         edge_check_steps=int(counters[EDGE_STEPS]),
         goal_connection_attempts=int(counters[CONNECTS]),
         planning_s=planning_s,
+        rns_fallbacks=int(counters[RNS_FALLBACK]),
     )

@@ -1,0 +1,240 @@
+"""The RRT with a free-floating base: stored base poses, zero momentum along the path, the heavy-base
+limit, collisions caused by the base's motion, and the reaction null space."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from spacearm_cli.core import floating_base as F
+from spacearm_cli.core.collision import EdgeStatus, check_edge
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
+from spacearm_cli.core.types import Chain, Problem, RRTOptions, Status
+from spacearm_cli.core.verify import certify_floating_edge_np, verify_path
+from tests.core.test_floating_base import check_edge_conserves_momentum, mass_properties
+from tests.reference import (
+    PAPER_DH,
+    PAPER_EE,
+    PAPER_OBSTACLES,
+    PAPER_Q_START,
+    PAPER_TARGET,
+    chains,
+    configurations,
+    paper_chain,
+)
+
+PAPER_MASS = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+
+
+def floating_problem(mass: F.MassProperties = PAPER_MASS, chain: Chain | None = None) -> Problem:
+    return Problem(chain or paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", mass)
+
+
+def options_for(problem: Problem, **kw) -> RRTOptions:
+    lo, hi = default_sampling_box(problem)
+    return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, sampling_lo=lo, sampling_hi=hi, **kw)
+
+
+def scaled(mass: F.MassProperties, factor: float) -> F.MassProperties:
+    """The same arm on a spacecraft `factor` times heavier (mass and inertia)."""
+    return F.MassProperties(mass.base_mass * factor, mass.base_com, mass.base_inertia * factor,
+                            mass.link_masses, mass.link_coms, mass.link_inertias)  # fmt: skip
+
+
+def path_arrays(problem: Problem, result):
+    Q = result.tree_q[result.path]
+    B = result.tree_base[result.path]
+    return Q, B, F.placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)
+
+
+@pytest.mark.parametrize("rns", [False, True])
+@pytest.mark.parametrize("seed", range(3))
+def test_floating_path_invariants(seed: int, rns: bool) -> None:
+    problem = floating_problem()
+    result = plan_rrt(problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed))
+    assert result.status is Status.EXACT_SOLUTION
+    Q, B, P = path_arrays(problem, result)
+    np.testing.assert_array_equal(B[0], F.IDENTITY_POSE)
+    np.testing.assert_allclose(np.linalg.norm(result.tree_base[:, :4], axis=1), 1.0, atol=1e-14)
+    # Every node's end-effector is FK of its configuration placed by its stored base pose (in Σ_I) ...
+    P_all = F.placed_joint_positions(problem.chain.dh, problem.chain.ee, result.tree_q, result.tree_base)
+    np.testing.assert_allclose(P_all[:, -1], result.tree_ee, atol=1e-12)
+    # ... its base pose is its parent's integrated along the edge (the motion is path-dependent) ...
+    for k in range(1, len(Q)):
+        quats, pos = F.integrate_edge(problem.chain.dh, problem.chain.ee, problem.mass, Q[k - 1], Q[k],
+                                      B[k - 1, :4], B[k - 1, 4:], 8)  # fmt: skip
+        np.testing.assert_allclose(np.concatenate([quats[-1], pos[-1]]), B[k], atol=1e-12)
+    # ... and the independent verifier (numpy FK, its own RK4, obstacles fixed in Σ_I) passes the path.
+    verification = verify_path(problem, Q, P, B)
+    assert verification.passed, verification.failures
+    assert len(verification.checks) == 6
+    assert np.linalg.norm(P[-1, -1] - PAPER_TARGET) <= 0.02
+    assert F.attitude_change(B[-1, :4]) > 0.0  # the spacecraft did turn
+
+
+def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
+    """Momentum from finite differences of every body's motion, edge by edge from the stored poses."""
+    problem = floating_problem()
+    result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
+    Q, B, _ = path_arrays(problem, result)
+    c0 = F.system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
+    for k in range(0, len(Q) - 1, 4):
+        check_edge_conserves_momentum(paper_chain(), PAPER_MASS, Q[k], Q[k + 1], B[k, :4], B[k, 4:], 64, 1e-8)
+    for k in range(len(Q)):  # the system's centre of mass never moves (to the 8-step RK4's ~1e-11 per edge)
+        c = F.system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[k], B[k, :4], B[k, 4:])
+        assert np.linalg.norm(c - c0) < 1e-10
+
+
+def test_same_seed_same_tree() -> None:
+    problem = floating_problem()
+    a = plan_rrt(problem, options_for(problem), np.random.default_rng(4))
+    b = plan_rrt(problem, options_for(problem), np.random.default_rng(4))
+    assert a.tree_base.tobytes() == b.tree_base.tobytes() and a.tree_q.tobytes() == b.tree_q.tobytes()
+
+
+def test_heavy_spacecraft_plans_like_a_fixed_base() -> None:
+    fixed = dataclasses.replace(floating_problem(), mass=None)
+    heavy = floating_problem(scaled(PAPER_MASS, 1e9))
+    for seed in range(3):
+        a = plan_rrt(fixed, options_for(fixed), np.random.default_rng(seed))
+        b = plan_rrt(heavy, options_for(heavy), np.random.default_rng(seed))
+        assert a.tree_ee.shape == b.tree_ee.shape
+        np.testing.assert_allclose(b.tree_ee, a.tree_ee, atol=1e-6)
+        np.testing.assert_array_equal(b.tree_parent, a.tree_parent)
+        assert np.abs(b.tree_base - F.IDENTITY_POSE).max() < 1e-6
+
+
+def _base_pushed_collision():
+    """A light spacecraft and an obstacle where the moving base carries the end-effector at mid-edge."""
+    chain = paper_chain()
+    light = scaled(PAPER_MASS, 0.02)  # a 20 kg spacecraft: the base moves a lot
+    q0 = PAPER_Q_START
+    q1 = q0 + 0.3
+    quats, pos = F.integrate_edge(chain.dh, chain.ee, light, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 32)
+    mid = q0 + 0.5 * (q1 - q0)
+    p_b = joint_positions(chain.dh, chain.ee, mid)[-1:]
+    p_I = np.empty((1, 3))
+    F.place_points_into(np.concatenate([quats[16], pos[16]]), p_b, p_I)
+    gap = float(np.linalg.norm(p_I[0] - p_b[0]))
+    obstacle = np.array([[*p_I[0], 0.25 * gap]])
+    return chain, light, q0, q1, obstacle, gap
+
+
+def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
+    chain, light, q0, q1, obstacle, gap = _base_pushed_collision()
+    assert gap > 0.05  # the base carries the end-effector by more than 5 cm ...
+    status, *_ = check_edge(chain, obstacle, q0, q1)
+    assert status is EdgeStatus.FREE  # ... so with a fixed base the edge misses the obstacle
+    problem = Problem(chain, q0, PAPER_TARGET, 0.02, obstacle, "pushed", light)
+    free, lowest, _ = certify_floating_edge_np(problem, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3))
+    assert not free and lowest <= 0.0  # the verifier sees the collision
+    # The planner's check: obstacles seen from the base, grown by their drift along the edge.
+    quats = np.empty((9, 4))
+    pos = np.empty((9, 3))
+    pose1 = np.empty(7)
+    F.base_edge_into(chain.dh, chain.ee, F.mass_arrays(light, 7), q0, q1, F.IDENTITY_POSE.copy(), 8, quats,
+                     pos, pose1)  # fmt: skip
+    grown = np.empty_like(obstacle)
+    F.obstacles_in_base_into(obstacle, quats, pos, grown)
+    assert grown[0, 3] > obstacle[0, 3]
+    status, *_ = check_edge(chain, grown, q0, q1)
+    assert status is not EdgeStatus.FREE
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.data())
+def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataObject) -> None:
+    """Wherever the base is on the edge (fine RK4), each obstacle seen from it lies inside the grown one."""
+    chain = data.draw(chains(2, 7))
+    n = chain.n_joints
+    mass = data.draw(mass_properties(n))
+    q0 = data.draw(configurations(n))
+    q1 = q0 + data.draw(st.floats(0.02, 0.4)) * np.sign(data.draw(configurations(n)))
+    obstacles = np.array(data.draw(st.lists(st.tuples(*[st.floats(-2, 2)] * 3, st.floats(0.05, 0.3)),
+                                            min_size=1, max_size=4)))  # fmt: skip
+    quats = np.empty((9, 4))
+    pos = np.empty((9, 3))
+    pose1 = np.empty(7)
+    F.base_edge_into(chain.dh, chain.ee, F.mass_arrays(mass, n), q0, q1, F.IDENTITY_POSE.copy(), 8, quats,
+                     pos, pose1)  # fmt: skip
+    grown = np.empty_like(obstacles)
+    F.obstacles_in_base_into(obstacles, quats, pos, grown)
+    fine_q, fine_r = F.integrate_edge(chain.dh, chain.ee, mass, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 256)
+    for qt, rb in zip(fine_q, fine_r, strict=True):
+        seen = (F.quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T
+        assert np.all(np.linalg.norm(seen - grown[:, :3], axis=1) + obstacles[:, 3] <= grown[:, 3] + 1e-12)
+
+
+def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector() -> None:
+    chain = paper_chain()
+    mass = F.mass_arrays(PAPER_MASS, 7)
+    rng = np.random.default_rng(3)
+    ratios = []
+    misses = []
+    for _ in range(40):
+        q0 = PAPER_Q_START + rng.normal(0.0, 0.4, 7)
+        dp = rng.normal(0.0, 1.0, 3)
+        dp *= 0.05 / np.linalg.norm(dp)  # a 5 cm end-effector step
+        q1 = np.empty(7)
+        F.reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, F.IDENTITY_POSE, dp, 3, q1)
+        quats, pos = F.integrate_edge(
+            chain.dh, chain.ee, PAPER_MASS, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 16
+        )
+        p_I = F.placed_joint_positions(
+            chain.dh, chain.ee, q1[None], np.concatenate([quats[-1], pos[-1]])[None]
+        )
+        moved = p_I[0, -1] - joint_positions(chain.dh, chain.ee, q0)[-1]
+        misses.append(np.linalg.norm(moved - dp) / np.linalg.norm(dp))
+        # Compare with the least-norm step of the generalized Jacobian alone (the base free to turn).
+        J_g = F.generalized_jacobian(chain.dh, chain.ee, PAPER_MASS, q0, F.IDENTITY_POSE[:4], np.zeros(3))
+        q_free = q0 + np.linalg.lstsq(J_g, dp, rcond=None)[0]
+        free_q, _ = F.integrate_edge(chain.dh, chain.ee, PAPER_MASS, q0, q_free, F.IDENTITY_POSE[:4],
+                                     np.zeros(3), 16)  # fmt: skip
+        ratios.append(F.attitude_change(quats[-1]) / F.attitude_change(free_q[-1]))
+    assert np.median(ratios) < 0.01 and max(ratios) < 0.1
+    # The end-effector goes where it was asked, up to the damping and the linearisation.
+    assert np.median(misses) < 0.15 and np.percentile(misses, 90) < 0.5  # measured: median 10 %, max 71 %
+
+
+def test_reaction_null_space_lowers_the_planned_attitude_change() -> None:
+    problem = floating_problem()
+    change = {}
+    for rns in (False, True):
+        finals = []
+        for seed in range(10):
+            result = plan_rrt(
+                problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed)
+            )
+            assert result.status is Status.EXACT_SOLUTION
+            finals.append(F.attitude_change(result.tree_base[result.path[-1], :4]))
+        change[rns] = float(np.median(finals))
+    assert change[True] < 0.7 * change[False]
+
+
+def test_reaction_null_space_needs_a_floating_base() -> None:
+    fixed = dataclasses.replace(floating_problem(), mass=None)
+    with pytest.raises(ValueError, match="free-floating"):
+        plan_rrt(fixed, options_for(fixed, reaction_null_space=True), np.random.default_rng(0))
+
+
+def test_verifier_rejects_tampered_base_poses() -> None:
+    problem = floating_problem()
+    result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
+    Q, B, _ = path_arrays(problem, result)
+    B2 = B.copy()
+    B2[3:, 4] += 1e-4  # the base 0.1 mm off from node 3 on
+    P2 = F.placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B2)
+    failures = verify_path(problem, Q, P2, B2).failures
+    assert failures == ["node 3: stored base pose is 0.0001 off the re-integration"]
+    # A fixed-base reading of a free-floating path (identity poses) is caught too.
+    ident = np.tile(F.IDENTITY_POSE, (len(Q), 1))
+    P3 = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
+    assert not verify_path(problem, Q, P3, ident).passed
+    assert verify_path(problem, Q, P3, None).failures == [
+        "a free-floating path needs a base pose (7,) per node"
+    ]
