@@ -245,20 +245,25 @@ def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> Non
     if any(r["attitude_change_deg"] is not None for r in records):
         panels.append(("attitude_change_deg", "spacecraft attitude change [deg]", 1.0))
     keys = list(dict.fromkeys(str(r["setting"]) for r in records))
-    fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4.5))
-    for ax, (key, name, scale) in zip(axes, panels, strict=True):
+    width = max(4.0, 1.1 * len(keys))  # per panel, so that the setting labels do not overlap
+    cols = min(len(panels), 3 if len(keys) > 3 else len(panels))
+    rows = -(-len(panels) // cols)
+    fig, grid = plt.subplots(rows, cols, figsize=(width * cols, 4.8 * rows), squeeze=False)
+    for ax in grid.flat[len(panels) :]:
+        ax.set_visible(False)
+    for ax, (key, name, scale) in zip(grid.flat, panels, strict=False):
         data = [
             [float(r[key]) * scale for r in records
              if r["setting"] == k and r["success"] and r[key] is not None]
             for k in keys
         ]  # fmt: skip
         ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
-        ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=8)
+        ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=7)
         ax.set_title(name)
         ax.grid(alpha=0.3, axis="y")
         if not any(data):
             ax.text(0.5, 0.5, "no successful run", transform=ax.transAxes, ha="center", color="gray")
-        elif key in ("tree_nodes", "iterations"):
+        elif key in ("tree_nodes", "iterations", "planning_s"):
             ax.set_yscale("log")
     fig.suptitle(title)
     fig.tight_layout()

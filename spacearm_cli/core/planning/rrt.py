@@ -69,8 +69,10 @@ _CONNECT_ROUNDS = 6
 RNS_ROUNDS = 3
 # A reaction-null-space step moving any joint further than this [rad] falls back to FABRIK.
 _RNS_MAX_JOINT_STEP = 0.5
+# Reaction-null-space extension: tries, halving the step each time, before falling back to FABRIK.
+_RNS_TRIES = 3
 # Goal connection under the reaction null space: at most this many greedy steps.
-_RNS_CONNECT_STEPS = 20
+_RNS_CONNECT_STEPS = 30
 
 
 @njit(cache=True)
@@ -197,10 +199,18 @@ def _rns_connect(
         if d > step:
             for a in range(3):
                 aim[a] *= step / d
-        reaction_null_space_step_into(dh, ee, mass, q0, pose0, aim, rns_rounds, q1)
-        for k in range(n):
-            if q1[k] < lo[k] or q1[k] > hi[k] or abs(q1[k] - q0[k]) > _RNS_MAX_JOINT_STEP:
-                return -1, miss
+        for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
+            reaction_null_space_step_into(dh, ee, mass, q0, pose0, aim, rns_rounds, q1)
+            fits = True
+            for k in range(n):
+                if q1[k] < lo[k] or q1[k] > hi[k] or abs(q1[k] - q0[k]) > _RNS_MAX_JOINT_STEP:
+                    fits = False
+            if fits:
+                break
+            for a in range(3):
+                aim[a] *= 0.5
+        if not fits:
+            return -1, miss
         base_edge_into(dh, ee, mass, q0, q1, pose0, base_steps, quats, pos, pose1)
         obstacles_in_base_into(obstacles, quats, pos, grown)
         status, _, _, steps = edge_check(dh, ee, radii, grown, W, q0, q1, margin, edge_max_steps)
@@ -309,11 +319,16 @@ def _rrt_chunk(
             joint_positions_into(dh, ee, q_near, pts)
             for k in range(3):
                 p_rns[k] = p_aim[k] - pts[n, k]
-            reaction_null_space_step_into(dh, ee, mass, q_near, pose_near, p_rns, rns_rounds, q_new)
-            use_fabrik = False
-            for k in range(n):
-                if q_new[k] < lo[k] or q_new[k] > hi[k] or abs(q_new[k] - q_near[k]) > _RNS_MAX_JOINT_STEP:
-                    use_fabrik = True
+            for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
+                reaction_null_space_step_into(dh, ee, mass, q_near, pose_near, p_rns, rns_rounds, q_new)
+                use_fabrik = False
+                for k in range(n):
+                    if q_new[k] < lo[k] or q_new[k] > hi[k] or abs(q_new[k] - q_near[k]) > _RNS_MAX_JOINT_STEP:
+                        use_fabrik = True
+                if not use_fabrik:
+                    break
+                for k in range(3):
+                    p_rns[k] *= 0.5
             if use_fabrik:
                 counters[RNS_FALLBACK] += 1
             else:
