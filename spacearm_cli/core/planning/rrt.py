@@ -148,6 +148,16 @@ def _goal_edge_floating(
 
 
 @njit(cache=True)
+def _rns_step_fits(q0: FloatArray, q1: FloatArray, lo: FloatArray, hi: FloatArray) -> bool:
+    """A reaction-null-space step q0 -> q1 is used if it keeps the joint limits (Eq. 17) and is short
+    enough (`_RNS_MAX_JOINT_STEP` per joint) for its linearisation."""
+    for k in range(q0.shape[0]):
+        if q1[k] < lo[k] or q1[k] > hi[k] or abs(q1[k] - q0[k]) > _RNS_MAX_JOINT_STEP:
+            return False
+    return True
+
+
+@njit(cache=True)
 def _rns_connect(
     dh: FloatArray,
     ee: FloatArray,
@@ -201,10 +211,7 @@ def _rns_connect(
                 aim[a] *= step / d
         for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
             reaction_null_space_step_into(dh, ee, mass, q0, pose0, aim, rns_rounds, q1)
-            fits = True
-            for k in range(n):
-                if q1[k] < lo[k] or q1[k] > hi[k] or abs(q1[k] - q0[k]) > _RNS_MAX_JOINT_STEP:
-                    fits = False
+            fits = _rns_step_fits(q0, q1, lo, hi)
             if fits:
                 break
             for a in range(3):
@@ -321,10 +328,7 @@ def _rrt_chunk(
                 p_rns[k] = p_aim[k] - pts[n, k]
             for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
                 reaction_null_space_step_into(dh, ee, mass, q_near, pose_near, p_rns, rns_rounds, q_new)
-                use_fabrik = False
-                for k in range(n):
-                    if q_new[k] < lo[k] or q_new[k] > hi[k] or abs(q_new[k] - q_near[k]) > _RNS_MAX_JOINT_STEP:
-                        use_fabrik = True
+                use_fabrik = not _rns_step_fits(q_near, q_new, lo, hi)
                 if not use_fabrik:
                     break
                 for k in range(3):
