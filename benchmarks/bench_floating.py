@@ -117,9 +117,7 @@ def main() -> None:
     )
     dp = np.array([0.05, 0.0, 0.0])
     q_out = np.empty(chain.n_joints)
-    t_rns = median_time(
-        lambda: F.reaction_null_space_step_into(dh, ee, mass, q0, pose0, dp, 3, q_out), number=200
-    )
+    t_rns = median_time(lambda: F.reaction_null_space_step_into(dh, ee, mass, q0, dp, 3, q_out), number=200)
     print(f"one base integration along an edge (8 RK4 steps, 17 momentum evaluations): {t_edge * 1e6:.1f} µs")
     print(f"one reaction-null-space step (3 midpoint rounds): {t_rns * 1e6:.1f} µs")
     if args.json is not None:

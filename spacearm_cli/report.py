@@ -184,6 +184,7 @@ def path_document(
             "passed": verification.passed,
             "checks": list(verification.checks),
             "failures": verification.failures,
+            "base_integration_error": verification.base_integration_error,
         },
         "timing": {"planning_s": result.planning_s},
         "path": [

@@ -38,13 +38,13 @@ def path_points(problem: Problem, result: PlanResult) -> FloatArray:
     return placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, result.tree_base[result.path])
 
 
-def verify(problem: Problem, result: PlanResult) -> Verification | None:
+def verify(problem: Problem, options: RRTOptions, result: PlanResult) -> Verification | None:
     """Independent re-verification of a found path (None when no path was found)."""
     if not result.status.success:
         return None
     Q = result.tree_q[result.path]
     poses = result.tree_base[result.path] if problem.mass is not None else None
-    return verify_path(problem, Q, path_points(problem, result), poses)
+    return verify_path(problem, Q, path_points(problem, result), poses, options.base_steps)
 
 
 def base_motion(problem: Problem, result: PlanResult) -> tuple[float, float] | None:
@@ -110,7 +110,7 @@ def run_plan(
         transient=True,
     ) as progress:
         result = solve(problem, options, seed, progress)
-    verification = verify(problem, result)
+    verification = verify(problem, options, result)
     doc = path_document(loaded, problem, options, seed, result, verification)
     write_json_atomic(out_dir / "path.json", doc)
     if plots:
@@ -124,7 +124,7 @@ def run_plan(
 def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, Any]:
     """One plan reduced to the numbers `compare` reports; success requires the independent verification."""
     result = solve(problem, options, seed)
-    verification = verify(problem, result)
+    verification = verify(problem, options, result)
     ok = verification is not None and verification.passed
     ee_len = None
     if ok:

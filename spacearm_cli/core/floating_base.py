@@ -853,8 +853,6 @@ DRIFT_SAFETY = 1.25
 DRIFT_FLOOR = 1e-6
 # Damping λ [m] of the reaction-null-space step's end-effector rows (as in damped least squares).
 RNS_DAMPING = 0.05
-# The reaction-null-space step corrects at most this much accumulated base attitude [rad] per edge.
-RNS_MAX_CORRECTION = 0.02
 
 MassArrays = tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray]
 
@@ -975,9 +973,9 @@ def obstacles_in_base_into(
 
 @njit(cache=True)
 def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArray, dp: FloatArray,
-              dphi: FloatArray, out: FloatArray) -> None:  # fmt: skip
-    """out (N,) = the least-norm joint step moving the end-effector by dp (3,) [m] and turning the base by
-    −dphi (3,) [rad], linearised at q_lin (see `reaction_null_space_step_into`)."""
+              out: FloatArray) -> None:  # fmt: skip
+    """out (N,) = the least-norm joint step moving the end-effector by dp (3,) [m] at zero base attitude
+    rate, linearised at q_lin (see `reaction_null_space_step_into`)."""
     link_m, link_r, link_I, mb, cb, Ib = mass
     n = dh.shape[0]
     H_b = np.empty((6, 6))
@@ -1018,10 +1016,9 @@ def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArra
     for a in range(3):
         AAt[a, a] += RNS_DAMPING * RNS_DAMPING
         AAt[3 + a, 3 + a] += 1e-12 * (AAt[3, 3] + AAt[4, 4] + AAt[5, 5]) + 1e-300
-    b = np.empty(6)
+    b = np.zeros(6)
     for a in range(3):
         b[a] = dp[a]
-        b[3 + a] = dphi[a]
     y = np.empty(6)
     spd_solve_nb(AAt, b, y)
     for j in range(n):
@@ -1033,39 +1030,28 @@ def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArra
 
 @njit(cache=True)
 def reaction_null_space_step_into(
-    dh: FloatArray, ee: FloatArray, mass: MassArrays, q0: FloatArray, pose0: FloatArray, dp: FloatArray,
-    rounds: int, q1: FloatArray,
+    dh: FloatArray, ee: FloatArray, mass: MassArrays, q0: FloatArray, dp: FloatArray, rounds: int,
+    q1: FloatArray,
 ) -> None:  # fmt: skip
-    """q1 = q0 + the joint step that moves the end-effector by dp (3,) [m, base axes] and turns the base
-    back towards its initial attitude (identity) from its attitude in pose0 (7,).
+    """q1 = q0 + the joint step that moves the end-effector by dp (3,) [m, base axes] without turning the
+    base.
 
     The reaction null space (the paper's P = E − H_bm⁺ H_bm, restricted to the attitude so that a 7-joint
     arm keeps the end-effector free): with ``T = H_b⁻¹ H_bm`` (6, N) (base twist = −T q̇, Eq. 7),
     ``T_ω = T[3:]`` the attitude rate per joint rate and ``J_g = J − [E, −S(p_E)] T`` the generalized
     Jacobian (end-effector velocity with the base reacting), both in base axes, the step is the damped
-    least-norm solution of ``J_g Δq = dp``, ``T_ω Δq = φ``: ``Δq = Aᵀ (A Aᵀ + D)⁻¹ [dp; φ]``, ``A = [J_g;
-    T_ω]`` (6, N), with φ the rotation vector of pose0's attitude (the base turns by −φ: feedback that
-    undoes what earlier edges left, capped at `RNS_MAX_CORRECTION` rad per step) and D damping the
-    end-effector rows by `RNS_DAMPING`² (near singularities) and the attitude rows only by round-off.
-    A and T are taken at the step's midpoint, refined `rounds` times.
+    least-norm solution of ``J_g Δq = dp``, ``T_ω Δq = 0``: ``Δq = Aᵀ (A Aᵀ + D)⁻¹ [dp; 0]``, ``A = [J_g;
+    T_ω]`` (6, N), D damping the end-effector rows by `RNS_DAMPING`² (near singularities) and the
+    attitude rows only by round-off. A and T are taken at the step's midpoint, refined `rounds` times.
+    (Feeding back the attitude already accumulated was tried and dropped: turning the base back by even
+    0.002 rad needs joint steps of radians, beyond the linearisation, and made the plans worse.)
     """
     n = dh.shape[0]
-    # φ = 2 atan2(|v|, w) v/|v| of the quaternion (w, v); its axis has the same coordinates in Σ_b and Σ_I.
-    w = pose0[0]
-    vn = np.sqrt(pose0[1] ** 2 + pose0[2] ** 2 + pose0[3] ** 2)
-    dphi = np.zeros(3)
-    if vn > 0.0:
-        angle = 2.0 * np.arctan2(vn, w)
-        if angle > np.pi:
-            angle -= 2.0 * np.pi
-        angle = max(-RNS_MAX_CORRECTION, min(RNS_MAX_CORRECTION, angle))
-        for a in range(3):
-            dphi[a] = angle * pose0[1 + a] / vn
     step = np.zeros(n)
     q_mid = np.empty(n)
     for _ in range(rounds):
         for j in range(n):
             q_mid[j] = q0[j] + 0.5 * step[j]
-        _rns_step(dh, ee, mass, q_mid, dp, dphi, step)
+        _rns_step(dh, ee, mass, q_mid, dp, step)
     for j in range(n):
         q1[j] = q0[j] + step[j]

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from spacearm_cli.core.floating_base import integrate_edge_np
 from spacearm_cli.core.types import Chain, FloatArray, Problem
 
 
@@ -159,11 +160,11 @@ def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
 
 
 def certify_floating_edge_np(
-    problem: Problem, q0: FloatArray, q1: FloatArray, quat0: FloatArray, r0: FloatArray
+    problem: Problem, q0: FloatArray, q1: FloatArray, quat0: FloatArray, r0: FloatArray, steps: int = 32
 ) -> tuple[bool, float, FloatArray]:
     """Certify an edge of a free-floating arm against obstacles fixed in Σ_I, re-integrating the base.
 
-    The base pose is integrated here (numpy RK4 with numpy FK, `VERIFY_BASE_STEPS` steps) and taken
+    The base pose is integrated here (numpy RK4 with numpy FK, `steps` steps) and taken
     between the grid's parameters by linear interpolation (normalised for the quaternion; its error is
     of order h² times the pose's second derivative, ~1e-12 m on the paper arm). A point of the arm moves
     at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ +
@@ -171,18 +172,16 @@ def certify_floating_edge_np(
     twist at the grid's parameters (25 % for its variation between them). Returns (free, min clearance
     [m], end pose (7,)).
     """
-    from spacearm_cli.core.floating_base import integrate_edge_np
-
     chain = problem.chain
     assert problem.mass is not None
     quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, problem.mass, q0, q1, quat0, r0,
-                                          VERIFY_BASE_STEPS, frames_np_single)  # fmt: skip
+                                          steps, frames_np_single)  # fmt: skip
     arm = _arm_length(chain, q0)
     rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
     v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
     base_speed = float(np.max(w * rho + v))
     speed = arm * float(np.sum(np.abs(q1 - q0))) + 1.25 * base_speed
-    grid_s = np.linspace(0.0, 1.0, VERIFY_BASE_STEPS + 1)
+    grid_s = np.linspace(0.0, 1.0, steps + 1)
 
     def clear(s: FloatArray) -> FloatArray:
         qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
@@ -206,16 +205,18 @@ class Verification:
     failures: list[str] = field(default_factory=list)
     min_clearance: float = np.inf
     checks: tuple[str, ...] = ()
+    base_integration_error: float | None = None  # free-floating: planner's RK4 vs 4x finer, largest node
 
     @property
     def passed(self) -> bool:
         return not self.failures
 
 
-# RK4 steps per edge when the verifier re-integrates a free-floating base (4x the planner's default).
-VERIFY_BASE_STEPS = 32
-# Stored base poses must match the verifier's re-integration to this (quaternion components, metres).
-BASE_POSE_TOL = 1e-7
+# Stored base poses must match the verifier's re-integration with the planner's RK4 steps to this
+# (quaternion components; metres relative to 1 + |r_b|): numpy and numba round differently, no more.
+BASE_POSE_TOL = 1e-9
+# The verifier certifies clearance with the base integrated this many times finer than the planner.
+VERIFY_REFINE = 4
 
 
 def verify_path(
@@ -223,10 +224,12 @@ def verify_path(
     Q: FloatArray,
     positions: FloatArray,
     base_poses: FloatArray | None = None,
+    base_steps: int = 8,
     fk_tol: float = 1e-9,
 ) -> Verification:
     """Re-check a path: Q (P, N) [rad], its stored joint positions (P, N+1, 3) [m] in Σ_I and, for a
-    free-floating base (`problem.mass`), its stored base poses (P, 7) ``[w, x, y, z, r_b]``."""
+    free-floating base (`problem.mass`), its stored base poses (P, 7) ``[w, x, y, z, r_b]``, integrated
+    by the planner with `base_steps` RK4 steps per edge."""
     chain = problem.chain
     floating = problem.mass is not None
     failures: list[str] = []
@@ -242,10 +245,11 @@ def verify_path(
             *checks[:2],
             f"stored joint positions equal FK placed by the stored base pose (to {fk_tol:g} m)",
             f"stored base poses equal an independent re-integration of the zero-momentum motion "
-            f"({VERIFY_BASE_STEPS} RK4 steps per edge, numpy FK; to {BASE_POSE_TOL:g})",
+            f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g})",
             checks[3],
             "clearance > 0 along every continuous edge, obstacles fixed in the inertial frame and the arm "
-            "placed by the re-integrated base pose (interval bounds including the base's motion, numpy)",
+            f"placed by the base integrated {VERIFY_REFINE}x finer (interval bounds including the base's "
+            "motion, numpy)",
         )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
@@ -270,21 +274,30 @@ def verify_path(
         node, joint = bad[0]
         failures.append(f"node {node}: joint {joint + 1} outside its limits")
     lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
-    pose = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
+    identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
+    fine = coarse = identity
     pose_failed = False
+    integration_error = 0.0
     for k in range(Q.shape[0] - 1):
         if floating:
-            assert base_poses is not None
-            if k == 0 and not np.allclose(base_poses[0], pose, rtol=0.0, atol=BASE_POSE_TOL):
+            assert base_poses is not None and problem.mass is not None
+            if k == 0 and not np.allclose(base_poses[0], identity, rtol=0.0, atol=BASE_POSE_TOL):
                 failures.append("node 0: the base does not start at the identity pose")
-            free, c, pose = certify_floating_edge_np(problem, Q[k], Q[k + 1], pose[:4], pose[4:])
-            drift = float(np.max(np.abs(pose - base_poses[k + 1])))
-            if drift > BASE_POSE_TOL and not pose_failed:
+            quats, pos, _ = integrate_edge_np(chain.dh, chain.ee, problem.mass, Q[k], Q[k + 1], coarse[:4],
+                                              coarse[4:], base_steps, frames_np_single)  # fmt: skip
+            coarse = np.concatenate([quats[-1], pos[-1]])
+            free, c, fine = certify_floating_edge_np(
+                problem, Q[k], Q[k + 1], fine[:4], fine[4:], VERIFY_REFINE * base_steps
+            )
+            integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
+            off = np.abs(coarse - base_poses[k + 1])
+            off[4:] /= 1.0 + np.linalg.norm(coarse[4:])
+            if float(off.max()) > BASE_POSE_TOL and not pose_failed:
                 pose_failed = True  # later nodes inherit the difference: report the first only
-                failures.append(f"node {k + 1}: stored base pose is {drift:.3g} off the re-integration")
+                failures.append(f"node {k + 1}: stored base pose is {off.max():.3g} off the re-integration")
         else:
             free, c = certify_edge_np(chain, problem.obstacles, Q[k], Q[k + 1])
         lowest = min(lowest, c)
         if not free:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
-    return Verification(failures, lowest, checks)
+    return Verification(failures, lowest, checks, integration_error if floating else None)

@@ -181,7 +181,7 @@ def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector(
         dp = rng.normal(0.0, 1.0, 3)
         dp *= 0.05 / np.linalg.norm(dp)  # a 5 cm end-effector step
         q1 = np.empty(7)
-        F.reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, F.IDENTITY_POSE, dp, 3, q1)
+        F.reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, dp, 3, q1)
         quats, pos = F.integrate_edge(
             chain.dh, chain.ee, PAPER_MASS, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 16
         )
@@ -230,7 +230,10 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     B2[3:, 4] += 1e-4  # the base 0.1 mm off from node 3 on
     P2 = F.placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B2)
     failures = verify_path(problem, Q, P2, B2).failures
-    assert failures == ["node 3: stored base pose is 0.0001 off the re-integration"]
+    (message,) = failures  # reported once, at the first node that is off
+    assert message.startswith("node 3: stored base pose is 9.9") and message.endswith(
+        "e-05 off the re-integration"
+    )
     # A fixed-base reading of a free-floating path (identity poses) is caught too.
     ident = np.tile(F.IDENTITY_POSE, (len(Q), 1))
     P3 = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
@@ -238,3 +241,25 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     assert verify_path(problem, Q, P3, None).failures == [
         "a free-floating path needs a base pose (7,) per node"
     ]
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.data())
+def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
+    """Random arms and mass properties, a reachable target and a free scene: every found path verifies."""
+    chain = data.draw(chains(3, 7))
+    n = chain.n_joints
+    mass = data.draw(mass_properties(n))
+    q_start = data.draw(configurations(n))
+    q_goal = data.draw(configurations(n))
+    target = joint_positions(chain.dh, chain.ee, q_goal)[-1]
+    rns = data.draw(st.booleans()) and n >= 6
+    problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass)
+    lo, hi = default_sampling_box(problem)
+    options = RRTOptions(step=0.1, goal_bias=0.05, max_iterations=3000, sampling_lo=lo, sampling_hi=hi,
+                         connect_radius=0.3, reaction_null_space=rns)  # fmt: skip
+    result = plan_rrt(problem, options, np.random.default_rng(0))
+    if result.status is Status.EXACT_SOLUTION:
+        Q, B, P = path_arrays(problem, result)
+        verification = verify_path(problem, Q, P, B)
+        assert verification.passed, verification.failures

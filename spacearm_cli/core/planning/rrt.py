@@ -210,7 +210,7 @@ def _rns_connect(
             for a in range(3):
                 aim[a] *= step / d
         for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
-            reaction_null_space_step_into(dh, ee, mass, q0, pose0, aim, rns_rounds, q1)
+            reaction_null_space_step_into(dh, ee, mass, q0, aim, rns_rounds, q1)
             fits = _rns_step_fits(q0, q1, lo, hi)
             if fits:
                 break
@@ -320,14 +320,14 @@ def _rrt_chunk(
             p_aim[:] = p_req
         use_fabrik = True
         if rns_rounds > 0:
-            # Reaction null space (ours): a generalized-Jacobian step towards p_req that turns the
-            # spacecraft back towards its initial attitude; FABRIK (which knows nothing of the base)
-            # when that step would leave the joint limits or is too long to stay linear.
+            # Reaction null space (ours): a generalized-Jacobian step towards p_req that keeps the
+            # spacecraft's attitude; FABRIK (which knows nothing of the base) when that step would
+            # leave the joint limits or is too long to stay linear, even halved.
             joint_positions_into(dh, ee, q_near, pts)
             for k in range(3):
                 p_rns[k] = p_aim[k] - pts[n, k]
             for _ in range(_RNS_TRIES):  # a shorter step where a long one leaves the limits
-                reaction_null_space_step_into(dh, ee, mass, q_near, pose_near, p_rns, rns_rounds, q_new)
+                reaction_null_space_step_into(dh, ee, mass, q_near, p_rns, rns_rounds, q_new)
                 use_fabrik = not _rns_step_fits(q_near, q_new, lo, hi)
                 if not use_fabrik:
                     break
