@@ -263,3 +263,15 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
         Q, B, P = path_arrays(problem, result)
         verification = verify_path(problem, Q, P, B)
         assert verification.passed, verification.failures
+
+
+def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
+    """Connections add chains of nodes; with an unreachable tolerance they fill the arrays, and stop."""
+    problem = dataclasses.replace(floating_problem(), tolerance=1e-12)
+    options = dataclasses.replace(options_for(problem, reaction_null_space=True), max_iterations=5,
+                                  goal_bias=0.0, connect_radius=10.0)  # fmt: skip
+    result = plan_rrt(problem, options, np.random.default_rng(0))
+    assert result.status is Status.ITERATION_LIMIT
+    capacity = 4 * options.max_iterations + 2
+    assert capacity - 2 <= result.tree_ee.shape[0] <= capacity  # it filled up, and no further
+    assert np.all(result.tree_parent[1:] < np.arange(1, result.tree_ee.shape[0]))

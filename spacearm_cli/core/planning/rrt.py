@@ -197,6 +197,8 @@ def _rns_connect(
     grown = obstacles.copy()
     miss = distance3(tree_ee[node], target)
     for _ in range(_RNS_CONNECT_STEPS):
+        if counters[N_NODES] + 1 >= tree_ee.shape[0]:
+            return -1, miss  # the tree's arrays are full (one slot kept for the plain connection)
         q0 = tree_q[node]
         pose0 = tree_base[node]
         to_base_into(pose0, target, aim)
@@ -296,6 +298,8 @@ def _rrt_chunk(
     pos = np.empty((base_steps + 1, 3))
     edge_obstacles = obstacles.copy()
     while counters[ITERATIONS] < stop_at:
+        if counters[N_NODES] + 2 > tree_ee.shape[0]:
+            return False  # full (possible only with reaction-null-space connections); plan_rrt stops
         counters[ITERATIONS] += 1
         # Improved Step 2: artificial guidance with probability p_goal.
         if rng.random() < goal_bias:
@@ -453,7 +457,9 @@ def plan_rrt(
     lo = np.ascontiguousarray(chain.limits[:, 0])
     hi = np.ascontiguousarray(chain.limits[:, 1])
     W = motion_bound_matrix(dh, ee)
-    capacity = options.max_iterations + 2  # one node per iteration, plus a connected goal node
+    # One node per iteration plus a connected goal node; reaction-null-space connections add chains of
+    # nodes, so they get room for more (and the loop stops if the tree fills up).
+    capacity = options.max_iterations * (4 if options.reaction_null_space else 1) + 2
     tree_ee = np.zeros((capacity, 3))
     tree_q = np.zeros((capacity, n))
     tree_base = np.tile(IDENTITY_POSE, (capacity, 1))
@@ -494,6 +500,8 @@ def plan_rrt(
         )  # fmt: skip
         if progress is not None:
             progress(int(counters[ITERATIONS]), int(counters[N_NODES]), float(best[0]))
+        if not reached and counters[N_NODES] + 2 > capacity:
+            break  # the tree is full: reported as the iteration limit
         if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
             status = Status.TIME_LIMIT
             break
