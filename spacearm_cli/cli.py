@@ -151,9 +151,19 @@ def plan(
             show_default=False,
         ),
     ] = None,
+    trajectory: Annotated[
+        str | None,
+        typer.Option(
+            help="Time parameterisation: polyline (time-optimal along the certified path, at rest at "
+            "each node), spline (TOPP-RA along a certified spline), none [default: the scenario's "
+            "trajectory.mode, polyline].",
+            show_default=False,
+        ),
+    ] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Write path.json only.")] = False,
 ) -> None:
-    """Plan with the paper's RRT + FABRIK; write path.json and Figures 9-12 (exit 1 if no path is found).
+    """Plan with the paper's RRT + FABRIK; write path.json, trajectory.csv and Figures 9-12 (exit 1 if no
+    path is found).
 
     With a free-floating base the spacecraft moves with the arm (zero momentum): every node stores the
     base pose, collisions are checked with the arm placed by it, and base_motion.png shows it.
@@ -161,6 +171,8 @@ def plan(
     from spacearm_cli.report import console
     from spacearm_cli.scenario import load_scenario, packaged_scenario, rrt_options
 
+    if trajectory is not None:
+        _choices(trajectory, "--trajectory", ("polyline", "spline", "none"))
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
         problem = loaded.to_problem()
@@ -176,7 +188,8 @@ def plan(
         _warm_up()
         from spacearm_cli.runner import run_plan
 
-        ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console)
+        ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console,
+                      trajectory_mode=trajectory)  # fmt: skip
     raise typer.Exit(0 if ok else 1)
 
 

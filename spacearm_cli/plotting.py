@@ -16,6 +16,7 @@ from spacearm_cli.core.floating_base import (
     roll_pitch_yaw,
 )
 from spacearm_cli.core.kinematics import joint_positions
+from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
 from spacearm_cli.errors import OutputError
 
@@ -228,6 +229,33 @@ def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Pat
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=8, ncol=3)
     ax1.set_title(f"{label}: spacecraft attitude and position (zero momentum, Eq. 7)")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def trajectory_figure(
+    traj: Trajectory, limits: tuple[FloatArray, FloatArray], path: Path, label: str
+) -> None:
+    """Joint positions, velocities and accelerations over time, the limits dashed, node times faint."""
+    plt = _pyplot()
+    v_max, a_max = (np.degrees(x) for x in limits)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    series = ((traj.q, "position [deg]", None), (traj.qd, "velocity [deg/s]", v_max),
+              (traj.qdd, "acceleration [deg/s²]", a_max))  # fmt: skip
+    for ax, (values, name, limit) in zip(axes, series, strict=True):
+        for j in range(values.shape[1]):
+            ax.plot(traj.t, np.degrees(values[:, j]), lw=1, label=f"joint {j + 1}")
+        if limit is not None:
+            for sign in (-1, 1):
+                ax.axhline(sign * float(np.max(limit)), color="k", ls="--", lw=0.8)
+        for tn in traj.node_times:
+            ax.axvline(tn, color="gray", lw=0.3, alpha=0.4)
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0].legend(ncol=4, fontsize=8)
+    axes[-1].set_xlabel("time [s] (grey lines: path nodes)")
+    how = "at rest at every node" if traj.mode == "polyline" else "TOPP-RA along a spline"
+    axes[0].set_title(f"{label}: timed trajectory, {traj.duration:.2f} s ({how}); limits dashed")
     fig.tight_layout()
     save_figure(fig, path)
 

@@ -22,6 +22,7 @@ from spacearm_cli.core.floating_base import (
     roll_pitch_yaw,
 )
 from spacearm_cli.core.kinematics import joint_positions, reach
+from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 from spacearm_cli.core.verify import Verification
 from spacearm_cli.errors import OutputError
@@ -47,6 +48,29 @@ def write_json_atomic(path: Path, data: Any) -> None:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             json.dump(data, fh, indent=1, allow_nan=False)
             fh.write("\n")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_trajectory_csv(path: Path, traj: Trajectory) -> None:
+    """trajectory.csv: time [s], then per joint position [deg], velocity [deg/s], acceleration [deg/s²];
+    written to a temporary file and renamed, like the JSON."""
+    n = traj.q.shape[1]
+    header = ["t_s"]
+    header += [f"q{j + 1}_deg" for j in range(n)]
+    header += [f"qd{j + 1}_deg_s" for j in range(n)]
+    header += [f"qdd{j + 1}_deg_s2" for j in range(n)]
+    data = np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), np.degrees(traj.qdd)])
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            np.savetxt(fh, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

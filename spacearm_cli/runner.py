@@ -13,9 +13,16 @@ from rich.table import Table
 
 from spacearm_cli.core.floating_base import attitude_change, placed_joint_positions
 from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.trajectory import Trajectory, trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions
-from spacearm_cli.core.verify import Verification, verify_path
-from spacearm_cli.report import err_console, finite_or_none, path_document, write_json_atomic
+from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
+from spacearm_cli.report import (
+    err_console,
+    finite_or_none,
+    path_document,
+    write_json_atomic,
+    write_trajectory_csv,
+)
 from spacearm_cli.scenario import LoadedScenario
 
 
@@ -55,6 +62,43 @@ def base_motion(problem: Problem, result: PlanResult) -> tuple[float, float] | N
     return math.degrees(attitude_change(final[:4])), float(np.linalg.norm(final[4:]))
 
 
+def timed_trajectory(
+    loaded: LoadedScenario, problem: Problem, options: RRTOptions, result: PlanResult, mode: str
+) -> tuple[Trajectory | None, dict[str, Any] | None]:
+    """The found path's time parameterisation in `mode` (polyline, spline or none) and its path.json
+    summary, with the independent checks of `verify.check_trajectory_np`."""
+    if mode == "none" or not result.status.success:
+        return None, None
+    settings = loaded.scenario.trajectory
+    n = problem.chain.n_joints
+    v_max, a_max = settings.limits(n)
+    Q = result.tree_q[result.path]
+    used, note = mode, ""
+    if mode == "spline" and problem.mass is not None:
+        used = "polyline"
+        note = "spline needs a fixed base (a free-floating base's motion depends on the path)"
+    traj = trajectory(problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt,
+                      options.clearance_margin)  # fmt: skip
+    failures = check_trajectory_np(traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v_max, a_max,
+                                   traj.mode == "polyline")  # fmt: skip
+    summary = {
+        "requested_mode": mode,
+        "mode": traj.mode,
+        "note": note or traj.note or None,
+        "duration_s": traj.duration,
+        "samples": int(traj.t.shape[0]),
+        "sample_dt_s": settings.sample_dt,
+        "max_velocity_deg_s": np.degrees(v_max).tolist(),
+        "max_acceleration_deg_s2": np.degrees(a_max).tolist(),
+        "peak_velocity_ratio": float(np.max(np.abs(traj.qd) / v_max)),
+        "peak_acceleration_ratio": float(np.max(np.abs(traj.qdd) / a_max)),
+        "node_times_s": traj.node_times.tolist(),
+        "checks": {"passed": not failures, "failures": failures},
+        "file": "trajectory.csv",
+    }
+    return traj, summary
+
+
 def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
     st = doc["stats"]
     table = Table(title=f"{doc['scenario']['name']} — seed {doc['planner']['seed']}", show_header=False,
@@ -84,6 +128,11 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
         table.add_row(
             "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
         )
+        traj = doc.get("trajectory")
+        if traj is not None:
+            how = "at rest at every node" if traj["mode"] == "polyline" else "TOPP-RA along a spline"
+            extra = f" ({traj['note']})" if traj["note"] else ""
+            table.add_row("trajectory", f"{traj['duration_s']:.2f} s, {how}{extra}")
     else:
         table.add_row("closest approach", f"{st['best_distance_m']:.4f} m")
     table.add_row("written to", str(out_dir))
@@ -98,8 +147,10 @@ def run_plan(
     out_dir: Path,
     plots: bool,
     console: Console,
+    trajectory_mode: str | None = None,
 ) -> bool:
-    """Plan, verify, write `out_dir/path.json` (and figures); print a summary. True on success."""
+    """Plan, verify, time the path, write `out_dir/path.json`, `trajectory.csv` (and figures); print a
+    summary. True on success. `trajectory_mode` overrides the scenario's trajectory.mode."""
     with Progress(
         TextColumn("[bold]planning"),
         BarColumn(),
@@ -112,11 +163,21 @@ def run_plan(
         result = solve(problem, options, seed, progress)
     verification = verify(problem, options, result)
     doc = path_document(loaded, problem, options, seed, result, verification)
+    traj = None
+    if doc["success"]:
+        mode = loaded.scenario.trajectory.mode if trajectory_mode is None else trajectory_mode
+        traj, doc["trajectory"] = timed_trajectory(loaded, problem, options, result, mode)
     write_json_atomic(out_dir / "path.json", doc)
+    if traj is not None:
+        write_trajectory_csv(out_dir / "trajectory.csv", traj)
     if plots:
-        from spacearm_cli.plotting import plan_figures
+        from spacearm_cli.plotting import plan_figures, trajectory_figure
 
-        plan_figures(problem, result, out_dir, f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})")
+        label = f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})"
+        plan_figures(problem, result, out_dir, label)
+        if traj is not None:
+            trajectory_figure(traj, loaded.scenario.trajectory.limits(problem.chain.n_joints),
+                              out_dir / "trajectory.png", label)  # fmt: skip
     console.print(summary_table(doc, out_dir))
     return bool(doc["success"])
 

@@ -191,6 +191,34 @@ class FreeFloatingBase(_Model):
     )
 
 
+DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
+
+
+class TrajectorySettings(_Model):
+    """Time parameterisation of a found path (spacearm_cli/core/trajectory.py)."""
+
+    mode: Literal["polyline", "spline", "none"] = Field(
+        "polyline",
+        description="polyline: time-optimal along the certified path, at rest at every node; spline: "
+        "TOPP-RA along a certified C2 spline through the nodes (fixed base; falls back to polyline); none",
+    )
+    max_velocity: DegreesPerJoint | list[DegreesPerJoint] = Field(
+        30.0, description="joint velocity limit [deg/s], one for all joints or one per joint"
+    )
+    max_acceleration: DegreesPerJoint | list[DegreesPerJoint] = Field(
+        60.0, description="joint acceleration limit [deg/s^2], one for all joints or one per joint"
+    )
+    sample_dt: Annotated[float, Field(strict=True, gt=0.0, le=1.0, allow_inf_nan=False)] = Field(
+        0.01, description="sampling interval of trajectory.csv [s]"
+    )
+
+    def limits(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity [rad/s], acceleration [rad/s²]) limits, (n,) each."""
+        v = np.radians(np.broadcast_to(np.asarray(self.max_velocity, dtype=np.float64), (n,)))
+        a = np.radians(np.broadcast_to(np.asarray(self.max_acceleration, dtype=np.float64), (n,)))
+        return v.copy(), a.copy()
+
+
 class Scenario(_Model):
     """One planning problem, as written in a scenario file (SPEC §2)."""
 
@@ -203,6 +231,7 @@ class Scenario(_Model):
     obstacles: list[Obstacle] = Field(default_factory=list)
     planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
+    trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -383,6 +412,10 @@ def _check_semantics(loaded: LoadedScenario) -> None:
         fail(("base", "links"), f"expected {n} link bodies (one per joint), got {len(s.base.links)}")
     if len(s.start.joints) != n:
         fail(("start", "joints"), f"expected {n} angles (one per joint), got {len(s.start.joints)}")
+    for key in ("max_velocity", "max_acceleration"):
+        value = getattr(s.trajectory, key)
+        if isinstance(value, list) and len(value) != n:
+            fail(("trajectory", key), f"expected one limit or {n} (one per joint), got {len(value)}")
     if s.planner.reaction_null_space and not isinstance(s.base, FreeFloatingBase):
         fail(("planner", "reaction_null_space"), "the reaction null space needs base: type: free_floating")
     if s.planner.reaction_null_space and n < 6:

@@ -84,7 +84,8 @@ def test_plan_writes_path_json_and_the_four_figures(tmp_path: Path) -> None:
         np.testing.assert_allclose(ref_points(PAPER_DH, PAPER_EE, q), node["joint_positions"], atol=1e-12)
     assert len(doc["tree"]["end_effector"]) == len(doc["tree"]["parent"]) == doc["stats"]["tree_nodes"]
     assert sorted(p.name for p in out.iterdir()) == [
-        "arm_path.png", "joint_angles.png", "joint_positions.png", "path.json", "tree.png",
+        "arm_path.png", "joint_angles.png", "joint_positions.png", "path.json", "trajectory.csv",
+        "trajectory.png", "tree.png",
     ]  # fmt: skip
 
 
@@ -288,3 +289,41 @@ def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) ->
     assert bad.exit_code == 2 and "--bases free-floating needs base: type: free_floating" in bad.stderr
     bad = runner.invoke(app, ["compare", str(CASE2), "--bases", "wobbly", "--out", str(out)])
     assert bad.exit_code == 2
+
+
+def test_plan_writes_a_timed_trajectory_within_the_limits(tmp_path: Path) -> None:
+    result, out = _plan(tmp_path, "t", "--seed", "2", "--no-plots")
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "path.json").read_text())
+    traj = doc["trajectory"]
+    assert traj["mode"] == "polyline" and traj["checks"]["passed"] and traj["file"] == "trajectory.csv"
+    assert len(traj["node_times_s"]) == doc["stats"]["path_nodes"]
+    rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert (
+        header[:2] == ["t_s", "q1_deg"]
+        and header[-1] == "qdd7_deg_s2"
+        and rows.shape == (traj["samples"], 22)
+    )
+    assert np.max(np.abs(rows[:, 8:15])) <= 30.0 * (1 + 1e-6)  # deg/s, the scenario's default limit
+    assert np.max(np.abs(rows[:, 15:22])) <= 60.0 * (1 + 1e-6)
+    np.testing.assert_allclose(rows[0, 1:8], doc["path"][0]["joints_deg"], atol=1e-6)
+    np.testing.assert_allclose(rows[-1, 1:8], doc["path"][-1]["joints_deg"], atol=1e-6)
+    assert abs(rows[-1, 0] - traj["duration_s"]) < 1e-6
+    none = runner.invoke(
+        app, ["plan", str(CASE2), "--trajectory", "none", "--no-plots", "--out", str(tmp_path / "n")]
+    )
+    assert none.exit_code == 0 and not (tmp_path / "n" / "trajectory.csv").exists()
+    bad = runner.invoke(app, ["plan", str(CASE2), "--trajectory", "wobbly", "--out", str(tmp_path / "b")])
+    assert bad.exit_code == 2 and not (tmp_path / "b").exists()
+
+
+def test_trajectory_limits_are_validated(tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(CASE2.read_text() + "trajectory:\n  max_velocity: [10, 20]\n")
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2
+    assert "trajectory.max_velocity: expected one limit or 7 (one per joint), got 2" in result.stderr
+    path.write_text(CASE2.read_text() + "trajectory:\n  max_acceleration: -1\n")
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2 and "trajectory.max_acceleration" in result.stderr

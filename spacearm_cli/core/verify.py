@@ -301,3 +301,48 @@ def verify_path(
         if not free:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
     return Verification(failures, lowest, checks, integration_error if floating else None)
+
+
+def check_trajectory_np(
+    t: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray, node_times: FloatArray, Q: FloatArray,
+    v_max: FloatArray, a_max: FloatArray, polyline: bool,
+) -> list[str]:  # fmt: skip
+    """Independent checks of a timed trajectory against its path Q (P, N) [rad]; returns the failures.
+
+    At every sample: |q̇_j| <= v_j and |q̈_j| <= a_j (to 1e-9 relative). It starts at Q[0] and ends at Q[-1]
+    at rest, passes node k at node_times[k] (to 1e-6 rad), times increase, and q̇ is the derivative of q
+    (trapezoid rule, to a few percent of the limit). With `polyline`, every sample lies on the path's
+    straight edge for its time interval (to 1e-9 rad).
+    """
+    failures: list[str] = []
+    if np.any(np.diff(t) <= 0):
+        failures.append("sample times do not increase")
+    v_ratio = float(np.max(np.abs(qd) / v_max))
+    a_ratio = float(np.max(np.abs(qdd) / a_max))
+    if v_ratio > 1.0 + 1e-9:
+        failures.append(f"a joint velocity exceeds its limit by {100 * (v_ratio - 1):.3g} %")
+    if a_ratio > 1.0 + 1e-9:
+        failures.append(f"a joint acceleration exceeds its limit by {100 * (a_ratio - 1):.3g} %")
+    if np.max(np.abs(q[0] - Q[0])) > 1e-9 or np.max(np.abs(q[-1] - Q[-1])) > 1e-6:
+        failures.append("the trajectory does not start at the first node and end at the last")
+    if np.max(np.abs(qd[0])) > 1e-9 or np.max(np.abs(qd[-1])) > 1e-6:
+        failures.append("the trajectory does not start and end at rest")
+    at_nodes = np.stack([np.interp(node_times, t, q[:, j]) for j in range(q.shape[1])], axis=1)
+    off = float(np.max(np.abs(at_nodes - Q)))
+    if off > 1e-6:
+        failures.append(f"the trajectory misses a path node by {off:.3g} rad at its node time")
+    # q̇ integrates to q: trapezoid rule between samples, error O(dt² q⃛).
+    dq_int = 0.5 * (qd[1:] + qd[:-1]) * np.diff(t)[:, None]
+    drift = float(np.max(np.abs(np.cumsum(dq_int, axis=0) - (q[1:] - q[0])), initial=0.0))
+    if drift > 0.02 * float(np.max(v_max)) * float(t[-1] - t[0]) + 1e-9:
+        failures.append(f"the velocities do not integrate to the positions (off by {drift:.3g} rad)")
+    if polyline:
+        k = np.clip(np.searchsorted(node_times, t, side="right") - 1, 0, len(Q) - 2)
+        a, b = Q[k], Q[k + 1]
+        ab = b - a
+        ab2 = np.sum(ab * ab, axis=1)
+        u = np.clip(np.sum((q - a) * ab, axis=1) / np.where(ab2 > 0, ab2, 1.0), 0.0, 1.0)
+        gap = float(np.max(np.linalg.norm(q - (a + u[:, None] * ab), axis=1)))
+        if gap > 1e-9:
+            failures.append(f"a sample leaves the path's straight edge by {gap:.3g} rad")
+    return failures
