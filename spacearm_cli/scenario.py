@@ -183,6 +183,26 @@ class FreeFloatingBase(_Model):
     links: list[Body] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
 
 
+class Expect(_Model):
+    """What `spacearm batch` requires of a scenario over its N seeds (SPEC §6); absent keys are not checked.
+
+    Keep wall-clock expectations out of shipped scenarios: CI machines differ in speed.
+    """
+
+    success_rate: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] | None = Field(
+        None, description="least fraction of runs that find a verified path, in [0, 1]"
+    )
+    max_median_iterations: Annotated[int, Field(strict=True, gt=0)] | None = Field(
+        None, description="largest median of iterations over all runs (a failed run counts its whole budget)"
+    )
+    min_clearance: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] | None = Field(
+        None, description="least clearance [m] along every verified path (the minimum over successful runs)"
+    )
+    max_median_planning_s: Positive | None = Field(
+        None, description="largest median planning time [s] over all runs (machine-dependent)"
+    )
+
+
 class Scenario(_Model):
     """One planning problem, as written in a scenario file (SPEC §2)."""
 
@@ -195,6 +215,7 @@ class Scenario(_Model):
     obstacles: list[Obstacle] = Field(default_factory=list)
     planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
+    expect: Expect | None = Field(None, description="expectations `spacearm batch` checks (SPEC §6)")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,0 +1,550 @@
+"""`spacearm batch` (SPEC §6): every scenario for N seeds, on worker processes or a Dask cluster.
+
+A run's record depends only on the scenario file's bytes and the seed: each job carries the file's text,
+the worker parses it itself and calls `runner.run_record`, so neither the worker count nor the executor
+changes a record (only its timing fields). Records are written as they arrive, so an interrupted batch
+keeps every finished run, and rewritten sorted by scenario then seed when the batch ends.
+
+No terminal output here: the CLI draws progress and tables (`batch_io`), this module runs and judges.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import multiprocessing
+import os
+import signal
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Protocol
+
+import numpy as np
+import yaml
+
+from spacearm_cli.core.types import Problem, RRTOptions
+from spacearm_cli.errors import OutputError, ScenarioError, SpacearmError
+from spacearm_cli.runner import run_record
+from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, rrt_options, to_problem
+
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+# Fields of a record that measure time; every other field is a function of (file bytes, seed).
+TIMING_FIELDS = ("planning_s", "run_s")
+
+
+class BatchInputError(SpacearmError):
+    """A batch that cannot start: a path that does not exist, a folder without scenarios, no executor."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenarios and jobs.
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    """One scenario file of a batch: loaded and run, or the one-line reason it is not run.
+
+    Attributes:
+        index: position in the batch; records sort by it, then by seed.
+        path: the file, as found.
+        name: the scenario's name, or the file's stem when the file is bad.
+        loaded: the validated scenario (None when the file is bad).
+        text: the file's text, sent to the workers (None when the file is bad).
+        error: the file's `ScenarioError` message (bad input), else None.
+        skipped: why a valid scenario is not run, else None.
+        seeds: the seeds it runs, planner.seed + k for k = 0..N-1.
+    """
+
+    index: int
+    path: Path
+    name: str
+    loaded: LoadedScenario | None = None
+    text: str | None = None
+    error: str | None = None
+    skipped: str | None = None
+    seeds: tuple[int, ...] = ()
+
+    @property
+    def file(self) -> str:
+        """The file as records and reports name it (POSIX separators)."""
+        return self.path.as_posix()
+
+    @property
+    def runnable(self) -> bool:
+        return self.loaded is not None and self.error is None and self.skipped is None
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """One run: a scenario's text and one seed. Plain data, so that pickling it to a worker is trivial."""
+
+    name: str
+    file: str
+    sha256: str
+    text: str
+    seed: int
+    time_limit: float | None
+
+
+def discover(paths: Sequence[Path]) -> list[Path]:
+    """The scenario files named by `paths`: files as given, and each folder's *.yaml / *.yml (sorted, not
+    recursive). A path that does not exist, or a folder without scenario files, is bad input."""
+    found: list[Path] = []
+    for path in paths:
+        if path.is_dir():
+            files = sorted(p for p in path.iterdir() if p.suffix in SCENARIO_SUFFIXES and p.is_file())
+            if not files:
+                raise BatchInputError(f"{path}: no scenario files (*.yaml, *.yml) in this folder")
+            found.extend(files)
+        elif path.is_file():
+            found.append(path)
+        else:
+            raise BatchInputError(f"{path}: no such file or folder")
+    unique: dict[Path, Path] = {}
+    for path in found:
+        unique.setdefault(path.resolve(), path)
+    return list(unique.values())
+
+
+# --- MERGE NOTE (issue 5, free-floating planning) -----------------------------------------------
+# `runner.run_record` plans as if the base were fixed; until it moves the base, batch skips a
+# free-floating scenario instead of reporting fixed-base numbers for it. Delete this function and its
+# one call in `prepare` once `require_fixed_base` is gone or no longer refuses free-floating bases.
+def _unsupported_reason(loaded: LoadedScenario) -> str | None:
+    """Why `run_record` cannot run this scenario yet, or None."""
+    from spacearm_cli.scenario import require_fixed_base
+
+    try:
+        require_fixed_base(loaded)
+    except ScenarioError:
+        return "skipped: free-floating planning not supported yet"
+    return None
+
+
+def prepare(paths: Sequence[Path], n_seeds: int) -> list[Entry]:
+    """Find and validate every scenario; a bad file becomes an `Entry` with its error (the rest still run)."""
+    entries = []
+    for index, path in enumerate(discover(paths)):
+        try:
+            loaded = load_scenario(path)
+            text = path.read_bytes().decode("utf-8")
+        except ScenarioError as exc:
+            entries.append(Entry(index, path, path.stem, error=str(exc)))
+            continue
+        except (OSError, UnicodeDecodeError) as exc:
+            entries.append(Entry(index, path, path.stem, error=f"{path}: cannot read file: {exc}"))
+            continue
+        s = loaded.scenario
+        seeds = tuple(s.planner.seed + k for k in range(n_seeds))
+        entries.append(
+            Entry(index, path, s.name, loaded, text, skipped=_unsupported_reason(loaded), seeds=seeds)
+        )
+    return entries
+
+
+def jobs_of(entries: Sequence[Entry], time_limit: float | None = None) -> list[Job]:
+    """Every (scenario, seed) of the runnable entries, in batch order."""
+    return [
+        Job(e.name, e.file, e.loaded.sha256, e.text, seed, time_limit)
+        for e in entries
+        if e.runnable and e.loaded is not None and e.text is not None
+        for seed in e.seeds
+    ]
+
+
+# ---------------------------------------------------------------------------------------------
+# The work of one run, in whichever process runs it.
+
+_warm = False
+
+
+def warm_worker() -> None:
+    """Load the compiled kernels once per process, so that no run's planning time includes it."""
+    global _warm
+    if not _warm:
+        from spacearm_cli.core.warmup import warm_up
+
+        warm_up()
+        _warm = True
+
+
+@functools.lru_cache(maxsize=64)
+def _setup(text: str, time_limit: float | None) -> tuple[Problem, RRTOptions]:
+    """Problem and options of a scenario's text (validated by the parent; parsed once per process)."""
+    scenario = Scenario.model_validate(yaml.safe_load(text))
+    problem = to_problem(scenario)
+    return problem, rrt_options(scenario, problem, time_limit=time_limit)
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """One run reduced to its record: which scenario and seed, then `runner.run_record`'s fields."""
+    warm_worker()
+    problem, options = _setup(job.text, job.time_limit)
+    t0 = time.perf_counter()
+    record = run_record(problem, options, job.seed)
+    run_s = time.perf_counter() - t0
+    return {"scenario": job.name, "file": job.file, "sha256": job.sha256, **record, "run_s": run_s}
+
+
+def _init_process_worker() -> None:
+    """A pool worker leaves Ctrl-C to the parent (which stops it) and loads the kernels."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_worker()
+
+
+# ---------------------------------------------------------------------------------------------
+# Executors: where the jobs run. Each is a context manager that yields records as they finish and,
+# when left by an exception (Ctrl-C included), stops its workers.
+
+
+class Executor(Protocol):
+    """Runs jobs and yields their records in the order they finish."""
+
+    description: str
+
+    def __enter__(self) -> Executor: ...
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None: ...
+
+    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]: ...
+
+
+class InlineExecutor:
+    """Every run in this process, one after the other (`--workers 1`: no start-up cost)."""
+
+    description = "1 worker (this process)"
+
+    def __enter__(self) -> InlineExecutor:
+        warm_worker()
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        return None
+
+    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
+        for job in jobs:
+            yield run_job(job)
+
+
+class ProcessExecutor:
+    """A `ProcessPoolExecutor` of `workers` spawned processes (numba and fork do not mix well)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.description = f"{workers} worker processes"
+        self._pool: ProcessPoolExecutor | None = None
+        self._futures: list[Future[dict[str, Any]]] = []
+
+    def __enter__(self) -> ProcessExecutor:
+        self._pool = ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_process_worker,
+        )
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *exc_info: object) -> None:
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if kind is None:
+            pool.shutdown(wait=True)
+            return
+        for future in self._futures:
+            future.cancel()
+        # Python < 3.14 has no terminate_workers(): end the running workers ourselves, so that an
+        # interrupted batch does not wait for runs in flight.
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(timeout=5)
+
+    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
+        assert self._pool is not None, "use the executor in a with statement"
+        self._futures = [self._pool.submit(run_job, job) for job in jobs]
+        for future in as_completed(self._futures):
+            yield future.result()
+
+
+class DaskExecutor:
+    """Runs on a Dask distributed cluster at `address`, or on a local cluster of `workers` processes on
+    loopback when no address is given. The workers need spacearm installed (`pip install spacearm[dask]`)."""
+
+    def __init__(self, workers: int, address: str | None = None) -> None:
+        self.workers = workers
+        self.address = address
+        self.description = (
+            f"Dask cluster at {address}" if address else f"local Dask cluster, {workers} worker processes"
+        )
+        self._client: Any = None
+        self._cluster: Any = None
+        self._futures: list[Any] = []
+
+    def __enter__(self) -> DaskExecutor:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise BatchInputError(
+                "--executor dask needs Dask distributed: pip install 'spacearm[dask]'"
+            ) from None
+        try:
+            if self.address is None:
+                self._cluster = LocalCluster(
+                    n_workers=self.workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
+                self._client = Client(self._cluster)
+            else:
+                self._client = Client(self.address, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            self._close()
+            where = self.address or "a local cluster"
+            raise BatchInputError(f"cannot reach the Dask scheduler at {where}: {exc}") from None
+        return self
+
+    def _close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+
+    def __exit__(self, kind: type[BaseException] | None, *exc_info: object) -> None:
+        if kind is not None and self._client is not None and self._futures:
+            self._client.cancel(self._futures)
+        self._close()
+
+    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
+        from distributed import as_completed as dask_as_completed
+
+        assert self._client is not None, "use the executor in a with statement"
+        self._futures = [self._client.submit(run_job, job, pure=False) for job in jobs]
+        for future in dask_as_completed(self._futures):
+            yield future.result()
+
+
+def default_workers() -> int:
+    """The CPUs this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:
+    """`process` (one worker runs in this process) or `dask` (an existing cluster, or a local one)."""
+    if kind == "dask":
+        return DaskExecutor(workers, address)
+    if address is not None:
+        raise BatchInputError("--address is for --executor dask")
+    return InlineExecutor() if workers == 1 else ProcessExecutor(workers)
+
+
+# ---------------------------------------------------------------------------------------------
+# Running: records to disk as they arrive, sorted at the end.
+
+
+@dataclass(slots=True)
+class Outcome:
+    """What a batch ran: its records (sorted by scenario, then seed), how many jobs, whether interrupted."""
+
+    records: list[dict[str, Any]]
+    total: int
+    interrupted: bool
+    wall_s: float
+    runs_path: Path
+    failed: int = field(default=0)
+
+
+def record_order(entries: Sequence[Entry]) -> Callable[[dict[str, Any]], tuple[int, int]]:
+    """Sort key of records: the scenario's place in the batch, then the seed."""
+    index = {e.file: e.index for e in entries}
+    return lambda r: (index[r["file"]], int(r["seed"]))
+
+
+def _write_jsonl_atomic(path: Path, records: Sequence[dict[str, Any]]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        with tmp.open("w", encoding="utf-8") as fh:
+            for record in records:
+                fh.write(json.dumps(record, allow_nan=False) + "\n")
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def execute(
+    entries: Sequence[Entry],
+    jobs: Sequence[Job],
+    executor: Executor,
+    out_dir: Path,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
+) -> Outcome:
+    """Run `jobs` on `executor`, appending each record to `out_dir/runs.jsonl` as it arrives.
+
+    Ctrl-C (a KeyboardInterrupt, wherever it is raised, `on_record` included) stops the executor's
+    workers; the records that had arrived stay on disk. Either way the file is rewritten at the end,
+    atomically, sorted by scenario and seed, so it does not depend on which worker finished first.
+    """
+    runs_path = out_dir / "runs.jsonl"
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        partial = runs_path.open("w", encoding="utf-8")
+    except OSError as exc:
+        raise OutputError(runs_path, exc.strerror or str(exc)) from None
+    records: list[dict[str, Any]] = []
+    interrupted = False
+    t0 = time.perf_counter()
+    try:
+        with partial, executor:
+            for record in executor.results(jobs):
+                partial.write(json.dumps(record, allow_nan=False) + "\n")
+                partial.flush()
+                records.append(record)
+                if on_record is not None:
+                    on_record(record)
+    except KeyboardInterrupt:
+        interrupted = True
+    wall_s = time.perf_counter() - t0
+    records.sort(key=record_order(entries))
+    _write_jsonl_atomic(runs_path, records)
+    failed = sum(not r["success"] for r in records)
+    return Outcome(records, len(jobs), interrupted, wall_s, runs_path, failed)
+
+
+def strip_timing(record: dict[str, Any]) -> dict[str, Any]:
+    """A record without its timing fields: what must be equal between executors and worker counts."""
+    return {k: v for k, v in record.items() if k not in TIMING_FIELDS}
+
+
+# ---------------------------------------------------------------------------------------------
+# Judging: per-scenario statistics and the scenario's expectations.
+
+
+def _stat(values: Sequence[float]) -> dict[str, float] | None:
+    if not values:
+        return None
+    median, p95 = np.percentile(np.asarray(values, dtype=np.float64), [50, 95])
+    return {"median": float(median), "p95": float(p95)}
+
+
+def scenario_stats(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Success rate; median and p95 of planning time and iterations over all runs, and of path length
+    over the successful ones; the least and the median clearance of the verified paths (None = no
+    obstacles)."""
+    ok = [r for r in runs if r["success"]]
+    clearances = [r["min_clearance_m"] for r in ok if r["min_clearance_m"] is not None]
+    return {
+        "runs": len(runs),
+        "successes": len(ok),
+        "success_rate": len(ok) / len(runs) if runs else 0.0,
+        "planning_s": _stat([r["planning_s"] for r in runs]),
+        "planning_s_total": float(sum(r["planning_s"] for r in runs)),
+        "iterations": _stat([r["iterations"] for r in runs]),
+        "ee_path_length_m": _stat([r["ee_path_length_m"] for r in ok]),
+        "min_clearance_m": (
+            {"min": float(min(clearances)), "median": float(np.median(clearances))} if clearances else None
+        ),
+    }
+
+
+def _g(x: float | None) -> str:
+    return "(no runs)" if x is None else f"{x:.4g}"
+
+
+def check_expectations(expect: Expect | None, stats: dict[str, Any]) -> list[dict[str, Any]]:
+    """Each declared expectation with its required and measured value, whether it holds, and one line."""
+    if expect is None:
+        return []
+    checks = []
+
+    def check(key: str, required: float, measured: float | None, met: bool, text: str) -> None:
+        checks.append(
+            {"expectation": key, "required": required, "measured": measured, "met": met, "text": text}
+        )
+
+    n, k = stats["runs"], stats["successes"]
+    if expect.success_rate is not None:
+        rate = stats["success_rate"]
+        text = f"success rate {k}/{n} = {rate:.3g}, required >= {expect.success_rate:g}"
+        check("success_rate", expect.success_rate, rate, rate >= expect.success_rate, text)
+    if expect.max_median_iterations is not None:
+        it = stats["iterations"]["median"] if stats["iterations"] else None
+        text = f"median iterations {_g(it)}, required <= {expect.max_median_iterations}"
+        met = it is not None and it <= expect.max_median_iterations
+        check("max_median_iterations", expect.max_median_iterations, it, met, text)
+    if expect.min_clearance is not None:
+        c = stats["min_clearance_m"]
+        if k == 0:
+            text = f"least clearance: no verified path to measure, required >= {expect.min_clearance:g} m"
+            check("min_clearance", expect.min_clearance, None, False, text)
+        elif c is None:  # no obstacles: the clearance is infinite
+            check("min_clearance", expect.min_clearance, None, True, "least clearance: no obstacles")
+        else:
+            text = f"least clearance {c['min']:.4g} m, required >= {expect.min_clearance:g} m"
+            check("min_clearance", expect.min_clearance, c["min"], c["min"] >= expect.min_clearance, text)
+    if expect.max_median_planning_s is not None:
+        t = stats["planning_s"]["median"] if stats["planning_s"] else None
+        text = f"median planning time {_g(t)} s, required <= {expect.max_median_planning_s:g} s"
+        met = t is not None and t <= expect.max_median_planning_s
+        check("max_median_planning_s", expect.max_median_planning_s, t, met, text)
+    return checks
+
+
+PASSED, FAILED, ERROR, SKIPPED = "passed", "failed", "error", "skipped"
+
+
+def summarise(entries: Sequence[Entry], records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One summary per scenario: status (passed / failed / error / skipped), reason, stats, checks."""
+    by_file: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        by_file.setdefault(r["file"], []).append(r)
+    out = []
+    for e in entries:
+        row: dict[str, Any] = {
+            "name": e.name,
+            "file": e.file,
+            "sha256": e.loaded.sha256 if e.loaded is not None else None,
+            "seeds": list(e.seeds),
+        }
+        if e.error is not None:
+            row.update(status=ERROR, reason=e.error, stats=None, expectations=[])
+        elif e.skipped is not None:
+            row.update(status=SKIPPED, reason=e.skipped, stats=None, expectations=[])
+        else:
+            assert e.loaded is not None
+            stats = scenario_stats(by_file.get(e.file, []))
+            checks = check_expectations(e.loaded.scenario.expect, stats)
+            missed = [c["text"] for c in checks if not c["met"]]
+            if missed:
+                status, reason = FAILED, "missed: " + "; ".join(missed)
+            elif checks:
+                status, reason = PASSED, "met: " + "; ".join(c["text"] for c in checks)
+            else:
+                status, reason = PASSED, f"no expectations declared; {stats['runs']} runs completed"
+            row.update(status=status, reason=reason, stats=stats, expectations=checks)
+        out.append(row)
+    return out
+
+
+def exit_code(summaries: Sequence[dict[str, Any]], interrupted: bool) -> int:
+    """130 interrupted, 2 a bad scenario file, 1 a missed expectation, else 0."""
+    if interrupted:
+        return 130
+    statuses = {s["status"] for s in summaries}
+    if ERROR in statuses:
+        return 2
+    return 1 if FAILED in statuses else 0
