@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import json
+import logging
 import multiprocessing
 import os
 import signal
@@ -303,6 +304,7 @@ class DaskExecutor:
                     processes=True,
                     host="127.0.0.1",
                     dashboard_address=None,
+                    silence_logs=logging.ERROR,  # not the nanny's "still alive, killing" on Ctrl-C
                 )
                 self._client = Client(self._cluster)
             else:
