@@ -39,5 +39,9 @@ planner:
   goal_bias: 0.01            # p_goal; 0 is the paper's Case 1, 0.01 its Case 2
   max_iterations: 20000
   seed: 1
+expect:                      # checked by `spacearm batch` (measured 50/50, median ~480 iterations)
+  success_rate: 0.9
+  max_median_iterations: 1500
+  min_clearance: 0.0
 base:
   type: fixed                # or free_floating, with mass properties

@@ -38,6 +38,10 @@ planner:
   goal_bias: 0.01            # p_goal; 0 is the paper's Case 1, 0.01 its Case 2
   max_iterations: 20000
   seed: 1
+expect:                      # checked by `spacearm batch`; set from the fixed-base Case 2 (50/50,
+  success_rate: 0.8          # median ~470 iterations) with a wider margin: batch skips this file
+  max_median_iterations: 3000  # until planning moves the base; re-measure then
+  min_clearance: 0.0
 base:
   type: free_floating
   spacecraft:                # base frame = the DH base frame, at the spacecraft's centre of mass
