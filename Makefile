@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: plan test lint bench clean
+.PHONY: plan test lint bench batch clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ lint: $(VENV)/.installed-test
 
 test: lint
 	$(BIN)/python -m pytest
+
+# The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).
+batch: $(VENV)/.installed
+	$(BIN)/spacearm batch scenarios --seeds 20 --out $(OUT)/batch --junit $(OUT)/batch/junit.xml
 
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_kernels.py

@@ -70,16 +70,15 @@ def _pair(stat: dict[str, float] | None, scale: float, fmt: str) -> str:
 
 
 def summary_table(summaries: Sequence[dict[str, Any]], title: str) -> Table:
-    """One row per scenario: verdict, successes, planning time and iterations (median / p95), median
-    end-effector path length and the least clearance over the verified paths. Fits 80 columns (CI logs)."""
+    """One row per scenario: verdict, successes, planning time (median/p95), median iterations, median
+    end-effector path length, least clearance over the verified paths. Fits 80 columns (CI logs)."""
     table = Table(
         title=escape(title), title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True
     )
     width = max([len(s["name"]) for s in summaries] + [8])
     table.add_column("scenario", min_width=width, no_wrap=True)
     table.add_column("result", no_wrap=True)
-    for name in ("solved", "time [ms]\np50/p95", "iters\np50/p95", "EE path\np50 [m]",
-                 "clearance\nleast [m]"):  # fmt: skip
+    for name in ("solved", "time [ms]\np50/p95", "iters\np50", "EE path\np50 [m]", "clear.\nmin [mm]"):
         table.add_column(
             escape(name), justify="right", no_wrap=True, min_width=max(map(len, name.split("\n")))
         )
@@ -88,15 +87,15 @@ def summary_table(summaries: Sequence[dict[str, Any]], title: str) -> Table:
         if st is None:
             table.add_row(escape(s["name"]), _VERDICT[s["status"]], *["—"] * 5)
             continue
-        path, clearance = st["ee_path_length_m"], st["min_clearance_m"]
+        it, path, clearance = st["iterations"], st["ee_path_length_m"], st["min_clearance_m"]
         table.add_row(
             escape(s["name"]),
             _VERDICT[s["status"]],
             f"{st['successes']}/{st['runs']}",
             _pair(st["planning_s"], 1e3, "{:.1f}"),
-            _pair(st["iterations"], 1.0, "{:.0f}"),
+            "—" if it is None else f"{it['median']:.0f}",
             "—" if path is None else f"{path['median']:.2f}",
-            "—" if clearance is None else f"{clearance['min']:.4f}",
+            "—" if clearance is None else f"{clearance['min'] * 1e3:.2f}",
         )
     return table
 

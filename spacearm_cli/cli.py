@@ -435,6 +435,7 @@ def batch(
             f"interrupted: {len(outcome.records)} of {outcome.total} runs finished, "
             f"records in {outcome.runs_path}",
             highlight=False,
+            soft_wrap=True,
         )
         raise typer.Exit(130)
     summaries = engine.summarise(entries, outcome.records)
