@@ -11,6 +11,7 @@ No terminal output here: the CLI draws progress and tables (`batch_io`), this mo
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import logging
 import multiprocessing
@@ -132,7 +133,10 @@ def prepare(paths: Sequence[Path], n_seeds: int) -> list[Entry]:
     for index, path in enumerate(discover(paths)):
         try:
             loaded = load_scenario(path)
-            text = path.read_bytes().decode("utf-8")
+            raw = path.read_bytes()
+            if hashlib.sha256(raw).hexdigest() != loaded.sha256:
+                raise ScenarioError(path, "the file changed while it was being read")
+            text = raw.decode("utf-8")
         except ScenarioError as exc:
             entries.append(Entry(index, path, path.stem, error=str(exc)))
             continue
