@@ -39,6 +39,10 @@ planner:
   max_iterations: 20000
   seed: 1
   reaction_null_space: false # true: extend with steps that keep the spacecraft's attitude (ours)
+expect:                      # checked by `spacearm batch`: measured 50/50 (seeds 0-49), median 458
+  success_rate: 0.9          # iterations (IQR 378-530), with the base moving
+  max_median_iterations: 1500
+  min_clearance: 0.0
 base:
   type: free_floating
   spacecraft:                # base frame = the DH base frame, at the spacecraft's centre of mass

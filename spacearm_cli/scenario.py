@@ -219,6 +219,26 @@ class TrajectorySettings(_Model):
         return v.copy(), a.copy()
 
 
+class Expect(_Model):
+    """What `spacearm batch` requires of a scenario over its N seeds (SPEC §6); absent keys are not checked.
+
+    Keep wall-clock expectations out of shipped scenarios: CI machines differ in speed.
+    """
+
+    success_rate: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] | None = Field(
+        None, description="least fraction of runs that find a verified path, in [0, 1]"
+    )
+    max_median_iterations: Annotated[int, Field(strict=True, gt=0)] | None = Field(
+        None, description="largest median of iterations over all runs (a failed run counts its whole budget)"
+    )
+    min_clearance: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] | None = Field(
+        None, description="least clearance [m] along every verified path (the minimum over successful runs)"
+    )
+    max_median_planning_s: Positive | None = Field(
+        None, description="largest median planning time [s] over all runs (machine-dependent)"
+    )
+
+
 class Scenario(_Model):
     """One planning problem, as written in a scenario file (SPEC §2)."""
 
@@ -232,6 +252,7 @@ class Scenario(_Model):
     planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
     trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)
+    expect: Expect | None = Field(None, description="expectations `spacearm batch` checks (SPEC §6)")
 
 
 # ---------------------------------------------------------------------------------------------
