@@ -54,19 +54,39 @@ def distance3(a: FloatArray, b: FloatArray) -> float:
 
 @njit(cache=True)
 def joint_positions_into(dh: FloatArray, ee: FloatArray, q: FloatArray, out: FloatArray) -> None:
-    """Write joint origins 1..N and the end-effector, (N+1, 3) [m], into `out`."""
+    """Write joint origins 1..N and the end-effector, (N+1, 3) [m], into `out`.
+
+    The hottest kernel (every edge-check step, every FABRIK operation), so the frame lives in scalars
+    (no allocation); each step is `step_frame_cs` written out, with the same floating-point operations.
+    """
     n = dh.shape[0]
-    R = np.eye(3)
-    p = np.zeros(3)
-    for i in range(n):
-        _step_frame(R, p, dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i])
-        out[i, 0] = p[0]
-        out[i, 1] = p[1]
-        out[i, 2] = p[2]
-    _step_frame(R, p, ee[0], ee[1], ee[2], ee[3])
-    out[n, 0] = p[0]
-    out[n, 1] = p[1]
-    out[n, 2] = p[2]
+    r00, r01, r02 = 1.0, 0.0, 0.0
+    r10, r11, r12 = 0.0, 1.0, 0.0
+    r20, r21, r22 = 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    for i in range(n + 1):
+        if i < n:
+            a, alpha, d, theta = dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3] + q[i]
+        else:
+            a, alpha, d, theta = ee[0], ee[1], ee[2], ee[3]
+        ca = np.cos(alpha)
+        sa = np.sin(alpha)
+        ct = np.cos(theta)
+        st = np.sin(theta)
+        ty = -d * sa
+        tz = d * ca
+        px += r00 * a + r01 * ty + r02 * tz
+        py += r10 * a + r11 * ty + r12 * tz
+        pz += r20 * a + r21 * ty + r22 * tz
+        r00, r01, r02 = (r00 * ct + r01 * st * ca + r02 * st * sa, -r00 * st + r01 * ct * ca + r02 * ct * sa,
+                         -r01 * sa + r02 * ca)  # fmt: skip
+        r10, r11, r12 = (r10 * ct + r11 * st * ca + r12 * st * sa, -r10 * st + r11 * ct * ca + r12 * ct * sa,
+                         -r11 * sa + r12 * ca)  # fmt: skip
+        r20, r21, r22 = (r20 * ct + r21 * st * ca + r22 * st * sa, -r20 * st + r21 * ct * ca + r22 * ct * sa,
+                         -r21 * sa + r22 * ca)  # fmt: skip
+        out[i, 0] = px
+        out[i, 1] = py
+        out[i, 2] = pz
 
 
 @njit(cache=True)

@@ -87,8 +87,12 @@ def _rotate_points_about_axis(
 
     Rodrigues' formula; equivalent to recomputing the downstream FK after joint i turned by `angle`.
     """
-    c = np.cos(angle)
-    s = np.sin(angle)
+    _rotate_points_cs(pts, start, z, o, np.cos(angle), np.sin(angle))
+
+
+@njit(cache=True)
+def _rotate_points_cs(pts: FloatArray, start: int, z: FloatArray, o: FloatArray, c: float, s: float) -> None:
+    """`_rotate_points_about_axis` given the angle's cosine `c` and sine `s`."""
     for j in range(start, pts.shape[0]):
         v0 = pts[j, 0] - o[0]
         v1 = pts[j, 1] - o[1]
@@ -203,10 +207,10 @@ def fabrik_paper_operation_into(
         applied = q_new - q_out[i]
         q_out[i] = q_new
         if applied != 0.0:
-            _rotate_points_about_axis(pts, i + 1, z, o, applied)
-            # Frame i takes its final angle: R_i <- R_i · RotZ(applied); its origin and z are unchanged.
             c = np.cos(applied)
             s = np.sin(applied)
+            _rotate_points_cs(pts, i + 1, z, o, c, s)
+            # Frame i takes its final angle: R_i <- R_i · RotZ(applied); its origin and z are unchanged.
             for r in range(3):
                 r0 = R[r, 0]
                 r1 = R[r, 1]
