@@ -103,6 +103,7 @@ class Status(Enum):
     EXACT_SOLUTION = "exact_solution"  # a node within goal tolerance of the target
     ITERATION_LIMIT = "iteration_limit"  # max_iterations ran out first
     TIME_LIMIT = "time_limit"  # the wall-clock limit fired first
+    INVALID_GOAL = "invalid_goal"  # joint-space planners: no collision-free IK solution of the target found
 
     @property
     def success(self) -> bool:
@@ -127,6 +128,13 @@ class RRTOptions:
             `connect_radius` [m] of it (ours, not the paper's; see planning/rrt.py).
         base_steps: RK4 steps per edge integrating a free-floating base's pose (ignored for a fixed base).
         reaction_null_space: steer each extension towards zero base-attitude change (free-floating base).
+        algorithm: ``"rrt"`` (the paper's end-effector RRT), ``"rrt-connect"`` or ``"rrt-star"`` (joint
+            space, fixed base only; see `planning.plan`).
+        joint_step: joint-space planners' step [rad], the L2 norm of Δq of one extension.
+        goal_configurations: joint-space planners: how many distinct IK solutions of the target to use as
+            goal configurations (see `planning.goals`).
+        shortcut: shorten a found path by random shortcuts and a final pass (`planning.shortcut`).
+        shortcut_rounds: random shortcut attempts.
     """
 
     step: float
@@ -142,6 +150,11 @@ class RRTOptions:
     connect_radius: float = 0.3
     base_steps: int = 8
     reaction_null_space: bool = False
+    algorithm: str = "rrt"
+    joint_step: float = 0.5
+    goal_configurations: int = 4
+    shortcut: bool = False
+    shortcut_rounds: int = 200
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -164,6 +177,18 @@ class PlanResult:
         planning_s: wall-clock planning time [s] (the only non-deterministic field).
         rns_fallbacks: reaction-null-space steps (extensions and goal connections) that fell back to the
             plain step (joint limits, or a step too long to stay linear).
+        algorithm: the planner that ran (`RRTOptions.algorithm`).
+        goal_configurations: (K, N) joint-space goals [rad] a joint-space planner used; None for "rrt".
+        first_solution_iteration: iteration at which a first path was found (None if none); an anytime
+            planner (RRT*) keeps improving it afterwards.
+        time_limit_fired: the wall-clock limit stopped the run (also when an anytime planner had a path).
+        shortcut: lengths before and after shortcutting, when it ran (see `planning.shortcut`).
+
+    Bidirectional planners (RRT-Connect) return both trees in one set of arrays: the start tree's nodes
+    first (root 0), then the goal tree's, whose roots (parent -1) are the goal configurations. Their path
+    runs up the start tree to the connection, then down the goal tree to a root; consecutive path nodes
+    are always joined by a certified tree edge. After shortcutting, the shortened path is appended to the
+    tree as a chain from node 0, and `path` indexes that chain.
     """
 
     status: Status
@@ -179,3 +204,35 @@ class PlanResult:
     goal_connection_attempts: int
     planning_s: float
     rns_fallbacks: int = 0
+    algorithm: str = "rrt"
+    goal_configurations: FloatArray | None = None
+    first_solution_iteration: int | None = None
+    time_limit_fired: bool = False
+    shortcut: ShortcutStats | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ShortcutStats:
+    """What shortcutting did to a path (`planning.shortcut.shortcut_path`).
+
+    Attributes:
+        joint_length_before, joint_length_after: joint-space length, the sum over edges of |Δq|₂ [rad].
+        ee_length_before, ee_length_after: end-effector polyline length through the nodes [m].
+        nodes_before, nodes_after: path nodes.
+        shortcuts: random shortcuts accepted (of `rounds` tried).
+        removed: nodes the final pass removed.
+        edge_checks: certified edge checks run; edge_check_steps: configurations they evaluated.
+        shortcut_s: wall-clock time of the shortcutting [s].
+    """
+
+    joint_length_before: float
+    joint_length_after: float
+    ee_length_before: float
+    ee_length_after: float
+    nodes_before: int
+    nodes_after: int
+    shortcuts: int
+    removed: int
+    edge_checks: int
+    edge_check_steps: int
+    shortcut_s: float

@@ -1,0 +1,158 @@
+"""Goal configurations for the joint-space planners: collision-free IK solutions of the target.
+
+The target is an end-effector position, so a 7-joint arm reaches it in a 4-D family of configurations;
+a joint-space planner needs a few of them as goals. `goal_configurations` runs the converging FABRIK
+(`ik.fabrik.fabrik_solve_into`) from a sequence of seeds, the first the start configuration itself (it
+tends to give the solution nearest the start, hence short paths), the others uniform in the planners'
+sampling box (`joint_space.sampling_box`). Where FABRIK misses the aim within its budget (targets at the
+edge of the workspace, where it converges sublinearly), damped least squares continues from where it
+stopped. A solution is kept when, after moving each joint by the multiple of 2π that brings it nearest
+the start within the sampling box (the same pose; shorter joint-space paths):
+
+* its end-effector is within ``accept`` of the target (default: the problem's tolerance; the solvers aim
+  at `aim` = 1e-5 m, far inside it, and nearly always get there);
+* it is within the joint limits (the solvers clamp; the 2π shift stays in the box);
+* its clearance exceeds `margin` (the planners' edge-check margin, so an edge into it can certify);
+* it is more than `min_separation` [rad] (L2) from every configuration kept before.
+
+The result is sorted by joint-space distance from the start (nearest first; ties keep seed order). It
+depends only on the problem and the generator's state: the same seed gives the same goals, bit for bit.
+Seeds are drawn for every attempt, kept or not, so the generator advances by exactly
+``(attempts − 1) · N`` draws unless `count` solutions are found earlier.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.collision import clearance
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
+from spacearm_cli.core.ik.fabrik import fabrik_solve_into
+from spacearm_cli.core.kinematics import distance3, joint_positions_into
+from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_box
+from spacearm_cli.core.types import FloatArray, Problem
+
+AIM = 1e-5  # [m] the IK solvers' tolerance
+IK_ITERATIONS = 100  # FABRIK iterations per seed, then as many DLS iterations if it missed
+MIN_SEPARATION = 0.1  # [rad] L2 distance between two kept goal configurations
+TWO_PI = 2.0 * np.pi
+
+
+@njit(cache=True)
+def _goals_kernel(
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    box_lo: FloatArray,
+    box_hi: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    q_start: FloatArray,
+    target: FloatArray,
+    count: int,
+    attempts: int,
+    aim: float,
+    accept: float,
+    margin: float,
+    min_separation: float,
+    iterations: int,
+    rng: np.random.Generator,
+    out: FloatArray,
+) -> int:
+    """Fill ``out[:k]`` (count, N) with goal configurations (see the module docstring); returns k."""
+    n = dh.shape[0]
+    q = np.empty(n)
+    errors = np.empty(max(iterations, 1))
+    pts = np.empty((n + 1, 3))
+    k = 0
+    for attempt in range(attempts):
+        if k >= count:
+            break
+        if attempt == 0:
+            for j in range(n):
+                q[j] = q_start[j]
+        else:
+            for j in range(n):
+                q[j] = box_lo[j] + rng.random() * (box_hi[j] - box_lo[j])
+        _, err = fabrik_solve_into(dh, ee, lo, hi, q, target, iterations, aim, errors)
+        if err > aim:
+            _, err = dls_solve_into(dh, ee, lo, hi, q, target, iterations, aim, DEFAULT_DAMPING,
+                                    DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
+        # The same pose, each joint shifted by the multiple of 2π nearest the start inside the box.
+        inside = True
+        for j in range(n):
+            m0 = np.floor((q[j] - q_start[j]) / TWO_PI + 0.5)
+            best = np.inf
+            pick = np.nan
+            for m in (m0 - 1.0, m0, m0 + 1.0):
+                c = q[j] - TWO_PI * m
+                if box_lo[j] <= c <= box_hi[j] and lo[j] <= c <= hi[j] and abs(c - q_start[j]) < best:
+                    best = abs(c - q_start[j])
+                    pick = c
+            if np.isnan(pick):
+                inside = False
+                break
+            q[j] = pick
+        if not inside:
+            continue
+        joint_positions_into(dh, ee, q, pts)
+        if distance3(pts[n], target) > accept:
+            continue
+        c, _, _ = clearance(pts, radii, obstacles)
+        if not c > margin:
+            continue
+        distinct = True
+        for i in range(k):
+            acc = 0.0
+            for j in range(n):
+                acc += (out[i, j] - q[j]) ** 2
+            if not np.sqrt(acc) > min_separation:
+                distinct = False
+                break
+        if not distinct:
+            continue
+        for j in range(n):
+            out[k, j] = q[j]
+        k += 1
+    return k
+
+
+def goal_configurations(
+    problem: Problem,
+    rng: np.random.Generator,
+    count: int = 4,
+    attempts: int | None = None,
+    margin: float = 1e-4,
+    aim: float = AIM,
+    accept: float | None = None,
+    min_separation: float = MIN_SEPARATION,
+    iterations: int = IK_ITERATIONS,
+) -> FloatArray:
+    """Up to `count` distinct collision-free joint-space goals (K, N) [rad], K <= count, nearest the
+    start first; K = 0 when none of `attempts` seeds (default ``16 · count``) gave one.
+
+    Args:
+        problem: fixed base (a free-floating base raises ValueError, see `joint_space`).
+        rng: draws the random seeds.
+        margin: a goal's clearance must exceed this [m] (the planners pass `RRTOptions.clearance_margin`).
+        aim: IK tolerance [m]; accept: largest end-effector error kept [m] (default: the tolerance).
+        min_separation: [rad] L2 distance between kept goals; iterations: IK budget per solver and seed.
+    """
+    require_fixed_base(problem, "goal_configurations")
+    chain = problem.chain
+    n = chain.n_joints
+    if count <= 0:
+        return np.empty((0, n))
+    attempts = 16 * count if attempts is None else attempts
+    box_lo, box_hi = sampling_box(problem)
+    out = np.empty((count, n))
+    k = _goals_kernel(
+        chain.dh, chain.ee, np.ascontiguousarray(chain.limits[:, 0]), np.ascontiguousarray(chain.limits[:, 1]),
+        box_lo, box_hi, chain.link_radii, problem.obstacles, problem.q_start, problem.target, count, attempts,
+        aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, rng, out,
+    )  # fmt: skip
+    goals = out[:k]
+    order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")
+    return np.ascontiguousarray(goals[order])

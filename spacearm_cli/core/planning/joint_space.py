@@ -1,0 +1,155 @@
+"""Shared pieces of the joint-space planners: sampling box, metric, nearest node, path lengths.
+
+Metric: the Euclidean (L2) norm of Δq [rad] over all joints. A planner's step, RRT*'s cost and the
+path lengths reported are all in this metric.
+
+Sampling box (`sampling_box`): a joint with limits is sampled within them; an unlimited joint within
+``[q_start_i − π, q_start_i + π]``, which holds every angle of that joint once (the arm's pose repeats
+every 2π). The box is convex and inside the limits, so a straight edge between two nodes in it keeps
+the limits all along (Eq. 17). Goal configurations are moved by multiples of 2π into it
+(`planning.goals`).
+
+Nearest node: brute force over the tree in one compiled loop, with a partial-distance cut-off. Measured
+on 7 joints: about 10 µs per query at 2 000 nodes, 50 µs at 10 000 — the trees of RRT-Connect on the
+shipped scenarios stay at a few hundred nodes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.collision import edge_check, link_clearances_into
+from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
+from spacearm_cli.core.types import FloatArray, Problem
+
+
+def require_fixed_base(problem: Problem, who: str) -> None:
+    """Raise ValueError for a free-floating base: a joint-space goal tree cannot know its base poses."""
+    if problem.mass is not None:
+        raise ValueError(
+            f"{who} plans in joint space and needs a fixed base: with a free-floating base the spacecraft's "
+            "pose at a goal configuration depends on the path that reaches it (zero-momentum motion is "
+            "non-holonomic), so goal configurations and a goal tree are undefined; use algorithm 'rrt'"
+        )
+
+
+def sampling_box(problem: Problem) -> tuple[FloatArray, FloatArray]:
+    """(lo, hi) (N,) [rad]: a joint's limits where both are finite; ``q_start ± π`` where neither is; a
+    2π-wide window from the finite limit towards the start where only one is (widened to reach
+    ``q_start ± π`` if the start lies farther out)."""
+    lim = problem.chain.limits
+    q0 = problem.q_start
+    lo = np.array(lim[:, 0], dtype=np.float64)
+    hi = np.array(lim[:, 1], dtype=np.float64)
+    for j in range(lo.shape[0]):
+        lo_ok, hi_ok = bool(np.isfinite(lo[j])), bool(np.isfinite(hi[j]))
+        if not lo_ok and not hi_ok:
+            lo[j], hi[j] = q0[j] - np.pi, q0[j] + np.pi
+        elif not hi_ok:
+            hi[j] = max(lo[j] + 2 * np.pi, q0[j] + np.pi)
+        elif not lo_ok:
+            lo[j] = min(hi[j] - 2 * np.pi, q0[j] - np.pi)
+    return lo, hi
+
+
+@njit(cache=True)
+def distance_q(a: FloatArray, b: FloatArray) -> float:
+    """|a − b|₂ [rad] of two configurations (N,)."""
+    acc = 0.0
+    for k in range(a.shape[0]):
+        d = a[k] - b[k]
+        acc += d * d
+    return np.sqrt(acc)
+
+
+@njit(cache=True)
+def nearest_q(tree_q: FloatArray, n_nodes: int, q: FloatArray) -> tuple[int, float]:
+    """Index of the node among ``tree_q[:n_nodes]`` nearest to `q` (L2; the first one on ties) and its
+    distance [rad]. Brute force; the partial sum stops a node as soon as it exceeds the best."""
+    best = np.inf
+    arg = -1
+    n = q.shape[0]
+    for i in range(n_nodes):
+        acc = 0.0
+        for k in range(n):
+            d = tree_q[i, k] - q[k]
+            acc += d * d
+            if acc >= best:
+                break
+        if acc < best:
+            best = acc
+            arg = i
+    return arg, np.sqrt(best)
+
+
+@njit(cache=True)
+def steer_into(q_near: FloatArray, q_to: FloatArray, dist: float, step: float, out: FloatArray) -> bool:
+    """``out = q_near + min(1, step / dist) (q_to − q_near)``; exactly `q_to` (and True) when
+    ``dist <= step``, so that a connection lands on the node it aims at, bit for bit."""
+    if dist <= step:
+        for k in range(out.shape[0]):
+            out[k] = q_to[k]
+        return True
+    f = step / dist
+    for k in range(out.shape[0]):
+        out[k] = q_near[k] + f * (q_to[k] - q_near[k])
+    return False
+
+
+# Edge parameters probed before the certified check, in this order (bisection order).
+_PROBES = (0.5, 0.25, 0.75)
+
+
+@njit(cache=True)
+def edge_free(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    margin: float,
+    max_steps: int,
+) -> tuple[bool, int]:
+    """True when the straight edge q0 -> q1 is certified free by `collision.edge_check`; also returns the
+    configurations evaluated.
+
+    First the configurations at s = 1/2, 1/4, 3/4 are probed: one with clearance <= `margin` [m] rejects
+    the edge at once (the margin's meaning: such an edge is never accepted), which saves the
+    conservative advancement its slow walk up to an obstacle in the middle of a long edge. A probe can
+    only reject; acceptance is always `edge_check`'s certificate.
+    """
+    n = dh.shape[0]
+    q = np.empty(n)
+    pts = np.empty((n + 1, 3))
+    per_link = np.empty(n)
+    nearest = np.empty(n, dtype=np.int64)
+    probes = 0
+    for s in _PROBES:
+        for k in range(n):
+            q[k] = q0[k] + s * (q1[k] - q0[k])
+        joint_positions_into(dh, ee, q, pts)
+        link_clearances_into(pts, radii, obstacles, per_link, nearest)
+        probes += 1
+        for i in range(n):
+            if per_link[i] <= margin:
+                return False, probes
+    status, _, _, steps = edge_check(dh, ee, radii, obstacles, W, q0, q1, margin, max_steps)
+    return status == 0, probes + steps
+
+
+def joint_path_length(Q: FloatArray) -> float:
+    """Joint-space length of a path Q (P, N): the sum of |Δq|₂ over its edges [rad]."""
+    if Q.shape[0] < 2:
+        return 0.0
+    return float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1)))
+
+
+def ee_path_length(problem: Problem, Q: FloatArray) -> float:
+    """End-effector polyline length through the nodes of Q (P, N) [m] (fixed base)."""
+    if Q.shape[0] < 2:
+        return 0.0
+    P = joint_positions_batch(problem.chain.dh, problem.chain.ee, np.ascontiguousarray(Q))[:, -1]
+    return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))

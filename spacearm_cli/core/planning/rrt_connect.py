@@ -1,0 +1,279 @@
+"""Joint-space RRT-Connect (Kuffner & LaValle 2000): two trees, extend one, greedily connect the other.
+
+Trees: the start tree is rooted at the start configuration; the goal tree at every goal configuration
+(`planning.goals`: distinct collision-free IK solutions of the target, so the goal tree is a forest).
+Each iteration:
+
+1. draw q_rand uniform in the sampling box (`joint_space.sampling_box`: the joint limits, or
+   ``q_start ± π`` for an unlimited joint);
+2. EXTEND tree A towards q_rand: nearest node q_near (L2), ``q_new = q_near + min(1, ε/|d|) d`` with
+   ``d = q_rand − q_near`` and ε = `RRTOptions.joint_step` [rad] (an L2 step); add q_new if the
+   straight edge q_near → q_new is certified free (`collision.edge_check`, margin and step budget of
+   `RRTOptions`; an undecided edge counts as colliding);
+3. if it was added, CONNECT tree B to q_new: repeated EXTENDs of B towards q_new until one lands on it
+   exactly (the trees meet: a path) or an edge fails (trapped);
+4. swap A and B.
+
+The box is convex and inside the limits, so every node and every straight edge keeps the limits. The
+path runs from the start up the start tree to the meeting configuration and down the goal tree to a
+goal configuration, whose end-effector is within the goals' IK aim (1e-5 m) of the target.
+
+The loop runs compiled, in chunks of `CHUNK` iterations between which the caller's progress callback
+runs and the wall-clock limit is checked (chunking does not change the result). The tree arrays grow
+between chunks: a chunk stops before an iteration that could overflow them (one extension plus a
+connection of at most ``ceil(diag / ε) + 1`` steps, diag the box's diagonal), never writing past them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.collision import motion_bound_matrix
+from spacearm_cli.core.floating_base import IDENTITY_POSE
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.planning.goals import goal_configurations
+from spacearm_cli.core.planning.joint_space import (
+    edge_free,
+    nearest_q,
+    require_fixed_base,
+    sampling_box,
+    steer_into,
+)
+from spacearm_cli.core.planning.rrt import ProgressFn
+from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
+
+# counters[] slots shared between the compiled loop and Python.
+(N_START, N_GOAL, ITERATIONS, REJ_COLLISION, EDGE_STEPS, CONN_START, CONN_GOAL, SWAP, FULL) = range(9)
+CHUNK = 256
+# EXTEND outcomes.
+_TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
+
+
+@njit(cache=True)
+def _extend(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    margin: float,
+    edge_max_steps: int,
+    step: float,
+    tree_q: FloatArray,
+    tree_parent: np.ndarray,
+    counters: np.ndarray,
+    slot: int,
+    q_to: FloatArray,
+    q_new: FloatArray,
+) -> tuple[int, int]:
+    """EXTEND the tree ``tree_q[:counters[slot]]`` towards `q_to`: returns (outcome, node), the node
+    added (or, for REACHED with nothing to add, the existing node equal to `q_to`; -1 when TRAPPED)."""
+    n_nodes = counters[slot]
+    near, dist = nearest_q(tree_q, n_nodes, q_to)
+    if dist <= 0.0:
+        return _REACHED, near
+    if n_nodes >= tree_q.shape[0]:
+        counters[FULL] = 1  # cannot happen (see CHUNK's guard); never write past the arrays
+        return _TRAPPED, -1
+    reached = steer_into(tree_q[near], q_to, dist, step, q_new)
+    free, steps = edge_free(dh, ee, radii, obstacles, W, tree_q[near], q_new, margin, edge_max_steps)
+    counters[EDGE_STEPS] += steps
+    if not free:
+        counters[REJ_COLLISION] += 1
+        return _TRAPPED, -1
+    tree_q[n_nodes, :] = q_new
+    tree_parent[n_nodes] = near
+    counters[slot] = n_nodes + 1
+    return (_REACHED if reached else _ADVANCED), n_nodes
+
+
+@njit(cache=True)
+def _connect_chunk(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    margin: float,
+    edge_max_steps: int,
+    step: float,
+    box_lo: FloatArray,
+    box_hi: FloatArray,
+    max_connect: int,
+    rng: np.random.Generator,
+    start_q: FloatArray,
+    start_parent: np.ndarray,
+    goal_q: FloatArray,
+    goal_parent: np.ndarray,
+    counters: np.ndarray,
+    stop_at: int,
+) -> bool:
+    """Run RRT-Connect iterations until `stop_at` iterations in total, the trees meet (returns True;
+    counters[CONN_START] and counters[CONN_GOAL] hold the start-tree node and the goal-tree node with
+    the same configuration), or an iteration might not fit in the arrays (returns False, FULL set)."""
+    n = dh.shape[0]
+    q_rand = np.empty(n)
+    q_new = np.empty(n)
+    q_target = np.empty(n)
+    worst = max_connect + 1
+    while counters[ITERATIONS] < stop_at:
+        if counters[N_START] + worst > start_q.shape[0] or counters[N_GOAL] + worst > goal_q.shape[0]:
+            counters[FULL] = 1
+            return False
+        counters[ITERATIONS] += 1
+        for k in range(n):
+            q_rand[k] = box_lo[k] + rng.random() * (box_hi[k] - box_lo[k])
+        from_start = counters[SWAP] == 0
+        counters[SWAP] = 1 - counters[SWAP]
+        # Tree A is the start tree when from_start, else the goal tree; B is the other one.
+        if from_start:
+            outcome, a = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, start_q,
+                                 start_parent, counters, N_START, q_rand, q_new)  # fmt: skip
+        else:
+            outcome, a = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, goal_q,
+                                 goal_parent, counters, N_GOAL, q_rand, q_new)  # fmt: skip
+        if outcome == _TRAPPED:
+            continue
+        if from_start:
+            q_target[:] = start_q[a]
+        else:
+            q_target[:] = goal_q[a]
+        # CONNECT tree B to q_target.
+        for _ in range(max_connect):
+            if from_start:
+                outcome, b = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, goal_q,
+                                     goal_parent, counters, N_GOAL, q_target, q_new)  # fmt: skip
+            else:
+                outcome, b = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, start_q,
+                                     start_parent, counters, N_START, q_target, q_new)  # fmt: skip
+            if outcome == _REACHED:
+                counters[CONN_START] = a if from_start else b
+                counters[CONN_GOAL] = b if from_start else a
+                return True
+            if outcome == _TRAPPED:
+                break
+    return False
+
+
+def _chain_to_root(parent: np.ndarray, node: int) -> list[int]:
+    out = []
+    while node >= 0:
+        out.append(node)
+        node = int(parent[node])
+    return out
+
+
+def plan_rrt_connect(
+    problem: Problem,
+    options: RRTOptions,
+    rng: np.random.Generator,
+    progress: ProgressFn | None = None,
+    goals: FloatArray | None = None,
+) -> PlanResult:
+    """Grow RRT-Connect until the trees meet or `options.max_iterations` / `options.time_limit` run out.
+
+    `goals` (K, N) [rad] overrides the goal configurations (default: `goal_configurations` with
+    `options.goal_configurations` solutions, drawn from `rng` first). `progress(iterations, nodes of both
+    trees, best distance [m])` is called between compiled chunks; the distance is that of the nearest
+    start-tree end-effector to the target. Fixed base only (ValueError otherwise).
+    """
+    require_fixed_base(problem, "rrt-connect")
+    chain = problem.chain
+    n = chain.n_joints
+    dh, ee = chain.dh, chain.ee
+    t0 = time.perf_counter()
+    if goals is None:
+        goals = goal_configurations(problem, rng, options.goal_configurations, margin=options.clearance_margin)
+    goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
+    box_lo, box_hi = sampling_box(problem)
+    W = motion_bound_matrix(dh, ee)
+    step = float(options.joint_step)
+    if not step > 0.0:
+        raise ValueError(f"joint_step must be > 0 rad, got {step}")
+    max_connect = int(math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step)) + 1
+    capacity = max(1024, 4 * (max_connect + 1))
+    start_q = np.zeros((capacity, n))
+    start_parent = np.full(capacity, -1, dtype=np.int64)
+    goal_q = np.zeros((max(capacity, goals.shape[0] + 4 * (max_connect + 1)), n))
+    goal_parent = np.full(goal_q.shape[0], -1, dtype=np.int64)
+    start_q[0] = problem.q_start
+    goal_q[: goals.shape[0]] = goals
+    counters = np.zeros(9, dtype=np.int64)
+    counters[N_START] = 1
+    counters[N_GOAL] = goals.shape[0]
+    counters[CONN_START] = counters[CONN_GOAL] = -1
+
+    start_error = float(np.linalg.norm(joint_positions(dh, ee, problem.q_start)[-1] - problem.target))
+    reached = start_error <= problem.tolerance
+    status = Status.ITERATION_LIMIT
+    time_fired = False
+    if goals.shape[0] == 0 and not reached:
+        status = Status.INVALID_GOAL
+    while status is not Status.INVALID_GOAL and not reached and counters[ITERATIONS] < options.max_iterations:
+        stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+        reached = _connect_chunk(
+            dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,
+            step, box_lo, box_hi, max_connect, rng, start_q, start_parent, goal_q, goal_parent, counters,
+            stop_at,
+        )  # fmt: skip
+        if counters[FULL]:  # grow the arrays (doubling) and carry on where the chunk stopped
+            counters[FULL] = 0
+            start_q, start_parent = _grown(start_q, start_parent)
+            goal_q, goal_parent = _grown(goal_q, goal_parent)
+        if progress is not None:
+            ns = int(counters[N_START])
+            d = joint_positions_batch(dh, ee, start_q[:ns])[:, -1] - problem.target
+            progress(int(counters[ITERATIONS]), ns + int(counters[N_GOAL]), float(np.min(np.linalg.norm(d, axis=1))))
+        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
+            status, time_fired = Status.TIME_LIMIT, True
+            break
+    planning_s = time.perf_counter() - t0
+
+    ns, ng = int(counters[N_START]), int(counters[N_GOAL])
+    tree_q = np.ascontiguousarray(np.concatenate([start_q[:ns], goal_q[:ng]]))
+    tree_parent = np.concatenate([start_parent[:ns], np.where(goal_parent[:ng] >= 0, goal_parent[:ng] + ns, -1)])
+    tree_ee = joint_positions_batch(dh, ee, tree_q)[:, -1].copy()
+    path = np.empty(0, dtype=np.int64)
+    if reached:
+        status = Status.EXACT_SOLUTION
+        if start_error <= problem.tolerance:
+            path = np.zeros(1, dtype=np.int64)
+        else:
+            up = _chain_to_root(start_parent, int(counters[CONN_START]))[::-1]
+            # The goal-tree meeting node repeats the start-tree one: continue from its parent.
+            down = _chain_to_root(goal_parent, int(counters[CONN_GOAL]))[1:]
+            path = np.array(up + [ns + g for g in down], dtype=np.int64)
+    d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
+    best = float(d_ee[path[-1]]) if len(path) else float(np.min(d_ee[:ns]))
+    return PlanResult(
+        status=status,
+        iterations=int(counters[ITERATIONS]),
+        tree_ee=tree_ee,
+        tree_q=tree_q,
+        tree_base=np.tile(IDENTITY_POSE, (tree_q.shape[0], 1)),
+        tree_parent=tree_parent.astype(np.int64),
+        path=path,
+        best_distance=best,
+        rejected={"collision": int(counters[REJ_COLLISION]), "joint_limits": 0, "no_progress": 0},
+        edge_check_steps=int(counters[EDGE_STEPS]),
+        goal_connection_attempts=0,
+        planning_s=planning_s,
+        algorithm="rrt-connect",
+        goal_configurations=goals.copy(),
+        first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
+        time_limit_fired=time_fired,
+    )
+
+
+def _grown(q: FloatArray, parent: np.ndarray) -> tuple[FloatArray, np.ndarray]:
+    """The tree arrays with twice the rows (new rows zero / -1)."""
+    k = q.shape[0]
+    q2 = np.zeros((2 * k, q.shape[1]))
+    q2[:k] = q
+    p2 = np.full(2 * k, -1, dtype=np.int64)
+    p2[:k] = parent
+    return q2, p2
