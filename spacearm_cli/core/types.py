@@ -186,8 +186,9 @@ class PlanResult:
 
     Bidirectional planners (RRT-Connect) return both trees in one set of arrays: the start tree's nodes
     first (root 0), then the goal tree's, whose roots (parent -1) are the goal configurations. Their path
-    runs up the start tree to the connection, then down the goal tree to a root; consecutive path nodes
-    are always joined by a certified tree edge. After shortcutting, the shortened path is appended to the
+    runs up the start tree to the node where the trees met, then down the goal tree to a root, from the
+    parent of that node's twin in the goal tree (the same configuration, left out of the path); every
+    path edge is a certified tree edge. After shortcutting, the shortened path is appended to the
     tree as a chain from node 0, and `path` indexes that chain.
     """
 

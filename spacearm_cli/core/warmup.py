@@ -15,6 +15,7 @@ from spacearm_cli.core.floating_base import (
     slender_link_mass_properties,
 )
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
+from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
 
@@ -50,4 +51,11 @@ def warm_up() -> float:
     plan_rrt(floating, options, np.random.default_rng(0))
     plan_rrt(floating, dataclasses.replace(options, reaction_null_space=True), np.random.default_rng(0))
     placed_joint_positions(chain.dh, chain.ee, np.zeros((1, 2)), IDENTITY_POSE[None, :])
+    # The joint-space planners (goal configurations included) and shortcutting.
+    for algorithm in ("rrt", "rrt-connect", "rrt-star"):
+        plan(
+            problem,
+            dataclasses.replace(options, algorithm=algorithm, shortcut=True),
+            np.random.default_rng(0),
+        )
     return time.perf_counter() - t0

@@ -148,8 +148,10 @@ def goal_configurations(
     attempts = 16 * count if attempts is None else attempts
     box_lo, box_hi = sampling_box(problem)
     out = np.empty((count, n))
+    lo = np.ascontiguousarray(chain.limits[:, 0])
+    hi = np.ascontiguousarray(chain.limits[:, 1])
     k = _goals_kernel(
-        chain.dh, chain.ee, np.ascontiguousarray(chain.limits[:, 0]), np.ascontiguousarray(chain.limits[:, 1]),
+        chain.dh, chain.ee, lo, hi,
         box_lo, box_hi, chain.link_radii, problem.obstacles, problem.q_start, problem.target, count, attempts,
         aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, rng, out,
     )  # fmt: skip

@@ -49,6 +49,7 @@ from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions,
 # counters[] slots shared between the compiled loop and Python.
 (N_START, N_GOAL, ITERATIONS, REJ_COLLISION, EDGE_STEPS, CONN_START, CONN_GOAL, SWAP, FULL) = range(9)
 CHUNK = 256
+MIN_CAPACITY = 1024  # initial rows of each tree's arrays (they double as needed)
 # EXTEND outcomes.
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 
@@ -187,18 +188,20 @@ def plan_rrt_connect(
     dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter()
     if goals is None:
-        goals = goal_configurations(problem, rng, options.goal_configurations, margin=options.clearance_margin)
+        goals = goal_configurations(
+            problem, rng, options.goal_configurations, margin=options.clearance_margin
+        )
     goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
     box_lo, box_hi = sampling_box(problem)
     W = motion_bound_matrix(dh, ee)
     step = float(options.joint_step)
     if not step > 0.0:
         raise ValueError(f"joint_step must be > 0 rad, got {step}")
-    max_connect = int(math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step)) + 1
-    capacity = max(1024, 4 * (max_connect + 1))
+    max_connect = math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step) + 1
+    capacity = max(MIN_CAPACITY, max_connect + 2)  # an iteration adds at most max_connect + 1 per tree
     start_q = np.zeros((capacity, n))
     start_parent = np.full(capacity, -1, dtype=np.int64)
-    goal_q = np.zeros((max(capacity, goals.shape[0] + 4 * (max_connect + 1)), n))
+    goal_q = np.zeros((max(capacity, goals.shape[0] + max_connect + 2), n))
     goal_parent = np.full(goal_q.shape[0], -1, dtype=np.int64)
     start_q[0] = problem.q_start
     goal_q[: goals.shape[0]] = goals
@@ -227,7 +230,11 @@ def plan_rrt_connect(
         if progress is not None:
             ns = int(counters[N_START])
             d = joint_positions_batch(dh, ee, start_q[:ns])[:, -1] - problem.target
-            progress(int(counters[ITERATIONS]), ns + int(counters[N_GOAL]), float(np.min(np.linalg.norm(d, axis=1))))
+            progress(
+                int(counters[ITERATIONS]),
+                ns + int(counters[N_GOAL]),
+                float(np.min(np.linalg.norm(d, axis=1))),
+            )
         if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
             status, time_fired = Status.TIME_LIMIT, True
             break
@@ -235,7 +242,9 @@ def plan_rrt_connect(
 
     ns, ng = int(counters[N_START]), int(counters[N_GOAL])
     tree_q = np.ascontiguousarray(np.concatenate([start_q[:ns], goal_q[:ng]]))
-    tree_parent = np.concatenate([start_parent[:ns], np.where(goal_parent[:ng] >= 0, goal_parent[:ng] + ns, -1)])
+    tree_parent = np.concatenate(
+        [start_parent[:ns], np.where(goal_parent[:ng] >= 0, goal_parent[:ng] + ns, -1)]
+    )
     tree_ee = joint_positions_batch(dh, ee, tree_q)[:, -1].copy()
     path = np.empty(0, dtype=np.int64)
     if reached:

@@ -131,7 +131,12 @@ def _detach(parent: np.ndarray, first_child: np.ndarray, next_sibling: np.ndarra
 
 @njit(cache=True)
 def _lower_subtree(
-    cost: FloatArray, first_child: np.ndarray, next_sibling: np.ndarray, x: int, delta: float, stack: np.ndarray
+    cost: FloatArray,
+    first_child: np.ndarray,
+    next_sibling: np.ndarray,
+    x: int,
+    delta: float,
+    stack: np.ndarray,
 ) -> None:
     """Subtract `delta` from the cost of every node below `x` (x itself excluded); `stack` (capacity,)."""
     top = 0
@@ -308,8 +313,9 @@ def _star_chunk(
         elif not (
             informed
             and best_cost[0] < np.inf
-            and _informed_sample(rng, tree_q[0], goals, c_min, centres, C, best_cost[0], box_lo, box_hi,
-                                 weights, ball, q_rand)  # fmt: skip
+            and _informed_sample(
+                rng, tree_q[0], goals, c_min, centres, C, best_cost[0], box_lo, box_hi, weights, ball, q_rand
+            )
         ):
             for k in range(n):
                 q_rand[k] = box_lo[k] + rng.random() * (box_hi[k] - box_lo[k])
@@ -425,7 +431,9 @@ def plan_rrt_star(
     dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter()
     if goals is None:
-        goals = goal_configurations(problem, rng, options.goal_configurations, margin=options.clearance_margin)
+        goals = goal_configurations(
+            problem, rng, options.goal_configurations, margin=options.clearance_margin
+        )
     goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
     step = float(options.joint_step)
     if not step > 0.0:
@@ -456,7 +464,9 @@ def plan_rrt_star(
     time_fired = False
     if goals.shape[0] == 0 and not at_start:
         status = Status.INVALID_GOAL
-    while status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations:
+    while (
+        status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations
+    ):
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
         _star_chunk(
             dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,

@@ -1,0 +1,81 @@
+"""One entry point for every planner: `plan(problem, options, rng) -> PlanResult`.
+
+``options.algorithm`` selects the planner (`ALGORITHMS`):
+
+* ``"rrt"``: the paper's end-effector RRT (`planning.rrt`), fixed or free-floating base;
+* ``"rrt-connect"``: joint-space RRT-Connect (`planning.rrt_connect`), fixed base;
+* ``"rrt-star"``: joint-space informed RRT* (`planning.rrt_star`), cost = joint-space length, fixed base.
+
+With ``options.shortcut``, a found path is then shortened (`planning.shortcut`, the same generator
+continuing, `options.shortcut_rounds` random shortcuts and the final pass); the shortened path is
+appended to the tree as a chain from node 0 (so `path` still indexes the tree arrays and
+``tree_q[path]`` is the path), and `PlanResult.shortcut` records the lengths before and after.
+`planning_s` stays the planner's time; the shortcutting's is `shortcut.shortcut_s`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from spacearm_cli.core.floating_base import IDENTITY_POSE
+from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt
+from spacearm_cli.core.planning.rrt_connect import plan_rrt_connect
+from spacearm_cli.core.planning.rrt_star import plan_rrt_star
+from spacearm_cli.core.planning.shortcut import shortcut_path
+from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
+
+ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")
+_PLANNERS = {"rrt": plan_rrt, "rrt-connect": plan_rrt_connect, "rrt-star": plan_rrt_star}
+
+
+def plan(
+    problem: Problem, options: RRTOptions, rng: np.random.Generator, progress: ProgressFn | None = None
+) -> PlanResult:
+    """Run `options.algorithm`, then shortcut its path if `options.shortcut` (see the module).
+
+    Raises ValueError for an unknown algorithm (listing the valid ones), or for a joint-space planner or
+    shortcutting with a free-floating base.
+    """
+    planner = _PLANNERS.get(options.algorithm)
+    if planner is None:
+        raise ValueError(
+            f"unknown planner algorithm {options.algorithm!r}; choose from {', '.join(ALGORITHMS)}"
+        )
+    if options.shortcut and problem.mass is not None:
+        raise ValueError(
+            "shortcutting needs a fixed base: with a free-floating base the spacecraft's pose along a "
+            "changed path changes too, so the planned base poses would no longer hold"
+        )
+    result = planner(problem, options, rng, progress)
+    if options.shortcut and result.status.success and len(result.path) >= 2:
+        result = shortcut_result(problem, options, result, rng)
+    return result
+
+
+def shortcut_result(
+    problem: Problem, options: RRTOptions, result: PlanResult, rng: np.random.Generator
+) -> PlanResult:
+    """`result` with its path shortened and appended to the tree as a chain from node 0 (fixed base)."""
+    Q = result.tree_q[result.path]
+    Q_short, stats = shortcut_path(
+        problem, Q, rng, options.shortcut_rounds, options.clearance_margin, options.edge_max_steps
+    )
+    k = result.tree_q.shape[0]
+    extra = Q_short[1:]  # Q_short[0] is the start, node 0
+    m = extra.shape[0]
+    parents = np.arange(k - 1, k + m - 1, dtype=np.int64)
+    parents[0] = 0
+    chain = problem.chain
+    ee_extra = joint_positions_batch(chain.dh, chain.ee, np.ascontiguousarray(extra))[:, -1]
+    return dataclasses.replace(
+        result,
+        tree_q=np.concatenate([result.tree_q, extra]),
+        tree_ee=np.concatenate([result.tree_ee, ee_extra]),
+        tree_base=np.concatenate([result.tree_base, np.tile(IDENTITY_POSE, (m, 1))]),
+        tree_parent=np.concatenate([result.tree_parent, parents]),
+        path=np.concatenate([[0], np.arange(k, k + m)]).astype(np.int64),
+        shortcut=stats,
+    )

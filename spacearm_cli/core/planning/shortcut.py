@@ -1,0 +1,200 @@
+"""Path shortcutting: random shortcuts, then a greedy pass that drops nodes; every new edge certified.
+
+Length is the joint-space length, the sum of |Δq|₂ over the edges [rad] (`joint_space`); endpoints are
+fixed. Fixed base only (a free-floating base's poses along a changed path would change too).
+
+1. Random shortcuts, `rounds` times: draw two path parameters t1 < t2 uniformly along the path's
+   length; if they fall on different edges i < j, take the configurations a, b there, and replace the
+   stretch ``Q[i] -> a -> ... -> b -> Q[j+1]`` by the straight edges ``Q[i] -> a -> b -> Q[j+1]``,
+   when all three are certified free (`joint_space.edge_free`: `collision.edge_check` after rejecting
+   probes) and |b − a| is shorter than the stretch of path between them (by the triangle inequality it
+   is never longer; the test only discards rounding-level gains). Q[i] -> a and b -> Q[j+1] are parts
+   of edges already certified; they are certified again anyway, so that every edge of the result has
+   its own certificate. A round with t1, t2 on one edge changes nothing (that edge is straight).
+2. Final pass, deterministic: for each intermediate node in order, drop it when the edge from the node
+   before it (as kept) to the node after it certifies and is no longer than the two edges it replaces.
+
+Every accepted change shortens the path or leaves it as long, so the result is never longer; the
+length is also measured before and after, and if rounding made the result longer, by however little,
+the original path is returned. Compiled: one kernel runs both stages on a buffer of P + rounds rows
+(an accepted shortcut removes j − i >= 1 nodes and inserts 2, so a path grows by at most one node per
+round).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.collision import motion_bound_matrix
+from spacearm_cli.core.planning.joint_space import (
+    distance_q,
+    edge_free,
+    ee_path_length,
+    joint_path_length,
+    require_fixed_base,
+)
+from spacearm_cli.core.types import FloatArray, Problem, ShortcutStats
+
+_GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
+
+# stats[] slots of the kernel.
+SHORTCUTS, REMOVED, EDGE_CHECKS, EDGE_STEPS = range(4)
+
+
+@njit(cache=True)
+def _check(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    margin: float,
+    max_steps: int,
+    stats: np.ndarray,
+) -> bool:
+    free, steps = edge_free(dh, ee, radii, obstacles, W, q0, q1, margin, max_steps)
+    stats[EDGE_CHECKS] += 1
+    stats[EDGE_STEPS] += steps
+    return free
+
+
+@njit(cache=True)
+def _shortcut_kernel(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    W: FloatArray,
+    Q: FloatArray,
+    rounds: int,
+    margin: float,
+    max_steps: int,
+    rng: np.random.Generator,
+    buf: FloatArray,
+    stats: np.ndarray,
+) -> int:
+    """Shortcut Q (P, N) into ``buf[:m]`` (buf has >= P + rounds rows); returns m (see the module)."""
+    p_in = Q.shape[0]
+    n = Q.shape[1]
+    for r in range(p_in):
+        buf[r, :] = Q[r]
+    m = p_in
+    seg = np.empty(buf.shape[0])
+    a = np.empty(n)
+    b = np.empty(n)
+    for _ in range(rounds):
+        if m < 3:
+            break
+        total = 0.0
+        for k in range(m - 1):
+            seg[k] = distance_q(buf[k], buf[k + 1])
+            total += seg[k]
+        t1 = rng.random() * total
+        t2 = rng.random() * total
+        if t1 > t2:
+            t1, t2 = t2, t1
+        # Edges i and j holding t1 and t2, and the parameters s1, s2 on them.
+        i = 0
+        acc_i = 0.0
+        while i < m - 2 and acc_i + seg[i] <= t1:
+            acc_i += seg[i]
+            i += 1
+        j = i
+        acc_j = acc_i
+        while j < m - 2 and acc_j + seg[j] <= t2:
+            acc_j += seg[j]
+            j += 1
+        if j == i or seg[i] <= 0.0 or seg[j] <= 0.0:
+            continue
+        s1 = (t1 - acc_i) / seg[i]
+        s2 = (t2 - acc_j) / seg[j]
+        if not (0.0 < s1 < 1.0 and 0.0 < s2 < 1.0):
+            continue
+        for k in range(n):
+            a[k] = buf[i, k] + s1 * (buf[i + 1, k] - buf[i, k])
+            b[k] = buf[j, k] + s2 * (buf[j + 1, k] - buf[j, k])
+        old = (1.0 - s1) * seg[i] + s2 * seg[j]
+        for k in range(i + 1, j):
+            old += seg[k]
+        if not distance_q(a, b) < old - _GAIN:
+            continue
+        if not (
+            _check(dh, ee, radii, obstacles, W, a, b, margin, max_steps, stats)
+            and _check(dh, ee, radii, obstacles, W, buf[i], a, margin, max_steps, stats)
+            and _check(dh, ee, radii, obstacles, W, b, buf[j + 1], margin, max_steps, stats)
+        ):
+            continue
+        # Splice: rows 0..i, a, b, rows j+1..m-1.
+        tail = m - (j + 1)
+        shift = (i + 3) - (j + 1)  # new position of row j+1 minus the old one
+        if shift > 0:
+            for k in range(tail - 1, -1, -1):
+                buf[j + 1 + shift + k, :] = buf[j + 1 + k]
+        elif shift < 0:
+            for k in range(tail):
+                buf[j + 1 + shift + k, :] = buf[j + 1 + k]
+        buf[i + 1, :] = a
+        buf[i + 2, :] = b
+        m = i + 3 + tail
+        stats[SHORTCUTS] += 1
+    # Final pass: drop node k when prev -> next certifies and is no longer.
+    k = 1
+    while k < m - 1:
+        direct = distance_q(buf[k - 1], buf[k + 1])
+        via = distance_q(buf[k - 1], buf[k]) + distance_q(buf[k], buf[k + 1])
+        if direct <= via and _check(dh, ee, radii, obstacles, W, buf[k - 1], buf[k + 1], margin, max_steps,
+                                    stats):  # fmt: skip
+            for r in range(k, m - 1):
+                buf[r, :] = buf[r + 1]
+            m -= 1
+            stats[REMOVED] += 1
+        else:
+            k += 1
+    return m
+
+
+def shortcut_path(
+    problem: Problem,
+    Q: FloatArray,
+    rng: np.random.Generator,
+    rounds: int = 200,
+    margin: float = 1e-4,
+    max_steps: int = 100_000,
+) -> tuple[FloatArray, ShortcutStats]:
+    """Shorten the path Q (P, N) [rad] (its edges certified free, fixed base); returns (Q', stats) with
+    Q'[0] = Q[0], Q'[-1] = Q[-1] and joint-space length(Q') <= length(Q).
+
+    `margin` [m] and `max_steps` are the edge check's (pass `RRTOptions.clearance_margin` and
+    `edge_max_steps`); `rng` draws the random shortcuts.
+    """
+    require_fixed_base(problem, "shortcutting")
+    t0 = time.perf_counter()
+    chain = problem.chain
+    Q = np.ascontiguousarray(Q, dtype=np.float64)
+    W = motion_bound_matrix(chain.dh, chain.ee)
+    buf = np.empty((Q.shape[0] + max(rounds, 0) + 1, Q.shape[1]))
+    stats = np.zeros(4, dtype=np.int64)
+    m = _shortcut_kernel(chain.dh, chain.ee, chain.link_radii, problem.obstacles, W, Q, max(rounds, 0),
+                         margin, max_steps, rng, buf, stats)  # fmt: skip
+    out = buf[:m].copy()
+    before, after = joint_path_length(Q), joint_path_length(out)
+    if after > before:  # rounding only (see the module docstring): keep the original
+        out, after = Q.copy(), before
+    return out, ShortcutStats(
+        joint_length_before=before,
+        joint_length_after=after,
+        ee_length_before=ee_path_length(problem, Q),
+        ee_length_after=ee_path_length(problem, out),
+        nodes_before=int(Q.shape[0]),
+        nodes_after=int(out.shape[0]),
+        shortcuts=int(stats[SHORTCUTS]),
+        removed=int(stats[REMOVED]),
+        edge_checks=int(stats[EDGE_CHECKS]),
+        edge_check_steps=int(stats[EDGE_STEPS]),
+        shortcut_s=time.perf_counter() - t0,
+    )

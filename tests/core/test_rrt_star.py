@@ -1,0 +1,117 @@
+"""Joint-space informed RRT*: path invariants, determinism, anytime monotonicity, and vs RRT-Connect."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import event, given, settings
+from hypothesis import strategies as st
+
+from spacearm_cli.core.planning.joint_space import joint_path_length
+from spacearm_cli.core.planning.plan import plan
+from spacearm_cli.core.planning.rrt_star import rrt_star_gamma
+from spacearm_cli.core.types import Problem, Status
+from tests.core.joint_planning import (
+    assert_valid_path,
+    floating_paper_problem,
+    options_for,
+    paper_problem,
+    path_q,
+    random_scenes,
+)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_paper_path_invariants(seed: int) -> None:
+    problem = paper_problem()
+    result = plan(problem, options_for(problem, "rrt-star", max_iterations=600), np.random.default_rng(seed))
+    Q = assert_valid_path(problem, result)
+    assert result.algorithm == "rrt-star" and result.iterations == 600
+    assert result.first_solution_iteration is not None and result.first_solution_iteration <= 600
+    assert result.goal_configurations is not None
+    assert any(np.array_equal(Q[-1], g) for g in result.goal_configurations)
+    # A tree: one root, and following parents from any node ends there (no cycle after rewiring).
+    parent = result.tree_parent
+    assert np.sum(parent < 0) == 1 and parent[0] == -1
+    for node in range(len(parent)):
+        hops = 0
+        while node > 0:
+            node = int(parent[node])
+            hops += 1
+            assert hops <= len(parent)
+        assert node == 0
+
+
+def test_same_seed_same_bytes() -> None:
+    problem = paper_problem()
+    options = options_for(problem, "rrt-star", max_iterations=400)
+    a, b = (plan(problem, options, np.random.default_rng(9)) for _ in range(2))
+    for name in ("tree_q", "tree_ee", "tree_parent", "path"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+
+
+def test_more_iterations_never_lengthen_the_path() -> None:
+    # Same seed: a longer run is the shorter run continued, and the best cost never increases.
+    problem = paper_problem()
+    for seed in range(3):
+        lengths = []
+        for iterations in (150, 300, 600, 1200):
+            result = plan(problem, options_for(problem, "rrt-star", max_iterations=iterations),
+                          np.random.default_rng(seed))  # fmt: skip
+            if result.status.success:
+                lengths.append(joint_path_length(path_q(result)))
+            else:
+                assert not lengths  # once found, a path is kept
+        assert lengths and all(b <= a + 1e-9 for a, b in itertools.pairwise(lengths))
+
+
+def test_no_longer_than_rrt_connect_on_the_paper_scenario() -> None:
+    # Same seeds; RRT-Connect stops at its first path, RRT* runs its 500 iterations (~10 ms here).
+    problem = paper_problem()
+    star, connect = [], []
+    for seed in range(10):
+        rng = np.random.default_rng
+        s = plan(problem, options_for(problem, "rrt-star", max_iterations=500), rng(seed))
+        c = plan(problem, options_for(problem, "rrt-connect"), rng(seed))
+        assert s.status.success and c.status.success
+        star.append(joint_path_length(path_q(s)))
+        connect.append(joint_path_length(path_q(c)))
+    assert sum(a <= b + 1e-9 for a, b in zip(star, connect, strict=True)) >= 9
+    assert np.median(star) < np.median(connect)
+
+
+def test_gamma_is_karaman_frazzolis_bound() -> None:
+    # d = 2, box [0, 2]^2: mu = 4, zeta_2 = pi -> gamma = 2 (3/2)^(1/2) (4/pi)^(1/2).
+    g = rrt_star_gamma(np.zeros(2), np.full(2, 2.0))
+    assert g == pytest.approx(2 * np.sqrt(1.5) * np.sqrt(4 / np.pi), rel=1e-12)
+
+
+def test_time_limit_keeps_the_best_path_and_says_so() -> None:
+    problem = paper_problem()
+    options = options_for(problem, "rrt-star", max_iterations=10**6, time_limit=0.0)
+    result = plan(problem, options, np.random.default_rng(0))
+    assert result.time_limit_fired and result.iterations < 10**6
+    assert result.status in (Status.TIME_LIMIT, Status.EXACT_SOLUTION)
+    long = plan(problem, dataclasses.replace(options, time_limit=0.05), np.random.default_rng(0))
+    assert long.status is Status.EXACT_SOLUTION and long.time_limit_fired
+    assert_valid_path(problem, long)
+
+
+def test_free_floating_base_is_refused() -> None:
+    problem = floating_paper_problem()
+    with pytest.raises(ValueError, match="fixed base"):
+        plan(problem, options_for(problem, "rrt-star"), np.random.default_rng(0))
+
+
+@settings(max_examples=25, deadline=None)
+@given(random_scenes(), st.integers(0, 9))
+def test_random_arms_and_scenes_every_returned_path_verifies(problem: Problem, seed: int) -> None:
+    result = plan(problem, options_for(problem, "rrt-star", max_iterations=300), np.random.default_rng(seed))
+    event(result.status.name)
+    if result.status is Status.EXACT_SOLUTION:
+        assert_valid_path(problem, result)
+    else:
+        assert len(result.path) == 0
