@@ -10,6 +10,7 @@ import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
+from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt_star import rrt_star_gamma
@@ -53,6 +54,16 @@ def test_same_seed_same_bytes() -> None:
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
 
 
+def test_growing_the_arrays_does_not_change_the_result(monkeypatch: pytest.MonkeyPatch) -> None:
+    problem = paper_problem()
+    options = options_for(problem, "rrt-star", max_iterations=300)
+    ref = plan(problem, options, np.random.default_rng(2))
+    monkeypatch.setattr(rrt_star, "MIN_CAPACITY", 2)
+    small = plan(problem, options, np.random.default_rng(2))
+    for name in ("tree_q", "tree_parent", "path"):
+        assert getattr(ref, name).tobytes() == getattr(small, name).tobytes(), name
+
+
 def test_more_iterations_never_lengthen_the_path() -> None:
     # Same seed: a longer run is the shorter run continued, and the best cost never increases.
     problem = paper_problem()
@@ -93,7 +104,7 @@ def test_time_limit_keeps_the_best_path_and_says_so() -> None:
     problem = paper_problem()
     options = options_for(problem, "rrt-star", max_iterations=10**6, time_limit=0.0)
     result = plan(problem, options, np.random.default_rng(0))
-    assert result.time_limit_fired and result.iterations < 10**6
+    assert result.time_limit_fired is True and result.iterations < 10**6  # a bool (for path.json)
     assert result.status in (Status.TIME_LIMIT, Status.EXACT_SOLUTION)
     long = plan(problem, dataclasses.replace(options, time_limit=0.05), np.random.default_rng(0))
     assert long.status is Status.EXACT_SOLUTION and long.time_limit_fired

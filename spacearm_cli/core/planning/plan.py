@@ -50,6 +50,8 @@ def plan(
             "changed path changes too, so the planned base poses would no longer hold"
         )
     result = planner(problem, options, rng, progress)
+    if result.first_solution_iteration is None and result.status.success:  # the RRT stops at its first
+        result = dataclasses.replace(result, first_solution_iteration=result.iterations)
     if options.shortcut and result.status.success and len(result.path) >= 2:
         result = shortcut_result(problem, options, result, rng)
     return result

@@ -42,9 +42,10 @@ Edges are checked by `joint_space.edge_free`: probes at s = 1/2, 1/4, 3/4 may re
 once, acceptance is `collision.edge_check`'s certificate (3-9x fewer configurations evaluated, 500-2000
 iterations, on a cluttered variant of the paper scene, where informed samples crowd the obstacles).
 
-Storage: preallocated arrays for max_iterations + K + 1 nodes (one node per iteration, each goal once):
-configurations, parent, cost, and children as linked lists (first child, next sibling) for the cost
-propagation. Nearest and near queries are brute force (`joint_space`).
+Storage: arrays that double between chunks as the tree grows (a chunk stops before an iteration that
+might not fit: one node per iteration and each goal once): configurations, parent, cost, and children
+as linked lists (first child, next sibling) for the cost propagation. Nearest and near queries are
+brute force (`joint_space`).
 """
 
 from __future__ import annotations
@@ -71,7 +72,8 @@ from spacearm_cli.core.planning.rrt import ProgressFn
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
 
 (N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)
-CHUNK = 256
+CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stops within ~2 ms
+MIN_CAPACITY = 4096  # initial tree rows (they double as needed)
 _INFORMED_TRIES = 100  # rejected informed draws before falling back to the box
 GOAL_BIAS = 0.05  # probability of drawing a goal configuration not yet in the tree
 RADIUS_CAP = 4.0  # the near radius never exceeds this many steps η
@@ -291,8 +293,8 @@ def _star_chunk(
     ball = np.empty(n)
     inv_d = 1.0 / n
     while counters[ITERATIONS] < stop_at:
-        if counters[N_NODES] + 2 > tree_q.shape[0]:
-            return  # cannot happen: room for one node per iteration and each goal once
+        if counters[N_NODES] + 1 + k_goals > tree_q.shape[0]:
+            return  # an iteration adds at most 1 + K nodes: the caller grows the arrays and resumes
         counters[ITERATIONS] += 1
         # 1. sample: a missing goal with probability goal_bias, else uniform in the box.
         sampled_goal = -1
@@ -392,8 +394,10 @@ def _star_chunk(
             if goal_node[g] >= 0 or counters[N_NODES] >= tree_q.shape[0]:
                 continue
             dg = distance_q(q_new, goals[g])
-            if dg <= step and _certify(dh, ee, radii, obstacles, W, margin, edge_max_steps, q_new, goals[g],
-                                       counters):  # fmt: skip
+            # Only a goal within the near radius, and only if it would beat the best path so far.
+            if dg > r or not c_best + dg < best_cost[0]:
+                continue
+            if _certify(dh, ee, radii, obstacles, W, margin, edge_max_steps, q_new, goals[g], counters):
                 j = counters[N_NODES]
                 tree_q[j, :] = goals[g]
                 cost[j] = c_best + dg
@@ -409,6 +413,13 @@ def _star_chunk(
                 counters[BEST_NODE] = j
                 if counters[FIRST_SOLUTION] < 0:
                     counters[FIRST_SOLUTION] = counters[ITERATIONS]
+
+
+def _doubled(a: np.ndarray, fill: float) -> np.ndarray:
+    """`a` with twice the rows, the new ones set to `fill`."""
+    out = np.full((2 * a.shape[0], *a.shape[1:]), fill, dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
 
 
 def plan_rrt_star(
@@ -442,7 +453,9 @@ def plan_rrt_star(
     gamma = rrt_star_gamma(box_lo, box_hi)
     c_min, centres, C = informed_frames(problem.q_start, goals)
     W = motion_bound_matrix(dh, ee)
-    capacity = options.max_iterations + goals.shape[0] + 2
+    # Rows for max_iterations + K + 1 nodes at most, allocated as needed (doubling between chunks), so
+    # that a large budget under a time limit costs nothing up front.
+    capacity = min(options.max_iterations, MIN_CAPACITY) + goals.shape[0] + 2
     tree_q = np.zeros((capacity, n))
     parent = np.full(capacity, -1, dtype=np.int64)
     cost = np.zeros(capacity)
@@ -468,6 +481,11 @@ def plan_rrt_star(
         status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations
     ):
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+        if counters[N_NODES] + 1 + goals.shape[0] > tree_q.shape[0]:
+            tree_q = _doubled(tree_q, 0.0)
+            parent, first_child, next_sibling = (_doubled(a, -1) for a in (parent, first_child, next_sibling))
+            cost, near_sum = _doubled(cost, 0.0), _doubled(near_sum, 0.0)
+            near_idx, stack = _doubled(near_idx, 0), _doubled(stack, 0)
         _star_chunk(
             dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,
             step, gamma, RADIUS_CAP * step, GOAL_BIAS, box_lo, box_hi, goals, goal_node, INFORMED, c_min,
@@ -479,7 +497,7 @@ def plan_rrt_star(
             d = joint_positions_batch(dh, ee, tree_q[:m])[:, -1] - problem.target
             progress(int(counters[ITERATIONS]), m, float(np.min(np.linalg.norm(d, axis=1))))
         if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
-            time_fired = counters[ITERATIONS] < options.max_iterations
+            time_fired = bool(counters[ITERATIONS] < options.max_iterations)
             break
     planning_s = time.perf_counter() - t0
 
