@@ -10,8 +10,9 @@ the limits all along (Eq. 17). Goal configurations are moved by multiples of 2π
 (`planning.goals`).
 
 Nearest node: brute force over the tree in one compiled loop, with a partial-distance cut-off. Measured
-on 7 joints: about 10 µs per query at 2 000 nodes, 50 µs at 10 000 — the trees of RRT-Connect on the
-shipped scenarios stay at a few hundred nodes.
+on 7 joints, uniform random nodes and query: 3.5 µs per query at 2 000 nodes, 58 µs at 10 000 (the
+tree no longer fits in L2); RRT-Connect's trees on the shipped scenarios have about a dozen nodes,
+RRT*'s one per accepted iteration.
 """
 
 from __future__ import annotations

@@ -26,9 +26,11 @@ Each iteration:
    free, so only cheaper candidates are checked);
 5. rewire: every near node x with cost(q_new) + |q_new − x| < cost(x) whose edge certifies gets q_new
    as its parent, and its subtree's costs fall by the difference;
-6. goals: a goal configuration not yet in the tree and within η of q_new is added as q_new's child if
-   that edge certifies (a goal drawn in step 1 and reached by the steer is the new node itself). Goal
-   nodes are ordinary nodes afterwards, so later rewiring shortens the paths to them.
+6. goals: a goal configuration not yet in the tree, within r_n of q_new and cheaper through q_new than
+   the best path so far, is added as q_new's child if that edge certifies (a goal drawn in step 1 and
+   reached by the steer is the new node itself). Goal nodes are ordinary nodes afterwards, so later
+   rewiring shortens the paths to them. (Within r_n rather than η: on the paper scenario the first path
+   comes after a median 16 iterations instead of about 140.)
 
 The best path is the cheapest goal node's; rewiring only lowers costs and goal nodes are never removed,
 so the best cost never increases from one iteration to the next: for one seed, a run with more
