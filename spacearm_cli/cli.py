@@ -12,6 +12,7 @@ import typer
 from rich.markup import escape
 
 from spacearm_cli import __version__
+from spacearm_cli.core.types import ALGORITHMS, Problem, RRTOptions
 from spacearm_cli.errors import ScenarioError, SpacearmError
 
 app = typer.Typer(
@@ -153,6 +154,22 @@ def plan(
             show_default=False,
         ),
     ] = None,
+    algorithm: Annotated[
+        str | None,
+        typer.Option(
+            help="Planner: rrt (the paper's), rrt-connect or rrt-star (joint space, fixed base) "
+            "[default: the scenario's planner.algorithm].",
+            show_default=False,
+        ),
+    ] = None,
+    shortcut: Annotated[
+        bool | None,
+        typer.Option(
+            "--shortcut/--no-shortcut",
+            help="Shorten the found path (every new edge certified; fixed base) [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
     trajectory: Annotated[
         str | None,
         typer.Option(
@@ -175,6 +192,8 @@ def plan(
 
     if trajectory is not None:
         _choices(trajectory, "--trajectory", ("polyline", "spline", "none"))
+    if algorithm is not None:
+        _choices(algorithm, "--algorithm", ALGORITHMS)
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
         problem = loaded.to_problem()
@@ -183,8 +202,10 @@ def plan(
             raise ScenarioError(loaded.path, "--reaction-null-space needs base: type: free_floating")
         options = rrt_options(
             s, problem, goal_bias=goal_bias, time_limit=time_limit, max_iterations=max_iterations,
-            goal_connect=goal_connect, reaction_null_space=reaction_null_space,
+            goal_connect=goal_connect, reaction_null_space=reaction_null_space, algorithm=algorithm,
+            shortcut=shortcut,
         )  # fmt: skip
+        _check_base(loaded.path, problem, options)
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
         _warm_up()
@@ -203,6 +224,18 @@ def _floats(text: str, name: str) -> list[float]:
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise typer.BadParameter(f"every value must lie in [0, 1], got {text!r}", param_hint=name)
     return values
+
+
+def _check_base(path: Path, problem: Problem, options: RRTOptions) -> None:
+    """Joint-space planners and shortcutting need a fixed base: one clear line (exit 2) otherwise."""
+    if problem.mass is None:
+        return
+    if options.algorithm != "rrt":
+        raise ScenarioError(path, f"{options.algorithm} plans in joint space with a fixed base; a "
+                            "free-floating base needs rrt (use --bases fixed to compare)")  # fmt: skip
+    if options.shortcut:
+        raise ScenarioError(path, "shortcutting needs a fixed base (a changed path moves the spacecraft "
+                            "differently)")  # fmt: skip
 
 
 def _choices(text: str | None, name: str, allowed: tuple[str, ...]) -> list[str]:
@@ -261,6 +294,22 @@ def compare(
             show_default=False,
         ),
     ] = None,
+    algorithms: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated planners: rrt, rrt-connect, rrt-star (the joint-space ones with a fixed "
+            "base only; p_goal settings apply to rrt) [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    shortcut: Annotated[
+        bool | None,
+        typer.Option(
+            "--shortcut/--no-shortcut",
+            help="Shorten every found path, reporting lengths before and after [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-compare].")
     ] = None,
@@ -284,6 +333,7 @@ def compare(
 
     biases = _floats(goal_bias, "--goal-bias")
     base_names = _choices(bases, "--bases", ("fixed", "free-floating"))
+    algorithm_names = _choices(algorithms, "--algorithms", ALGORITHMS)
     rns_values = [v == "on" for v in _choices(rns, "--rns", ("off", "on"))] if rns is not None else None
     with _user_errors():
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
@@ -300,14 +350,21 @@ def compare(
             [True, False] if both else [s.planner.goal_connect if goal_connect is None else goal_connect]
         )
         settings = []
-        for base_name in base_names:
-            rns_list = (rns_values or [s.planner.reaction_null_space]) if base_name != "fixed" else [False]
-            for use_rns in rns_list:
-                for gc in connects:
-                    for b in biases:
-                        options = rrt_options(s, problem, goal_bias=b, max_iterations=max_iterations,
-                                              goal_connect=gc, reaction_null_space=use_rns)  # fmt: skip
-                        settings.append((setting_label(options, base_name), problems[base_name], options))
+        for name in algorithm_names or [s.planner.algorithm]:
+            for base_name in base_names:
+                rns_list = (
+                    (rns_values or [s.planner.reaction_null_space]) if base_name != "fixed" else [False]
+                )
+                for use_rns in rns_list if name == "rrt" else [False]:
+                    for gc in connects if name == "rrt" else connects[:1]:
+                        for b in biases if name == "rrt" else biases[:1]:
+                            options = rrt_options(
+                                s, problem, goal_bias=b, max_iterations=max_iterations, goal_connect=gc,
+                                reaction_null_space=use_rns, algorithm=name, shortcut=shortcut,
+                            )  # fmt: skip
+                            _check_base(loaded.path, problems[base_name], options)
+                            label = setting_label(options, base_name)
+                            settings.append((label, problems[base_name], options))
         out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
         _warm_up()
     seed_list = list(range(first_seed, first_seed + seeds))

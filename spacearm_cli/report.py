@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import tempfile
@@ -141,7 +142,12 @@ def path_document(
     B = result.tree_base[result.path]
     P = placed_joint_positions(chain.dh, chain.ee, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
     success = result.status.success and verification is not None and verification.passed
-    if not result.status.success:
+    if result.status is Status.INVALID_GOAL:
+        reason = (
+            f"no collision-free IK solution of the target was found for {result.algorithm} to plan to "
+            "(joint-space goal configurations)"
+        )
+    elif not result.status.success:
         budget = "the time limit" if result.status is Status.TIME_LIMIT else "the iteration budget"
         reason = (
             f"{budget} ran out after {result.iterations} iterations with no node within "
@@ -157,13 +163,18 @@ def path_document(
         "schema_version": 1,
         "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},
         "planner": {
-            "algorithm": "rrt",
+            "algorithm": result.algorithm,
             "step": options.step,
             "goal_bias": options.goal_bias,
             "seed": seed,
             "max_iterations": options.max_iterations,
             "time_limit_s": options.time_limit,
-            "ik_solver": "fabrik-paper",
+            "ik_solver": "fabrik-paper" if result.algorithm == "rrt" else None,
+            "joint_step_rad": options.joint_step if result.algorithm != "rrt" else None,
+            "goal_configurations_deg": None
+            if result.goal_configurations is None
+            else np.degrees(result.goal_configurations).tolist(),
+            "shortcut": options.shortcut,
             "ik_operations": options.ik_operations,
             "goal_connect": options.goal_connect,
             "connect_radius_m": options.connect_radius if options.goal_connect else None,
@@ -199,6 +210,11 @@ def path_document(
             "rejected": result.rejected,
             "edge_check_steps": result.edge_check_steps,
             "goal_connection_attempts": result.goal_connection_attempts,
+            "first_solution_iteration": result.first_solution_iteration,
+            "time_limit_fired": result.time_limit_fired,
+            "shortcut": None
+            if result.shortcut is None
+            else {k: v for k, v in dataclasses.asdict(result.shortcut).items() if k != "shortcut_s"},
             "reaction_null_space_fallbacks": result.rns_fallbacks if options.reaction_null_space else None,
             "base": _base_stats(B) if floating and len(B) else None,
         },
@@ -210,7 +226,10 @@ def path_document(
             "failures": verification.failures,
             "base_integration_error": verification.base_integration_error,
         },
-        "timing": {"planning_s": result.planning_s},
+        "timing": {
+            "planning_s": result.planning_s,
+            **({} if result.shortcut is None else {"shortcut_s": result.shortcut.shortcut_s}),
+        },
         "path": [
             {
                 "joints_deg": np.degrees(Q[k]).tolist(),
@@ -250,14 +269,19 @@ COMPARED = (
     ("path_nodes", "path nodes", 1.0, "{:.0f}"),
     ("planning_s", "time [ms]", 1e3, "{:.2f}"),
     ("ee_path_length_m", "EE path [m]", 1.0, "{:.2f}"),
+    ("ee_path_length_before_shortcut_m", "EE path before shortcut [m]", 1.0, "{:.2f}"),
+    ("joint_path_length_rad", "joint path [rad]", 1.0, "{:.2f}"),
+    ("joint_path_length_before_shortcut_rad", "joint path before shortcut [rad]", 1.0, "{:.2f}"),
     ("attitude_change_deg", "attitude [deg]", 1.0, "{:.3f}"),
 )
 
 
 def setting_label(options: RRTOptions, base: str) -> str:
     """How `compare` names a setting: p_goal, then what differs from the defaults."""
-    parts = [f"p_goal={options.goal_bias:g}"]
-    if not options.goal_connect:
+    parts = [f"p_goal={options.goal_bias:g}"] if options.algorithm == "rrt" else [options.algorithm]
+    if options.shortcut:
+        parts.append("shortcut")
+    if options.algorithm == "rrt" and not options.goal_connect:
         parts.append("paper-exact")
     if base != "fixed":
         parts.append(base)
@@ -274,6 +298,8 @@ def compare_summary(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
         ok = [r for r in runs if r["success"]]
         row: dict[str, Any] = {
             "setting": setting,
+            "algorithm": runs[0]["algorithm"],
+            "shortcut": runs[0]["shortcut"],
             "goal_bias": runs[0]["goal_bias"],
             "goal_connect": runs[0]["goal_connect"],
             "base": runs[0]["base"],
@@ -299,11 +325,12 @@ def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
     )
     table.add_column("setting")
     table.add_column("success", justify="right")
-    for _, label, _, _ in COMPARED:
+    shown = [c for c in COMPARED if any(row[c[0]] is not None for row in summary)]  # no empty columns
+    for _, label, _, _ in shown:
         table.add_column(escape(label), justify="right")
     for row in summary:
         cells = [row["setting"], f"{row['successes']}/{row['runs']}"]
-        for key, _, scale, fmt in COMPARED:
+        for key, _, scale, fmt in shown:
             s = row[key]
             cells.append(
                 "—"

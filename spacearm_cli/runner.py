@@ -12,7 +12,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from spacearm_cli.core.floating_base import attitude_change, placed_joint_positions
-from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.trajectory import Trajectory, trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions
 from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
@@ -30,13 +30,13 @@ def solve(problem: Problem, options: RRTOptions, seed: int, progress: Progress |
     """Run the RRT with a generator seeded by `seed`, updating a rich progress bar if given."""
     rng = np.random.default_rng(seed)
     if progress is None:
-        return plan_rrt(problem, options, rng)
+        return plan(problem, options, rng)
     task = progress.add_task("planning", total=options.max_iterations, nodes=1, best=float("nan"))
 
     def update(iterations: int, nodes: int, best: float) -> None:
         progress.update(task, completed=iterations, nodes=nodes, best=best)
 
-    return plan_rrt(problem, options, rng, progress=update)
+    return plan(problem, options, rng, progress=update)
 
 
 def path_points(problem: Problem, result: PlanResult) -> FloatArray:
@@ -107,6 +107,9 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
     table.add_column()
     verdict = "[green]path found[/]" if doc["success"] else f"[red]no path[/]: {doc['reason']}"
     table.add_row("result", verdict)
+    table.add_row(
+        "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
+    )
     table.add_row("iterations", f"{st['iterations']}")
     table.add_row("tree nodes", f"{st['tree_nodes']}")
     table.add_row("planning time", f"{doc['timing']['planning_s'] * 1e3:.1f} ms")
@@ -114,6 +117,14 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
         table.add_row("path nodes", f"{st['path_nodes']}")
         table.add_row("end-effector path", f"{st['ee_path_length_m']:.3f} m (node to node)")
         table.add_row("joint-space path", f"{st['joint_path_length_rad']:.3f} rad")
+        cut = st.get("shortcut")
+        if cut is not None:
+            table.add_row(
+                "shortcutting",
+                f"{cut['joint_length_before']:.3f} -> {cut['joint_length_after']:.3f} rad, "
+                f"{cut['ee_length_before']:.3f} -> {cut['ee_length_after']:.3f} m, "
+                f"{cut['nodes_before']} -> {cut['nodes_after']} nodes",
+            )
         clearance = st["min_clearance_m"]
         table.add_row(
             "min clearance",
@@ -192,7 +203,10 @@ def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, An
         P = path_points(problem, result)
         ee_len = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1)))
     motion = base_motion(problem, result) if ok else None
+    cut = result.shortcut
     return {
+        "algorithm": options.algorithm,
+        "shortcut": options.shortcut,
         "goal_bias": options.goal_bias,
         "goal_connect": options.goal_connect,
         "base": "fixed" if problem.mass is None else "free-floating",
@@ -209,6 +223,13 @@ def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, An
         if ok and verification is not None
         else None,
         "best_distance_m": result.best_distance,
+        "joint_path_length_rad": float(
+            np.sum(np.linalg.norm(np.diff(result.tree_q[result.path], axis=0), axis=1))
+        )
+        if ok
+        else None,
+        "joint_path_length_before_shortcut_rad": cut.joint_length_before if ok and cut is not None else None,
+        "ee_path_length_before_shortcut_m": cut.ee_length_before if ok and cut is not None else None,
         "attitude_change_deg": None if motion is None else motion[0],
         "base_displacement_m": None if motion is None else motion[1],
     }

@@ -106,12 +106,20 @@ class SamplingBounds(_Model):
 class Planner(_Model):
     """Planner settings; the defaults are the paper's where it gives them."""
 
-    algorithm: Literal["rrt"] = Field("rrt", description="rrt: the paper's end-effector RRT")
+    algorithm: Literal["rrt", "rrt-connect", "rrt-star"] = Field(
+        "rrt",
+        description="rrt: the paper's end-effector RRT; rrt-connect: joint-space RRT-Connect; rrt-star: "
+        "joint-space informed RRT* (cost: joint-space length). The joint-space planners need a fixed base",
+    )
     step: Positive = Field(0.2, description="RRT step u [m]")
     goal_bias: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] = Field(
         0.01, description="p_goal, probability of drawing the target (0 = paper Case 1)"
     )
-    max_iterations: Annotated[int, Field(strict=True, gt=0)] = 20000
+    max_iterations: Annotated[int, Field(strict=True, gt=0)] = Field(
+        20000,
+        description="iteration budget; rrt and rrt-connect stop at their first path, rrt-star (anytime) "
+        "runs the whole budget, which defaults to 1000 for it",
+    )
     time_limit: Positive | None = Field(None, description="wall-clock limit [s]; none by default")
     seed: Annotated[int, Field(strict=True, ge=0)] = 0
     sampling: SamplingBounds | None = Field(
@@ -132,6 +140,16 @@ class Planner(_Model):
     connect_radius: Positive | None = Field(
         None,
         description="goal-connection radius [m]; default: 1.5 x step (measured: 200/200 on both paper cases)",
+    )
+    joint_step: Positive = Field(0.5, description="rrt-connect / rrt-star: extension step, |Δq|_2 [rad]")
+    goal_configurations: Annotated[int, Field(strict=True, gt=0, le=64)] = Field(
+        4, description="rrt-connect / rrt-star: distinct IK solutions of the target used as joint-space goals"
+    )
+    shortcut: Annotated[bool, Field(strict=True)] = Field(
+        False, description="shorten the found path (random shortcuts, then a final pass; fixed base)"
+    )
+    shortcut_rounds: Annotated[int, Field(strict=True, ge=0)] = Field(
+        200, description="random shortcut tries"
     )
     reaction_null_space: Annotated[bool, Field(strict=True)] = Field(
         False,
@@ -437,6 +455,13 @@ def _check_semantics(loaded: LoadedScenario) -> None:
         value = getattr(s.trajectory, key)
         if isinstance(value, list) and len(value) != n:
             fail(("trajectory", key), f"expected one limit or {n} (one per joint), got {len(value)}")
+    if isinstance(s.base, FreeFloatingBase) and s.planner.algorithm != "rrt":
+        fail(("planner", "algorithm"), f"{s.planner.algorithm} plans in joint space with a fixed base; a "
+             "free-floating base needs rrt (its motion depends on the path, so a goal tree's base poses "
+             "are unknown)")  # fmt: skip
+    if isinstance(s.base, FreeFloatingBase) and s.planner.shortcut:
+        fail(("planner", "shortcut"), "shortcutting needs a fixed base (a changed path moves the "
+             "spacecraft differently)")  # fmt: skip
     if s.planner.reaction_null_space and not isinstance(s.base, FreeFloatingBase):
         fail(("planner", "reaction_null_space"), "the reaction null space needs base: type: free_floating")
     if s.planner.reaction_null_space and n < 6:
@@ -532,6 +557,9 @@ def _mass_properties(base: FreeFloatingBase, chain: Chain) -> MassProperties:
     )
 
 
+RRT_STAR_ITERATIONS = 1000  # RRT*'s default budget (measured: 17 ms on Case 2; no shorter path after)
+
+
 def rrt_options(
     s: Scenario,
     problem: Problem,
@@ -540,9 +568,19 @@ def rrt_options(
     max_iterations: int | None = None,
     goal_connect: bool | None = None,
     reaction_null_space: bool | None = None,
+    algorithm: str | None = None,
+    shortcut: bool | None = None,
 ) -> RRTOptions:
-    """Planner options of a scenario, with command-line overrides where given."""
+    """Planner options of a scenario, with command-line overrides where given.
+
+    RRT* is anytime (it runs its whole budget), so unless the file sets `max_iterations` for
+    `algorithm: rrt-star` it gets `RRT_STAR_ITERATIONS` instead of the first-path planners' budget.
+    """
     p = s.planner
+    algorithm = p.algorithm if algorithm is None else algorithm
+    own_budget = p.algorithm == "rrt-star" and "max_iterations" in p.model_fields_set
+    if max_iterations is None and algorithm == "rrt-star" and not own_budget:
+        max_iterations = RRT_STAR_ITERATIONS
     if p.sampling is not None:
         lo, hi = tuple(p.sampling.min), tuple(p.sampling.max)
     else:
@@ -560,6 +598,11 @@ def rrt_options(
         connect_radius=1.5 * p.step if p.connect_radius is None else p.connect_radius,
         base_steps=s.base.rk4_steps if isinstance(s.base, FreeFloatingBase) else 8,
         reaction_null_space=p.reaction_null_space if reaction_null_space is None else reaction_null_space,
+        algorithm=algorithm,
+        joint_step=p.joint_step,
+        goal_configurations=p.goal_configurations,
+        shortcut=p.shortcut if shortcut is None else shortcut,
+        shortcut_rounds=p.shortcut_rounds,
     )
 
 

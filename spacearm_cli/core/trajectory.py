@@ -201,7 +201,9 @@ def spline_trajectory(
     _check_limits(Q, v_max, a_max)
     Qd, index = _dedupe(Q)
     if Qd.shape[0] < 3:  # one straight edge: the spline is the edge, and TOPP-RA gives the trapezoid
-        return polyline_trajectory(Q, v_max, a_max, dt)
+        line = polyline_trajectory(Q, v_max, a_max, dt)
+        return Trajectory("polyline", line.t, line.q, line.qd, line.qdd, line.node_times, line.duration,
+                          "a straight path: the polyline timing is the time-optimal one")  # fmt: skip
     import toppra
     from toppra import algorithm, constraint
 

@@ -18,6 +18,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
+ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")  # planners `planning.plan.plan` dispatches to
+
 
 def _frozen(a: object, shape: tuple[int | None, ...], name: str) -> FloatArray:
     """Return a C-contiguous float64 copy of `a`, checked against `shape` (None = any) and read-only."""

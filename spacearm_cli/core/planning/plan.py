@@ -25,9 +25,8 @@ from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt
 from spacearm_cli.core.planning.rrt_connect import plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star import plan_rrt_star
 from spacearm_cli.core.planning.shortcut import shortcut_path
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
+from spacearm_cli.core.types import ALGORITHMS, PlanResult, Problem, RRTOptions
 
-ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")
 _PLANNERS = {"rrt": plan_rrt, "rrt-connect": plan_rrt_connect, "rrt-star": plan_rrt_star}
 
 

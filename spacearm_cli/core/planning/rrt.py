@@ -34,7 +34,7 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.collision import edge_check, motion_bound_matrix
+from spacearm_cli.core.collision import edge_check, link_clearances_into, motion_bound_matrix
 from spacearm_cli.core.floating_base import (
     IDENTITY_POSE,
     MassArrays,
@@ -297,6 +297,8 @@ def _rrt_chunk(
     quats = np.empty((base_steps + 1, 4))
     pos = np.empty((base_steps + 1, 3))
     edge_obstacles = obstacles.copy()
+    end_clearance = np.full(n, np.inf)
+    end_nearest = np.empty(n, dtype=np.int64)
     while counters[ITERATIONS] < stop_at:
         if counters[N_NODES] + 2 > tree_ee.shape[0]:
             return False  # full (possible only with reaction-null-space connections); plan_rrt stops
@@ -364,7 +366,13 @@ def _rrt_chunk(
         if distance3(p_new[0], tree_ee[near]) < _MIN_PROGRESS:
             counters[REJ_STALL] += 1
             continue
-        # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16).
+        # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16). Most
+        # rejected extensions end in collision, and the certified check would creep up to the contact
+        # in ~20 steps: the end configuration (pts, in the frame of edge_obstacles) is tested first.
+        link_clearances_into(pts, radii, edge_obstacles, end_clearance, end_nearest)
+        if np.min(end_clearance) <= margin:
+            counters[REJ_COLLISION] += 1
+            continue
         status, _, _, steps = edge_check(
             dh, ee, radii, edge_obstacles, W, q_near, q_new, margin, edge_max_steps
         )
