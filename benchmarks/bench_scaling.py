@@ -1,0 +1,306 @@
+"""Scaling: time per RRT iteration against obstacles and joints, nearest-node query against tree size.
+
+1. Obstacles: the paper arm from the paper's start, M = 1 .. 1000 random spheres of radius 0.05 m,
+   uniform in the reach sphere around joint 1 but none within 0.05 m of the start configuration's
+   capsules (so the start is free). The target is put 10 m away (unreachable) so that every run spends
+   its whole fixed budget of 2000 iterations (p_goal 0.01, step 0.2 m, goal connection off, the default
+   sampling box): time per iteration = `planning_s` / 2000, median over 5 seeds. The fraction of
+   iterations rejected by a collision and the certified edge check's steps per iteration are printed
+   too: with many obstacles most extensions collide, and a colliding edge check stops early.
+2. Joints: generated arms of N = 3 .. 30 revolute joints with the paper arm's total reach (2.8 m):
+   modified-DH rows ``a = 0, alpha = +90/-90 deg alternating, d = 2.8/N`` (joint 1 at the base, the
+   end-effector row ``d = 2.8/N``), link radius 0.01 m, start q = 0.3 rad on every joint, 3 random
+   spheres of radius 0.1 m clear of the start; same fixed budget and unreachable target as above.
+3. Nearest node: the octree index of `core.nearest` on RRT-grown trees of 10^2 .. 10^5 nodes
+   (`bench_nearest.rrt_points`, the RRT's own growth), uniform queries in the root cube; median over
+   repeats of a compiled loop of 20 000 queries, divided by the count; brute force in the same run;
+   memory = the index's allocated and used bytes (the tree's own (K, 3) array not included).
+
+Writes `benchmarks/scaling_obstacles.png`, `scaling_joints.png`, `scaling_nearest.png` (log axes).
+
+    python benchmarks/bench_scaling.py [--seeds 5] [--json FILE] [--png-dir DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from bench_nearest import measure, rrt_points
+from benchlib import machine_line
+
+from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
+from spacearm_cli.core.types import Chain, Problem, RRTOptions
+from spacearm_cli.core.verify import points_np, segment_distance_np
+from spacearm_cli.core.warmup import warm_up
+from spacearm_cli.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
+BUDGET = 2000
+OBSTACLE_COUNTS = (1, 3, 10, 30, 100, 300, 1000)
+JOINT_COUNTS = (3, 5, 7, 10, 15, 20, 30)
+TREE_SIZES = (100, 1_000, 10_000, 100_000)
+REACH = 2.8  # [m], the paper arm's summed link lengths
+NEAREST_TARGET_US = 2.0
+
+
+def random_free_spheres(
+    chain: Chain, q: np.ndarray, m: int, radius: float, gap: float, rng: np.random.Generator
+) -> np.ndarray:
+    """m spheres (m, 4) of `radius`, uniform in the reach ball around joint 1, each at least `gap` [m]
+    from the arm's capsules at configuration q (rejection sampling)."""
+    P = points_np(chain.dh, chain.ee, q[None, :])[0]
+    reach = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+    out: list[np.ndarray] = []
+    while len(out) < m:
+        c = rng.uniform(-1, 1, size=(4 * m + 16, 3)) * reach
+        c = c[np.linalg.norm(c, axis=1) <= reach] + P[0]
+        d = segment_distance_np(c[:, None, :], P[None, :-1], P[None, 1:]) - chain.link_radii[None, :]
+        out.extend(c[d.min(axis=1) > radius + gap])
+    centers = np.array(out[:m])
+    return np.hstack([centers, np.full((m, 1), radius)])
+
+
+def per_iteration(problem: Problem, seeds: int) -> dict[str, float]:
+    """Median time per iteration over `seeds` runs of exactly BUDGET iterations, and counts per iteration."""
+    lo, hi = default_sampling_box(problem)
+    options = RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, sampling_lo=lo, sampling_hi=hi,
+                         goal_connect=False)  # fmt: skip
+    plan_rrt(problem, options, np.random.default_rng(999))  # warm (compiled for this array layout)
+    us, rej, steps, nodes = [], [], [], []
+    for seed in range(seeds):
+        res = plan_rrt(problem, options, np.random.default_rng(seed))
+        assert res.iterations == BUDGET, "the run stopped before its budget"
+        us.append(1e6 * res.planning_s / res.iterations)
+        rej.append(res.rejected["collision"] / res.iterations)
+        steps.append(res.edge_check_steps / res.iterations)
+        nodes.append(res.tree_ee.shape[0])
+    return {
+        "us_per_iteration": statistics.median(us),
+        "us_per_iteration_min": min(us),
+        "us_per_iteration_max": max(us),
+        "collision_rejected_fraction": statistics.median(rej),
+        "edge_steps_per_iteration": statistics.median(steps),
+        "tree_nodes": statistics.median(nodes),
+    }
+
+
+def unreachable(problem: Problem, obstacles: np.ndarray) -> Problem:
+    """The same arm and start with `obstacles`, the target 10 m from joint 1 (never reached)."""
+    base = points_np(problem.chain.dh, problem.chain.ee, np.asarray(problem.q_start)[None, :])[0, 0]
+    return Problem(problem.chain, problem.q_start, base + np.array([10.0, 0.0, 0.0]), 0.02, obstacles)
+
+
+def generated_arm(n: int) -> Chain:
+    """N revolute joints, alternating twist +-90 deg, every link 2.8/N m long (modified DH)."""
+    d = REACH / n
+    rows = [[0.0, 0.0, 0.0, 0.0]] + [[0.0, np.pi / 2 * (1 if i % 2 else -1), d, 0.0] for i in range(1, n)]
+    ee = [0.0, np.pi / 2 * (1 if n % 2 else -1), d, 0.0]
+    return Chain.unlimited(rows, ee, 0.01)
+
+
+def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+    out = []
+    for m in OBSTACLE_COUNTS:
+        obstacles = random_free_spheres(paper.chain, np.asarray(paper.q_start), m, 0.05, 0.05, rng)
+        out.append({"obstacles": m, **per_iteration(unreachable(paper, obstacles), seeds)})
+        print(f"  obstacles {m:>5}: {out[-1]['us_per_iteration']:8.2f} µs/iteration", flush=True)
+    return out
+
+
+def scale_joints(seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+    out = []
+    for n in JOINT_COUNTS:
+        chain = generated_arm(n)
+        q0 = np.full(n, 0.3)
+        obstacles = random_free_spheres(chain, q0, 3, 0.1, 0.05, rng)
+        problem = unreachable(Problem(chain, q0, np.zeros(3), 0.02, obstacles), obstacles)
+        out.append({"joints": n, **per_iteration(problem, seeds)})
+        print(f"  joints {n:>3}: {out[-1]['us_per_iteration']:8.2f} µs/iteration", flush=True)
+    return out
+
+
+def scale_nearest(rng: np.random.Generator, repeat: int) -> list[dict[str, Any]]:
+    measure(rrt_points(50, rng), rng, 1)  # compile / load
+    out = []
+    for n in TREE_SIZES:
+        out.append(measure(rrt_points(n, rng), rng, repeat))
+        print(f"  nodes {n:>7}: {out[-1]['query_uniform_us']:6.3f} µs/query", flush=True)
+    return out
+
+
+def plot(
+    obst: list[dict[str, Any]], joints: list[dict[str, Any]], near: list[dict[str, Any]], d: Path
+) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    note = "median, warm; 2-core machine"
+    files = []
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+
+    def log_axes(ax: Any, xticks: list[float] | None = None, logy: bool = True) -> None:
+        ax.set_xscale("log")
+        if logy:
+            ax.set_yscale("log")
+            ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(plain)
+            ax.yaxis.set_minor_formatter(NullFormatter())
+        if xticks is not None:
+            ax.set_xticks(xticks)
+        ax.xaxis.set_major_formatter(plain)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.grid(True, which="both", alpha=0.3)
+
+    def two_panels(rows: list[dict[str, Any]], key: str, xlabel: str, title: str, name: str) -> None:
+        x = [r[key] for r in rows]
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+        y = [r["us_per_iteration"] for r in rows]
+        err = [[r["us_per_iteration"] - r["us_per_iteration_min"] for r in rows],
+               [r["us_per_iteration_max"] - r["us_per_iteration"] for r in rows]]  # fmt: skip
+        a1.errorbar(x, y, yerr=err, marker="o", capsize=3, label="time per RRT iteration (min-max bars)")
+        a1.plot(x, [y[-1] * v / x[-1] for v in x], color="0.5", ls=":", label=f"proportional to the {key}")
+        log_axes(a1, x)
+        a1.set_ylim(min(y) / 2, max(y) * 2)
+        a1.set_xlabel(xlabel)
+        a1.set_ylabel("time per RRT iteration [µs]")
+        a1.legend(fontsize=8)
+        a2.plot(
+            x, [r["edge_steps_per_iteration"] for r in rows], marker="s", label="edge-check steps / iteration"
+        )
+        log_axes(a2, x, logy=False)
+        a2.set_ylim(0, 1.2 * max(r["edge_steps_per_iteration"] for r in rows))
+        a2.set_xlabel(xlabel)
+        a2.set_ylabel("edge-check steps per iteration")
+        a3 = a2.twinx()
+        a3.plot(x, [100 * r["collision_rejected_fraction"] for r in rows], color="C3", marker="^",
+                label="rejected: collision [%]")  # fmt: skip
+        a3.set_ylabel("iterations rejected by a collision [%]", color="C3")
+        a3.set_ylim(0, 100)
+        h1, l1 = a2.get_legend_handles_labels()
+        h2, l2 = a3.get_legend_handles_labels()
+        a2.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
+        fig.suptitle(f"{title} ({BUDGET} iterations per run, {note})", fontsize=10)
+        fig.tight_layout()
+        f = d / name
+        fig.savefig(f, dpi=110)
+        plt.close(fig)
+        files.append(f)
+
+    two_panels(obst, "obstacles", "number of obstacles (spheres, r = 0.05 m)",
+               "Paper arm (7 joints): RRT iteration vs obstacles", "scaling_obstacles.png")  # fmt: skip
+    two_panels(joints, "joints", "number of joints (total reach 2.8 m, 3 spheres)",
+               "Generated arms: RRT iteration vs joints", "scaling_joints.png")  # fmt: skip
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    x = [r["n"] for r in near]
+    a1.plot(x, [r["query_uniform_us"] for r in near], marker="o", label="octree index, uniform queries")
+    a1.plot(x, [r["query_near_us"] for r in near], marker="o", label="octree index, queries near nodes")
+    a1.plot(
+        x, [r["brute_force_us"] for r in near], marker="s", color="0.5", label="brute force (compiled scan)"
+    )
+    a1.axhline(NEAREST_TARGET_US, color="C3", ls="--", lw=1, label=f"target {NEAREST_TARGET_US:g} µs at 10^5")
+    log_axes(a1, x)
+    a1.set_xlabel("tree nodes (RRT-grown, paper workspace)")
+    a1.set_ylabel("nearest-node query [µs]")
+    a1.legend(fontsize=8)
+    a2.plot(x, [r["allocated_bytes"] / 1e6 for r in near], marker="o", label="index, allocated")
+    a2.plot(x, [r["used_bytes"] / 1e6 for r in near], marker="o", label="index, in use")
+    a2.plot(x, [24 * n / 1e6 for n in x], color="0.5", ls=":", label="the nodes themselves (24 B each)")
+    log_axes(a2, x)
+    a2.set_xlabel("tree nodes")
+    a2.set_ylabel("memory [MB]")
+    a2.legend(fontsize=8)
+    fig.suptitle(f"Nearest-node index vs tree size ({note})", fontsize=10)
+    fig.tight_layout()
+    f = d / "scaling_nearest.png"
+    fig.savefig(f, dpi=110)
+    plt.close(fig)
+    files.append(f)
+    return files
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=5, help="runs per point (median)")
+    parser.add_argument("--repeat", type=int, default=7, help="repeats of each nearest-node timing")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the obstacles and trees")
+    parser.add_argument("--json", type=Path, help="also write the records here")
+    parser.add_argument("--png-dir", type=Path, default=ROOT / "benchmarks")
+    args = parser.parse_args()
+
+    warm_up()
+    rng = np.random.default_rng(args.seed)
+    paper = load_scenario(SCENARIO).to_problem()
+    load_before = os.getloadavg()
+    print("spacearm scaling benchmark; " + machine_line())
+    print(f"1. time per RRT iteration vs obstacles (paper arm, {BUDGET} iterations, unreachable target)")
+    obst = scale_obstacles(paper, args.seeds, rng)
+    print(f"2. time per RRT iteration vs joints (generated arms, {BUDGET} iterations, unreachable target)")
+    joints = scale_joints(args.seeds, rng)
+    print("3. nearest-node query vs tree size (RRT-grown trees, uniform queries)")
+    near = scale_nearest(rng, args.repeat)
+    load_after = os.getloadavg()
+
+    print(
+        f"\nload average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
+        "(2 cores; above 1, other jobs may inflate the times)"
+    )
+    print(
+        f"{'obstacles':>9} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>6}"
+    )
+    for r in obst:
+        print(
+            f"{r['obstacles']:>9} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
+            f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
+            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}"
+        )
+    print(f"{'joints':>9} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>6}")
+    for r in joints:
+        print(
+            f"{r['joints']:>9} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
+            f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
+            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}"
+        )
+    print(f"{'nodes':>9} {'query µs':>9} {'near µs':>8} {'brute µs':>9} {'alloc MB':>9} {'used MB':>8}")
+    for r in near:
+        print(
+            f"{r['n']:>9} {r['query_uniform_us']:>9.3f} {r['query_near_us']:>8.3f} "
+            f"{r['brute_force_us']:>9.2f} "
+            f"{r['allocated_bytes'] / 1e6:>9.3f} {r['used_bytes'] / 1e6:>8.3f}"
+        )
+    big = near[-1]
+    met = big["query_uniform_us"] <= NEAREST_TARGET_US
+    print(
+        f"target: nearest query <= {NEAREST_TARGET_US:g} µs at {big['n']} nodes: "
+        f"{big['query_uniform_us']:.3f} µs -> {'met' if met else 'NOT met'}"
+    )
+    args.png_dir.mkdir(parents=True, exist_ok=True)
+    files = plot(obst, joints, near, args.png_dir)
+    print("wrote " + ", ".join(str(f) for f in files))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        doc = {
+            "seed": args.seed,
+            "budget_iterations": BUDGET,
+            "obstacles": obst,
+            "joints": joints,
+            "nearest": near,
+            "nearest_target_met": met,
+            "loadavg": [load_before, load_after],
+            "pngs": [str(f) for f in files],
+        }
+        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
