@@ -77,7 +77,10 @@ def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt:
     v_max = np.asarray(v_max, dtype=np.float64)
     a_max = np.asarray(a_max, dtype=np.float64)
     _check_limits(Q, v_max, a_max)
-    ts, qs, qds, qdds = [], [], [], []
+    ts: list[FloatArray] = []
+    qs: list[FloatArray] = []
+    qds: list[FloatArray] = []
+    qdds: list[FloatArray] = []
     node_times = [0.0]
     t0 = 0.0
     for k in range(Q.shape[0] - 1):
