@@ -35,11 +35,14 @@ test: lint
 batch: $(VENV)/.installed
 	$(BIN)/spacearm batch scenarios --seeds 20 --out $(OUT)/batch --junit $(OUT)/batch/junit.xml
 
-bench: $(VENV)/.installed
-	$(BIN)/python benchmarks/bench_kernels.py
-	$(BIN)/python benchmarks/bench_nearest.py
-	$(BIN)/python benchmarks/bench_plan.py
-	$(BIN)/python benchmarks/bench_floating.py
+# The baselines (roboticstoolbox-python, ompl) are the optional extra `bench`: where it does not install,
+# their rows are reported as skipped. run_all.py writes benchmarks/results.json and the scaling PNGs.
+$(VENV)/.installed-bench: pyproject.toml | $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -e '.[bench]' || echo "the bench extra did not install: baselines skipped"
+	touch $@
+
+bench: $(VENV)/.installed $(VENV)/.installed-bench
+	$(BIN)/python benchmarks/run_all.py
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .mypy_cache .hypothesis

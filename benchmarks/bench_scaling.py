@@ -4,7 +4,8 @@
    uniform in the reach sphere around joint 1 but none within 0.05 m of the start configuration's
    capsules (so the start is free). The target is put 10 m away (unreachable) so that every run spends
    its whole fixed budget of 2000 iterations (p_goal 0.01, step 0.2 m, goal connection off, the default
-   sampling box): time per iteration = `planning_s` / 2000, median over 5 seeds. The fraction of
+   sampling box): time per iteration = `planning_s` / 2000, median over 9 seeds run round-robin over
+   the points (so that load from other jobs spreads over all of them). The fraction of
    iterations rejected by a collision and the certified edge check's steps per iteration are printed
    too: with many obstacles most extensions collide, and a colliding edge check stops early.
 2. Joints: generated arms of N = 3 .. 30 revolute joints with the paper arm's total reach (2.8 m):
@@ -67,28 +68,38 @@ def random_free_spheres(
     return np.hstack([centers, np.full((m, 1), radius)])
 
 
-def per_iteration(problem: Problem, seeds: int) -> dict[str, float]:
-    """Median time per iteration over `seeds` runs of exactly BUDGET iterations, and counts per iteration."""
-    lo, hi = default_sampling_box(problem)
-    options = RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, sampling_lo=lo, sampling_hi=hi,
-                         goal_connect=False)  # fmt: skip
-    plan_rrt(problem, options, np.random.default_rng(999))  # warm (compiled for this array layout)
-    us, rej, steps, nodes = [], [], [], []
+def per_iteration(problems: list[Problem], seeds: int) -> list[dict[str, float]]:
+    """Per problem: median time per iteration over `seeds` runs of exactly BUDGET iterations, and counts
+    per iteration. The runs go round-robin (seed 0 of every problem, then seed 1, ...) so that a burst of
+    load from other jobs on the machine spreads over all the points instead of inflating one."""
+    options = []
+    for problem in problems:
+        lo, hi = default_sampling_box(problem)
+        options.append(RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, sampling_lo=lo,
+                                  sampling_hi=hi, goal_connect=False))  # fmt: skip
+        plan_rrt(problem, options[-1], np.random.default_rng(999))  # warm (compiled for this array layout)
+    runs: list[list[Any]] = [[] for _ in problems]
     for seed in range(seeds):
-        res = plan_rrt(problem, options, np.random.default_rng(seed))
-        assert res.iterations == BUDGET, "the run stopped before its budget"
-        us.append(1e6 * res.planning_s / res.iterations)
-        rej.append(res.rejected["collision"] / res.iterations)
-        steps.append(res.edge_check_steps / res.iterations)
-        nodes.append(res.tree_ee.shape[0])
-    return {
-        "us_per_iteration": statistics.median(us),
-        "us_per_iteration_min": min(us),
-        "us_per_iteration_max": max(us),
-        "collision_rejected_fraction": statistics.median(rej),
-        "edge_steps_per_iteration": statistics.median(steps),
-        "tree_nodes": statistics.median(nodes),
-    }
+        for k, problem in enumerate(problems):
+            res = plan_rrt(problem, options[k], np.random.default_rng(seed))
+            assert res.iterations == BUDGET, "the run stopped before its budget"
+            runs[k].append(res)
+    out = []
+    for rs in runs:
+        us = [1e6 * r.planning_s / r.iterations for r in rs]
+        out.append(
+            {
+                "us_per_iteration": statistics.median(us),
+                "us_per_iteration_min": min(us),
+                "us_per_iteration_max": max(us),
+                "collision_rejected_fraction": statistics.median(
+                    r.rejected["collision"] / BUDGET for r in rs
+                ),
+                "edge_steps_per_iteration": statistics.median(r.edge_check_steps / BUDGET for r in rs),
+                "tree_nodes": statistics.median(r.tree_ee.shape[0] for r in rs),
+            }
+        )
+    return out
 
 
 def unreachable(problem: Problem, obstacles: np.ndarray) -> Problem:
@@ -106,23 +117,28 @@ def generated_arm(n: int) -> Chain:
 
 
 def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-    out = []
-    for m in OBSTACLE_COUNTS:
-        obstacles = random_free_spheres(paper.chain, np.asarray(paper.q_start), m, 0.05, 0.05, rng)
-        out.append({"obstacles": m, **per_iteration(unreachable(paper, obstacles), seeds)})
-        print(f"  obstacles {m:>5}: {out[-1]['us_per_iteration']:8.2f} µs/iteration", flush=True)
+    q0 = np.asarray(paper.q_start)
+    problems = [
+        unreachable(paper, random_free_spheres(paper.chain, q0, m, 0.05, 0.05, rng)) for m in OBSTACLE_COUNTS
+    ]
+    out = [
+        {"obstacles": m, **r} for m, r in zip(OBSTACLE_COUNTS, per_iteration(problems, seeds), strict=True)
+    ]
+    for r in out:
+        print(f"  obstacles {r['obstacles']:>5}: {r['us_per_iteration']:8.2f} µs/iteration", flush=True)
     return out
 
 
 def scale_joints(seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-    out = []
+    problems = []
     for n in JOINT_COUNTS:
         chain = generated_arm(n)
         q0 = np.full(n, 0.3)
         obstacles = random_free_spheres(chain, q0, 3, 0.1, 0.05, rng)
-        problem = unreachable(Problem(chain, q0, np.zeros(3), 0.02, obstacles), obstacles)
-        out.append({"joints": n, **per_iteration(problem, seeds)})
-        print(f"  joints {n:>3}: {out[-1]['us_per_iteration']:8.2f} µs/iteration", flush=True)
+        problems.append(unreachable(Problem(chain, q0, np.zeros(3), 0.02, obstacles), obstacles))
+    out = [{"joints": n, **r} for n, r in zip(JOINT_COUNTS, per_iteration(problems, seeds), strict=True)]
+    for r in out:
+        print(f"  joints {r['joints']:>3}: {r['us_per_iteration']:8.2f} µs/iteration", flush=True)
     return out
 
 
@@ -231,7 +247,7 @@ def plot(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=5, help="runs per point (median)")
+    parser.add_argument("--seeds", type=int, default=9, help="runs per point (median)")
     parser.add_argument("--repeat", type=int, default=7, help="repeats of each nearest-node timing")
     parser.add_argument("--seed", type=int, default=0, help="seed of the obstacles and trees")
     parser.add_argument("--json", type=Path, help="also write the records here")
@@ -297,7 +313,7 @@ def main() -> None:
             "nearest": near,
             "nearest_target_met": met,
             "loadavg": [load_before, load_after],
-            "pngs": [str(f) for f in files],
+            "pngs": [str(f.relative_to(ROOT)) if f.is_relative_to(ROOT) else str(f) for f in files],
         }
         args.json.write_text(json.dumps(doc, indent=1) + "\n")
 

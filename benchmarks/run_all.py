@@ -1,0 +1,291 @@
+"""Run every benchmark script, collect their JSON into `benchmarks/results.json`, judge the issue's targets.
+
+Each script runs in its own process (`python benchmarks/<script>.py --json <tmp>/<name>.json`, its
+output passed through), one after the other. `results.json` holds the machine line, the time stamp, the
+load average before and after, each script's exit code, wall time and JSON (lists of more than 50
+per-run records left out, to keep the file readable; each script's own `--json` keeps them), and the
+targets: name, target, measured, baseline and ratio where there is one, met (true / false, or
+"skipped" when the baseline's package is not installed). A target that is missed is reported, not
+an error; the exit code is 1 only if a script failed.
+
+    python benchmarks/run_all.py [--quick] [--only NAME ...] [--out benchmarks/results.json]
+
+`--only` re-runs some scripts and keeps the other scripts' results already in the output file (each
+script's entry records its own load average in its JSON).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from benchlib import machine_line
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+# name -> (full-run arguments, --quick arguments)
+SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
+    "bench_kernels": ([], []),
+    "bench_nearest": ([], ["--repeat", "2"]),
+    "bench_plan": ([], ["--seeds", "5"]),
+    "bench_floating": ([], ["--seeds", "5"]),
+    "bench_ik_baselines": ([], ["--targets", "200"]),
+    "bench_ompl": ([], ["--seeds", "20", "--ompl-runs", "10"]),
+    "bench_scaling": ([], ["--seeds", "1", "--repeat", "2"]),
+    "bench_e2e": ([], ["--runs", "3"]),
+    "profile_rrt": ([], ["--seeds", "20"]),
+}
+
+
+def _slim(x: Any) -> Any:
+    """`x` with lists of more than 50 dicts dropped (per-run records), recursively."""
+    if isinstance(x, dict):
+        out = {}
+        for k, v in x.items():
+            if isinstance(v, list) and len(v) > 50 and all(isinstance(e, dict) for e in v):
+                out[k] = f"<{len(v)} records left out; run the script with --json for them>"
+            else:
+                out[k] = _slim(v)
+        return out
+    if isinstance(x, list):
+        return [_slim(v) for v in x]
+    return x
+
+
+def _get(doc: dict[str, Any], *path: Any) -> Any:
+    for p in path:
+        if doc is None:
+            return None
+        try:
+            doc = doc[p]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return doc
+
+
+def target(name: str, goal: str, measured: Any, unit: str, met: bool | None, **extra: Any) -> dict[str, Any]:
+    """One target row; `met` None means not measurable here (missing script output or baseline)."""
+    if measured is None:
+        met_value: bool | str = "skipped"
+    elif met is None:
+        met_value = "skipped"
+    else:
+        met_value = bool(met)
+    return {"name": name, "target": goal, "measured": measured, "unit": unit, "met": met_value, **extra}
+
+
+def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets, from the scripts' JSON."""
+    rows = []
+    fab = _get(res, "bench_plan", "fabrik_operation")
+    us = _get(fab, "compiled_loop_us")
+    rows.append(
+        target(
+            "FABRIK operation (paper arm, compiled loop)",
+            "<= 1 µs",
+            us,
+            "µs",
+            None if us is None else us <= 1.0,
+            baseline=_get(fab, "numpy_us"),
+            baseline_name="plain-numpy port, same run",
+            ratio=None if us is None or _get(fab, "numpy_us") is None else _get(fab, "numpy_us") / us,
+        )
+    )
+    ik = _get(res, "bench_ik_baselines")
+    rtb_rows = _get(ik, "rtb", "status") == "measured"
+    for r in _get(ik, "rows") or []:
+        if not r["solver"].startswith("spacearm"):
+            continue
+        solver = r["solver"].split()[1]
+        rows.append(
+            target(
+                f"IK {solver}: success on 1000 random targets (1e-4 m)",
+                ">= 99.5 %",
+                r["success_rate"],
+                "fraction",
+                r["success_rate"] >= 0.995,
+            )
+        )
+        rows.append(
+            target(
+                f"IK {solver}: median per solve (from Python)",
+                "<= 20 µs",
+                r["median_us"],
+                "µs",
+                r["median_us"] <= 20.0,
+                batch_mean_us=r["batch_mean_us"],
+            )
+        )
+        ratio = r.get("ratio_rtb_over_spacearm")
+        rtb = [b for b in _get(ik, "rows") if b["solver"].endswith("joint_limits=False")]
+        rtb_med = rtb[0]["median_us"] if rtb_rows and rtb else None
+        rows.append(
+            target(
+                f"IK {solver}: speed-up over RTB ets().ik_LM",
+                ">= 4x",
+                ratio,
+                "x",
+                None if ratio is None else ratio >= 4.0,
+                baseline=rtb_med,
+                baseline_name="RTB ik_LM median µs, same targets, same run"
+                if rtb_rows
+                else "skipped (not installed)",
+            )
+        )
+    om = _get(res, "bench_ompl")
+    sa = _get(om, "spacearm")
+    if sa is not None:
+        rows.append(
+            target(
+                "plan Case 2 (100 seeds): success",
+                "100 %",
+                sa["success_rate"],
+                "fraction",
+                sa["success_rate"] == 1.0,
+            )
+        )
+        rows.append(
+            target(
+                "plan Case 2 (100 seeds): median planning time",
+                "<= 2 ms",
+                sa["median_ms"],
+                "ms",
+                sa["median_ms"] is not None and sa["median_ms"] <= 2.0,
+                median_wall_ms=sa["median_wall_ms"],
+            )
+        )
+        for res_key, goal, need in (("0.001", ">= 10x", 10.0), ("0.01", "> 1x", 1.0)):
+            o = _get(om, "ompl", res_key)
+            ratio = _get(om, "ratios_ompl_over_spacearm", res_key)
+            met = None if ratio is None else (ratio >= need if need > 1 else ratio > need)
+            rows.append(
+                target(
+                    f"plan Case 2: speed-up over OMPL RRTConnect at resolution {res_key}",
+                    goal,
+                    ratio,
+                    "x",
+                    met,
+                    baseline=_get(o, "median_ms"),
+                    baseline_name="OMPL median ms, same run" if o else _get(om, "ompl", "status"),
+                    ompl_paths_tunnelling=_get(o, "paths_tunnelling"),
+                )
+            )
+    near = _get(res, "bench_scaling", "nearest")
+    if near:
+        big = near[-1]
+        rows.append(
+            target(
+                f"nearest-node query at {big['n']} nodes",
+                "<= 2 µs",
+                big["query_uniform_us"],
+                "µs",
+                big["query_uniform_us"] <= 2.0,
+                baseline=big["brute_force_us"],
+                baseline_name="brute force, same run",
+                ratio=big["brute_force_us"] / big["query_uniform_us"],
+                allocated_mb=big["allocated_bytes"] / 1e6,
+                used_mb=big["used_bytes"] / 1e6,
+            )
+        )
+    e2e = _get(res, "bench_e2e")
+    if e2e is not None:
+        rows.append(
+            target(
+                "spacearm plan xie2020_case2.yaml --no-plots, warm wall",
+                "<= 1 s",
+                e2e["warm_median_s"],
+                "s",
+                e2e["warm_median_s"] <= 1.0,
+            )
+        )
+        rows.append(
+            target(
+                "first-run compile (empty numba cache), reported",
+                "reported",
+                e2e["cold_first_run_s"],
+                "s",
+                True,
+            )
+        )
+        rows.append(
+            target(
+                "cached compiles survive between runs",
+                "second run loads the cache",
+                e2e["second_run_same_cache_s"],
+                "s",
+                e2e["cache_survives"],
+            )
+        )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer seeds/runs (a smoke run, not the figures)"
+    )
+    parser.add_argument("--only", nargs="*", choices=list(SCRIPTS), help="run only these scripts")
+    parser.add_argument("--out", type=Path, default=HERE / "results.json")
+    args = parser.parse_args()
+
+    names = args.only or list(SCRIPTS)
+    started = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
+    load_before = os.getloadavg()
+    scripts: dict[str, Any] = {}
+    results: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            out = Path(tmp) / f"{name}.json"
+            extra = SCRIPTS[name][1] if args.quick else SCRIPTS[name][0]
+            cmd = [sys.executable, str(HERE / f"{name}.py"), "--json", str(out), *extra]
+            print(
+                f"\n=== {name} ({' '.join(extra) or 'defaults'}); load average {os.getloadavg()[0]:.2f}",
+                flush=True,
+            )
+            t0 = time.perf_counter()
+            rc = subprocess.run(cmd, cwd=ROOT).returncode
+            wall = time.perf_counter() - t0
+            doc = json.loads(out.read_text()) if rc == 0 and out.exists() else None
+            scripts[name] = {"returncode": rc, "wall_s": wall, "args": extra}
+            if doc is not None:
+                results[name] = doc
+    load_after = os.getloadavg()
+    if args.only and args.out.exists():  # a partial run updates the scripts it ran, keeps the others
+        previous = json.loads(args.out.read_text())
+        scripts = {**previous.get("scripts", {}), **scripts}
+        results = {**previous.get("results", {}), **results}
+    rows = judge(results)
+    report = {
+        "machine": machine_line(),
+        "timestamp_utc": started,
+        "loadavg_before": load_before,
+        "loadavg_after": load_after,
+        "quick": args.quick,
+        "targets": rows,
+        "scripts": scripts,
+        "results": _slim(results),
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(report, indent=1) + "\n")
+
+    print(f"\n=== targets ({machine_line()}; load average {load_before[0]:.2f} -> {load_after[0]:.2f})")
+    for r in rows:
+        m = r["measured"]
+        shown = "—" if m is None else (f"{m:.4g}" if isinstance(m, float) else str(m))
+        met = r["met"] if isinstance(r["met"], str) else ("met" if r["met"] else "NOT met")
+        print(f"  {r['name']:<62} {r['target']:>24}  measured {shown:>9} {r['unit']:<8} {met}")
+    failed = [n for n, s in scripts.items() if s["returncode"] != 0]
+    print(f"wrote {args.out}" + (f"; FAILED scripts: {', '.join(failed)}" if failed else ""))
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
