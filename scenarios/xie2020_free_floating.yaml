@@ -8,7 +8,7 @@
 #   - links: uniform solid cylinders of radius 0.05 m at 20 kg/m along each link (a light boom with its
 #     actuators): 8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0 kg, 56 kg in all (5.6 % of the spacecraft), centre of
 #     mass mid-link.
-# Planning with a moving base is not implemented yet: validate, show and bench-ik accept this file.
+# `spacearm plan` moves the spacecraft with the arm: over a Case 2 path it turns ~2.8 deg (README).
 schema_version: 1
 name: xie2020-free-floating
 description: Xie et al. 2020 Case 2 with a free-floating spacecraft (plausible mass properties)

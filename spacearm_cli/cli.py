@@ -198,8 +198,8 @@ def plan(
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
         problem = loaded.to_problem()
         s = loaded.scenario
-        if reaction_null_space and problem.mass is None:
-            raise ScenarioError(loaded.path, "--reaction-null-space needs base: type: free_floating")
+        if reaction_null_space:
+            _check_rns(loaded.path, problem)
         options = rrt_options(
             s, problem, goal_bias=goal_bias, time_limit=time_limit, max_iterations=max_iterations,
             goal_connect=goal_connect, reaction_null_space=reaction_null_space, algorithm=algorithm,
@@ -224,6 +224,15 @@ def _floats(text: str, name: str) -> list[float]:
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise typer.BadParameter(f"every value must lie in [0, 1], got {text!r}", param_hint=name)
     return values
+
+
+def _check_rns(path: Path, problem: Problem) -> None:
+    """The reaction null space needs a free-floating base and at least 6 joints (one line, exit 2)."""
+    if problem.mass is None:
+        raise ScenarioError(path, "--reaction-null-space needs base: type: free_floating")
+    if problem.chain.n_joints < 6:
+        raise ScenarioError(path, f"the reaction null space needs at least 6 joints (3 for the end-effector, "
+                            f"3 for the attitude), the arm has {problem.chain.n_joints}")  # fmt: skip
 
 
 def _check_base(path: Path, problem: Problem, options: RRTOptions) -> None:
@@ -346,6 +355,12 @@ def compare(
         if "free-floating" in base_names and problem.mass is None:
             raise ScenarioError(loaded.path, "--bases free-floating needs base: type: free_floating")
         problems = {"fixed": dataclasses.replace(problem, mass=None), "free-floating": problem}
+        if rns_values and any(rns_values):
+            if "free-floating" not in base_names:
+                raise ScenarioError(
+                    loaded.path, "--rns on needs a free-floating setting (--bases free-floating)"
+                )
+            _check_rns(loaded.path, problem)
         connects = (
             [True, False] if both else [s.planner.goal_connect if goal_connect is None else goal_connect]
         )

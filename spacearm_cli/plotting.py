@@ -122,7 +122,9 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     save_figure(fig, path)
 
 
-def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str) -> list[Path]:
+def plan_figures(
+    problem: Problem, result: PlanResult, out_dir: Path, label: str, base_steps: int = 8
+) -> list[Path]:
     """Figures 9-12 (13-16) of the paper for one plan; returns the files written.
 
     tree.png: tree nodes and the end-effector path among the obstacles (Figure 9/13);
@@ -205,15 +207,17 @@ def plan_figures(problem: Problem, result: PlanResult, out_dir: Path, label: str
 
     if problem.mass is not None:
         written.append(out_dir / "base_motion.png")
-        base_motion_figure(problem, Q, B, written[-1], label)
+        base_motion_figure(problem, Q, B, written[-1], label, base_steps)
     return written
 
 
-def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str) -> None:
+def base_motion_figure(
+    problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str, base_steps: int = 8
+) -> None:
     """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes."""
     plt = _pyplot()
     assert problem.mass is not None
-    t, quats, pos = path_base_motion(problem.chain.dh, problem.chain.ee, problem.mass, Q, B)
+    t, quats, pos = path_base_motion(problem.chain.dh, problem.chain.ee, problem.mass, Q, B, base_steps)
     rpy = np.degrees(roll_pitch_yaw(quats))
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for a, name in enumerate(("roll (x)", "pitch (y)", "yaw (z)")):

@@ -80,7 +80,7 @@ def timed_trajectory(
     traj = trajectory(problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt,
                       options.clearance_margin)  # fmt: skip
     failures = check_trajectory_np(traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v_max, a_max,
-                                   traj.mode == "polyline")  # fmt: skip
+                                   traj.mode == "polyline", problem.chain.limits)  # fmt: skip
     summary = {
         "requested_mode": mode,
         "mode": traj.mode,
@@ -185,11 +185,15 @@ def run_plan(
         from spacearm_cli.plotting import plan_figures, trajectory_figure
 
         label = f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})"
-        plan_figures(problem, result, out_dir, label)
+        plan_figures(problem, result, out_dir, label, options.base_steps)
         if traj is not None:
             trajectory_figure(traj, loaded.scenario.trajectory.limits(problem.chain.n_joints),
                               out_dir / "trajectory.png", label)  # fmt: skip
     console.print(summary_table(doc, out_dir))
+    timed = doc.get("trajectory")
+    if timed is not None and not timed["checks"]["passed"]:
+        err_console.print("[bold red]trajectory checks failed:[/] " + "; ".join(timed["checks"]["failures"]))
+        return False
     return bool(doc["success"])
 
 

@@ -948,7 +948,10 @@ def obstacles_in_base_into(
 
     Obstacle j's centre in the base frame at s_k is ``c_jk = R_kᵀ (o_j − r_k)``. `out[j]` is ``[c_j0,
     r_j + δ_j]`` with ``δ_j = DRIFT_SAFETY · max_k |c_jk − c_j0| + DRIFT_FLOOR``: an arm that keeps
-    clear of the grown sphere, moving as in a fixed base frame, keeps clear of the real one (Eq. 13-14).
+    clear of the grown sphere, moving as in a fixed base frame, keeps clear of the real one (Eq. 13-14)
+    as long as the drift between the RK4 nodes stays within the 25 % allowance. That allowance is
+    empirical, not a proven bound: on extreme random edges the dense maximum reached 0.86 of the grown
+    value, and a hypothesis test checks random arms against 256-step integrations.
     """
     R = np.empty((3, 3))
     c0 = np.empty(3)

@@ -33,6 +33,7 @@ from spacearm_cli.core.collision import edge_check, motion_bound_matrix
 from spacearm_cli.core.types import Chain, FloatArray
 
 MODES = ("spline", "polyline")
+SPLINE_LIMIT_FRACTION = 0.97  # of the limits TOPP-RA is asked for (see spline_trajectory)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -141,6 +142,20 @@ def _dedupe(Q: FloatArray) -> tuple[FloatArray, np.ndarray]:
     return Q[keep], np.cumsum(keep) - 1
 
 
+def _stationary_points(a: FloatArray, b: FloatArray, c: FloatArray, h: float) -> list[FloatArray]:
+    """Roots in (0, h) of a x² + b x + c, per joint (0 where none), computed stably: with the cubic's
+    leading coefficient at round-off level (a parabola-like piece), the textbook formula cancels."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4 * a * c
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        t = -0.5 * (b + np.where(b >= 0, sq, -sq))  # never the difference of close numbers
+        linear = np.abs(a) * h <= 1e-12 * (np.abs(b) + np.abs(c) / max(h, 1e-300))
+        r1 = np.where(linear, np.where(b != 0, -c / b, np.nan), t / a)
+        r2 = np.where(linear, np.nan, np.where(t != 0, c / t, np.nan))
+        real = linear | (disc >= 0)
+    return [np.where(real & (r > 0) & (r < h), r, 0.0) for r in (r1, r2)]
+
+
 def spline_certified(
     chain: Chain, obstacles: FloatArray, coefficients: FloatArray, knots: FloatArray, margin: float,
     chord_error: float = 1e-3, max_steps: int = 100_000,
@@ -149,7 +164,8 @@ def spline_certified(
     the joint limits; returns (ok, reason if not).
 
     Each piece is split into chords short enough that the spline strays from them by at most
-    `chord_error` [m] at any point of the arm, and each chord is certified with the margin grown by that.
+    `chord_error` [m] at any point of the arm, and each chord is certified against the obstacles grown by
+    that (their radii; the margin is the edge check's).
     """
     W = motion_bound_matrix(chain.dh, chain.ee)
     lo, hi = chain.limits[:, 0], chain.limits[:, 1]
@@ -158,15 +174,7 @@ def spline_certified(
         c0, c1, c2, c3 = coefficients[:, k, :]
         h = float(knots[k + 1] - knots[k])
         # Joint extrema on the piece: the ends and the roots of q' = 3 c0 x² + 2 c1 x + c2 in (0, h).
-        xs = [np.zeros_like(c3), np.full_like(c3, h)]
-        disc = (2 * c1) ** 2 - 12 * c0 * c2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            for sign in (-1.0, 1.0):
-                quadratic = (-2 * c1 + sign * sq) / (6 * c0)
-                linear = np.where(np.abs(c1) > 1e-300, -c2 / (2 * c1), 0.0)
-                root = np.where(np.abs(c0) > 1e-300, quadratic, linear)
-                xs.append(np.where((disc >= 0) & (root > 0) & (root < h), root, 0.0))
+        xs = [np.zeros_like(c3), np.full_like(c3, h), *_stationary_points(3 * c0, 2 * c1, c2, h)]
         for x in xs:
             qx = ((c0 * x + c1) * x + c2) * x + c3
             bad = (qx < lo - 1e-12) | (qx > hi + 1e-12)
@@ -178,13 +186,16 @@ def spline_certified(
         reach = float(np.max(W @ (qdd_max * h * h / 8.0)))
         m = max(1, int(np.ceil(np.sqrt(reach / chord_error))))
         dev = qdd_max * (h / m) ** 2 / 8.0
-        grow = float(np.max(W @ dev))
+        # A point of link i is within Σ_j W[i, j] dev_j of where the chord puts it: the obstacles grow by
+        # that (the margin stays the edge check's own, which it enforces at the configurations it visits).
+        grown = obstacles.copy()
+        grown[:, 3] += float(np.max(W @ dev))
         xs_chord = np.linspace(0.0, h, m + 1)
         q_chord = ((c0 * xs_chord[:, None] + c1) * xs_chord[:, None] + c2) * xs_chord[:, None] + c3
         q_chord = np.ascontiguousarray(q_chord)
         for i in range(m):
-            status, _, _, _ = edge_check(chain.dh, chain.ee, chain.link_radii, obstacles, W, q_chord[i],
-                                         q_chord[i + 1], margin + grow, max_steps)  # fmt: skip
+            status, _, _, _ = edge_check(chain.dh, chain.ee, chain.link_radii, grown, W, q_chord[i],
+                                         q_chord[i + 1], margin, max_steps)  # fmt: skip
             if status != 0:
                 return False, f"the spline between nodes {k} and {k + 1} cannot be certified collision-free"
     return True, ""
@@ -216,41 +227,55 @@ def spline_trajectory(
         fallback = polyline_trajectory(Q, v_max, a_max, dt)
         return Trajectory("polyline", fallback.t, fallback.q, fallback.qd, fallback.qdd, fallback.node_times,
                           fallback.duration, f"spline refused: {reason}")  # fmt: skip
+    # TOPP-RA holds the limits at its gridpoints; between them q̈ can rise a little (the path's curvature
+    # varies), so it is asked for 97 % of them, and the samples are then checked against the full limits.
     limits = [
-        constraint.JointVelocityConstraint(np.stack([-v_max, v_max], axis=1)),
-        constraint.JointAccelerationConstraint(np.stack([-a_max, a_max], axis=1)),
+        constraint.JointVelocityConstraint(np.stack([-v_max, v_max], axis=1) * SPLINE_LIMIT_FRACTION),
+        constraint.JointAccelerationConstraint(np.stack([-a_max, a_max], axis=1) * SPLINE_LIMIT_FRACTION),
     ]
     gridpoints = np.unique(np.concatenate([knots, np.linspace(0.0, 1.0, 200 + 20 * Qd.shape[0] + 1)]))
     timed = algorithm.TOPPRA(limits, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
-    traj = timed.compute_trajectory(0.0, 0.0)
-    if traj is None:
+    if timed.compute_trajectory(0.0, 0.0) is None:
         fallback = polyline_trajectory(Q, v_max, a_max, dt)
         return Trajectory("polyline", fallback.t, fallback.q, fallback.qd, fallback.qdd, fallback.node_times,
                           fallback.duration, "spline refused: TOPP-RA found no feasible timing")  # fmt: skip
-    T = float(traj.duration)
-    t = np.linspace(0.0, T, max(2, int(np.ceil(T / dt)) + 1))
-    node_t = _node_times(timed, knots, T)
-    t = np.unique(np.concatenate([t, node_t]))
-    q, qd, qdd = traj(t), traj(t, 1), traj(t, 2)
+    grid = np.asarray(timed.problem_data.gridpoints)
+    sd = np.asarray(timed.problem_data.sd_vec)
+    grid_times, _ = _const_accel(grid, sd)
+    T = float(grid_times[-1])
+    node_t = np.interp(knots, grid, grid_times)  # the knots are gridpoints
+    # Sampled every dt, and at every gridpoint, where s̈ (hence q̈) may jump: no jump falls inside an interval.
+    t = np.unique(np.concatenate([np.linspace(0.0, T, max(2, int(np.ceil(T / dt)) + 1)), grid_times]))
+    q, qd, qdd = _sample_const_accel(path, grid, sd, t)
     # Slow down uniformly until every sample meets the limits (TOPP-RA meets them on its grid).
     k = max(1.0, float(np.max(np.abs(qd) / v_max)), float(np.sqrt(np.max(np.abs(qdd) / a_max))))
     k *= 1.0 + 1e-9 if k > 1.0 else 1.0
     return Trajectory("spline", t * k, q, qd / k, qdd / (k * k), node_t[index] * k, T * k)
 
 
-def _node_times(timed: object, knots: FloatArray, duration: float) -> FloatArray:
-    """Times [s] at which the TOPP-RA trajectory passes the spline's knots (the path nodes, which are on
-    its grid): the path parameter accelerates uniformly between gridpoints (its "ConstAccel" timing)."""
-    data = timed.problem_data  # type: ignore[attr-defined]
-    grid = np.asarray(data.gridpoints)
-    sd = np.asarray(data.sd_vec)
-    # Constant path acceleration between gridpoints: dt = 2 ds / (sd_i + sd_{i+1}).
+def _const_accel(grid: FloatArray, sd: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """TOPP-RA's timing as TOPP-RA's "ConstAccel" parametrizer reads it: the path parameter s moves at
+    constant acceleration between gridpoints. Returns the times of the gridpoints [s] and the path
+    accelerations s̈ (one per interval)."""
     ds = np.diff(grid)
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         steps = np.where(sd[:-1] + sd[1:] > 0, 2.0 * ds / (sd[:-1] + sd[1:]), 0.0)
-    times = np.concatenate([[0.0], np.cumsum(steps)])
-    times *= duration / times[-1]
-    return np.interp(knots, grid, times)
+        sdd = np.where(ds > 0, (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds), 0.0)
+    return np.concatenate([[0.0], np.cumsum(steps)]), sdd
+
+
+def _sample_const_accel(
+    path: object, grid: FloatArray, sd: FloatArray, t: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """q, q̇, q̈ (K, N) at times t of the path timed by (grid, sd): s, ṡ, s̈ in closed form per interval,
+    then ``q̇ = q'(s) ṡ`` and ``q̈ = q'(s) s̈ + q''(s) ṡ²``, so the three are exactly consistent."""
+    times, sdd = _const_accel(grid, sd)
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(sdd) - 1)
+    tau = t - times[k]
+    s_dot = sd[k] + sdd[k] * tau
+    s = np.clip(grid[k] + sd[k] * tau + 0.5 * sdd[k] * tau**2, grid[0], grid[-1])
+    d0, d1, d2 = path(s), path(s, 1), path(s, 2)  # type: ignore[operator]
+    return d0, d1 * s_dot[:, None], d1 * sdd[k][:, None] + d2 * (s_dot**2)[:, None]
 
 
 def trajectory(

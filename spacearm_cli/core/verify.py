@@ -169,7 +169,9 @@ def certify_floating_edge_np(
     of order h² times the pose's second derivative, ~1e-12 m on the paper arm). A point of the arm moves
     at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ +
     |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k, ω_k) the base
-    twist at the grid's parameters (25 % for its variation between them). Returns (free, min clearance
+    twist at the grid's parameters. The 25 % for the twist's variation between grid parameters is an
+    empirical allowance, not a proven bound (the largest ratio of dense to grid maxima measured on
+    extreme random edges was 0.81). Returns (free, min clearance
     [m], end pose (7,)).
     """
     chain = problem.chain
@@ -215,8 +217,11 @@ class Verification:
 # Stored base poses must match the verifier's re-integration with the planner's RK4 steps to this
 # (quaternion components; metres relative to 1 + |r_b|): numpy and numba round differently, no more.
 BASE_POSE_TOL = 1e-9
-# The verifier certifies clearance with the base integrated this many times finer than the planner.
+# The verifier certifies clearance with the base integrated this many times finer than the planner,
+# and fails a path whose planned poses differ from that by more than BASE_INTEGRATION_TOL (quaternion
+# components / metres): then the scenario needs more base.rk4_steps.
 VERIFY_REFINE = 4
+BASE_INTEGRATION_TOL = 1e-6
 
 
 def verify_path(
@@ -245,7 +250,8 @@ def verify_path(
             *checks[:2],
             f"stored joint positions equal FK placed by the stored base pose (to {fk_tol:g} m)",
             f"stored base poses equal an independent re-integration of the zero-momentum motion "
-            f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g})",
+            f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g}), "
+            f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
             checks[3],
             "clearance > 0 along every continuous edge, obstacles fixed in the inertial frame and the arm "
             f"placed by the base integrated {VERIFY_REFINE}x finer (interval bounds including the base's "
@@ -276,13 +282,14 @@ def verify_path(
     lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
     identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
     fine = coarse = identity
+    if floating and base_poses is not None and not np.allclose(base_poses[0], identity, rtol=0.0,
+                                                                 atol=BASE_POSE_TOL):  # fmt: skip
+        failures.append("node 0: the base does not start at the identity pose")
     pose_failed = False
     integration_error = 0.0
     for k in range(Q.shape[0] - 1):
         if floating:
             assert base_poses is not None and problem.mass is not None
-            if k == 0 and not np.allclose(base_poses[0], identity, rtol=0.0, atol=BASE_POSE_TOL):
-                failures.append("node 0: the base does not start at the identity pose")
             quats, pos, _ = integrate_edge_np(chain.dh, chain.ee, problem.mass, Q[k], Q[k + 1], coarse[:4],
                                               coarse[4:], base_steps, frames_np_single)  # fmt: skip
             coarse = np.concatenate([quats[-1], pos[-1]])
@@ -300,29 +307,65 @@ def verify_path(
         lowest = min(lowest, c)
         if not free:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
+    if floating and integration_error > BASE_INTEGRATION_TOL:
+        failures.append(
+            f"the planner's {base_steps}-step RK4 differs from a {VERIFY_REFINE}x finer integration by "
+            f"{integration_error:.3g} (> {BASE_INTEGRATION_TOL:g}): raise base.rk4_steps"
+        )
     return Verification(failures, lowest, checks, integration_error if floating else None)
 
 
 def check_trajectory_np(
     t: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray, node_times: FloatArray, Q: FloatArray,
-    v_max: FloatArray, a_max: FloatArray, polyline: bool,
+    v_max: FloatArray, a_max: FloatArray, polyline: bool, limits: FloatArray | None = None,
 ) -> list[str]:  # fmt: skip
     """Independent checks of a timed trajectory against its path Q (P, N) [rad]; returns the failures.
 
-    At every sample: |q̇_j| <= v_j and |q̈_j| <= a_j (to 1e-9 relative). It starts at Q[0] and ends at Q[-1]
-    at rest, passes node k at node_times[k] (to 1e-6 rad), times increase, and q̇ is the derivative of q
-    (trapezoid rule, to a few percent of the limit). With `polyline`, every sample lies on the path's
-    straight edge for its time interval (to 1e-9 rad).
+    - Limits: |q̇_j| <= v_j and |q̈_j| <= a_j at every sample (to 1e-9 relative), and also for the divided
+      differences of the sampled q alone (an interval's mean velocity, and a triangle-weighted mean of
+      the acceleration over two intervals, cannot exceed the limits if the motion keeps them); the joint
+      limits (`limits` (N, 2)) at every sample.
+    - Consistency, interval by interval: the trapezoid rule on q̇ reproduces Δq, and on q̈ reproduces Δq̇,
+      to within what a jump of q̈ inside the interval allows (dt²|Δq̈|/8 and dt|Δq̈|/2) plus 0.1 % (polyline)
+      or 10 % (spline: q̈ varies between samples) of the acceleration limit.
+    - The path: it starts at Q[0] and ends at Q[-1] at rest, passes node k at node_times[k] (to 1e-6
+      rad), times increase; with `polyline`, every sample lies on its straight edge (to 1e-9 rad).
     """
     failures: list[str] = []
-    if np.any(np.diff(t) <= 0):
-        failures.append("sample times do not increase")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        return ["sample times do not increase"]
     v_ratio = float(np.max(np.abs(qd) / v_max))
     a_ratio = float(np.max(np.abs(qdd) / a_max))
     if v_ratio > 1.0 + 1e-9:
         failures.append(f"a joint velocity exceeds its limit by {100 * (v_ratio - 1):.3g} %")
     if a_ratio > 1.0 + 1e-9:
         failures.append(f"a joint acceleration exceeds its limit by {100 * (a_ratio - 1):.3g} %")
+    if len(t) >= 2:
+        mean_v = np.diff(q, axis=0) / dt[:, None]
+        if float(np.max(np.abs(mean_v) / v_max)) > 1.0 + 1e-6:
+            failures.append("the sampled positions move faster than the velocity limit")
+        if len(t) >= 3:
+            mean_a = 2.0 * np.diff(mean_v, axis=0) / (dt[1:] + dt[:-1])[:, None]
+            if float(np.max(np.abs(mean_a) / a_max)) > 1.0 + 1e-6:
+                failures.append("the sampled positions accelerate beyond the acceleration limit")
+        jump = np.abs(np.diff(qdd, axis=0))
+        # The polyline's q̈ is piecewise constant; along a spline q̈ also varies smoothly between samples
+        # (q' s̈ + q'' ṡ², with the path's curvature changing), by up to ~5 % of the limit (measured).
+        rel = 1e-3 if polyline else 0.1
+        slack = 1e-9 * (1.0 + np.abs(q[1:]) + np.abs(q[:-1]))
+        # At a node the motion may switch from one edge's braking to the next one's speeding up: a sample
+        # there holds one side only, so the intervals next to node times are left out of these two checks.
+        at_node = np.isin(t, node_times)
+        inner = ~(at_node[1:] | at_node[:-1])
+        q_err = np.abs(np.diff(q, axis=0) - 0.5 * (qd[1:] + qd[:-1]) * dt[:, None])
+        if np.any((q_err > dt[:, None] ** 2 * (jump / 8.0 + rel * a_max) + slack)[inner]):
+            failures.append("the velocities are not the derivative of the positions")
+        qd_err = np.abs(np.diff(qd, axis=0) - 0.5 * (qdd[1:] + qdd[:-1]) * dt[:, None])
+        if np.any((qd_err > dt[:, None] * (jump / 2.0 + rel * a_max) + 1e-9 * v_max)[inner]):
+            failures.append("the accelerations are not the derivative of the velocities")
+    if limits is not None and np.any((q < limits[:, 0] - 1e-9) | (q > limits[:, 1] + 1e-9)):
+        failures.append("a sample leaves the joint limits")
     if np.max(np.abs(q[0] - Q[0])) > 1e-9 or np.max(np.abs(q[-1] - Q[-1])) > 1e-6:
         failures.append("the trajectory does not start at the first node and end at the last")
     if np.max(np.abs(qd[0])) > 1e-9 or np.max(np.abs(qd[-1])) > 1e-6:
@@ -331,12 +374,7 @@ def check_trajectory_np(
     off = float(np.max(np.abs(at_nodes - Q)))
     if off > 1e-6:
         failures.append(f"the trajectory misses a path node by {off:.3g} rad at its node time")
-    # q̇ integrates to q: trapezoid rule between samples, error O(dt² q⃛).
-    dq_int = 0.5 * (qd[1:] + qd[:-1]) * np.diff(t)[:, None]
-    drift = float(np.max(np.abs(np.cumsum(dq_int, axis=0) - (q[1:] - q[0])), initial=0.0))
-    if drift > 0.02 * float(np.max(v_max)) * float(t[-1] - t[0]) + 1e-9:
-        failures.append(f"the velocities do not integrate to the positions (off by {drift:.3g} rad)")
-    if polyline:
+    if polyline and len(Q) >= 2:
         k = np.clip(np.searchsorted(node_times, t, side="right") - 1, 0, len(Q) - 2)
         a, b = Q[k], Q[k + 1]
         ab = b - a

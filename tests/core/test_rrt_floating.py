@@ -256,12 +256,14 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     rns = data.draw(st.booleans()) and n >= 6
     problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass)
     lo, hi = default_sampling_box(problem)
+    # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge keep the integration
+    # within the verifier's tolerance (8, the scenario default for the paper's 1000 kg, do not).
     options = RRTOptions(step=0.1, goal_bias=0.05, max_iterations=3000, sampling_lo=lo, sampling_hi=hi,
-                         connect_radius=0.3, reaction_null_space=rns)  # fmt: skip
+                         connect_radius=0.3, reaction_null_space=rns, base_steps=32)  # fmt: skip
     result = plan_rrt(problem, options, np.random.default_rng(0))
     if result.status is Status.EXACT_SOLUTION:
         Q, B, P = path_arrays(problem, result)
-        verification = verify_path(problem, Q, P, B)
+        verification = verify_path(problem, Q, P, B, base_steps=32)
         assert verification.passed, verification.failures
 
 
@@ -275,3 +277,14 @@ def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
     capacity = 4 * options.max_iterations + 2
     assert capacity - 2 <= result.tree_ee.shape[0] <= capacity  # it filled up, and no further
     assert np.all(result.tree_parent[1:] < np.arange(1, result.tree_ee.shape[0]))
+
+
+def test_verifier_asks_for_more_rk4_steps_when_the_base_is_too_light_for_them() -> None:
+    light = scaled(PAPER_MASS, 0.05)  # a 50 kg spacecraft under a 56 kg arm, one RK4 step per edge
+    problem = floating_problem(light)
+    options = dataclasses.replace(options_for(problem), base_steps=1)
+    result = plan_rrt(problem, options, np.random.default_rng(0))
+    assert result.status is Status.EXACT_SOLUTION
+    Q, B, P = path_arrays(problem, result)
+    failures = verify_path(problem, Q, P, B, base_steps=1).failures
+    assert any("raise base.rk4_steps" in f for f in failures), failures

@@ -23,6 +23,28 @@ def check(traj, Q, v, a) -> list[str]:
                                traj.mode == "polyline")  # fmt: skip
 
 
+def test_the_checks_catch_wrong_trajectories() -> None:
+    """Velocities 1.5 % low, accelerations zeroed, a sample off the edge, limits: each is caught."""
+    Q = np.array([[0.0, 0.0], [1.0, 0.5], [1.5, -0.5]])
+    v, a = np.array([0.5, 0.5]), np.array([1.0, 1.0])
+    good = polyline_trajectory(Q, v, a, DT)
+    assert check(good, Q, v, a) == []
+    args = (good.t, good.q, good.qd, good.qdd, good.node_times, Q, v, a, True)
+    slow = check_trajectory_np(good.t, good.q, 0.985 * good.qd, *args[3:])
+    assert "the velocities are not the derivative of the positions" in slow
+    flat = check_trajectory_np(good.t, good.q, good.qd, 0.0 * good.qdd, *args[4:])
+    assert "the accelerations are not the derivative of the velocities" in flat
+    bent = good.q.copy()
+    bent[len(bent) // 4, 1] += 1e-3
+    assert any("straight edge" in f for f in check_trajectory_np(good.t, bent, *args[2:]))
+    fast = check_trajectory_np(
+        good.t * 0.5, good.q, 2 * good.qd, 4 * good.qdd, 0.5 * good.node_times, *args[5:]
+    )
+    assert any("velocity exceeds" in f for f in fast) and any("positions move faster" in f for f in fast)
+    tight = np.array([[-0.1, 1.2], [-1.0, 1.0]])
+    assert "a sample leaves the joint limits" in check_trajectory_np(*args, tight)
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.data())
 def test_polyline_meets_limits_and_follows_the_path(data: st.DataObject) -> None:
@@ -51,7 +73,7 @@ def test_polyline_edge_time_is_the_bang_coast_bang_minimum() -> None:
 
 def test_toppra_on_a_straight_edge_matches_the_closed_form() -> None:
     """TOPP-RA along a two-node path (a straight line) finds the same optimum as the trapezoid."""
-    from spacearm_cli.core.trajectory import _knots, spline_trajectory
+    from spacearm_cli.core.trajectory import SPLINE_LIMIT_FRACTION, _knots, spline_trajectory
 
     Q = np.array([[0.0, 0.0, 0.0], [0.6, -0.3, 0.2], [1.2, -0.6, 0.4]])  # three collinear nodes
     v, a = np.array([0.5, 0.5, 0.5]), np.array([1.0, 1.0, 1.0])
@@ -60,7 +82,8 @@ def test_toppra_on_a_straight_edge_matches_the_closed_form() -> None:
     spline = spline_trajectory(chain, np.empty((0, 4)), Q, v, a, DT, 1e-4)
     assert spline.mode == "spline" and _knots(Q)[1] == pytest.approx(0.5)
     straight = polyline_trajectory(Q[[0, 2]], v, a, DT)
-    assert spline.duration == pytest.approx(straight.duration, rel=0.02)
+    # TOPP-RA is asked for 97 % of the limits (see spline_trajectory): the optimum, slowed by that much.
+    assert straight.duration <= spline.duration <= 1.01 * straight.duration / SPLINE_LIMIT_FRACTION
     assert check(spline, Q, v, a) == []
 
 
