@@ -59,6 +59,7 @@ class Entry:
         error: the file's `ScenarioError` message (bad input), else None.
         skipped: why a valid scenario is not run, else None.
         seeds: the seeds it runs, planner.seed + k for k = 0..N-1.
+        algorithm: the planner it runs (`--algorithms`), or None for the scenario's planner.algorithm.
     """
 
     index: int
@@ -69,11 +70,24 @@ class Entry:
     error: str | None = None
     skipped: str | None = None
     seeds: tuple[int, ...] = ()
+    algorithm: str | None = None
 
     @property
     def file(self) -> str:
         """The file as records and reports name it (POSIX separators)."""
         return self.path.as_posix()
+
+    @property
+    def planner(self) -> str:
+        """The planner this entry runs."""
+        if self.algorithm is not None:
+            return self.algorithm
+        return self.loaded.scenario.planner.algorithm if self.loaded is not None else "rrt"
+
+    @property
+    def key(self) -> tuple[str, str]:
+        """(file, planner): what its records carry, so one file can run with several planners."""
+        return self.file, self.planner
 
     @property
     def runnable(self) -> bool:
@@ -90,6 +104,12 @@ class Job:
     text: str
     seed: int
     time_limit: float | None
+    algorithm: str | None = None
+
+
+def record_key(r: dict[str, Any]) -> tuple[str, str]:
+    """The (file, planner) entry a record belongs to."""
+    return str(r["file"]), str(r["algorithm"])
 
 
 def discover(paths: Sequence[Path]) -> list[Path]:
@@ -112,10 +132,15 @@ def discover(paths: Sequence[Path]) -> list[Path]:
     return list(unique.values())
 
 
-def prepare(paths: Sequence[Path], n_seeds: int) -> list[Entry]:
-    """Find and validate every scenario; a bad file becomes an `Entry` with its error (the rest still run)."""
-    entries = []
-    for index, path in enumerate(discover(paths)):
+def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ()) -> list[Entry]:
+    """Find and validate every scenario; a bad file becomes an `Entry` with its error (the rest still run).
+
+    With `algorithms`, every valid scenario becomes one entry per planner, named ``name [planner]``; a
+    joint-space planner on a free-floating scenario is skipped with the reason.
+    """
+    entries: list[Entry] = []
+    for path in discover(paths):
+        index = len(entries)
         try:
             loaded = load_scenario(path)
             raw = path.read_bytes()
@@ -130,14 +155,22 @@ def prepare(paths: Sequence[Path], n_seeds: int) -> list[Entry]:
             continue
         s = loaded.scenario
         seeds = tuple(s.planner.seed + k for k in range(n_seeds))
-        entries.append(Entry(index, path, s.name, loaded, text, seeds=seeds))
+        if not algorithms:
+            entries.append(Entry(index, path, s.name, loaded, text, seeds=seeds))
+            continue
+        for k, algorithm in enumerate(algorithms):
+            skipped = None
+            if algorithm != "rrt" and s.base.type == "free_floating":
+                skipped = f"skipped: {algorithm} plans in joint space, which needs a fixed base"
+            entries.append(Entry(index + k, path, f"{s.name} [{algorithm}]", loaded, text, skipped=skipped,
+                                 seeds=seeds, algorithm=algorithm))  # fmt: skip
     return entries
 
 
 def jobs_of(entries: Sequence[Entry], time_limit: float | None = None) -> list[Job]:
     """Every (scenario, seed) of the runnable entries, in batch order."""
     return [
-        Job(e.name, e.file, e.loaded.sha256, e.text, seed, time_limit)
+        Job(e.name, e.file, e.loaded.sha256, e.text, seed, time_limit, e.algorithm)
         for e in entries
         if e.runnable and e.loaded is not None and e.text is not None
         for seed in e.seeds
@@ -161,17 +194,17 @@ def warm_worker() -> None:
 
 
 @functools.lru_cache(maxsize=64)
-def _setup(text: str, time_limit: float | None) -> tuple[Problem, RRTOptions]:
+def _setup(text: str, time_limit: float | None, algorithm: str | None) -> tuple[Problem, RRTOptions]:
     """Problem and options of a scenario's text (validated by the parent; parsed once per process)."""
     scenario = Scenario.model_validate(yaml.safe_load(text))
     problem = to_problem(scenario)
-    return problem, rrt_options(scenario, problem, time_limit=time_limit)
+    return problem, rrt_options(scenario, problem, time_limit=time_limit, algorithm=algorithm)
 
 
 def run_job(job: Job) -> dict[str, Any]:
     """One run reduced to its record: which scenario and seed, then `runner.run_record`'s fields."""
     warm_worker()
-    problem, options = _setup(job.text, job.time_limit)
+    problem, options = _setup(job.text, job.time_limit, job.algorithm)
     t0 = time.perf_counter()
     record = run_record(problem, options, job.seed)
     run_s = time.perf_counter() - t0
@@ -358,8 +391,8 @@ class Outcome:
 
 def record_order(entries: Sequence[Entry]) -> Callable[[dict[str, Any]], tuple[int, int]]:
     """Sort key of records: the scenario's place in the batch, then the seed."""
-    index = {e.file: e.index for e in entries}
-    return lambda r: (index[r["file"]], int(r["seed"]))
+    index = {e.key: e.index for e in entries}
+    return lambda r: (index[record_key(r)], int(r["seed"]))
 
 
 def _write_jsonl_atomic(path: Path, records: Sequence[dict[str, Any]]) -> None:
@@ -498,9 +531,9 @@ PASSED, FAILED, ERROR, SKIPPED = "passed", "failed", "error", "skipped"
 
 def summarise(entries: Sequence[Entry], records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """One summary per scenario: status (passed / failed / error / skipped), reason, stats, checks."""
-    by_file: dict[str, list[dict[str, Any]]] = {}
+    by_key: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for r in records:
-        by_file.setdefault(r["file"], []).append(r)
+        by_key.setdefault(record_key(r), []).append(r)
     out = []
     for e in entries:
         row: dict[str, Any] = {
@@ -515,7 +548,7 @@ def summarise(entries: Sequence[Entry], records: Sequence[dict[str, Any]]) -> li
             row.update(status=SKIPPED, reason=e.skipped, stats=None, expectations=[])
         else:
             assert e.loaded is not None
-            stats = scenario_stats(by_file.get(e.file, []))
+            stats = scenario_stats(by_key.get(e.key, []))
             checks = check_expectations(e.loaded.scenario.expect, stats)
             missed = [c["text"] for c in checks if not c["met"]]
             if missed:

@@ -21,7 +21,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from spacearm_cli import __version__
-from spacearm_cli.batch import ERROR, FAILED, PASSED, SKIPPED, Entry
+from spacearm_cli.batch import ERROR, FAILED, PASSED, SKIPPED, Entry, record_key
 from spacearm_cli.errors import OutputError
 from spacearm_cli.report import err_console
 from spacearm_cli.scenario import rrt_options
@@ -179,7 +179,11 @@ def junit_xml(summaries: Sequence[dict[str, Any]], wall_s: float, timestamp: dt.
 # not set (memory; wall clock unless --time-limit is given) are written `inf`, as OMPL's C++ writer would
 # print an unlimited value.
 
-PLANNER_NAME = "geometric_spacearm_RRT"
+PLANNER_NAMES = {
+    "rrt": "geometric_spacearm_RRT",
+    "rrt-connect": "geometric_spacearm_RRTConnect",
+    "rrt-star": "geometric_spacearm_RRTstar",
+}
 # ompl::base::PlannerStatus, in OMPL's order (the enum's values are these indices).
 OMPL_STATUS = (
     "Unknown status",
@@ -194,7 +198,7 @@ OMPL_STATUS = (
     "Infeasible",
 )
 # Our statuses as OMPL's: a budget (iterations or wall clock) ran out without a solution = Timeout.
-_STATUS = {"exact_solution": 6, "iteration_limit": 4, "time_limit": 4}
+_STATUS = {"exact_solution": 6, "iteration_limit": 4, "time_limit": 4, "invalid_goal": 2}
 
 
 def _num(x: float | int | bool | None) -> str:
@@ -256,25 +260,41 @@ def _one_line(text: str) -> str:
     return " ".join(text.split())
 
 
-def ompl_log(
-    entry: Entry, runs: Sequence[dict[str, Any]], time_limit: float | None, started: dt.datetime
-) -> str:
-    """One scenario's runs as one OMPL benchmark experiment (see the format notes above)."""
+def _common_properties(entry: Entry, time_limit: float | None) -> dict[str, float | int | bool | str]:
+    """One planner's settings, as OMPL's "common properties" of that planner."""
     assert entry.loaded is not None
     s = entry.loaded.scenario
     problem = entry.loaded.to_problem()
-    options = rrt_options(s, problem, time_limit=time_limit)
-    limit = options.time_limit
+    o = rrt_options(s, problem, time_limit=time_limit, algorithm=entry.algorithm)
     common: dict[str, float | int | bool | str] = {
-        "clearance_margin": options.clearance_margin,
-        "connect_radius": options.connect_radius,
-        "goal_bias": options.goal_bias,
-        "goal_connect": options.goal_connect,
-        "ik_operations": options.ik_operations,
-        "ik_solver": s.planner.ik_solver,
-        "max_iterations": options.max_iterations,
-        "range": options.step,  # OMPL's RRT calls the step u its range
+        "clearance_margin": o.clearance_margin,
+        "max_iterations": o.max_iterations,
+        "shortcut": o.shortcut,
     }
+    if o.algorithm == "rrt":
+        common.update(
+            connect_radius=o.connect_radius,
+            goal_bias=o.goal_bias,
+            goal_connect=o.goal_connect,
+            ik_operations=o.ik_operations,
+            ik_solver=s.planner.ik_solver,
+            range=o.step,
+        )  # OMPL's RRT calls the step u its range; fmt: skip
+    else:
+        common.update(goal_configurations=o.goal_configurations, range=o.joint_step)
+    return common
+
+
+def ompl_log(
+    entries: Sequence[Entry], runs: Sequence[Sequence[dict[str, Any]]], time_limit: float | None,
+    started: dt.datetime,
+) -> str:  # fmt: skip
+    """One scenario file's runs as one OMPL benchmark experiment: one planner per entry (see the notes)."""
+    entry = entries[0]
+    assert entry.loaded is not None
+    s = entry.loaded.scenario
+    problem = entry.loaded.to_problem()
+    limit = rrt_options(s, problem, time_limit=time_limit).time_limit
     setup = [
         f"spacearm batch: scenario {entry.file}, sha256 {entry.loaded.sha256}",
         f"description: {_one_line(s.description) or '-'}",
@@ -303,20 +323,22 @@ def ompl_log(
         f"{_num(math.inf if limit is None else float(limit))} seconds per run",
         "inf MB per run",
         f"{len(entry.seeds)} runs per planner",
-        f"{_num(float(sum(r['run_s'] for r in runs)))} seconds spent to collect the data",
+        f"{_num(float(sum(r['run_s'] for rs in runs for r in rs)))} seconds spent to collect the data",
         "1 enum type",
         "status|" + "|".join(OMPL_STATUS),
-        "1 planners",
-        PLANNER_NAME,
-        f"{len(common)} common properties",
-        *(f"{k} = {_num(v) if not isinstance(v, str) else v}" for k, v in sorted(common.items())),
+        f"{len(entries)} planners",
     ]
-    lines.append(f"{len(RUN_PROPERTIES)} properties for each run")
-    lines.extend(RUN_PROPERTIES)
-    lines.append(f"{len(runs)} runs")
-    for r in runs:
-        lines.append("".join(f"{v}; " for v in _run_values(r).values()))
-    lines.append(".")
+    for e, rs in zip(entries, runs, strict=True):
+        common = _common_properties(e, time_limit)
+        lines.append(PLANNER_NAMES[e.planner])
+        lines.append(f"{len(common)} common properties")
+        lines.extend(f"{k} = {_num(v) if not isinstance(v, str) else v}" for k, v in sorted(common.items()))
+        lines.append(f"{len(RUN_PROPERTIES)} properties for each run")
+        lines.extend(RUN_PROPERTIES)
+        lines.append(f"{len(rs)} runs")
+        for r in rs:
+            lines.append("".join(f"{v}; " for v in _run_values(r).values()))
+        lines.append(".")
     return "\n".join(lines) + "\n"
 
 
@@ -344,10 +366,15 @@ def write_ompl_logs(
     time_limit: float | None,
     started: dt.datetime,
 ) -> list[Path]:
-    """One OMPL log per scenario that ran; returns the files written."""
-    ran = [e for e in entries if e.runnable]
-    paths = ompl_log_paths(base, [e.name for e in ran])
-    for entry, path in zip(ran, paths, strict=True):
-        runs = [r for r in records if r["file"] == entry.file]
-        write_text_atomic(path, ompl_log(entry, runs, time_limit, started))
+    """One OMPL log per scenario file that ran (its planners side by side); returns the files written."""
+    by_file: dict[str, list[Entry]] = {}
+    for e in entries:
+        if e.runnable:
+            by_file.setdefault(e.file, []).append(e)
+    groups = list(by_file.values())
+    assert all(g[0].loaded is not None for g in groups)
+    paths = ompl_log_paths(base, [g[0].loaded.scenario.name for g in groups])  # type: ignore[union-attr]
+    for group, path in zip(groups, paths, strict=True):
+        runs = [[r for r in records if record_key(r) == e.key] for e in group]
+        write_text_atomic(path, ompl_log(group, runs, time_limit, started))
     return paths

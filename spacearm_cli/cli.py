@@ -527,6 +527,15 @@ def batch(
         float | None,
         typer.Option(help=r"Wall-clock limit per run \[s] (records then depend on machine speed).", min=0),
     ] = None,
+    algorithms: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated planners to run every scenario with (rrt, rrt-connect, rrt-star; one "
+            "entry each, 'name \\[planner]'; the OMPL log puts them side by side) "
+            "\\[default: each scenario's planner.algorithm].",
+            show_default=False,
+        ),
+    ] = None,
     executor: Annotated[
         ExecutorName, typer.Option(help="Where runs go: local worker processes, or a Dask cluster.")
     ] = ExecutorName.process,
@@ -545,9 +554,10 @@ def batch(
     from spacearm_cli import batch_io
     from spacearm_cli.report import console, err_console, write_json_atomic
 
+    planners = _choices(algorithms, "--algorithms", ALGORITHMS)
     started = dt.datetime.now().astimezone()
     with _user_errors():
-        entries = engine.prepare(paths, seeds)
+        entries = engine.prepare(paths, seeds, planners)
         for e in entries:
             if e.error is not None:
                 err_console.print(f"[bold red]error:[/] {escape(e.error)}", highlight=False, soft_wrap=True)

@@ -474,3 +474,29 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
         crossing = ee[k] + side[k] / (side[k] - side[k + 1]) * (ee[k + 1] - ee[k])
         nearest = np.linalg.norm(centres - crossing, axis=1).min()
         assert np.linalg.norm(crossing - window) < nearest, "went round the wall, not through the window"
+
+
+def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp_path: Path) -> None:
+    out = tmp_path / "alg"
+    floating = SCENARIOS / "xie2020_free_floating.yaml"
+    args = ["batch", str(CASE2), str(floating), "--seeds", "3", "--workers", "1", "--out", str(out),
+            "--algorithms", "rrt,rrt-connect,rrt-star", "--ompl-log", str(out / "ompl.log")]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    statuses = {s["name"]: s["status"] for s in summary["scenarios"]}
+    assert statuses == {
+        "xie2020-case2 [rrt]": "passed", "xie2020-case2 [rrt-connect]": "passed",
+        "xie2020-case2 [rrt-star]": "passed", "xie2020-free-floating [rrt]": "passed",
+        "xie2020-free-floating [rrt-connect]": "skipped", "xie2020-free-floating [rrt-star]": "skipped",
+    }  # fmt: skip
+    records = _records(out / "runs.jsonl")
+    assert sorted({r["algorithm"] for r in records if r["file"] == CASE2.as_posix()}) == [
+        "rrt", "rrt-connect", "rrt-star",
+    ]  # fmt: skip
+    parsed = check_ompl_log((out / "ompl.xie2020-case2.log").read_text())
+    names = [p["name"] for p in parsed["planners"]]
+    assert names == ["geometric_spacearm_RRT", "geometric_spacearm_RRTConnect", "geometric_spacearm_RRTstar"]
+    assert all(len(p["runs"]) == 3 for p in parsed["planners"])
+    (only,) = check_ompl_log((out / "ompl.xie2020-free-floating.log").read_text())["planners"]
+    assert only["name"] == "geometric_spacearm_RRT"
