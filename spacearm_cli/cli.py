@@ -47,13 +47,14 @@ def _user_errors() -> Iterator[None]:
         raise typer.Exit(2) from None
 
 
-def _warm_up() -> None:
-    """Load (or, on the first run, compile) the numba kernels, with a status line while it happens."""
-    from spacearm_cli.core.warmup import warm_up
+def _warm_up(*parts: str) -> None:
+    """Load (or, on the first run, compile) the numba kernels of `parts` (default: all; see
+    `core.warmup`), with a status line while it happens."""
+    from spacearm_cli.core.warmup import PARTS, warm_up
     from spacearm_cli.report import err_console
 
     with err_console.status("compiling kernels (first run only, cached afterwards)…"):
-        seconds = warm_up()
+        seconds = warm_up(parts or PARTS)
     if seconds > 1.0:
         err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)")
 
@@ -80,7 +81,7 @@ def validate(scenario: ScenarioArg) -> None:
     from spacearm_cli.scenario import load_scenario
 
     with _user_errors():
-        _warm_up()
+        _warm_up("rrt")
         loaded = load_scenario(scenario)
         console.print(scenario_summary(loaded))
 
@@ -98,7 +99,7 @@ def show(
     from spacearm_cli.scenario import load_scenario
 
     with _user_errors():
-        _warm_up()
+        _warm_up("rrt")
         problem = load_scenario(scenario).to_problem()
         show_scene(problem, out)
     console.print(f"wrote {out}")
@@ -208,7 +209,7 @@ def plan(
         _check_base(loaded.path, problem, options)
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
-        _warm_up()
+        _warm_up(*_parts_for(problem, [options]))
         from spacearm_cli.runner import run_plan
 
         ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console,
@@ -224,6 +225,16 @@ def _floats(text: str, name: str) -> list[float]:
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise typer.BadParameter(f"every value must lie in [0, 1], got {text!r}", param_hint=name)
     return values
+
+
+def _parts_for(problem: Problem, options: list[RRTOptions]) -> list[str]:
+    """The kernels (`core.warmup` parts) plans of `problem` with these options use."""
+    parts = ["rrt"]
+    if problem.mass is not None:
+        parts.append("floating")
+    if any(o.algorithm != "rrt" or o.shortcut for o in options):
+        parts.append("joint")
+    return parts
 
 
 def _check_rns(path: Path, problem: Problem) -> None:
@@ -381,7 +392,7 @@ def compare(
                             label = setting_label(options, base_name)
                             settings.append((label, problems[base_name], options))
         out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
-        _warm_up()
+        _warm_up(*_parts_for(problem, [o for _, _, o in settings]))
     seed_list = list(range(first_seed, first_seed + seeds))
     columns = (TextColumn("[bold]comparing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Progress(*columns, console=err_console, transient=True) as progress:
@@ -444,7 +455,7 @@ def bench_ik(
         loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
         problem = loaded.to_problem()
         out_dir = out if out is not None else Path("out") / f"{loaded.scenario.name}-bench-ik"
-        _warm_up()
+        _warm_up("rrt", "ik")
     with err_console.status("Tables 3 and 4…"):
         t3 = bench.table3(problem)
         t4 = bench.table4(problem, names, max_iters, tol)
