@@ -30,6 +30,7 @@ import yaml
 
 from spacearm_cli.core.types import Problem, RRTOptions
 from spacearm_cli.errors import OutputError, ScenarioError, SpacearmError
+from spacearm_cli.report import write_text_atomic
 from spacearm_cli.runner import run_record
 from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, rrt_options, to_problem
 
@@ -396,16 +397,7 @@ def record_order(entries: Sequence[Entry]) -> Callable[[dict[str, Any]], tuple[i
 
 
 def _write_jsonl_atomic(path: Path, records: Sequence[dict[str, Any]]) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with tmp.open("w", encoding="utf-8") as fh:
-            for record in records:
-                fh.write(json.dumps(record, allow_nan=False) + "\n")
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise OutputError(path, exc.strerror or str(exc)) from None
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_text_atomic(path, "".join(json.dumps(record, allow_nan=False) + "\n" for record in records))
 
 
 def execute(

@@ -9,7 +9,6 @@ import os
 import platform
 import re
 import socket
-import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,28 +21,8 @@ from rich.table import Table
 
 from spacearm_cli import __version__
 from spacearm_cli.batch import ERROR, FAILED, PASSED, SKIPPED, Entry, record_key
-from spacearm_cli.errors import OutputError
-from spacearm_cli.report import err_console
+from spacearm_cli.report import err_console, write_text_atomic
 from spacearm_cli.scenario import rrt_options
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write `text` to a temporary file in the same folder, then rename it: no half file is ever left."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as exc:
-        raise OutputError(path, exc.strerror or str(exc)) from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise OutputError(path, exc.strerror or str(exc)) from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
 
 # ---------------------------------------------------------------------------------------------
 # Terminal.

@@ -563,7 +563,7 @@ def batch(
 
     from spacearm_cli import batch as engine
     from spacearm_cli import batch_io
-    from spacearm_cli.report import console, err_console, write_json_atomic
+    from spacearm_cli.report import console, err_console, write_json_atomic, write_text_atomic
 
     planners = _choices(algorithms, "--algorithms", ALGORITHMS)
     started = dt.datetime.now().astimezone()
@@ -611,7 +611,7 @@ def batch(
                 "timing": {"wall_s": outcome.wall_s, "executor": runner.description},
             },
         )
-        batch_io.write_text_atomic(junit_path, batch_io.junit_xml(summaries, outcome.wall_s, started))
+        write_text_atomic(junit_path, batch_io.junit_xml(summaries, outcome.wall_s, started))
         if ompl_log is not None:
             written += batch_io.write_ompl_logs(ompl_log, entries, outcome.records, time_limit, started)
     title = (

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -18,7 +16,7 @@ from spacearm_cli.core.floating_base import (
 from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
-from spacearm_cli.errors import OutputError
+from spacearm_cli.report import replaced_atomically
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -36,20 +34,11 @@ def _pyplot():  # type: ignore[no-untyped-def]
 
 
 def save_figure(fig: Figure, path: Path) -> None:
-    """Write `fig` as PNG atomically: a temporary file in the same folder, then a rename."""
+    """Write `fig` as PNG atomically (a temporary file in the same folder, then a rename) and close it."""
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    except OSError as exc:
-        _pyplot().close(fig)
-        raise OutputError(path, exc.strerror or str(exc)) from None
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
-        os.replace(tmp, path)
+        with replaced_atomically(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         _pyplot().close(fig)
 
 

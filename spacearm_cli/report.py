@@ -6,6 +6,8 @@ import dataclasses
 import json
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -38,44 +40,51 @@ def finite_or_none(x: float | None) -> float | None:
     return None if x is None or not np.isfinite(x) else float(x)
 
 
-def write_json_atomic(path: Path, data: Any) -> None:
-    """Write `data` as JSON: a temporary file in the same folder, then a rename, so no half file is left."""
+@contextmanager
+def replaced_atomically(path: Path) -> Iterator[str]:
+    """Yield a temporary file's name in `path`'s folder; on success it is renamed onto `path`, so no half
+    file is ever left. It gets the permissions a plain open() would (mkstemp's are 0600). Errors of the
+    file system become `OutputError` (exit code 2)."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
     except OSError as exc:
         raise OutputError(path, exc.strerror or str(exc)) from None
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=1, allow_nan=False)
-            fh.write("\n")
+        yield tmp
         os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
 
 
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write `text` to `path` atomically (see `replaced_atomically`)."""
+    with replaced_atomically(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write `data` as JSON atomically (see `replaced_atomically`)."""
+    write_text_atomic(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+
+
 def write_trajectory_csv(path: Path, traj: Trajectory) -> None:
-    """trajectory.csv: time [s], then per joint position [deg], velocity [deg/s], acceleration [deg/s²];
-    written to a temporary file and renamed, like the JSON."""
+    """trajectory.csv: time [s], then per joint position [deg], velocity [deg/s], acceleration [deg/s²]."""
     n = traj.q.shape[1]
     header = ["t_s"]
     header += [f"q{j + 1}_deg" for j in range(n)]
     header += [f"qd{j + 1}_deg_s" for j in range(n)]
     header += [f"qdd{j + 1}_deg_s2" for j in range(n)]
     data = np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), np.degrees(traj.qdd)])
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as exc:
-        raise OutputError(path, exc.strerror or str(exc)) from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            np.savetxt(fh, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with replaced_atomically(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        np.savetxt(fh, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
 def _vec(v: np.ndarray) -> str:
