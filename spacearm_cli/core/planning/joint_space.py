@@ -98,8 +98,9 @@ def steer_into(q_near: FloatArray, q_to: FloatArray, dist: float, step: float, o
     return False
 
 
-# Edge parameters probed before the certified check, in this order (bisection order).
-_PROBES = (0.5, 0.25, 0.75)
+# Edge parameters probed before the certified check, in this order: the end configuration first (most
+# rejected extensions end in collision), then bisection order.
+_PROBES = (1.0, 0.5, 0.25, 0.75)
 
 
 @njit(cache=True)
@@ -117,7 +118,7 @@ def edge_free(
     """True when the straight edge q0 -> q1 is certified free by `collision.edge_check`; also returns the
     configurations evaluated.
 
-    First the configurations at s = 1/2, 1/4, 3/4 are probed: one with clearance <= `margin` [m] rejects
+    First the configurations at s = 1, 1/2, 1/4, 3/4 are probed: one with clearance <= `margin` [m] rejects
     the edge at once (the margin's meaning: such an edge is never accepted), which saves the
     conservative advancement its slow walk up to an obstacle in the middle of a long edge. A probe can
     only reject; acceptance is always `edge_check`'s certificate.
