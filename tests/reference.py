@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from spacearm_cli.core.types import Chain
+from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import clearance_np, frames_np, points_np, segment_distance_np
 
 DEG = np.pi / 180
@@ -30,6 +30,11 @@ PAPER_OBSTACLES = np.array([[-0.2, 0.6, 0.0, 0.1], [0.4, 1.0, -0.4, 0.1], [-0.5,
 
 def paper_chain() -> Chain:
     return Chain.unlimited(PAPER_DH, PAPER_EE, link_radius=0.01)
+
+
+def paper_problem(tolerance: float = 0.02) -> Problem:
+    """The paper's Section IV.A problem with a fixed base (tolerance [m] ours)."""
+    return Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, tolerance, PAPER_OBSTACLES, "paper")
 
 
 # The product's own numpy implementation (spacearm_cli.core.verify: Eq. 2-3 as matrix products, Eq. 10-11

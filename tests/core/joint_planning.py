@@ -16,20 +16,13 @@ from spacearm_cli.core.verify import verify_path
 from tests.reference import (
     PAPER_DH,
     PAPER_EE,
-    PAPER_OBSTACLES,
-    PAPER_Q_START,
-    PAPER_TARGET,
     chains,
     configurations,
     finite,
-    paper_chain,
+    paper_problem,
     ref_clearance,
     ref_points,
 )
-
-
-def paper_problem(tolerance: float = 0.02) -> Problem:
-    return Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, tolerance, PAPER_OBSTACLES, "paper")
 
 
 def floating_paper_problem() -> Problem:

@@ -13,20 +13,16 @@ from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
 from spacearm_cli.core.types import Problem, RRTOptions, Status
 from spacearm_cli.core.verify import verify_path
 from tests.reference import (
-    PAPER_OBSTACLES,
     PAPER_Q_START,
     PAPER_TARGET,
     chains,
     configurations,
     finite,
     paper_chain,
+    paper_problem,
     ref_clearance,
     ref_points,
 )
-
-
-def paper_problem(tolerance: float = 0.02) -> Problem:
-    return Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, tolerance, PAPER_OBSTACLES, "paper")
 
 
 def options_for(problem: Problem, goal_bias: float = 0.01, max_iterations: int = 20000, **kw) -> RRTOptions:

@@ -448,6 +448,15 @@ def default_sampling_box(problem: Problem) -> tuple[tuple[float, float, float], 
 ProgressFn = Callable[[int, int, float], None]
 
 
+def chain_to_root(parent: np.ndarray, node: int) -> list[int]:
+    """Node indices from `node` up its tree to the root (parent -1), `node` first."""
+    out = []
+    while node >= 0:
+        out.append(node)
+        node = int(parent[node])
+    return out
+
+
 def plan_rrt(
     problem: Problem,
     options: RRTOptions,
@@ -518,12 +527,7 @@ def plan_rrt(
     path = np.empty(0, dtype=np.int64)
     if reached:
         status = Status.EXACT_SOLUTION
-        node = int(counters[GOAL_NODE])
-        chain_back = []
-        while node >= 0:
-            chain_back.append(node)
-            node = int(tree_parent[node])
-        path = np.array(chain_back[::-1], dtype=np.int64)
+        path = np.array(chain_to_root(tree_parent, int(counters[GOAL_NODE]))[::-1], dtype=np.int64)
     rejected = {name: int(counters[slot]) for slot, name in _REJECTION_NAMES.items()}
     return PlanResult(
         status=status,

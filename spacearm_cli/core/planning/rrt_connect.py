@@ -43,7 +43,7 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.rrt import ProgressFn
+from spacearm_cli.core.planning.rrt import ProgressFn, chain_to_root
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
 
 # counters[] slots shared between the compiled loop and Python.
@@ -160,14 +160,6 @@ def _connect_chunk(
     return False
 
 
-def _chain_to_root(parent: np.ndarray, node: int) -> list[int]:
-    out = []
-    while node >= 0:
-        out.append(node)
-        node = int(parent[node])
-    return out
-
-
 def plan_rrt_connect(
     problem: Problem,
     options: RRTOptions,
@@ -252,9 +244,9 @@ def plan_rrt_connect(
         if start_error <= problem.tolerance:
             path = np.zeros(1, dtype=np.int64)
         else:
-            up = _chain_to_root(start_parent, int(counters[CONN_START]))[::-1]
+            up = chain_to_root(start_parent, int(counters[CONN_START]))[::-1]
             # The goal-tree meeting node repeats the start-tree one: continue from its parent.
-            down = _chain_to_root(goal_parent, int(counters[CONN_GOAL]))[1:]
+            down = chain_to_root(goal_parent, int(counters[CONN_GOAL]))[1:]
             path = np.array(up + [ns + g for g in down], dtype=np.int64)
     d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
     best = float(d_ee[path[-1]]) if len(path) else float(np.min(d_ee[:ns]))

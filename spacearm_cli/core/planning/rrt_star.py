@@ -70,7 +70,7 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.rrt import ProgressFn
+from spacearm_cli.core.planning.rrt import ProgressFn, chain_to_root
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
 
 (N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)
@@ -512,12 +512,7 @@ def plan_rrt_star(
         status, path = Status.EXACT_SOLUTION, np.zeros(1, dtype=np.int64)
     elif best_node >= 0:
         status = Status.EXACT_SOLUTION
-        back = []
-        node = best_node
-        while node >= 0:
-            back.append(node)
-            node = int(parent[node])
-        path = np.array(back[::-1], dtype=np.int64)
+        path = np.array(chain_to_root(parent, best_node)[::-1], dtype=np.int64)
     elif time_fired:
         status = Status.TIME_LIMIT
     d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
