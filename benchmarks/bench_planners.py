@@ -2,26 +2,27 @@
 
 For each scenario (default: `scenarios/xie2020_case2.yaml`, options from its `planner` section via
 `rrt_options`) and seeds 0..N-1 (``np.random.default_rng(seed)``, the same seeds for every planner),
-each planner runs through `planning.plan.plan`, then `plan.shortcut_result` shortens its path with the
-same generator continuing (exactly what ``plan`` does with ``shortcut=True``), so that both the
-planner's path (before) and the shortened one (after) are at hand. Every
-path, before and after shortcutting, is re-checked by the independent verifier (`verify.verify_path`);
-a run counts as a success only if both pass.
+each planner runs through `planning.plan.plan` twice: without shortcutting (the planner's path, "before",
+and its time) and with it (the shortened path, "after"). Every path, before and after shortcutting, is
+re-checked by the independent verifier (`verify.verify_path`); a run counts as a success only if both
+pass.
 
 Planners:
 
 * ``rrt``: the paper's end-effector RRT with goal connection (the product default), max 20000 iterations;
-* ``rrt-connect``: joint-space RRT-Connect, step 0.5 rad, 4 goal configurations, max 20000 iterations;
-* ``rrt-star``: joint-space informed RRT*, a fixed budget of `--star-iterations` (default 1000)
-  iterations, deterministic; its time is what that budget takes;
+* ``rrt-connect``: joint-space RRT-Connect, step 1 rad, 4 goal configurations, max 20000 iterations;
+* ``rrt-star``: joint-space informed RRT*, step 0.5 rad, warm-started from RRT-Connect's path for the
+  same seed (`planning.plan`), then a fixed budget of `--star-iterations` (default 1000) iterations,
+  deterministic; its time is what the two take together;
 * ``rrt-star@T``: the same with a wall-clock budget T equal to the paper RRT's median planning time on
   that scenario, measured just before in the same process (not deterministic: it shows what RRT* has
   when given the time the paper's planner needs).
 
 Lengths: joint-space, the sum of |Δq|₂ over the edges [rad] (RRT*'s cost); end-effector, the polyline
 through the nodes [m]. "≤ connect" counts the seeds where a planner's path (before shortcutting) is no
-longer in joint space than RRT-Connect's for the same seed. Everything is warm (compiled / cached
-kernels, one throw-away plan per planner) before timing.
+longer in joint space than RRT-Connect's for the same seed; "short ≤" the same after shortcutting.
+"time ms" is the median over successful runs, "all ms" over every run (a failure at the time it took).
+Everything is warm (compiled / cached kernels, one throw-away plan per planner) before timing.
 
     python benchmarks/bench_planners.py [--seeds 50] [--star-iterations 1000] [--scenarios A.yaml ...]
                                         [--json FILE]
@@ -40,8 +41,8 @@ import numpy as np
 from benchlib import machine_line
 
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.joint_space import joint_path_length
-from spacearm_cli.core.planning.plan import plan, shortcut_result
+from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_length
+from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
 from spacearm_cli.core.verify import verify_path
 from spacearm_cli.core.warmup import warm_up
@@ -57,16 +58,19 @@ def _verified(problem: Problem, Q: np.ndarray) -> bool:
 
 
 def run(problem: Problem, options: RRTOptions, seed: int, label: str) -> dict[str, Any]:
-    """One plan, then its shortcutting with the same generator continuing (what `plan` does with
-    ``shortcut=True``), reduced to a record; both paths verified independently."""
-    rng = np.random.default_rng(seed)
-    res: PlanResult = plan(problem, dataclasses.replace(options, shortcut=False), rng)
+    """One plan without shortcutting (the planner's path and time) and one with it (`plan` with
+    ``shortcut=True``, the same seed), reduced to a record; both paths verified independently.
+
+    For the paper's RRT and RRT-Connect the second run's planner part is the first run exactly; a
+    warm-started RRT* shortens RRT-Connect's path before it starts, so its second tree differs."""
+    res: PlanResult = plan(problem, dataclasses.replace(options, shortcut=False), np.random.default_rng(seed))
     rec: dict[str, Any] = {
         "planner": label,
         "seed": seed,
         "status": res.status.value,
         "iterations": res.iterations,
         "first_solution_iteration": res.first_solution_iteration,
+        "warm_start_iterations": res.warm_start_iterations,
         "tree_nodes": int(res.tree_q.shape[0]),
         "planning_s": res.planning_s,
         "time_limit_fired": res.time_limit_fired,
@@ -75,25 +79,28 @@ def run(problem: Problem, options: RRTOptions, seed: int, label: str) -> dict[st
     if not res.status.success:
         return rec
     Q_before = res.tree_q[res.path]
-    short = shortcut_result(problem, options, res, rng)
-    assert short.shortcut is not None
+    short = plan(problem, dataclasses.replace(options, shortcut=True), np.random.default_rng(seed))
+    if not short.status.success or short.shortcut is None:
+        return rec  # (a time-limited run can miss where the other found a path)
     sc = short.shortcut
     Q_after = short.tree_q[short.path]
     rec.update(
         success=_verified(problem, Q_before) and _verified(problem, Q_after),
-        path_nodes=sc.nodes_before,
+        path_nodes=len(res.path),
         path_nodes_after=sc.nodes_after,
-        joint_len=sc.joint_length_before,
+        joint_len=joint_path_length(Q_before),
         joint_len_after=sc.joint_length_after,
-        ee_len=sc.ee_length_before,
+        ee_len=ee_path_length(problem, Q_before),
         ee_len_after=sc.ee_length_after,
         shortcut_s=sc.shortcut_s,
-        never_longer=joint_path_length(Q_after) <= joint_path_length(Q_before),
+        never_longer=sc.joint_length_after <= sc.joint_length_before,
     )
     return rec
 
 
-def summarize(records: list[dict[str, Any]], connect: dict[int, float]) -> dict[str, Any]:
+def summarize(records: list[dict[str, Any]], connect: dict[int, tuple[float, float]]) -> dict[str, Any]:
+    """Medians over the successful runs (time also over all runs), and the seeds whose path is no longer
+    than RRT-Connect's (`connect`: seed -> its lengths before and after shortcutting)."""
     ok = [r for r in records if r["success"]]
 
     def med(key: str) -> float | None:
@@ -107,6 +114,7 @@ def summarize(records: list[dict[str, Any]], connect: dict[int, float]) -> dict[
         "successes": len(ok),
         "time_ms": float(np.median(times)) * 1e3 if times else None,
         "time_p95_ms": float(np.percentile(times, 95)) * 1e3 if times else None,
+        "time_all_ms": float(np.median([r["planning_s"] for r in records])) * 1e3,
         "iterations": med("iterations"),
         "first_solution_iteration": med("first_solution_iteration"),
         "tree_nodes": med("tree_nodes"),
@@ -119,7 +127,12 @@ def summarize(records: list[dict[str, Any]], connect: dict[int, float]) -> dict[
         "shortcut_ms": (med("shortcut_s") or 0.0) * 1e3 if ok else None,
         "never_longer": all(r["never_longer"] for r in ok),
         "no_longer_than_connect": sum(
-            1 for r in ok if r["seed"] in connect and r["joint_len"] <= connect[r["seed"]] + 1e-9
+            1 for r in ok if r["seed"] in connect and r["joint_len"] <= connect[r["seed"]][0] * (1 + 1e-12)
+        ),
+        "no_longer_than_connect_after": sum(
+            1
+            for r in ok
+            if r["seed"] in connect and r["joint_len_after"] <= connect[r["seed"]][1] * (1 + 1e-12)
         ),
         "compared_with_connect": sum(1 for r in ok if r["seed"] in connect),
     }
@@ -163,17 +176,20 @@ def main() -> None:
         label_t = f"rrt-star@{paper_median * 1e3:.1f}ms"
         timed = dataclasses.replace(settings["rrt-star"], max_iterations=10**6, time_limit=paper_median)
         records[label_t] = [run(problem, timed, s, label_t) for s in range(args.seeds)]
-        connect = {r["seed"]: r["joint_len"] for r in records["rrt-connect"] if r["success"]}
+        connect = {
+            r["seed"]: (r["joint_len"], r["joint_len_after"]) for r in records["rrt-connect"] if r["success"]
+        }
         summaries = {k: summarize(v, connect) for k, v in records.items()}
         paper = summaries["rrt"]
         print(
             f"\n{loaded.scenario.name} ({path.name}): seeds 0..{args.seeds - 1}, tolerance "
-            f"{problem.tolerance:g} m; medians over successful runs (verified before and after shortcutting)"
+            f"{problem.tolerance:g} m; medians over successful runs (verified before and after shortcutting);"
+            " 'all ms': the median over every run, a failure at the time it took"
         )
         head = (
-            f"{'planner':<19}{'success':>8}{'time ms':>9}{'p95 ms':>8}{'vs rrt':>8}{'iters':>7}{'first':>7}"
-            f"{'nodes':>7}{'path':>6}{'q len rad':>11}{'→ short':>9}{'EE len m':>10}{'→ short':>9}"
-            f"{'sc ms':>7}{'≤ connect':>11}"
+            f"{'planner':<19}{'success':>8}{'time ms':>9}{'all ms':>8}{'p95 ms':>8}{'vs rrt':>8}{'iters':>7}"
+            f"{'first':>7}{'nodes':>7}{'path':>6}{'q len rad':>11}{'→ short':>9}{'EE len m':>10}"
+            f"{'→ short':>9}{'sc ms':>7}{'≤ connect':>11}{'short ≤':>9}"
         )
         print(head)
         print("-" * len(head))
@@ -183,12 +199,14 @@ def main() -> None:
                 ratio = s["time_ms"] / paper["time_ms"]
             print(
                 f"{s['planner']:<19}{s['successes']:>4}/{s['runs']:<3}{_f(s['time_ms'], '.2f'):>9}"
-                f"{_f(s['time_p95_ms'], '.2f'):>8}{_f(ratio, '.3f'):>8}{_f(s['iterations'], '.0f'):>7}"
+                f"{_f(s['time_all_ms'], '.2f'):>8}{_f(s['time_p95_ms'], '.2f'):>8}{_f(ratio, '.3f'):>8}"
+                f"{_f(s['iterations'], '.0f'):>7}"
                 f"{_f(s['first_solution_iteration'], '.0f'):>7}{_f(s['tree_nodes'], '.0f'):>7}"
                 f"{_f(s['path_nodes'], '.0f'):>6}{_f(s['joint_len'], '.3f'):>11}"
                 f"{_f(s['joint_len_after'], '.3f'):>9}{_f(s['ee_len'], '.3f'):>10}"
                 f"{_f(s['ee_len_after'], '.3f'):>9}{_f(s['shortcut_ms'], '.2f'):>7}"
                 f"{s['no_longer_than_connect']:>6}/{s['compared_with_connect']:<4}"
+                f"{s['no_longer_than_connect_after']:>5}/{s['compared_with_connect']:<3}"
             )
         never = all(s["never_longer"] for s in summaries.values())
         print(f"   shortcutting never lengthened a path: {never}")

@@ -21,6 +21,7 @@ from rich.table import Table
 
 from spacearm_cli import __version__
 from spacearm_cli.batch import ERROR, FAILED, PASSED, SKIPPED, Entry, record_key
+from spacearm_cli.core.planning.joint_space import joint_step
 from spacearm_cli.report import err_console, write_text_atomic
 from spacearm_cli.scenario import rrt_options
 
@@ -260,7 +261,7 @@ def _common_properties(entry: Entry, time_limit: float | None) -> dict[str, floa
             range=o.step,
         )  # OMPL's RRT calls the step u its range; fmt: skip
     else:
-        common.update(goal_configurations=o.goal_configurations, range=o.joint_step)
+        common.update(goal_configurations=o.goal_configurations, range=joint_step(o, o.algorithm))
     return common
 
 

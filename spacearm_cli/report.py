@@ -25,6 +25,7 @@ from spacearm_cli.core.floating_base import (
     roll_pitch_yaw,
 )
 from spacearm_cli.core.kinematics import joint_positions, reach
+from spacearm_cli.core.planning.joint_space import joint_step
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 from spacearm_cli.core.verify import Verification
@@ -179,7 +180,7 @@ def path_document(
             "max_iterations": options.max_iterations,
             "time_limit_s": options.time_limit,
             "ik_solver": "fabrik-paper" if result.algorithm == "rrt" else None,
-            "joint_step_rad": options.joint_step if result.algorithm != "rrt" else None,
+            "joint_step_rad": joint_step(options, result.algorithm) if result.algorithm != "rrt" else None,
             "goal_configurations_deg": None
             if result.goal_configurations is None
             else np.degrees(result.goal_configurations).tolist(),
@@ -221,6 +222,12 @@ def path_document(
             "goal_connection_attempts": result.goal_connection_attempts,
             "first_solution_iteration": result.first_solution_iteration,
             "time_limit_fired": result.time_limit_fired,
+            "warm_start": None
+            if result.warm_start_iterations is None
+            else {
+                "rrt_connect_iterations": result.warm_start_iterations,
+                "initial_joint_path_length_rad": result.warm_start_length,
+            },
             "shortcut": None
             if result.shortcut is None
             else {k: v for k, v in dataclasses.asdict(result.shortcut).items() if k != "shortcut_s"},

@@ -111,6 +111,14 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
         "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
     )
     table.add_row("iterations", f"{st['iterations']}")
+    warm = st.get("warm_start")
+    if warm is not None:
+        length = warm["initial_joint_path_length_rad"]
+        table.add_row(
+            "warm start",
+            f"RRT-Connect, {warm['rrt_connect_iterations']} iterations: "
+            + ("no path (cold start)" if length is None else f"a {length:.3f} rad path"),
+        )
     table.add_row("tree nodes", f"{st['tree_nodes']}")
     table.add_row("planning time", f"{doc['timing']['planning_s'] * 1e3:.1f} ms")
     if doc["success"]:

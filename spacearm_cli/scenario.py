@@ -141,7 +141,9 @@ class Planner(_Model):
         None,
         description="goal-connection radius [m]; default: 1.5 x step (measured: 200/200 on both paper cases)",
     )
-    joint_step: Positive = Field(0.5, description="rrt-connect / rrt-star: extension step, |Δq|_2 [rad]")
+    joint_step: Positive | None = Field(
+        None, description="rrt-connect / rrt-star: extension step, |Δq|_2 [rad]; default 1.0 / 0.5"
+    )
     goal_configurations: Annotated[int, Field(strict=True, gt=0, le=64)] = Field(
         4, description="rrt-connect / rrt-star: distinct IK solutions of the target used as joint-space goals"
     )
@@ -150,6 +152,11 @@ class Planner(_Model):
     )
     shortcut_rounds: Annotated[int, Field(strict=True, ge=0)] = Field(
         200, description="random shortcut tries"
+    )
+    warm_start: Annotated[bool, Field(strict=True)] = Field(
+        True,
+        description="rrt-star: start from RRT-Connect's path for the same seed (informed from the first "
+        "iteration; never longer than RRT-Connect's)",
     )
     reaction_null_space: Annotated[bool, Field(strict=True)] = Field(
         False,
@@ -603,6 +610,7 @@ def rrt_options(
         goal_configurations=p.goal_configurations,
         shortcut=p.shortcut if shortcut is None else shortcut,
         shortcut_rounds=p.shortcut_rounds,
+        warm_start=p.warm_start,
     )
 
 

@@ -327,3 +327,15 @@ def test_trajectory_limits_are_validated(tmp_path: Path) -> None:
     path.write_text(CASE2.read_text() + "trajectory:\n  max_acceleration: -1\n")
     result = runner.invoke(app, ["validate", str(path)])
     assert result.exit_code == 2 and "trajectory.max_acceleration" in result.stderr
+
+
+def test_plan_rrt_star_reports_its_warm_start(tmp_path: Path) -> None:
+    result, out = _plan(tmp_path, "star", "--algorithm", "rrt-star", "--no-plots")
+    assert result.exit_code == 0, result.output
+    assert "warm start" in result.output and "RRT-Connect" in result.output
+    doc = json.loads((out / "path.json").read_text())
+    warm = doc["stats"]["warm_start"]
+    assert doc["planner"]["algorithm"] == "rrt-star" and doc["planner"]["joint_step_rad"] == 0.5
+    assert warm["rrt_connect_iterations"] >= 1 and doc["stats"]["first_solution_iteration"] == 0
+    # RRT* started from RRT-Connect's path and never lengthens it.
+    assert doc["stats"]["joint_path_length_rad"] <= warm["initial_joint_path_length_rad"] * (1 + 1e-12)

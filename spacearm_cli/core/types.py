@@ -132,11 +132,13 @@ class RRTOptions:
         reaction_null_space: steer each extension towards zero base-attitude change (free-floating base).
         algorithm: ``"rrt"`` (the paper's end-effector RRT), ``"rrt-connect"`` or ``"rrt-star"`` (joint
             space, fixed base only; see `planning.plan`).
-        joint_step: joint-space planners' step [rad], the L2 norm of Δq of one extension.
+        joint_step: joint-space planners' step [rad], the L2 norm of Δq of one extension (None: each
+            planner's own default, `joint_space.DEFAULT_JOINT_STEP`).
         goal_configurations: joint-space planners: how many distinct IK solutions of the target to use as
             goal configurations (see `planning.goals`).
         shortcut: shorten a found path by random shortcuts and a final pass (`planning.shortcut`).
         shortcut_rounds: random shortcut attempts.
+        warm_start: ``"rrt-star"`` starts from RRT-Connect's path for the same seed (`planning.plan`).
     """
 
     step: float
@@ -153,10 +155,11 @@ class RRTOptions:
     base_steps: int = 8
     reaction_null_space: bool = False
     algorithm: str = "rrt"
-    joint_step: float = 0.5
+    joint_step: float | None = None
     goal_configurations: int = 4
     shortcut: bool = False
     shortcut_rounds: int = 200
+    warm_start: bool = True
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -185,6 +188,8 @@ class PlanResult:
             planner (RRT*) keeps improving it afterwards.
         time_limit_fired: the wall-clock limit stopped the run (also when an anytime planner had a path).
         shortcut: lengths before and after shortcutting, when it ran (see `planning.shortcut`).
+        warm_start_iterations, warm_start_length: a warm-started RRT*'s RRT-Connect iterations and the
+            joint-space length [rad] of the path it started from (None: no warm start, or no path).
 
     Bidirectional planners (RRT-Connect) return both trees in one set of arrays: the start tree's nodes
     first (root 0), then the goal tree's, whose roots (parent -1) are the goal configurations. Their path
@@ -212,6 +217,8 @@ class PlanResult:
     first_solution_iteration: int | None = None
     time_limit_fired: bool = False
     shortcut: ShortcutStats | None = None
+    warm_start_iterations: int | None = None
+    warm_start_length: float | None = None
 
 
 @dataclass(frozen=True, slots=True)

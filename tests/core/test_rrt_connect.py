@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.planning import rrt_connect
+from spacearm_cli.core.planning.joint_space import DEFAULT_JOINT_STEP
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Problem, Status
@@ -33,8 +34,8 @@ def test_paper_path_invariants(seed: int) -> None:
     # The path ends exactly on one of the goal configurations (the goal tree's roots).
     assert any(np.array_equal(Q[-1], g) for g in result.goal_configurations)
     assert result.first_solution_iteration == result.iterations
-    # Steps are at most joint_step (L2); the joining edge too.
-    assert np.all(np.linalg.norm(np.diff(Q, axis=0), axis=1) <= 0.5 + 1e-12)
+    # Steps are at most the step (L2, RRT-Connect's default 1 rad); the joining edge too.
+    assert np.all(np.linalg.norm(np.diff(Q, axis=0), axis=1) <= DEFAULT_JOINT_STEP["rrt-connect"] + 1e-12)
 
 
 def test_same_seed_same_bytes_other_seed_other_tree() -> None:

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import joint_path_length
-from spacearm_cli.core.planning.plan import plan
+from spacearm_cli.core.planning.plan import WARM_START_ITERATIONS, plan
 from spacearm_cli.core.planning.rrt_star import rrt_star_gamma
 from spacearm_cli.core.types import Problem, Status
 from tests.core.joint_planning import (
@@ -79,19 +79,73 @@ def test_more_iterations_never_lengthen_the_path() -> None:
         assert lengths and all(b <= a + 1e-9 for a, b in itertools.pairwise(lengths))
 
 
-def test_no_longer_than_rrt_connect_on_the_paper_scenario() -> None:
-    # Same seeds; RRT-Connect stops at its first path, RRT* runs its 500 iterations (~10 ms here).
+def test_cold_start_is_shorter_than_rrt_connect_on_the_paper_scenario() -> None:
+    # Without the warm start RRT* finds its own first path; after 500 iterations (~10 ms here) it is
+    # still shorter than RRT-Connect's for the same seed (the optimisation itself, not the construction).
     problem = paper_problem()
     star, connect = [], []
     for seed in range(10):
         rng = np.random.default_rng
-        s = plan(problem, options_for(problem, "rrt-star", max_iterations=500), rng(seed))
+        cold = options_for(problem, "rrt-star", max_iterations=500, warm_start=False)
+        s = plan(problem, cold, rng(seed))
         c = plan(problem, options_for(problem, "rrt-connect"), rng(seed))
         assert s.status.success and c.status.success
+        assert s.warm_start_iterations is None and s.first_solution_iteration > 0
         star.append(joint_path_length(path_q(s)))
         connect.append(joint_path_length(path_q(c)))
     assert sum(a <= b + 1e-9 for a, b in zip(star, connect, strict=True)) >= 9
     assert np.median(star) < np.median(connect)
+
+
+def _warm_vs_connect(problem: Problem, seed: int, shortcut: bool, iterations: int) -> tuple[float, float]:
+    """(RRT*'s length, RRT-Connect's) for one seed and the same options; checks the warm start's records."""
+    options = options_for(problem, "rrt-star", max_iterations=iterations, shortcut=shortcut)
+    star = plan(problem, options, np.random.default_rng(seed))
+    connect = plan(
+        problem,
+        dataclasses.replace(options, algorithm="rrt-connect", max_iterations=WARM_START_ITERATIONS),
+        np.random.default_rng(seed),
+    )
+    assert star.status.success == connect.status.success
+    if not connect.status.success:
+        return np.inf, np.inf
+    c_len = joint_path_length(path_q(connect))
+    assert star.warm_start_iterations == connect.iterations
+    if len(connect.path) >= 2:
+        # RRT* started from exactly the path (shortened the same way) a plain RRT-Connect run returns.
+        assert star.warm_start_length == pytest.approx(c_len, rel=1e-12)
+        assert star.first_solution_iteration == 0
+    assert_valid_path(problem, star)
+    return joint_path_length(path_q(star)), c_len
+
+
+@pytest.mark.parametrize("shortcut", [False, True])
+def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
+    problem = paper_problem()
+    pairs = [_warm_vs_connect(problem, seed, shortcut, 300) for seed in range(6)]
+    assert all(s <= c * (1 + 1e-12) for s, c in pairs)
+    # And it improves on the raw path; a shortened Case 2 path is often near the best already (1 of 6).
+    assert sum(s < c - 1e-6 for s, c in pairs) >= (1 if shortcut else 5)
+
+
+@settings(max_examples=15, deadline=None)
+@given(random_scenes(), st.integers(0, 9), st.booleans())
+def test_random_scenes_warm_start_never_longer(problem: Problem, seed: int, shortcut: bool) -> None:
+    s, c = _warm_vs_connect(problem, seed, shortcut, 150)
+    event("solved" if np.isfinite(c) else "unsolved")
+    assert s <= c * (1 + 1e-12)
+
+
+def test_initial_path_must_run_from_start_to_a_goal() -> None:
+    problem = paper_problem()
+    options = options_for(problem, "rrt-star", max_iterations=10)
+    goals = np.array([problem.q_start + 0.3])
+    with pytest.raises(ValueError, match="goal configurations"):
+        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
+                               initial_path=np.stack([problem.q_start, problem.q_start + 0.1]))  # fmt: skip
+    with pytest.raises(ValueError, match="start configuration"):
+        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
+                               initial_path=np.stack([problem.q_start + 0.1, goals[0]]))  # fmt: skip
 
 
 def test_gamma_is_karaman_frazzolis_bound() -> None:

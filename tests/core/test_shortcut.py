@@ -63,7 +63,9 @@ def test_deterministic_and_a_straight_path_is_left_alone() -> None:
 def test_plan_applies_it_and_records_lengths() -> None:
     problem = paper_problem()
     for algorithm in ("rrt", "rrt-connect", "rrt-star"):
-        options = options_for(problem, algorithm, max_iterations=20000 if algorithm != "rrt-star" else 600)
+        # RRT* cold: a warm start shortens RRT-Connect's path before RRT* runs, changing its tree.
+        options = options_for(problem, algorithm, max_iterations=20000 if algorithm != "rrt-star" else 600,
+                              warm_start=False)  # fmt: skip
         plain = plan(problem, options, np.random.default_rng(2))
         short = plan(problem, dataclasses.replace(options, shortcut=True), np.random.default_rng(2))
         assert plain.shortcut is None and short.shortcut is not None

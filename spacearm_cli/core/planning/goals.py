@@ -4,10 +4,16 @@ The target is an end-effector position, so a 7-joint arm reaches it in a 4-D fam
 a joint-space planner needs a few of them as goals. `goal_configurations` runs the converging FABRIK
 (`ik.fabrik.fabrik_solve_into`) from a sequence of seeds, the first the start configuration itself (it
 tends to give the solution nearest the start, hence short paths), the others uniform in the planners'
-sampling box (`joint_space.sampling_box`). Where FABRIK misses the aim within its budget (targets at the
-edge of the workspace, where it converges sublinearly), damped least squares continues from where it
-stopped. A solution is kept when, after moving each joint by the multiple of 2π that brings it nearest
-the start within the sampling box (the same pose; shorter joint-space paths):
+sampling box (`joint_space.sampling_box`). FABRIK brings the end-effector within `HANDOFF` (1 cm) of the
+target, and damped least squares, which converges much faster near a solution, finishes to the aim:
+FABRIK's convergence is linear, and slow on some targets (the narrow passage's: the error shrinks by
+about 0.83 per iteration, a median 43 iterations to 1e-5 m from random seeds), so the handoff cut the
+median time for 4 goals there from 1.03 to 0.41 ms (30 seeds; 1 cm keeps the number of attempts; 5 cm
+needs more of them, as DLS then lands in other solutions). Where FABRIK does not get within the handoff
+in its budget (targets at the edge of the workspace), DLS continues from where it stopped.
+
+A solution is kept when, after moving each joint by the multiple of 2π that brings it nearest the start
+within the sampling box (the same pose; shorter joint-space paths):
 
 * its end-effector is within ``accept`` of the target (default: the problem's tolerance; the solvers aim
   at `aim` = 1e-5 m, far inside it, and nearly always get there);
@@ -37,6 +43,7 @@ AIM = 1e-5  # [m] the IK solvers' tolerance
 IK_ITERATIONS = 100  # FABRIK iterations per seed, then as many DLS iterations if it missed
 MIN_SEPARATION = 0.1  # [rad] L2 distance between two kept goal configurations
 TWO_PI = 2.0 * np.pi
+HANDOFF = 1e-2  # [m] FABRIK stops this near the target and DLS finishes (see the module docstring)
 
 
 @njit(cache=True)
@@ -58,6 +65,7 @@ def _goals_kernel(
     margin: float,
     min_separation: float,
     iterations: int,
+    handoff: float,
     rng: np.random.Generator,
     out: FloatArray,
 ) -> int:
@@ -76,7 +84,7 @@ def _goals_kernel(
         else:
             for j in range(n):
                 q[j] = box_lo[j] + rng.random() * (box_hi[j] - box_lo[j])
-        _, err = fabrik_solve_into(dh, ee, lo, hi, q, target, iterations, aim, errors)
+        _, err = fabrik_solve_into(dh, ee, lo, hi, q, target, iterations, max(aim, handoff), errors)
         if err > aim:
             _, err = dls_solve_into(dh, ee, lo, hi, q, target, iterations, aim, DEFAULT_DAMPING,
                                     DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
@@ -153,7 +161,8 @@ def goal_configurations(
     k = _goals_kernel(
         chain.dh, chain.ee, lo, hi,
         box_lo, box_hi, chain.link_radii, problem.obstacles, problem.q_start, problem.target, count, attempts,
-        aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, rng, out,
+        aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, HANDOFF,
+        rng, out,
     )  # fmt: skip
     goals = out[:k]
     order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")

@@ -22,7 +22,21 @@ from numba import njit
 
 from spacearm_cli.core.collision import edge_check, link_clearances_into
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
-from spacearm_cli.core.types import FloatArray, Problem
+from spacearm_cli.core.types import FloatArray, Problem, RRTOptions
+
+# Each planner's step η [rad] when `RRTOptions.joint_step` is None. Measured (50 seeds, shipped scenes):
+# RRT-Connect's median time falls from 0.5 to 1.0 rad (narrow passage 3.07 -> 2.26 ms, the others equal or
+# lower; 1.5 and 2.0 no better), while RRT*'s paths after 1000 iterations are longer at 1.0 (narrow
+# passage 3.40 -> 4.08 rad, also with its near-radius cap held at 2 rad).
+DEFAULT_JOINT_STEP = {"rrt-connect": 1.0, "rrt-star": 0.5}
+
+
+def joint_step(options: RRTOptions, algorithm: str) -> float:
+    """The step [rad] `algorithm` extends by: `options.joint_step`, else its `DEFAULT_JOINT_STEP`."""
+    step = DEFAULT_JOINT_STEP[algorithm] if options.joint_step is None else float(options.joint_step)
+    if not step > 0.0:
+        raise ValueError(f"joint_step must be > 0 rad, got {step}")
+    return step
 
 
 def require_fixed_base(problem: Problem, who: str) -> None:

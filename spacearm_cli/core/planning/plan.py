@@ -6,6 +6,15 @@
 * ``"rrt-connect"``: joint-space RRT-Connect (`planning.rrt_connect`), fixed base;
 * ``"rrt-star"``: joint-space informed RRT* (`planning.rrt_star`), cost = joint-space length, fixed base.
 
+RRT* is warm-started (``options.warm_start``, the default): RRT-Connect runs first with the same
+generator and options (so it finds exactly the path a plain ``"rrt-connect"`` run with that seed finds,
+shortened the same way when ``options.shortcut``), and RRT* starts from that path, informed from its
+first iteration (Gammell et al. 2014 take their initial solution from any planner). RRT*'s best cost
+never rises, so its path is never longer than RRT-Connect's for the same seed and budget, and it is
+found whenever RRT-Connect finds one. The time limit covers both planners; the iteration budget is
+RRT*'s own, and RRT-Connect gets at least `WARM_START_ITERATIONS` (RRT*'s default budget is 1000, in
+which RRT-Connect missed the narrow passage on 1 seed of 50). Without a first path RRT* runs cold.
+
 With ``options.shortcut``, a found path is then shortened (`planning.shortcut`, the same generator
 continuing, `options.shortcut_rounds` random shortcuts and the final pass); the shortened path is
 appended to the tree as a chain from node 0 (so `path` still indexes the tree arrays and
@@ -16,17 +25,20 @@ appended to the tree as a chain from node 0 (so `path` still indexes the tree ar
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 
 from spacearm_cli.core.floating_base import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt
 from spacearm_cli.core.planning.rrt_connect import plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star import plan_rrt_star
 from spacearm_cli.core.planning.shortcut import shortcut_path
 from spacearm_cli.core.types import ALGORITHMS, PlanResult, Problem, RRTOptions
 
+WARM_START_ITERATIONS = 20_000  # RRT-Connect's least iteration budget in a warm start (the scenarios')
 _PLANNERS = {"rrt": plan_rrt, "rrt-connect": plan_rrt_connect, "rrt-star": plan_rrt_star}
 
 
@@ -48,12 +60,43 @@ def plan(
             "shortcutting needs a fixed base: with a free-floating base the spacecraft's pose along a "
             "changed path changes too, so the planned base poses would no longer hold"
         )
-    result = planner(problem, options, rng, progress)
+    if options.algorithm == "rrt-star" and options.warm_start:
+        result = _warm_rrt_star(problem, options, rng, progress)
+    else:
+        result = planner(problem, options, rng, progress)
     if result.first_solution_iteration is None and result.status.success:  # the RRT stops at its first
         result = dataclasses.replace(result, first_solution_iteration=result.iterations)
     if options.shortcut and result.status.success and len(result.path) >= 2:
         result = shortcut_result(problem, options, result, rng)
     return result
+
+
+def _warm_rrt_star(
+    problem: Problem, options: RRTOptions, rng: np.random.Generator, progress: ProgressFn | None
+) -> PlanResult:
+    """RRT-Connect's path (shortened if `options.shortcut`), then RRT* from it (see the module)."""
+    started = time.perf_counter()
+    budget = max(options.max_iterations, WARM_START_ITERATIONS)
+    # Progress counts RRT*'s iterations (its budget); during the warm start it shows nodes and distance.
+    warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
+    first = plan_rrt_connect(problem, dataclasses.replace(options, max_iterations=budget), rng, warm_progress)
+    initial = None
+    if first.status.success and len(first.path) >= 2:
+        initial = first.tree_q[first.path]
+        if options.shortcut:
+            initial, _ = shortcut_path(
+                problem, initial, rng, options.shortcut_rounds, options.clearance_margin,
+                options.edge_max_steps,
+            )  # fmt: skip
+    result = plan_rrt_star(
+        problem, options, rng, progress, goals=first.goal_configurations, initial_path=initial,
+        started=started,
+    )  # fmt: skip
+    return dataclasses.replace(
+        result,
+        warm_start_iterations=first.iterations,
+        warm_start_length=None if initial is None else joint_path_length(initial),
+    )
 
 
 def shortcut_result(

@@ -7,9 +7,9 @@ Each iteration:
 1. draw q_rand uniform in the sampling box (`joint_space.sampling_box`: the joint limits, or
    ``q_start ± π`` for an unlimited joint);
 2. EXTEND tree A towards q_rand: nearest node q_near (L2), ``q_new = q_near + min(1, ε/|d|) d`` with
-   ``d = q_rand − q_near`` and ε = `RRTOptions.joint_step` [rad] (an L2 step); add q_new if the
-   straight edge q_near → q_new is certified free (`collision.edge_check`, margin and step budget of
-   `RRTOptions`; an undecided edge counts as colliding);
+   ``d = q_rand − q_near`` and ε = `joint_space.joint_step` [rad] (an L2 step, 1 rad by default); add
+   q_new if the straight edge q_near → q_new is certified free (`collision.edge_check`, margin and step
+   budget of `RRTOptions`; an undecided edge counts as colliding);
 3. if it was added, CONNECT tree B to q_new: repeated EXTENDs of B towards q_new until one lands on it
    exactly (the trees meet: a path) or an edge fails (trapped);
 4. swap A and B.
@@ -38,6 +38,7 @@ from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.planning.goals import goal_configurations
 from spacearm_cli.core.planning.joint_space import (
     edge_free,
+    joint_step,
     nearest_q,
     require_fixed_base,
     sampling_box,
@@ -186,9 +187,7 @@ def plan_rrt_connect(
     goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
     box_lo, box_hi = sampling_box(problem)
     W = motion_bound_matrix(dh, ee)
-    step = float(options.joint_step)
-    if not step > 0.0:
-        raise ValueError(f"joint_step must be > 0 rad, got {step}")
+    step = joint_step(options, "rrt-connect")
     max_connect = math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step) + 1
     capacity = max(MIN_CAPACITY, max_connect + 2)  # an iteration adds at most max_connect + 1 per tree
     start_q = np.zeros((capacity, n))

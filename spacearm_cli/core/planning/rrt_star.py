@@ -12,8 +12,9 @@ Each iteration:
    lie on a shorter path, ``|q − q_start| + |q − g| < c`` for some goal g, a union of prolate
    hyperspheroids (Gammell et al.'s direct sampling: an ellipsoid chosen in proportion to its volume,
    a uniform point in it, kept with probability 1 / the number of ellipsoids holding it);
-2. steer from the nearest node by at most η = `RRTOptions.joint_step` [rad] (L2) to q_new; keep it
-   only if that edge is certified free (`collision.edge_check`, the margin and budget of `RRTOptions`);
+2. steer from the nearest node by at most η = `joint_space.joint_step` [rad] (L2, 0.5 rad by default)
+   to q_new; keep it only if that edge is certified free (`collision.edge_check`, the margin and budget
+   of `RRTOptions`);
 3. near set: the nodes within ``r_n = min(γ (log n / n)^{1/d}, RADIUS_CAP · η)`` of q_new (n nodes,
    d joints), with ``γ = 2 (1 + 1/d)^{1/d} (μ / ζ_d)^{1/d}`` — Karaman & Frazzoli's bound for RRT*'s
    radius, μ the box's volume (an upper bound of the free space's), ζ_d the unit d-ball's volume. On
@@ -65,6 +66,7 @@ from spacearm_cli.core.planning.goals import goal_configurations
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
     edge_free,
+    joint_step,
     nearest_q,
     require_fixed_base,
     sampling_box,
@@ -417,6 +419,38 @@ def _star_chunk(
                     counters[FIRST_SOLUTION] = counters[ITERATIONS]
 
 
+def _seed_tree(
+    q_start: FloatArray,
+    goals: FloatArray,
+    path: FloatArray,
+    tree_q: FloatArray,
+    parent: np.ndarray,
+    cost: FloatArray,
+    first_child: np.ndarray,
+    goal_node: np.ndarray,
+    best_cost: FloatArray,
+    counters: np.ndarray,
+) -> None:
+    """Put `path` (P, N), start to a goal row, in the empty tree as a chain; it becomes the best path."""
+    if not np.array_equal(path[0], q_start):
+        raise ValueError("the initial path must start at the start configuration")
+    hits = np.flatnonzero(np.all(goals == path[-1], axis=1))
+    if hits.size == 0:
+        raise ValueError("the initial path must end at one of the goal configurations")
+    p = path.shape[0]
+    tree_q[:p] = path
+    parent[1:p] = np.arange(p - 1)
+    first_child[: p - 1] = np.arange(1, p)
+    cost[0] = 0.0
+    for i in range(1, p):  # the compiled loop's own distance, summed in path order
+        cost[i] = cost[i - 1] + distance_q(path[i - 1], path[i])
+    goal_node[hits[0]] = p - 1
+    best_cost[0] = cost[p - 1]
+    counters[N_NODES] = p
+    counters[BEST_NODE] = p - 1
+    counters[FIRST_SOLUTION] = 0
+
+
 def _doubled(a: np.ndarray, fill: float) -> np.ndarray:
     """`a` with twice the rows, the new ones set to `fill`."""
     out = np.full((2 * a.shape[0], *a.shape[1:]), fill, dtype=a.dtype)
@@ -430,34 +464,40 @@ def plan_rrt_star(
     rng: np.random.Generator,
     progress: ProgressFn | None = None,
     goals: FloatArray | None = None,
+    initial_path: FloatArray | None = None,
+    started: float | None = None,
 ) -> PlanResult:
     """Run joint-space RRT* for `options.max_iterations` (or until `options.time_limit`), return the
     cheapest path found.
 
     `goals` (K, N) [rad] overrides the goal configurations (default: `goal_configurations`, drawn from
-    `rng` first). `progress(iterations, tree nodes, best distance [m])` is called between chunks; the
-    distance is the nearest end-effector's to the target. Fixed base only (ValueError otherwise).
+    `rng` first). `initial_path` (P, N) [rad], a path already certified with the same margin from the
+    start to one of the goal rows (exactly), seeds the tree as a chain, so that the search is informed
+    from its first iteration and its result is never longer (`planning.plan`'s warm start). `started`
+    (a `time.perf_counter()` reading) is when the time budget began, if before this call: `planning_s`
+    and the time limit count from it. `progress(iterations, tree nodes, best distance [m])` is called
+    between chunks; the distance is the nearest end-effector's to the target. Fixed base only
+    (ValueError otherwise, also for an initial path that does not run from the start to a goal).
     """
     require_fixed_base(problem, "rrt-star")
     chain = problem.chain
     n = chain.n_joints
     dh, ee = chain.dh, chain.ee
-    t0 = time.perf_counter()
+    t0 = time.perf_counter() if started is None else started
     if goals is None:
         goals = goal_configurations(
             problem, rng, options.goal_configurations, margin=options.clearance_margin
         )
     goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
-    step = float(options.joint_step)
-    if not step > 0.0:
-        raise ValueError(f"joint_step must be > 0 rad, got {step}")
+    step = joint_step(options, "rrt-star")
     box_lo, box_hi = sampling_box(problem)
     gamma = rrt_star_gamma(box_lo, box_hi)
     c_min, centres, C = informed_frames(problem.q_start, goals)
     W = motion_bound_matrix(dh, ee)
     # Rows for max_iterations + K + 1 nodes at most, allocated as needed (doubling between chunks), so
     # that a large budget under a time limit costs nothing up front.
-    capacity = min(options.max_iterations, MIN_CAPACITY) + goals.shape[0] + 2
+    seed = np.empty((0, n)) if initial_path is None else np.ascontiguousarray(initial_path, dtype=np.float64)
+    capacity = min(options.max_iterations, MIN_CAPACITY) + goals.shape[0] + 2 + seed.shape[0]
     tree_q = np.zeros((capacity, n))
     parent = np.full(capacity, -1, dtype=np.int64)
     cost = np.zeros(capacity)
@@ -475,6 +515,10 @@ def plan_rrt_star(
 
     start_error = float(np.linalg.norm(joint_positions(dh, ee, problem.q_start)[-1] - problem.target))
     at_start = start_error <= problem.tolerance
+    if seed.shape[0] >= 2 and not at_start:
+        _seed_tree(
+            problem.q_start, goals, seed, tree_q, parent, cost, first_child, goal_node, best_cost, counters
+        )
     status = Status.ITERATION_LIMIT
     time_fired = False
     if goals.shape[0] == 0 and not at_start:
