@@ -2,7 +2,7 @@
 
 Each script runs in its own process (`python benchmarks/<script>.py --json <tmp>/<name>.json`, its
 output passed through), one after the other. `results.json` holds the machine line, the time stamp, the
-load average before and after, each script's exit code, wall time and JSON (lists of more than 50
+load average before and after, each script's exit code, wall time and JSON (lists of more than 30
 per-run records left out, to keep the file readable; each script's own `--json` keeps them), and the
 targets: name, target, measured, baseline and ratio where there is one, met (true / false, or
 "skipped" when the baseline's package is not installed). A target that is missed is reported, not
@@ -31,13 +31,26 @@ from benchlib import machine_line
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+# Issue 7's comparison runs on the paper's scenarios and the shipped suite (fixed base: the joint-space
+# planners' domain); `--quick` keeps bench_planners' default, Case 2.
+PLANNER_SCENES = [
+    str(ROOT / "scenarios" / f"{name}.yaml")
+    for name in (
+        "xie2020_case1",
+        "xie2020_case2",
+        "cluttered",
+        "narrow_passage",
+        "behind_obstacle",
+        "ten_joint",
+    )
+]
 # name -> (full-run arguments, --quick arguments)
 SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     "bench_kernels": ([], []),
     "bench_nearest": ([], ["--repeat", "2"]),
     "bench_plan": ([], ["--seeds", "5"]),
     "bench_floating": ([], ["--seeds", "5"]),
-    "bench_planners": ([], ["--seeds", "5"]),
+    "bench_planners": (["--scenarios", *PLANNER_SCENES], ["--seeds", "5"]),
     "bench_ik_baselines": ([], ["--targets", "200"]),
     "bench_ompl": ([], ["--seeds", "20", "--ompl-runs", "10"]),
     "bench_scaling": ([], ["--seeds", "1", "--repeat", "2"]),
@@ -47,11 +60,11 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
 
 
 def _slim(x: Any) -> Any:
-    """`x` with lists of more than 50 dicts dropped (per-run records), recursively."""
+    """`x` with lists of more than 30 dicts dropped (per-run records), recursively."""
     if isinstance(x, dict):
         out = {}
         for k, v in x.items():
-            if isinstance(v, list) and len(v) > 50 and all(isinstance(e, dict) for e in v):
+            if isinstance(v, list) and len(v) > 30 and all(isinstance(e, dict) for e in v):
                 out[k] = f"<{len(v)} records left out; run the script with --json for them>"
             else:
                 out[k] = _slim(v)
@@ -179,6 +192,8 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
                     ompl_paths_tunnelling=_get(o, "paths_tunnelling"),
                 )
             )
+    for scene, doc in (_get(res, "bench_planners", "scenarios") or {}).items():
+        rows.extend(_planner_targets(scene, doc["summaries"]))
     near = _get(res, "bench_scaling", "nearest")
     if near:
         big = near[-1]
@@ -225,6 +240,64 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
                 e2e["cache_survives"],
             )
         )
+    return rows
+
+
+def _planner_targets(scene: str, summaries: dict[str, Any]) -> list[dict[str, Any]]:
+    """Issue 7's criteria on one scene: RRT-Connect vs the paper's RRT, RRT* vs RRT-Connect (at the
+    iteration budget and at the paper RRT's median time), shortcutting never longer."""
+    rrt, connect = summaries["rrt"], summaries["rrt-connect"]
+    rows = [
+        target(
+            f"{scene}: RRT-Connect succeeds at least as often as the paper's RRT",
+            f">= {rrt['successes']}/{rrt['runs']}",
+            connect["successes"],
+            "runs",
+            connect["successes"] >= rrt["successes"],
+        ),
+        target(
+            f"{scene}: RRT-Connect's median planning time below the paper RRT's (successful runs)",
+            "< paper RRT's",
+            connect["time_ms"],
+            "ms",
+            None
+            if connect["time_ms"] is None or rrt["time_ms"] is None
+            else connect["time_ms"] < rrt["time_ms"],
+            baseline=rrt["time_ms"],
+            baseline_name="paper RRT median ms, same seeds, same run",
+            ratio=None
+            if not connect["time_ms"] or rrt["time_ms"] is None
+            else rrt["time_ms"] / connect["time_ms"],
+        ),
+    ]
+    for label, star in summaries.items():
+        if not label.startswith("rrt-star"):
+            continue
+        # Over the seeds both solved; at the iteration budget RRT* must also solve all RRT-Connect's (at a
+        # time budget RRT-Connect's own first path may not fit, the RRT* row then has fewer successes).
+        compared = star["compared_with_connect"]
+        met = star["no_longer_than_connect"] == star["no_longer_than_connect_after"] == compared
+        if label == "rrt-star":
+            met = met and star["successes"] >= connect["successes"]
+        rows.append(
+            target(
+                f"{scene}: {label} path no longer than RRT-Connect's, same seeds (before/after shortcut)",
+                f"{compared}/{compared} seeds both",
+                [star["no_longer_than_connect"], star["no_longer_than_connect_after"]],
+                "seeds",
+                met,
+                successes=star["successes"],
+            )
+        )
+    rows.append(
+        target(
+            f"{scene}: shortcutting never lengthened a path",
+            "every run",
+            all(s["never_longer"] for s in summaries.values()),
+            "",
+            all(s["never_longer"] for s in summaries.values()),
+        )
+    )
     return rows
 
 
