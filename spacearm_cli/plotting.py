@@ -254,8 +254,9 @@ def trajectory_figure(
 
 
 def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> None:
-    """Distributions over seeds (successful runs) of tree size, iterations, time and path length (and the
-    spacecraft's attitude change when a setting has a free-floating base), one box per setting."""
+    """Distributions over seeds (successful runs) of tree size, iterations, time and path length (the
+    joint-space length too when planners are compared, and the spacecraft's attitude change when a
+    setting has a free-floating base), one box per setting."""
     plt = _pyplot()
     panels = [
         ("tree_nodes", "tree nodes", 1.0),
@@ -263,11 +264,13 @@ def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> Non
         ("planning_s", "planning time [ms]", 1e3),
         ("ee_path_length_m", "end-effector path [m]", 1.0),
     ]
+    if len({r["algorithm"] for r in records}) > 1:  # RRT*'s cost, where the planners differ
+        panels.append(("joint_path_length_rad", "joint-space path [rad]", 1.0))
     if any(r["attitude_change_deg"] is not None for r in records):
         panels.append(("attitude_change_deg", "spacecraft attitude change [deg]", 1.0))
     keys = list(dict.fromkeys(str(r["setting"]) for r in records))
     width = max(4.0, 1.1 * len(keys))  # per panel, so that the setting labels do not overlap
-    cols = min(len(panels), 3 if len(keys) > 3 else len(panels))
+    cols = min(len(panels), 3 if len(keys) > 3 or len(panels) > 4 else len(panels))
     rows = -(-len(panels) // cols)
     fig, grid = plt.subplots(rows, cols, figsize=(width * cols, 4.8 * rows), squeeze=False)
     for ax in grid.flat[len(panels) :]:
