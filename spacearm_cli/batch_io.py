@@ -262,6 +262,8 @@ def _common_properties(entry: Entry, time_limit: float | None) -> dict[str, floa
         )  # OMPL's RRT calls the step u its range; fmt: skip
     else:
         common.update(goal_configurations=o.goal_configurations, range=joint_step(o, o.algorithm))
+        if o.algorithm == "rrt-star":  # started from RRT-Connect's path (its own step)
+            common.update(warm_start=o.warm_start)
     return common
 
 

@@ -189,7 +189,9 @@ class PlanResult:
         time_limit_fired: the wall-clock limit stopped the run (also when an anytime planner had a path).
         shortcut: lengths before and after shortcutting, when it ran (see `planning.shortcut`).
         warm_start_iterations, warm_start_length: a warm-started RRT*'s RRT-Connect iterations and the
-            joint-space length [rad] of the path it started from (None: no warm start, or no path).
+            joint-space length [rad] of the path it started from (both None without a warm start, i.e.
+            cold, at the goal already, or without goal configurations; the length None when RRT-Connect
+            found no path and RRT* ran cold).
 
     Bidirectional planners (RRT-Connect) return both trees in one set of arrays: the start tree's nodes
     first (root 0), then the goal tree's, whose roots (parent -1) are the goal configurations. Their path

@@ -4,17 +4,20 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
+from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.plan import WARM_START_ITERATIONS, plan
 from spacearm_cli.core.planning.rrt_star import rrt_star_gamma
 from spacearm_cli.core.types import Problem, Status
+from spacearm_cli.scenario import load_scenario
 from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,
@@ -23,6 +26,8 @@ from tests.core.joint_planning import (
     path_q,
     random_scenes,
 )
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -34,16 +39,7 @@ def test_paper_path_invariants(seed: int) -> None:
     assert result.first_solution_iteration is not None and result.first_solution_iteration <= 600
     assert result.goal_configurations is not None
     assert any(np.array_equal(Q[-1], g) for g in result.goal_configurations)
-    # A tree: one root, and following parents from any node ends there (no cycle after rewiring).
-    parent = result.tree_parent
-    assert np.sum(parent < 0) == 1 and parent[0] == -1
-    for node in range(len(parent)):
-        hops = 0
-        while node > 0:
-            node = int(parent[node])
-            hops += 1
-            assert hops <= len(parent)
-        assert node == 0
+    _assert_tree(result.tree_parent)
 
 
 def test_same_seed_same_bytes() -> None:
@@ -98,25 +94,45 @@ def test_cold_start_is_shorter_than_rrt_connect_on_the_paper_scenario() -> None:
 
 
 def _warm_vs_connect(problem: Problem, seed: int, shortcut: bool, iterations: int) -> tuple[float, float]:
-    """(RRT*'s length, RRT-Connect's) for one seed and the same options; checks the warm start's records."""
+    """(RRT*'s length, RRT-Connect's) for one seed and the same options; checks the warm start's records
+    and the seeded tree."""
     options = options_for(problem, "rrt-star", max_iterations=iterations, shortcut=shortcut)
     star = plan(problem, options, np.random.default_rng(seed))
-    connect = plan(
-        problem,
-        dataclasses.replace(options, algorithm="rrt-connect", max_iterations=WARM_START_ITERATIONS),
-        np.random.default_rng(seed),
-    )
+    plain = dataclasses.replace(options, algorithm="rrt-connect", max_iterations=WARM_START_ITERATIONS)
+    connect = plan(problem, plain, np.random.default_rng(seed))
     assert star.status.success == connect.status.success
     if not connect.status.success:
         return np.inf, np.inf
     c_len = joint_path_length(path_q(connect))
-    assert star.warm_start_iterations == connect.iterations
-    if len(connect.path) >= 2:
-        # RRT* started from exactly the path (shortened the same way) a plain RRT-Connect run returns.
-        assert star.warm_start_length == pytest.approx(c_len, rel=1e-12)
-        assert star.first_solution_iteration == 0
-    assert_valid_path(problem, star)
+    if len(connect.path) < 2:  # the start is within the tolerance: nothing to warm-start from
+        assert star.warm_start_iterations is None and len(star.path) == 1
+        return 0.0, 0.0
+    assert star.warm_start_iterations == connect.iterations and star.first_solution_iteration == 0
+    # RRT* started from exactly the path (shortened the same way) a plain RRT-Connect run returns: its
+    # first rows, which rewiring re-parents but never moves.
+    assert star.warm_start_length == pytest.approx(c_len, rel=1e-12)
+    seeded = path_q(connect)  # with shortcut=True, the plain run's shortened path
+    np.testing.assert_array_equal(star.tree_q[: len(seeded)], seeded)
+    # The seeded goal is registered as such: no goal configuration is added to the tree a second time
+    # (with shortcutting, the shortened path appended to the tree as a chain is left out).
+    assert star.goal_configurations is not None
+    own = star.tree_q[: len(star.tree_q) - (len(star.path) - 1 if shortcut else 0)]
+    for g in star.goal_configurations:
+        assert np.sum(np.all(own == g, axis=1)) <= 1
+    _assert_tree(star.tree_parent)
+    assert_valid_path(problem, star)  # the independent verifier, on the continuous motion
     return joint_path_length(path_q(star)), c_len
+
+
+def _assert_tree(parent: np.ndarray) -> None:
+    """One root (node 0), and following parents from any node ends there (no cycle after rewiring)."""
+    assert np.sum(parent < 0) == 1 and parent[0] == -1
+    for node in range(len(parent)):
+        x, hops = node, 0
+        while x > 0:
+            x = int(parent[x])
+            hops += 1
+            assert hops <= len(parent)
 
 
 @pytest.mark.parametrize("shortcut", [False, True])
@@ -126,6 +142,39 @@ def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
     assert all(s <= c * (1 + 1e-12) for s, c in pairs)
     # And it improves on the raw path; a shortened Case 2 path is often near the best already (1 of 6).
     assert sum(s < c - 1e-6 for s, c in pairs) >= (1 if shortcut else 5)
+
+
+@pytest.mark.parametrize("shortcut", [False, True])
+def test_warm_start_in_the_narrow_passage(shortcut: bool) -> None:
+    # A scene where RRT-Connect's first path is long (median ~10 rad) and the straight start-goal edge
+    # collides: a seeding that mis-costed, mis-registered or skipped the certified path would show here.
+    loaded = load_scenario(ROOT / "scenarios" / "narrow_passage.yaml")
+    problem = loaded.to_problem()
+    pairs = [_warm_vs_connect(problem, seed, shortcut, 200) for seed in range(3)]
+    assert all(s <= c * (1 + 1e-12) for s, c in pairs)
+    if not shortcut:
+        assert all(s < c - 1e-3 for s, c in pairs)  # measured: 14.2 -> 11.0, 7.0 -> 5.1, 7.9 -> 6.6 rad
+
+
+def test_warm_start_within_a_spent_time_limit_runs_no_rrt_star_iteration() -> None:
+    problem = paper_problem()
+    options = options_for(problem, "rrt-star", max_iterations=1000, time_limit=1e-9, shortcut=True)
+    star = plan(problem, options, np.random.default_rng(0))
+    connect = plan(problem, options_for(problem, "rrt-connect"), np.random.default_rng(0))
+    # RRT-Connect's first chunk finds Case 2's path; then the budget is gone: no shortening of it, and
+    # RRT* returns it as it is (plan's own final shortcut still runs on the result).
+    assert star.status is Status.EXACT_SOLUTION and star.time_limit_fired and star.iterations == 0
+    assert star.warm_start_length == joint_path_length(path_q(connect))
+    assert_valid_path(problem, star)
+
+
+def test_no_warm_start_to_report_when_the_start_is_at_the_target() -> None:
+    base = paper_problem()
+    chain = base.chain
+    at_start = dataclasses.replace(base, target=joint_positions(chain.dh, chain.ee, base.q_start)[-1])
+    result = plan(at_start, options_for(at_start, "rrt-star", max_iterations=50), np.random.default_rng(0))
+    assert result.status is Status.EXACT_SOLUTION and len(result.path) == 1
+    assert result.warm_start_iterations is None and result.warm_start_length is None
 
 
 @settings(max_examples=15, deadline=None)
@@ -143,6 +192,9 @@ def test_initial_path_must_run_from_start_to_a_goal() -> None:
     with pytest.raises(ValueError, match="goal configurations"):
         rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
                                initial_path=np.stack([problem.q_start, problem.q_start + 0.1]))  # fmt: skip
+    with pytest.raises(ValueError, match="P >= 2"):
+        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
+                               initial_path=goals[:1])  # fmt: skip
     with pytest.raises(ValueError, match="start configuration"):
         rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
                                initial_path=np.stack([problem.q_start + 0.1, goals[0]]))  # fmt: skip

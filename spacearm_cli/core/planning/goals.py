@@ -40,7 +40,7 @@ from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_
 from spacearm_cli.core.types import FloatArray, Problem
 
 AIM = 1e-5  # [m] the IK solvers' tolerance
-IK_ITERATIONS = 100  # FABRIK iterations per seed, then as many DLS iterations if it missed
+IK_ITERATIONS = 100  # FABRIK iterations per seed (to the handoff), then at most as many DLS iterations
 MIN_SEPARATION = 0.1  # [rad] L2 distance between two kept goal configurations
 TWO_PI = 2.0 * np.pi
 HANDOFF = 1e-2  # [m] FABRIK stops this near the target and DLS finishes (see the module docstring)

@@ -11,9 +11,15 @@ generator and options (so it finds exactly the path a plain ``"rrt-connect"`` ru
 shortened the same way when ``options.shortcut``), and RRT* starts from that path, informed from its
 first iteration (Gammell et al. 2014 take their initial solution from any planner). RRT*'s best cost
 never rises, so its path is never longer than RRT-Connect's for the same seed and budget, and it is
-found whenever RRT-Connect finds one. The time limit covers both planners; the iteration budget is
-RRT*'s own, and RRT-Connect gets at least `WARM_START_ITERATIONS` (RRT*'s default budget is 1000, in
-which RRT-Connect missed the narrow passage on 1 seed of 50). Without a first path RRT* runs cold.
+found whenever RRT-Connect finds one. The iteration budget is RRT*'s own, and RRT-Connect gets at
+least `WARM_START_ITERATIONS` (RRT*'s default budget is 1000, in which RRT-Connect missed the narrow
+passage on 1 seed of 50), so a problem without a solution costs up to that many RRT-Connect iterations
+first (on a trapped start, 0.4 s instead of 2 ms). The time limit covers both planners: RRT-Connect
+stops at it, the shortening of its path is skipped and RRT* runs no iteration once it has passed. So
+under a time limit the guarantee holds when RRT-Connect (and its shortening) finish within it, which
+depends on the machine; at fixed iteration budgets it is exact (up to rounding: the lengths are sums
+of the same edge lengths in another order, equal to ~1e-15 relative). Without a first path RRT* runs
+cold.
 
 With ``options.shortcut``, a found path is then shortened (`planning.shortcut`, the same generator
 continuing, `options.shortcut_rounds` random shortcuts and the final pass); the shortened path is
@@ -36,7 +42,7 @@ from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt
 from spacearm_cli.core.planning.rrt_connect import plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star import plan_rrt_star
 from spacearm_cli.core.planning.shortcut import shortcut_path
-from spacearm_cli.core.types import ALGORITHMS, PlanResult, Problem, RRTOptions
+from spacearm_cli.core.types import ALGORITHMS, PlanResult, Problem, RRTOptions, Status
 
 WARM_START_ITERATIONS = 20_000  # RRT-Connect's least iteration budget in a warm start (the scenarios')
 _PLANNERS = {"rrt": plan_rrt, "rrt-connect": plan_rrt_connect, "rrt-star": plan_rrt_star}
@@ -80,10 +86,16 @@ def _warm_rrt_star(
     # Progress counts RRT*'s iterations (its budget); during the warm start it shows nodes and distance.
     warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
     first = plan_rrt_connect(problem, dataclasses.replace(options, max_iterations=budget), rng, warm_progress)
+    if first.status is Status.INVALID_GOAL or (first.status.success and len(first.path) < 2):
+        # Nothing to warm-start from (no goal configurations, or the start is within the tolerance):
+        # RRT* finds the same and reports it.
+        goals = first.goal_configurations
+        return plan_rrt_star(problem, options, rng, progress, goals=goals, started=started)
     initial = None
-    if first.status.success and len(first.path) >= 2:
+    if first.status.success:
         initial = first.tree_q[first.path]
-        if options.shortcut:
+        in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
+        if options.shortcut and in_time:
             initial, _ = shortcut_path(
                 problem, initial, rng, options.shortcut_rounds, options.clearance_margin,
                 options.edge_max_steps,

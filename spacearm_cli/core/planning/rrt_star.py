@@ -34,12 +34,12 @@ Each iteration:
    comes after a median 16 iterations instead of about 140.)
 
 The best path is the cheapest goal node's; rewiring only lowers costs and goal nodes are never removed,
-so the best cost never increases from one iteration to the next: for one seed, a run with more
-iterations returns a path no longer than a run with fewer. The run is anytime: it goes on until
-`max_iterations` (deterministic) or the wall-clock limit (checked between compiled chunks of `CHUNK`
-iterations) and returns the best path then. Status: EXACT_SOLUTION when it has a path (the result
-records whether the time limit stopped it), else ITERATION_LIMIT / TIME_LIMIT; INVALID_GOAL without
-goal configurations.
+so the best cost never increases from one iteration to the next: for one seed (and the same initial
+path, if any), a run with more iterations returns a path no longer than a run with fewer. The run is
+anytime: it goes on until `max_iterations` (deterministic) or the wall-clock limit (checked before each
+compiled chunk of `CHUNK` iterations) and returns the best path then. Status: EXACT_SOLUTION when it
+has a path (the result records whether the time limit stopped it), else ITERATION_LIMIT / TIME_LIMIT;
+INVALID_GOAL without goal configurations.
 
 Edges are checked by `joint_space.edge_free`: probes at s = 1/2, 1/4, 3/4 may reject an edge at
 once, acceptance is `collision.edge_check`'s certificate (3-9x fewer configurations evaluated, 500-2000
@@ -497,6 +497,8 @@ def plan_rrt_star(
     # Rows for max_iterations + K + 1 nodes at most, allocated as needed (doubling between chunks), so
     # that a large budget under a time limit costs nothing up front.
     seed = np.empty((0, n)) if initial_path is None else np.ascontiguousarray(initial_path, dtype=np.float64)
+    if initial_path is not None and (seed.ndim != 2 or seed.shape[0] < 2 or seed.shape[1] != n):
+        raise ValueError(f"the initial path must be (P >= 2, {n}) configurations, got shape {seed.shape}")
     capacity = min(options.max_iterations, MIN_CAPACITY) + goals.shape[0] + 2 + seed.shape[0]
     tree_q = np.zeros((capacity, n))
     parent = np.full(capacity, -1, dtype=np.int64)
@@ -515,7 +517,7 @@ def plan_rrt_star(
 
     start_error = float(np.linalg.norm(joint_positions(dh, ee, problem.q_start)[-1] - problem.target))
     at_start = start_error <= problem.tolerance
-    if seed.shape[0] >= 2 and not at_start:
+    if seed.shape[0] and not at_start:  # (a start within the tolerance is the path: the seed is not used)
         _seed_tree(
             problem.q_start, goals, seed, tree_q, parent, cost, first_child, goal_node, best_cost, counters
         )
@@ -526,6 +528,10 @@ def plan_rrt_star(
     while (
         status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations
     ):
+        # Checked before each chunk: a warm start (`started`) may have spent the budget already.
+        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
+            time_fired = True
+            break
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
         if counters[N_NODES] + 1 + goals.shape[0] > tree_q.shape[0]:
             tree_q = _doubled(tree_q, 0.0)
@@ -542,9 +548,6 @@ def plan_rrt_star(
             m = int(counters[N_NODES])
             d = joint_positions_batch(dh, ee, tree_q[:m])[:, -1] - problem.target
             progress(int(counters[ITERATIONS]), m, float(np.min(np.linalg.norm(d, axis=1))))
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
-            time_fired = bool(counters[ITERATIONS] < options.max_iterations)
-            break
     planning_s = time.perf_counter() - t0
 
     m = int(counters[N_NODES])
