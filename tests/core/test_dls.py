@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_nearest_into, dls_solve_into
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, position_jacobian_into
 from tests.reference import PAPER_DH, PAPER_EE, PAPER_Q_START, PAPER_TARGET, configurations, paper_chain
 
 FREE = (np.full(7, -np.inf), np.full(7, np.inf))
@@ -58,3 +58,40 @@ def test_target_at_the_end_effector_needs_no_iteration() -> None:
     target = joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)[-1]
     q, it, err, _ = _solve(PAPER_Q_START, target)
     assert it == 0 and err == 0.0 and np.array_equal(q, PAPER_Q_START)
+
+
+def _nearest(q0: np.ndarray, q_ref: np.ndarray, target: np.ndarray, dh=PAPER_DH, ee=PAPER_EE, iters=300):
+    q = np.array(q0, dtype=np.float64)
+    it, err = dls_nearest_into(dh, ee, FREE[0][: len(q)], FREE[1][: len(q)], q, q_ref, target, iters, 1e-5,
+                               1e-3, 0.3, 0.2, 1e-6)  # fmt: skip
+    return q, it, err
+
+
+def _null_space_gradient(dh: np.ndarray, ee: np.ndarray, q: np.ndarray, q_ref: np.ndarray) -> float:
+    """|(I − J⁺J)(q − q_ref)|: zero at a configuration locally nearest q_ref on the solution manifold."""
+    z, p, J = np.empty((len(q), 3)), np.empty((len(q) + 1, 3)), np.empty((3, len(q)))
+    position_jacobian_into(dh, ee, q, z, p, J)
+    g = q - q_ref
+    return float(np.linalg.norm(g - np.linalg.pinv(J) @ (J @ g)))
+
+
+def test_nearest_solution_on_the_paper_target() -> None:
+    # From the plain DLS solution, the secondary task walks along the solutions towards the start: it
+    # still reaches the target, ends closer to the start, and there the start's pull lies in J's row
+    # space (nothing left to gain along the manifold).
+    plain, _, _, _ = _solve(PAPER_Q_START, PAPER_TARGET, tol=1e-5)
+    q, it, err = _nearest(plain, PAPER_Q_START, PAPER_TARGET)
+    assert err <= 1e-5 and it < 300
+    assert np.linalg.norm(q - PAPER_Q_START) < np.linalg.norm(plain - PAPER_Q_START) - 0.1
+    assert _null_space_gradient(PAPER_DH, PAPER_EE, q, PAPER_Q_START) < 1e-4
+
+
+@settings(max_examples=40, deadline=None)
+@given(configurations(7), configurations(7))
+def test_nearest_solution_never_moves_away(q_goal: np.ndarray, q_ref: np.ndarray) -> None:
+    # A configuration reaching its own FK target, pulled towards a random q_ref: it keeps the target
+    # (within 1e-4 m) and never ends farther from q_ref than it started.
+    target = joint_positions(PAPER_DH, PAPER_EE, q_goal)[-1]
+    q, _, err = _nearest(q_goal, q_ref, target)
+    assert err <= 1e-4
+    assert np.linalg.norm(q - q_ref) <= np.linalg.norm(q_goal - q_ref) + 1e-9

@@ -49,6 +49,18 @@ def test_paper_goals_are_accurate_free_distinct_and_sorted() -> None:
     check_goals(limited, goal_configurations(limited, np.random.default_rng(1), count=6))
 
 
+def test_the_start_seeded_goal_is_moved_nearest_the_start() -> None:
+    # Case 2 (measured): the plain start-seeded IK solution lies 2.53 rad from the start, the one the
+    # secondary task reaches 1.90 rad; the others come from the same random seeds either way.
+    problem = paper_problem()
+    near = goal_configurations(problem, np.random.default_rng(0))
+    plain = goal_configurations(problem, np.random.default_rng(0), nearest=False)
+    check_goals(problem, near, accept=1e-5)
+    d_near, d_plain = (np.linalg.norm(g - problem.q_start, axis=1) for g in (near, plain))
+    assert d_near[0] < d_plain[0] - 0.5
+    np.testing.assert_array_equal(near[1:], plain[1:])
+
+
 def test_same_seed_same_goals() -> None:
     problem = paper_problem()
     a = goal_configurations(problem, np.random.default_rng(5))

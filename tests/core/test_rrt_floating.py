@@ -256,15 +256,21 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     rns = data.draw(st.booleans()) and n >= 6
     problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass)
     lo, hi = default_sampling_box(problem)
-    # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge keep the integration
-    # within the verifier's tolerance (8, the scenario default for the paper's 1000 kg, do not).
-    options = RRTOptions(step=0.1, goal_bias=0.05, max_iterations=3000, sampling_lo=lo, sampling_hi=hi,
-                         connect_radius=0.3, reaction_null_space=rns, base_steps=32)  # fmt: skip
-    result = plan_rrt(problem, options, np.random.default_rng(0))
-    if result.status is Status.EXACT_SOLUTION:
+    # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge nearly always keep the
+    # integration within the verifier's tolerance (8, the scenario default for the paper's 1000 kg, do
+    # not). Where they do not, the verifier must say so, and only that, and 4x the steps must verify.
+    for steps in (32, 128):
+        options = RRTOptions(step=0.1, goal_bias=0.05, max_iterations=3000, sampling_lo=lo, sampling_hi=hi,
+                             connect_radius=0.3, reaction_null_space=rns, base_steps=steps)  # fmt: skip
+        result = plan_rrt(problem, options, np.random.default_rng(0))
+        if result.status is not Status.EXACT_SOLUTION:
+            return
         Q, B, P = path_arrays(problem, result)
-        verification = verify_path(problem, Q, P, B, base_steps=32)
-        assert verification.passed, verification.failures
+        verification = verify_path(problem, Q, P, B, base_steps=steps)
+        if verification.passed:
+            return
+        assert steps == 32, verification.failures
+        assert all("raise base.rk4_steps" in f for f in verification.failures), verification.failures
 
 
 def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:

@@ -140,8 +140,10 @@ def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
     problem = paper_problem()
     pairs = [_warm_vs_connect(problem, seed, shortcut, 300) for seed in range(6)]
     assert all(s <= c * (1 + 1e-12) for s, c in pairs)
-    # And it improves on the raw path; a shortened Case 2 path is often near the best already (1 of 6).
-    assert sum(s < c - 1e-6 for s, c in pairs) >= (1 if shortcut else 5)
+    # And it improves on the raw path; shortened, RRT-Connect's Case 2 path is the straight edge to the
+    # goal nearest the start already, which nothing shortens.
+    if not shortcut:
+        assert sum(s < c - 1e-6 for s, c in pairs) >= 5
 
 
 @pytest.mark.parametrize("shortcut", [False, True])

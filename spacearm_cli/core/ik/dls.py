@@ -88,3 +88,76 @@ def dls_solve_into(
         errors_out[it] = err
         it += 1
     return it, err
+
+
+@njit(cache=True)
+def dls_nearest_into(
+    dh: FloatArray,
+    ee: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    q: FloatArray,
+    q_ref: FloatArray,
+    target: FloatArray,
+    max_iters: int,
+    aim: float,
+    damping: float,
+    gain: float,
+    max_step: float,
+    step_tol: float,
+) -> tuple[int, float]:
+    """Move `q` (N,) [rad], in place, along the IK solutions of `target` towards `q_ref`: DLS with a
+    secondary task (Nakamura's redundancy resolution), ``Δq = Jᵀ y + v`` with ``v = gain (q_ref − q)``
+    and ``y = (J Jᵀ + λ² I)⁻¹ (e − J v)``, so the end-effector follows the error e [m] while the rest of
+    v acts in the null space of J; each step scaled to at most `max_step` [rad] (L2), then clamped to
+    the limits. Stops after `max_iters`, or when the step is below `step_tol` [rad] with the error within
+    `aim` [m]. It converges to a configuration locally nearest `q_ref` among those reaching the target.
+    If the error is then above `aim` (the walk passed near a singularity, where the small damping lets
+    the secondary task pull the end-effector off), plain `dls_solve_into` restores it, up to
+    `max_iters` more iterations. Returns (iterations used in all, final error [m])."""
+    n = dh.shape[0]
+    z = np.empty((n, 3))
+    p = np.empty((n + 1, 3))
+    J = np.empty((3, n))
+    A = np.empty((3, 3))
+    r = np.empty(3)
+    y = np.empty(3)
+    v = np.empty(n)
+    dq = np.empty(n)
+    lam2 = damping * damping
+    position_jacobian_into(dh, ee, q, z, p, J)
+    err = distance3(target, p[n])
+    it = 0
+    while it < max_iters:
+        for k in range(n):
+            v[k] = gain * (q_ref[k] - q[k])
+        for row in range(3):
+            acc = target[row] - p[n, row]
+            for k in range(n):
+                acc -= J[row, k] * v[k]
+            r[row] = acc
+            for c in range(3):
+                a = 0.0
+                for k in range(n):
+                    a += J[row, k] * J[c, k]
+                A[row, c] = a + (lam2 if row == c else 0.0)
+        _solve_sym3(A, r, y)
+        norm = 0.0
+        for k in range(n):
+            dq[k] = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2] + v[k]
+            norm += dq[k] * dq[k]
+        norm = np.sqrt(norm)
+        scale = 1.0 if norm <= max_step else max_step / norm
+        for k in range(n):
+            q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
+        position_jacobian_into(dh, ee, q, z, p, J)
+        err = distance3(target, p[n])
+        it += 1
+        if norm < step_tol and err <= aim:
+            break
+    if err > aim:  # near a singularity the walk can lose the target: plain DLS brings it back
+        errors = np.empty(max(max_iters, 1))
+        used, err = dls_solve_into(dh, ee, lo, hi, q, target, max_iters, aim, DEFAULT_DAMPING,
+                                   DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
+        it += used
+    return it, err

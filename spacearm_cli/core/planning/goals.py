@@ -12,6 +12,15 @@ median time for 4 goals there from 1.03 to 0.41 ms (30 seeds; 1 cm keeps the num
 needs more of them, as DLS then lands in other solutions). Where FABRIK does not get within the handoff
 in its budget (targets at the edge of the workspace), DLS continues from where it stopped.
 
+The start-seeded solution is then moved along the solutions of the target to one locally nearest the
+start (`ik.dls.dls_nearest_into`: DLS with the pull towards the start in the null space of the
+Jacobian), kept if it passes the checks below, else the plain solution is tried. A joint-space path
+cannot be shorter than the distance to its goal, and IK solutions land where their seeds lead: on the
+ten-joint scene the nearest goal fell from 4.66 to 1.63 rad from the start (median of 20 seeds), on
+Case 2 from 2.53 to 1.90 rad, and RRT*'s paths with them (ten joints 4.91 -> 1.63 rad after
+shortcutting, below the paper RRT's 3.8). The other seeds keep the goals diverse, which RRT-Connect's
+goal forest needs in clutter.
+
 A solution is kept when, after moving each joint by the multiple of 2π that brings it nearest the start
 within the sampling box (the same pose; shorter joint-space paths):
 
@@ -33,7 +42,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.collision import clearance
-from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_nearest_into, dls_solve_into
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_box
@@ -44,6 +53,66 @@ IK_ITERATIONS = 100  # FABRIK iterations per seed (to the handoff), then at most
 MIN_SEPARATION = 0.1  # [rad] L2 distance between two kept goal configurations
 TWO_PI = 2.0 * np.pi
 HANDOFF = 1e-2  # [m] FABRIK stops this near the target and DLS finishes (see the module docstring)
+# The start-seeded goal moved to the solution locally nearest the start (`ik.dls.dls_nearest_into`).
+NEAREST_ITERATIONS = 300
+NEAREST_DAMPING = 1e-3  # λ [m]: small, so that the secondary task stays (nearly) in J's null space
+NEAREST_GAIN = 0.3  # fraction of (q_start − q) asked for per iteration
+NEAREST_MAX_STEP = 0.2  # [rad] per iteration (L2)
+NEAREST_STEP_TOL = 1e-6  # [rad] converged
+
+
+@njit(cache=True)
+def _shift_into_box(
+    q: FloatArray, q_start: FloatArray, lo: FloatArray, hi: FloatArray, box_lo: FloatArray, box_hi: FloatArray
+) -> bool:
+    """The same pose: each joint of `q` shifted, in place, by the multiple of 2π that brings it nearest
+    the start inside the box and the limits; False if some joint has no such angle."""
+    for j in range(q.shape[0]):
+        m0 = np.floor((q[j] - q_start[j]) / TWO_PI + 0.5)
+        best = np.inf
+        pick = np.nan
+        for m in (m0 - 1.0, m0, m0 + 1.0):
+            c = q[j] - TWO_PI * m
+            if box_lo[j] <= c <= box_hi[j] and lo[j] <= c <= hi[j] and abs(c - q_start[j]) < best:
+                best = abs(c - q_start[j])
+                pick = c
+        if np.isnan(pick):
+            return False
+        q[j] = pick
+    return True
+
+
+@njit(cache=True)
+def _keeps(
+    dh: FloatArray,
+    ee: FloatArray,
+    radii: FloatArray,
+    obstacles: FloatArray,
+    target: FloatArray,
+    accept: float,
+    margin: float,
+    min_separation: float,
+    q: FloatArray,
+    kept: FloatArray,
+    k: int,
+    pts: FloatArray,
+) -> bool:
+    """`q` reaches the target within `accept`, clears the obstacles by more than `margin` and is more
+    than `min_separation` [rad] from each of ``kept[:k]``."""
+    n = dh.shape[0]
+    joint_positions_into(dh, ee, q, pts)
+    if distance3(pts[n], target) > accept:
+        return False
+    c, _, _ = clearance(pts, radii, obstacles)
+    if not c > margin:
+        return False
+    for i in range(k):
+        acc = 0.0
+        for j in range(n):
+            acc += (kept[i, j] - q[j]) ** 2
+        if not np.sqrt(acc) > min_separation:
+            return False
+    return True
 
 
 @njit(cache=True)
@@ -66,12 +135,14 @@ def _goals_kernel(
     min_separation: float,
     iterations: int,
     handoff: float,
+    nearest: bool,
     rng: np.random.Generator,
     out: FloatArray,
 ) -> int:
     """Fill ``out[:k]`` (count, N) with goal configurations (see the module docstring); returns k."""
     n = dh.shape[0]
     q = np.empty(n)
+    q_plain = np.empty(n)
     errors = np.empty(max(iterations, 1))
     pts = np.empty((n + 1, 3))
     k = 0
@@ -88,42 +159,26 @@ def _goals_kernel(
         if err > aim:
             _, err = dls_solve_into(dh, ee, lo, hi, q, target, iterations, aim, DEFAULT_DAMPING,
                                     DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
-        # The same pose, each joint shifted by the multiple of 2π nearest the start inside the box.
-        inside = True
-        for j in range(n):
-            m0 = np.floor((q[j] - q_start[j]) / TWO_PI + 0.5)
-            best = np.inf
-            pick = np.nan
-            for m in (m0 - 1.0, m0, m0 + 1.0):
-                c = q[j] - TWO_PI * m
-                if box_lo[j] <= c <= box_hi[j] and lo[j] <= c <= hi[j] and abs(c - q_start[j]) < best:
-                    best = abs(c - q_start[j])
-                    pick = c
-            if np.isnan(pick):
-                inside = False
-                break
-            q[j] = pick
-        if not inside:
+        if not _shift_into_box(q, q_start, lo, hi, box_lo, box_hi):
             continue
-        joint_positions_into(dh, ee, q, pts)
-        if distance3(pts[n], target) > accept:
-            continue
-        c, _, _ = clearance(pts, radii, obstacles)
-        if not c > margin:
-            continue
-        distinct = True
-        for i in range(k):
-            acc = 0.0
+        if attempt == 0 and nearest:
+            # The start-seeded solution, moved along the solutions to the one locally nearest the start;
+            # kept if it passes, else the plain solution is tried.
+            q_plain[:] = q
+            dls_nearest_into(dh, ee, lo, hi, q, q_start, target, NEAREST_ITERATIONS, aim, NEAREST_DAMPING,
+                             NEAREST_GAIN, NEAREST_MAX_STEP, NEAREST_STEP_TOL)  # fmt: skip
+            inside = True
             for j in range(n):
-                acc += (out[i, j] - q[j]) ** 2
-            if not np.sqrt(acc) > min_separation:
-                distinct = False
-                break
-        if not distinct:
-            continue
-        for j in range(n):
-            out[k, j] = q[j]
-        k += 1
+                inside = inside and box_lo[j] <= q[j] <= box_hi[j]
+            if inside and _keeps(dh, ee, radii, obstacles, target, accept, margin, min_separation, q, out, k,
+                                 pts):  # fmt: skip
+                out[k, :] = q
+                k += 1
+                continue
+            q[:] = q_plain
+        if _keeps(dh, ee, radii, obstacles, target, accept, margin, min_separation, q, out, k, pts):
+            out[k, :] = q
+            k += 1
     return k
 
 
@@ -137,6 +192,7 @@ def goal_configurations(
     accept: float | None = None,
     min_separation: float = MIN_SEPARATION,
     iterations: int = IK_ITERATIONS,
+    nearest: bool = True,
 ) -> FloatArray:
     """Up to `count` distinct collision-free joint-space goals (K, N) [rad], K <= count, nearest the
     start first; K = 0 when none of `attempts` seeds (default ``16 · count``) gave one.
@@ -147,6 +203,7 @@ def goal_configurations(
         margin: a goal's clearance must exceed this [m] (the planners pass `RRTOptions.clearance_margin`).
         aim: IK tolerance [m]; accept: largest end-effector error kept [m] (default: the tolerance).
         min_separation: [rad] L2 distance between kept goals; iterations: IK budget per solver and seed.
+        nearest: move the start-seeded solution to the one locally nearest the start (see the module).
     """
     require_fixed_base(problem, "goal_configurations")
     chain = problem.chain
@@ -162,7 +219,7 @@ def goal_configurations(
         chain.dh, chain.ee, lo, hi,
         box_lo, box_hi, chain.link_radii, problem.obstacles, problem.q_start, problem.target, count, attempts,
         aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, HANDOFF,
-        rng, out,
+        nearest, rng, out,
     )  # fmt: skip
     goals = out[:k]
     order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")
