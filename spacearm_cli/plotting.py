@@ -13,7 +13,7 @@ from spacearm_cli.core.floating_base import (
     placed_joint_positions,
     roll_pitch_yaw,
 )
-from spacearm_cli.core.kinematics import joint_positions
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
 from spacearm_cli.report import replaced_atomically
@@ -111,6 +111,22 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     save_figure(fig, path)
 
 
+def ee_along_path(problem: Problem, Q: FloatArray, B: FloatArray, per_edge: int = 16) -> FloatArray:
+    """The end-effector's curve (M, 3) [m] in Σ_I along the path's straight joint-space edges, `per_edge`
+    samples each, the base placed by its pose integrated along the edge when free-floating. Drawn
+    instead of the chords between nodes, which a path with few, long edges (the joint-space planners')
+    would show cutting through obstacles the motion goes round."""
+    chain = problem.chain
+    if len(Q) < 2:
+        return placed_joint_positions(chain.dh, chain.ee, Q, B)[:, -1]
+    s = np.arange(per_edge) / per_edge
+    Qs = np.concatenate([Q[k] + s[:, None] * (Q[k + 1] - Q[k]) for k in range(len(Q) - 1)] + [Q[-1:]])
+    if problem.mass is None:
+        return joint_positions_batch(chain.dh, chain.ee, np.ascontiguousarray(Qs))[:, -1]
+    _, quats, pos = path_base_motion(chain.dh, chain.ee, problem.mass, Q, B, per_edge)
+    return placed_joint_positions(chain.dh, chain.ee, Qs, np.concatenate([quats, pos], axis=1))[:, -1]
+
+
 def plan_figures(
     problem: Problem, result: PlanResult, out_dir: Path, label: str, base_steps: int = 8
 ) -> list[Path]:
@@ -137,8 +153,9 @@ def plan_figures(
     tree = result.tree_ee
     ax.scatter(tree[1:, 0], tree[1:, 1], tree[1:, 2], marker="*", s=6, color="tab:gray", alpha=0.5,
                label=f"tree nodes ({len(tree)})")  # fmt: skip
+    curve = ee_along_path(problem, Q, B) if len(P) else np.empty((0, 3))
     if len(P):
-        ax.plot(P[:, -1, 0], P[:, -1, 1], P[:, -1, 2], "-", color="tab:blue", lw=2.5,
+        ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="tab:blue", lw=2.5,
                 label=f"end-effector path ({len(P)} nodes)")  # fmt: skip
     ax.plot(*[[v] for v in start], "o", color="tab:orange", ms=8, label="start $p_{Es}$")
     ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
@@ -158,7 +175,7 @@ def plan_figures(
     colours = plt.get_cmap("viridis")(np.linspace(0, 1, len(P)))
     for k in range(len(P)):
         draw_arm(ax, P[k], color=colours[k], alpha=0.8)
-    ax.plot(P[:, -1, 0], P[:, -1, 1], P[:, -1, 2], "-", color="red", lw=1)
+    ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="red", lw=1)
     ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
     set_equal_axes(ax, _scene_extent(problem, P.reshape(-1, 3)))
     ax.set_title(f"{label}: the arm at each of the {len(P)} path nodes (start dark, end yellow)")

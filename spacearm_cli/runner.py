@@ -113,10 +113,10 @@ def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
     table.add_row("iterations", f"{st['iterations']}")
     warm = st.get("warm_start")
     if warm is not None:
-        length = warm["initial_joint_path_length_rad"]
+        length, its = warm["initial_joint_path_length_rad"], warm["rrt_connect_iterations"]
         table.add_row(
             "warm start",
-            f"RRT-Connect, {warm['rrt_connect_iterations']} iterations: "
+            f"RRT-Connect, {its} iteration{'' if its == 1 else 's'}: "
             + ("no path (cold start)" if length is None else f"a {length:.3f} rad path"),
         )
     table.add_row("tree nodes", f"{st['tree_nodes']}")

@@ -339,3 +339,24 @@ def test_plan_rrt_star_reports_its_warm_start(tmp_path: Path) -> None:
     assert warm["rrt_connect_iterations"] >= 1 and doc["stats"]["first_solution_iteration"] == 0
     # RRT* started from RRT-Connect's path and never lengthens it.
     assert doc["stats"]["joint_path_length_rad"] <= warm["initial_joint_path_length_rad"] * (1 + 1e-12)
+
+
+def test_figures_draw_the_end_effector_along_the_edges_not_the_chords() -> None:
+    from spacearm_cli.core.floating_base import IDENTITY_POSE, placed_joint_positions
+    from spacearm_cli.core.planning.plan import plan
+    from spacearm_cli.plotting import ee_along_path
+    from tests.core.joint_planning import floating_paper_problem, options_for, paper_problem
+
+    for problem in (paper_problem(), floating_paper_problem()):
+        result = plan(problem, options_for(problem, "rrt"), np.random.default_rng(0))
+        Q, B = result.tree_q[result.path], result.tree_base[result.path]
+        curve = ee_along_path(problem, Q, B, per_edge=8)
+        nodes = placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)[:, -1]
+        assert curve.shape == (8 * (len(Q) - 1) + 1, 3)
+        # Every 8th sample is a node (the base integrated along the edge lands on the stored pose).
+        np.testing.assert_allclose(curve[::8], nodes, atol=1e-8)
+    # Fixed base: the samples are FK of the straight joint-space edge's configurations.
+    problem = paper_problem()
+    Q = np.stack([problem.q_start, problem.q_start + 1.0])
+    mid = ee_along_path(problem, Q, np.tile(IDENTITY_POSE, (2, 1)), per_edge=2)[1]
+    np.testing.assert_allclose(mid, ref_points(PAPER_DH, PAPER_EE, problem.q_start + 0.5)[-1], atol=1e-12)
