@@ -46,7 +46,7 @@ from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dl
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_box
-from spacearm_cli.core.types import FloatArray, Problem
+from spacearm_cli.core.types import FloatArray, Problem, RRTOptions
 
 AIM = 1e-5  # [m] the IK solvers' tolerance
 IK_ITERATIONS = 100  # FABRIK iterations per seed (to the handoff), then at most as many DLS iterations
@@ -224,3 +224,14 @@ def goal_configurations(
     goals = out[:k]
     order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")
     return np.ascontiguousarray(goals[order])
+
+
+def planner_goals(
+    problem: Problem, options: RRTOptions, rng: np.random.Generator, goals: FloatArray | None
+) -> FloatArray:
+    """A joint-space planner's goals (K, N) [rad]: `goals` if given, else `goal_configurations` with
+    `options.goal_configurations` solutions and the planner's clearance margin, drawn from `rng`."""
+    if goals is None:
+        margin = options.clearance_margin
+        goals = goal_configurations(problem, rng, options.goal_configurations, margin=margin)
+    return np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, problem.chain.n_joints)

@@ -169,3 +169,10 @@ def ee_path_length(problem: Problem, Q: FloatArray) -> float:
         return 0.0
     P = joint_positions_batch(problem.chain.dh, problem.chain.ee, np.ascontiguousarray(Q))[:, -1]
     return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+
+
+def doubled_rows(a: np.ndarray, fill: float) -> np.ndarray:
+    """`a` with twice the rows, the new ones set to `fill` (tree arrays growing between chunks)."""
+    out = np.full((2 * a.shape[0], *a.shape[1:]), fill, dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out

@@ -35,8 +35,9 @@ from numba import njit
 from spacearm_cli.core.collision import motion_bound_matrix
 from spacearm_cli.core.floating_base import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
-from spacearm_cli.core.planning.goals import goal_configurations
+from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
+    doubled_rows,
     edge_free,
     joint_step,
     nearest_q,
@@ -180,11 +181,7 @@ def plan_rrt_connect(
     n = chain.n_joints
     dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter()
-    if goals is None:
-        goals = goal_configurations(
-            problem, rng, options.goal_configurations, margin=options.clearance_margin
-        )
-    goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
+    goals = planner_goals(problem, options, rng, goals)
     box_lo, box_hi = sampling_box(problem)
     W = motion_bound_matrix(dh, ee)
     step = joint_step(options, "rrt-connect")
@@ -216,8 +213,8 @@ def plan_rrt_connect(
         )  # fmt: skip
         if counters[FULL]:  # grow the arrays (doubling) and carry on where the chunk stopped
             counters[FULL] = 0
-            start_q, start_parent = _grown(start_q, start_parent)
-            goal_q, goal_parent = _grown(goal_q, goal_parent)
+            start_q, goal_q = doubled_rows(start_q, 0.0), doubled_rows(goal_q, 0.0)
+            start_parent, goal_parent = doubled_rows(start_parent, -1), doubled_rows(goal_parent, -1)
         if progress is not None:
             ns = int(counters[N_START])
             d = joint_positions_batch(dh, ee, start_q[:ns])[:, -1] - problem.target
@@ -267,13 +264,3 @@ def plan_rrt_connect(
         first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
         time_limit_fired=time_fired,
     )
-
-
-def _grown(q: FloatArray, parent: np.ndarray) -> tuple[FloatArray, np.ndarray]:
-    """The tree arrays with twice the rows (new rows zero / -1)."""
-    k = q.shape[0]
-    q2 = np.zeros((2 * k, q.shape[1]))
-    q2[:k] = q
-    p2 = np.full(2 * k, -1, dtype=np.int64)
-    p2[:k] = parent
-    return q2, p2

@@ -62,9 +62,10 @@ from numba import njit
 from spacearm_cli.core.collision import motion_bound_matrix
 from spacearm_cli.core.floating_base import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
-from spacearm_cli.core.planning.goals import goal_configurations
+from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
+    doubled_rows,
     edge_free,
     joint_step,
     nearest_q,
@@ -451,13 +452,6 @@ def _seed_tree(
     counters[FIRST_SOLUTION] = 0
 
 
-def _doubled(a: np.ndarray, fill: float) -> np.ndarray:
-    """`a` with twice the rows, the new ones set to `fill`."""
-    out = np.full((2 * a.shape[0], *a.shape[1:]), fill, dtype=a.dtype)
-    out[: a.shape[0]] = a
-    return out
-
-
 def plan_rrt_star(
     problem: Problem,
     options: RRTOptions,
@@ -484,11 +478,7 @@ def plan_rrt_star(
     n = chain.n_joints
     dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter() if started is None else started
-    if goals is None:
-        goals = goal_configurations(
-            problem, rng, options.goal_configurations, margin=options.clearance_margin
-        )
-    goals = np.ascontiguousarray(goals, dtype=np.float64).reshape(-1, n)
+    goals = planner_goals(problem, options, rng, goals)
     step = joint_step(options, "rrt-star")
     box_lo, box_hi = sampling_box(problem)
     gamma = rrt_star_gamma(box_lo, box_hi)
@@ -534,10 +524,12 @@ def plan_rrt_star(
             break
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
         if counters[N_NODES] + 1 + goals.shape[0] > tree_q.shape[0]:
-            tree_q = _doubled(tree_q, 0.0)
-            parent, first_child, next_sibling = (_doubled(a, -1) for a in (parent, first_child, next_sibling))
-            cost, near_sum = _doubled(cost, 0.0), _doubled(near_sum, 0.0)
-            near_idx, stack = _doubled(near_idx, 0), _doubled(stack, 0)
+            tree_q = doubled_rows(tree_q, 0.0)
+            parent, first_child, next_sibling = (
+                doubled_rows(a, -1) for a in (parent, first_child, next_sibling)
+            )
+            cost, near_sum = doubled_rows(cost, 0.0), doubled_rows(near_sum, 0.0)
+            near_idx, stack = doubled_rows(near_idx, 0), doubled_rows(stack, 0)
         _star_chunk(
             dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,
             step, gamma, RADIUS_CAP * step, GOAL_BIAS, box_lo, box_hi, goals, goal_node, INFORMED, c_min,
