@@ -24,7 +24,9 @@ from typing import Any
 import numpy as np
 from benchlib import machine_line, median_time
 
-from spacearm_cli.core import floating_base as F
+from spacearm_cli.core.floating.momentum import base_edge_into, mass_arrays
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change
+from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, rrt_options
@@ -74,7 +76,7 @@ def main() -> None:
     for name, results in runs.items():
         ok = [r for r in results if r.status.success]
         ms = statistics.median(r.planning_s for r in ok) * 1e3
-        att = [math.degrees(F.attitude_change(r.tree_base[r.path[-1], :4])) for r in ok]
+        att = [math.degrees(attitude_change(r.tree_base[r.path[-1], :4])) for r in ok]
         moved = [1e3 * float(np.linalg.norm(r.tree_base[r.path[-1], 4:])) for r in ok]
         gaps = [
             hausdorff(r.tree_ee[r.path], f.tree_ee[f.path])
@@ -106,18 +108,18 @@ def main() -> None:
 
     chain = floating.chain
     assert floating.mass is not None
-    mass = F.mass_arrays(floating.mass, chain.n_joints)
+    mass = mass_arrays(floating.mass, chain.n_joints)
     q0 = np.array(floating.q_start)
     q1 = q0 + 0.1
     quats, pos, pose1 = np.empty((9, 4)), np.empty((9, 3)), np.empty(7)
-    pose0 = F.IDENTITY_POSE.copy()
+    pose0 = IDENTITY_POSE.copy()
     dh, ee = chain.dh, chain.ee
     t_edge = median_time(
-        lambda: F.base_edge_into(dh, ee, mass, q0, q1, pose0, 8, quats, pos, pose1), number=200
+        lambda: base_edge_into(dh, ee, mass, q0, q1, pose0, 8, quats, pos, pose1), number=200
     )
     dp = np.array([0.05, 0.0, 0.0])
     q_out = np.empty(chain.n_joints)
-    t_rns = median_time(lambda: F.reaction_null_space_step_into(dh, ee, mass, q0, dp, 3, q_out), number=200)
+    t_rns = median_time(lambda: reaction_null_space_step_into(dh, ee, mass, q0, dp, 3, q_out), number=200)
     print(f"one base integration along an edge (8 RK4 steps, 17 momentum evaluations): {t_edge * 1e6:.1f} µs")
     print(f"one reaction-null-space step (3 midpoint rounds): {t_rns * 1e6:.1f} µs")
     if args.json is not None:

@@ -38,7 +38,8 @@ from spacearm_cli.core.ik.solve import solve_ik
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.types import Problem
-from spacearm_cli.core.verify import certify_edge_np, clearance_np, points_np, verify_path
+from spacearm_cli.core.verify.geometry import certify_edge_np, clearance_np, points_np
+from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, rrt_options
 

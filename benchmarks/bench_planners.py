@@ -44,7 +44,7 @@ from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_length
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
-from spacearm_cli.core.verify import verify_path
+from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, rrt_options
 

@@ -37,7 +37,7 @@ from benchlib import machine_line
 
 from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
-from spacearm_cli.core.verify import points_np, segment_distance_np
+from spacearm_cli.core.verify.geometry import points_np, segment_distance_np
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
 

@@ -7,12 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacearm_cli.core.floating_base import (
-    attitude_change,
-    path_base_motion,
-    placed_joint_positions,
-    roll_pitch_yaw,
-)
+from spacearm_cli.core.floating.momentum import path_base_motion
+from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions, roll_pitch_yaw
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem

@@ -17,7 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from spacearm_cli.core.collision import configuration_clearance
-from spacearm_cli.core.floating_base import (
+from spacearm_cli.core.floating.pose import (
     DRIFT_FLOOR,
     DRIFT_SAFETY,
     attitude_change,
@@ -28,7 +28,7 @@ from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.planning.joint_space import joint_step
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
-from spacearm_cli.core.verify import Verification
+from spacearm_cli.core.verify.path import Verification
 from spacearm_cli.errors import OutputError
 from spacearm_cli.scenario import LoadedScenario
 

@@ -11,11 +11,12 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from spacearm_cli.core.floating_base import attitude_change, placed_joint_positions
+from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.trajectory import Trajectory, trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions
-from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
+from spacearm_cli.core.verify.path import Verification, verify_path
+from spacearm_cli.core.verify.trajectory import check_trajectory_np
 from spacearm_cli.report import (
     err_console,
     finite_or_none,

@@ -19,7 +19,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from spacearm_cli.core.collision import configuration_clearance
-from spacearm_cli.core.floating_base import MassProperties, slender_link_mass_properties
+from spacearm_cli.core.floating.mass import MassProperties, slender_link_mass_properties
 from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.planning.rrt import default_sampling_box
 from spacearm_cli.core.types import Chain, Problem, RRTOptions

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.verify import clearance_np, frames_np, points_np, segment_distance_np
+from spacearm_cli.core.verify.geometry import clearance_np, frames_np, points_np, segment_distance_np
 
 DEG = np.pi / 180
 

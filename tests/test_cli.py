@@ -249,7 +249,7 @@ FREE_FLOATING = ROOT / "scenarios" / "xie2020_free_floating.yaml"
 
 
 def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path) -> None:
-    from spacearm_cli.core.verify import place_np
+    from spacearm_cli.core.verify.geometry import place_np
 
     out = tmp_path / "ff"
     result = runner.invoke(app, ["plan", str(FREE_FLOATING), "--seed", "2", "--out", str(out)])
@@ -342,7 +342,7 @@ def test_plan_rrt_star_reports_its_warm_start(tmp_path: Path) -> None:
 
 
 def test_figures_draw_the_end_effector_along_the_edges_not_the_chords() -> None:
-    from spacearm_cli.core.floating_base import IDENTITY_POSE, placed_joint_positions
+    from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
     from spacearm_cli.core.planning.plan import plan
     from spacearm_cli.plotting import ee_along_path
     from tests.core.joint_planning import floating_paper_problem, options_for, paper_problem

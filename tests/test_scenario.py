@@ -294,7 +294,7 @@ FREE_FLOATING = ROOT / "scenarios" / "xie2020_free_floating.yaml"
 
 
 def test_free_floating_scenario_holds_the_documented_mass_properties() -> None:
-    from spacearm_cli.core.floating_base import plausible_paper_mass_properties
+    from spacearm_cli.core.floating.mass import plausible_paper_mass_properties
 
     mass = load_scenario(FREE_FLOATING).to_problem().mass
     expected = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)

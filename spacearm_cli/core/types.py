@@ -8,26 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-if TYPE_CHECKING:
-    from spacearm_cli.core.floating_base import MassProperties
-
-FloatArray = NDArray[np.float64]
+from spacearm_cli.core.arrays import FloatArray, frozen
+from spacearm_cli.core.floating.mass import MassProperties
 
 ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")  # planners `planning.plan.plan` dispatches to
-
-
-def _frozen(a: object, shape: tuple[int | None, ...], name: str) -> FloatArray:
-    """Return a C-contiguous float64 copy of `a`, checked against `shape` (None = any) and read-only."""
-    arr = np.array(a, dtype=np.float64, order="C", copy=True)
-    if arr.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, arr.shape, strict=True)):
-        raise ValueError(f"{name}: expected shape {shape}, got {arr.shape}")
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -50,10 +38,10 @@ class Chain:
 
     def __post_init__(self) -> None:
         n = np.asarray(self.dh).shape[0] if np.asarray(self.dh).ndim == 2 else -1
-        object.__setattr__(self, "dh", _frozen(self.dh, (None, 4), "dh"))
-        object.__setattr__(self, "ee", _frozen(self.ee, (4,), "ee"))
-        object.__setattr__(self, "link_radii", _frozen(self.link_radii, (n,), "link_radii"))
-        object.__setattr__(self, "limits", _frozen(self.limits, (n, 2), "limits"))
+        object.__setattr__(self, "dh", frozen(self.dh, (None, 4), "dh"))
+        object.__setattr__(self, "ee", frozen(self.ee, (4,), "ee"))
+        object.__setattr__(self, "link_radii", frozen(self.link_radii, (n,), "link_radii"))
+        object.__setattr__(self, "limits", frozen(self.limits, (n, 2), "limits"))
 
     @property
     def n_joints(self) -> int:
@@ -93,10 +81,10 @@ class Problem:
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
-        object.__setattr__(self, "q_start", _frozen(self.q_start, (n,), "q_start"))
-        object.__setattr__(self, "target", _frozen(self.target, (3,), "target"))
+        object.__setattr__(self, "q_start", frozen(self.q_start, (n,), "q_start"))
+        object.__setattr__(self, "target", frozen(self.target, (3,), "target"))
         obstacles = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
-        object.__setattr__(self, "obstacles", _frozen(obstacles, (None, 4), "obstacles"))
+        object.__setattr__(self, "obstacles", frozen(obstacles, (None, 4), "obstacles"))
 
 
 class Status(Enum):

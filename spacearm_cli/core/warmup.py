@@ -9,12 +9,9 @@ from collections.abc import Collection
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
-from spacearm_cli.core.floating_base import (
-    IDENTITY_POSE,
-    integrate_edge,
-    placed_joint_positions,
-    slender_link_mass_properties,
-)
+from spacearm_cli.core.floating.mass import slender_link_mass_properties
+from spacearm_cli.core.floating.momentum import integrate_edge
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt import plan_rrt

@@ -8,11 +8,12 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from spacearm_cli.core import floating_base as F
+from spacearm_cli.core.floating.mass import plausible_paper_mass_properties
+from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.rrt import default_sampling_box
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
-from spacearm_cli.core.verify import verify_path
+from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (
     PAPER_DH,
     PAPER_EE,
@@ -26,7 +27,7 @@ from tests.reference import (
 
 
 def floating_paper_problem() -> Problem:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     return dataclasses.replace(paper_problem(), mass=mass)
 
 
@@ -55,7 +56,7 @@ def assert_valid_path(problem: Problem, result: PlanResult) -> np.ndarray:
     np.testing.assert_allclose(
         joint_positions_batch(chain.dh, chain.ee, result.tree_q)[:, -1], result.tree_ee, atol=1e-12
     )
-    np.testing.assert_array_equal(result.tree_base, np.tile(F.IDENTITY_POSE, (result.tree_q.shape[0], 1)))
+    np.testing.assert_array_equal(result.tree_base, np.tile(IDENTITY_POSE, (result.tree_q.shape[0], 1)))
     # Consecutive path nodes are joined by a tree edge (either direction), or, where RRT-Connect's trees
     # meet, by the goal-tree edge of the meeting node's twin (the same configuration).
     parent = result.tree_parent

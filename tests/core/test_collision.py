@@ -11,7 +11,7 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core import collision as C
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.types import Chain
-from spacearm_cli.core.verify import certify_edge_np
+from spacearm_cli.core.verify.geometry import certify_edge_np
 from tests.reference import (
     PAPER_OBSTACLES,
     PAPER_Q_START,

@@ -11,9 +11,21 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from spacearm_cli.core import floating_base as F
+from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
+from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, integrate_edge
 from spacearm_cli.core.kinematics import position_jacobian
 from spacearm_cli.core.types import Chain
+from spacearm_cli.core.verify.geometry import frames_np_single
+from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_to_matrix
+from tests.floating_reference import (
+    BasePose,
+    base_twist,
+    generalized_jacobian,
+    momentum_base_axes,
+    momentum_matrices,
+    quat_multiply,
+    system_com,
+)
 from tests.reference import PAPER_DH, PAPER_EE, PAPER_Q_START, chains, configurations, ref_frames
 
 SETTINGS = settings(max_examples=25, deadline=None)
@@ -50,7 +62,7 @@ def exp_so3(phi: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(theta) / theta * S + (1 - np.cos(theta)) / theta**2 * S @ S
 
 
-def bodies(chain: Chain, mass: F.MassProperties, q: np.ndarray, R_b: np.ndarray, r_b: np.ndarray):
+def bodies(chain: Chain, mass: MassProperties, q: np.ndarray, R_b: np.ndarray, r_b: np.ndarray):
     """Centres of mass (N+1, 3), orientations (N+1, 3, 3), masses (N+1,), body-axes inertias (N+1, 3, 3);
     body 0 is the spacecraft. All in the inertial frame."""
     T = ref_frames(chain.dh, chain.ee, q)[:-1]
@@ -115,10 +127,10 @@ def spd(draw: st.DrawFn, scale: float) -> np.ndarray:
 
 
 @st.composite
-def mass_properties(draw: st.DrawFn, n: int) -> F.MassProperties:
+def mass_properties(draw: st.DrawFn, n: int) -> MassProperties:
     base_mass = draw(st.floats(1.0, 1000.0, **finite))
     link_masses = draw(hnp.arrays(np.float64, n, elements=st.floats(0.1, 10.0, **finite)))
-    return F.MassProperties(
+    return MassProperties(
         base_mass,
         draw(hnp.arrays(np.float64, 3, elements=st.floats(-0.5, 0.5, **finite))),
         spd(draw, base_mass * 0.2),
@@ -150,7 +162,7 @@ def paper_chain() -> Chain:
 
 
 def check_edge_conserves_momentum(chain, mass, q0, q1, quat0, r_b0, steps: int, rtol: float) -> dict:
-    quats, rbs = F.integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, steps)
+    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, steps)
     np.testing.assert_allclose(np.linalg.norm(quats, axis=1), 1.0, atol=1e-14)
     np.testing.assert_allclose(quats[0], quat0, atol=1e-15)
     np.testing.assert_allclose(rbs[0], r_b0, atol=0)
@@ -172,13 +184,13 @@ def check_edge_conserves_momentum(chain, mass, q0, q1, quat0, r_b0, steps: int, 
     assert drift <= rtol * arm_travel + 1e-14 * (1.0 + np.linalg.norm(c0)), (drift, arm_travel)
     worst["com"] = drift
     np.testing.assert_allclose(
-        F.system_com(chain.dh, chain.ee, mass, q1, quats[-1], rbs[-1]), com(samples[-1]), atol=1e-12
+        system_com(chain.dh, chain.ee, mass, q1, quats[-1], rbs[-1]), com(samples[-1]), atol=1e-12
     )
     return worst
 
 
 def test_paper_edge_conserves_momentum_and_com() -> None:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     worst = check_edge_conserves_momentum(paper_chain(), mass, q0, q0 + 0.3, IDENTITY, np.zeros(3), 400, 1e-9)
     assert worst["com"] < 1e-12
@@ -207,14 +219,14 @@ def test_momentum_matrices_match_finite_differences(edge, data: st.DataObject) -
         bodies(chain, mass, q0 + t * qdot, exp_so3(w * t) @ R0, r_b0 + v * t) for t in h * np.arange(-2, 3)
     ]
     P, L, p_scale, l_scale, p_floor, l_floor = fd_momentum(samples, h, r_b0)  # L about the base origin
-    H_b, H_bm = F.momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
+    H_b, H_bm = momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
     x = np.concatenate([v, w])
     got = H_b @ x + H_bm @ qdot
     np.testing.assert_allclose(got[:3], P, atol=1e-8 * p_scale + p_floor)
     np.testing.assert_allclose(got[3:], L, atol=1e-8 * l_scale + l_floor)
     # Eq. 7 cancels the momentum exactly.
     np.testing.assert_allclose(
-        H_b @ F.base_twist(H_b, H_bm, qdot) + H_bm @ qdot, 0.0, atol=1e-9 * np.abs(got).max() + 1e-12
+        H_b @ base_twist(H_b, H_bm, qdot) + H_bm @ qdot, 0.0, atol=1e-9 * np.abs(got).max() + 1e-12
     )
 
 
@@ -223,13 +235,13 @@ def test_momentum_matrices_match_finite_differences(edge, data: st.DataObject) -
 def test_H_b_is_symmetric_positive_definite(edge) -> None:
     chain, mass, q0, _, quat0, r_b0 = edge
     R0 = ref_rotation(quat0)
-    H_b, H_bm = F.momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
+    H_b, H_bm = momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
     assert H_b.shape == (6, 6) and H_bm.shape == (6, chain.n_joints)
     np.testing.assert_array_equal(H_b, H_b.T)
     assert np.linalg.eigvalsh(H_b)[0] > 0.0
     np.testing.assert_allclose(H_b[:3, :3], mass.total_mass * np.eye(3), rtol=1e-12)
     # Frame covariance: rotating the base rotates the matrices block by block.
-    H_b1, H_bm1 = F.momentum_matrices(chain.dh, chain.ee, mass, q0, np.eye(3), np.zeros(3))
+    H_b1, H_bm1 = momentum_matrices(chain.dh, chain.ee, mass, q0, np.eye(3), np.zeros(3))
     B = np.kron(np.eye(2), R0)
     np.testing.assert_allclose(H_b, B @ H_b1 @ B.T, atol=1e-10 * np.abs(H_b).max())
     np.testing.assert_allclose(H_bm, B @ H_bm1, atol=1e-10 * np.abs(H_b).max())
@@ -238,8 +250,8 @@ def test_H_b_is_symmetric_positive_definite(edge) -> None:
 # --- the fixed-base limit ----------------------------------------------------------------------------
 
 
-def heavier(mass: F.MassProperties, factor: float) -> F.MassProperties:
-    return F.MassProperties(
+def heavier(mass: MassProperties, factor: float) -> MassProperties:
+    return MassProperties(
         mass.base_mass * factor,
         mass.base_com,
         mass.base_inertia * factor,
@@ -250,7 +262,7 @@ def heavier(mass: F.MassProperties, factor: float) -> F.MassProperties:
 
 
 def pose_change(chain, mass, q0, q1, quat0, r_b0) -> tuple[float, float]:
-    quats, rbs = F.integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 50)
+    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 50)
     dR = ref_rotation(quats[-1]) @ ref_rotation(quat0).T
     return float(np.linalg.norm(log_so3(dR))), float(np.linalg.norm(rbs[-1] - r_b0))
 
@@ -278,14 +290,14 @@ def test_heavy_base_tends_to_the_fixed_base(edge) -> None:
     assert a7 <= 0.11 * a6 + 1e-15 and d7 <= 0.11 * d6 + 1e-15
     J_fixed = ref_rotation(quat0) @ position_jacobian(chain.dh, chain.ee, q0)
     dev6, dev7 = (
-        np.abs(F.generalized_jacobian(chain.dh, chain.ee, heavier(mass, f), q0, quat0, r_b0) - J_fixed).max()
+        np.abs(generalized_jacobian(chain.dh, chain.ee, heavier(mass, f), q0, quat0, r_b0) - J_fixed).max()
         for f in (1e6, 1e7)
     )
     assert dev6 <= v_per_rate + w_per_rate * R and dev7 <= 0.11 * dev6 + 1e-15
 
 
 def test_paper_heavy_base_limit() -> None:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     a, d = pose_change(paper_chain(), mass, q0, q0 + 0.3, IDENTITY, np.zeros(3))
     a6, d6 = pose_change(paper_chain(), heavier(mass, 1e6), q0, q0 + 0.3, IDENTITY, np.zeros(3))
@@ -305,13 +317,13 @@ def test_generalized_jacobian_matches_short_integrated_edges(edge) -> None:
 
     def ee_after(sign: float) -> np.ndarray:
         qe = q0 + sign * eps * dq
-        quats, rbs = F.integrate_edge(chain.dh, chain.ee, mass, q0, qe, quat0, r_b0, 4)
+        quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, qe, quat0, r_b0, 4)
         return rbs[-1] + ref_rotation(quats[-1]) @ ref_frames(chain.dh, chain.ee, qe)[-1, :3, 3]
 
     plus = ee_after(1.0)
     fd = (plus - ee_after(-1.0)) / (2 * eps)
     floor = 1e-14 * (1.0 + np.linalg.norm(plus)) / eps  # round-off of the difference [m per unit s]
-    J = F.generalized_jacobian(chain.dh, chain.ee, mass, q0, quat0, r_b0)
+    J = generalized_jacobian(chain.dh, chain.ee, mass, q0, quat0, r_b0)
     assert J.shape == (3, chain.n_joints)
     scale = np.abs(position_jacobian(chain.dh, chain.ee, q0)).max() * np.abs(dq).sum()
     np.testing.assert_allclose(J @ dq, fd, atol=1e-6 * scale + floor)
@@ -321,12 +333,12 @@ def test_generalized_jacobian_matches_short_integrated_edges(edge) -> None:
 
 
 def test_rk4_converges_at_fourth_order() -> None:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0 = PAPER_Q_START
     q1 = q0 + 1.0  # a long edge, so that the error is well above round-off
 
     def end(steps: int) -> np.ndarray:
-        quats, rbs = F.integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), steps)
+        quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), steps)
         return np.concatenate([quats[-1], rbs[-1]])
 
     ref = end(256)
@@ -336,19 +348,19 @@ def test_rk4_converges_at_fourth_order() -> None:
 
 
 def test_zero_edge_keeps_the_pose() -> None:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     quat0 = np.array([0.5, 0.5, -0.5, 0.5])
-    quats, rbs = F.integrate_edge(PAPER_DH, PAPER_EE, mass, PAPER_Q_START, PAPER_Q_START, quat0, [1, 2, 3], 3)
+    quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, PAPER_Q_START, PAPER_Q_START, quat0, [1, 2, 3], 3)
     np.testing.assert_allclose(quats, np.tile(quat0, (4, 1)), atol=1e-15)
     np.testing.assert_allclose(rbs, np.tile([1.0, 2.0, 3.0], (4, 1)), atol=1e-15)
 
 
 def test_edge_is_reversible() -> None:
     # The base motion depends on the path only: going back along the same edge undoes it.
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0, q1 = PAPER_Q_START, PAPER_Q_START + 0.3
-    quats, rbs = F.integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), 100)
-    back_q, back_r = F.integrate_edge(PAPER_DH, PAPER_EE, mass, q1, q0, quats[-1], rbs[-1], 100)
+    quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), 100)
+    back_q, back_r = integrate_edge(PAPER_DH, PAPER_EE, mass, q1, q0, quats[-1], rbs[-1], 100)
     np.testing.assert_allclose(back_q[-1], IDENTITY, atol=1e-11)
     np.testing.assert_allclose(back_r[-1], 0.0, atol=1e-11)
 
@@ -359,11 +371,11 @@ def test_quaternion_helpers() -> None:
         a, b = rng.normal(size=4), rng.normal(size=4)
         a /= np.linalg.norm(a)
         b /= np.linalg.norm(b)
-        np.testing.assert_allclose(F.quat_to_matrix(a), ref_rotation(a), atol=1e-14)
+        np.testing.assert_allclose(quat_to_matrix(a), ref_rotation(a), atol=1e-14)
         np.testing.assert_allclose(
-            F.quat_to_matrix(F.quat_multiply(a, b)), F.quat_to_matrix(a) @ F.quat_to_matrix(b), atol=1e-14
+            quat_to_matrix(quat_multiply(a, b)), quat_to_matrix(a) @ quat_to_matrix(b), atol=1e-14
         )
-    pose = F.BasePose([2.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    pose = BasePose([2.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     np.testing.assert_array_equal(pose.quat, IDENTITY)
     np.testing.assert_array_equal(pose.rotation, np.eye(3))
     assert not pose.quat.flags.writeable
@@ -373,7 +385,7 @@ def test_quaternion_helpers() -> None:
 
 
 def test_plausible_paper_mass_properties() -> None:
-    mass = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+    mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     assert mass.n_links == 7
     np.testing.assert_allclose(mass.link_masses, [8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0], rtol=1e-12)
     assert mass.total_mass == pytest.approx(1056.0)
@@ -399,7 +411,7 @@ def _valid(**over):
         "link_inertias": np.tile(np.eye(3) * 0.1, (n, 1, 1)),
     }
     kw.update(over)
-    return F.MassProperties(**kw)
+    return MassProperties(**kw)
 
 
 def test_validation_errors_name_the_offender() -> None:
@@ -429,12 +441,12 @@ def test_validation_errors_name_the_offender() -> None:
     with pytest.raises(ValueError, match="non-finite"):
         _valid(link_coms=np.full((3, 3), np.nan))
     with pytest.raises(ValueError, match="3 links but the chain has 7 joints"):
-        F.momentum_matrices(PAPER_DH, PAPER_EE, _valid(), PAPER_Q_START, np.eye(3), np.zeros(3))
+        momentum_matrices(PAPER_DH, PAPER_EE, _valid(), PAPER_Q_START, np.eye(3), np.zeros(3))
     with pytest.raises(ValueError, match="steps"):
-        F.integrate_edge(
+        integrate_edge(
             PAPER_DH,
             PAPER_EE,
-            F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE),
+            plausible_paper_mass_properties(PAPER_DH, PAPER_EE),
             PAPER_Q_START,
             PAPER_Q_START,
             IDENTITY,
@@ -449,14 +461,15 @@ def test_compiled_kernels_match_the_numpy_path(edge) -> None:
     chain, mass, q0, q1, quat0, r_b0 = edge
     n = chain.n_joints
     H_b, H_bm = np.empty((6, 6)), np.empty((6, n))
-    F._momentum_base_axes_nb(
+    _momentum_base_axes_nb(
         chain.dh, chain.ee, mass.link_masses, mass.link_coms, mass.link_inertias, mass.base_mass,
         mass.base_com, mass.base_inertia, q0, H_b, H_bm,
     )  # fmt: skip
-    H_b_np, H_bm_np, _ = F._momentum_base_axes(chain.dh, chain.ee, mass, q0)
+    H_b_np, H_bm_np, _ = momentum_base_axes(chain.dh, chain.ee, mass, q0)
     np.testing.assert_allclose(H_b, H_b_np, atol=1e-12 * np.abs(H_b_np).max())
     np.testing.assert_allclose(H_bm, H_bm_np, atol=1e-12 * np.abs(H_b_np).max())
-    quats, rbs = F.integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7)
-    quats_np, rbs_np, _ = F.integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7)
+    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7)
+    fk = frames_np_single
+    quats_np, rbs_np, _ = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7, fk)
     np.testing.assert_allclose(quats, quats_np, atol=1e-12)
     np.testing.assert_allclose(rbs, rbs_np, atol=1e-12 * (1 + np.abs(r_b0).max()))

@@ -13,7 +13,7 @@ from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.goals import goal_configurations
 from spacearm_cli.core.planning.joint_space import sampling_box
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.verify import clearance_np, points_np
+from spacearm_cli.core.verify.geometry import clearance_np, points_np
 from tests.core.joint_planning import floating_paper_problem, paper_problem, random_scenes
 
 

@@ -11,7 +11,7 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
 from spacearm_cli.core.types import Problem, RRTOptions, Status
-from spacearm_cli.core.verify import verify_path
+from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (
     PAPER_Q_START,
     PAPER_TARGET,

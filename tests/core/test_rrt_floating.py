@@ -10,13 +10,25 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from spacearm_cli.core import floating_base as F
 from spacearm_cli.core.collision import EdgeStatus, check_edge
+from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
+from spacearm_cli.core.floating.momentum import base_edge_into, integrate_edge, mass_arrays
+from spacearm_cli.core.floating.pose import (
+    IDENTITY_POSE,
+    attitude_change,
+    obstacles_in_base_into,
+    place_points_into,
+    placed_joint_positions,
+)
+from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
 from spacearm_cli.core.types import Chain, Problem, RRTOptions, Status
-from spacearm_cli.core.verify import certify_floating_edge_np, verify_path
+from spacearm_cli.core.verify.geometry import certify_floating_edge_np
+from spacearm_cli.core.verify.momentum import quat_to_matrix
+from spacearm_cli.core.verify.path import verify_path
 from tests.core.test_floating_base import check_edge_conserves_momentum, mass_properties
+from tests.floating_reference import generalized_jacobian, system_com
 from tests.reference import (
     PAPER_DH,
     PAPER_EE,
@@ -28,10 +40,10 @@ from tests.reference import (
     paper_chain,
 )
 
-PAPER_MASS = F.plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
 
 
-def floating_problem(mass: F.MassProperties = PAPER_MASS, chain: Chain | None = None) -> Problem:
+def floating_problem(mass: MassProperties = PAPER_MASS, chain: Chain | None = None) -> Problem:
     return Problem(chain or paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", mass)
 
 
@@ -40,16 +52,16 @@ def options_for(problem: Problem, **kw) -> RRTOptions:
     return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, sampling_lo=lo, sampling_hi=hi, **kw)
 
 
-def scaled(mass: F.MassProperties, factor: float) -> F.MassProperties:
+def scaled(mass: MassProperties, factor: float) -> MassProperties:
     """The same arm on a spacecraft `factor` times heavier (mass and inertia)."""
-    return F.MassProperties(mass.base_mass * factor, mass.base_com, mass.base_inertia * factor,
+    return MassProperties(mass.base_mass * factor, mass.base_com, mass.base_inertia * factor,
                             mass.link_masses, mass.link_coms, mass.link_inertias)  # fmt: skip
 
 
 def path_arrays(problem: Problem, result):
     Q = result.tree_q[result.path]
     B = result.tree_base[result.path]
-    return Q, B, F.placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)
+    return Q, B, placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)
 
 
 @pytest.mark.parametrize("rns", [False, True])
@@ -59,14 +71,14 @@ def test_floating_path_invariants(seed: int, rns: bool) -> None:
     result = plan_rrt(problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed))
     assert result.status is Status.EXACT_SOLUTION
     Q, B, P = path_arrays(problem, result)
-    np.testing.assert_array_equal(B[0], F.IDENTITY_POSE)
+    np.testing.assert_array_equal(B[0], IDENTITY_POSE)
     np.testing.assert_allclose(np.linalg.norm(result.tree_base[:, :4], axis=1), 1.0, atol=1e-14)
     # Every node's end-effector is FK of its configuration placed by its stored base pose (in Σ_I) ...
-    P_all = F.placed_joint_positions(problem.chain.dh, problem.chain.ee, result.tree_q, result.tree_base)
+    P_all = placed_joint_positions(problem.chain.dh, problem.chain.ee, result.tree_q, result.tree_base)
     np.testing.assert_allclose(P_all[:, -1], result.tree_ee, atol=1e-12)
     # ... its base pose is its parent's integrated along the edge (the motion is path-dependent) ...
     for k in range(1, len(Q)):
-        quats, pos = F.integrate_edge(problem.chain.dh, problem.chain.ee, problem.mass, Q[k - 1], Q[k],
+        quats, pos = integrate_edge(problem.chain.dh, problem.chain.ee, problem.mass, Q[k - 1], Q[k],
                                       B[k - 1, :4], B[k - 1, 4:], 8)  # fmt: skip
         np.testing.assert_allclose(np.concatenate([quats[-1], pos[-1]]), B[k], atol=1e-12)
     # ... and the independent verifier (numpy FK, its own RK4, obstacles fixed in Σ_I) passes the path.
@@ -74,7 +86,7 @@ def test_floating_path_invariants(seed: int, rns: bool) -> None:
     assert verification.passed, verification.failures
     assert len(verification.checks) == 6
     assert np.linalg.norm(P[-1, -1] - PAPER_TARGET) <= 0.02
-    assert F.attitude_change(B[-1, :4]) > 0.0  # the spacecraft did turn
+    assert attitude_change(B[-1, :4]) > 0.0  # the spacecraft did turn
 
 
 def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
@@ -82,11 +94,11 @@ def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
     problem = floating_problem()
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     Q, B, _ = path_arrays(problem, result)
-    c0 = F.system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
+    c0 = system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
     for k in range(0, len(Q) - 1, 4):
         check_edge_conserves_momentum(paper_chain(), PAPER_MASS, Q[k], Q[k + 1], B[k, :4], B[k, 4:], 64, 1e-8)
     for k in range(len(Q)):  # the system's centre of mass never moves (to the 8-step RK4's ~1e-11 per edge)
-        c = F.system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[k], B[k, :4], B[k, 4:])
+        c = system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[k], B[k, :4], B[k, 4:])
         assert np.linalg.norm(c - c0) < 1e-10
 
 
@@ -106,7 +118,7 @@ def test_heavy_spacecraft_plans_like_a_fixed_base() -> None:
         assert a.tree_ee.shape == b.tree_ee.shape
         np.testing.assert_allclose(b.tree_ee, a.tree_ee, atol=1e-6)
         np.testing.assert_array_equal(b.tree_parent, a.tree_parent)
-        assert np.abs(b.tree_base - F.IDENTITY_POSE).max() < 1e-6
+        assert np.abs(b.tree_base - IDENTITY_POSE).max() < 1e-6
 
 
 def _base_pushed_collision():
@@ -115,11 +127,11 @@ def _base_pushed_collision():
     light = scaled(PAPER_MASS, 0.02)  # a 20 kg spacecraft: the base moves a lot
     q0 = PAPER_Q_START
     q1 = q0 + 0.3
-    quats, pos = F.integrate_edge(chain.dh, chain.ee, light, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 32)
+    quats, pos = integrate_edge(chain.dh, chain.ee, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 32)
     mid = q0 + 0.5 * (q1 - q0)
     p_b = joint_positions(chain.dh, chain.ee, mid)[-1:]
     p_I = np.empty((1, 3))
-    F.place_points_into(np.concatenate([quats[16], pos[16]]), p_b, p_I)
+    place_points_into(np.concatenate([quats[16], pos[16]]), p_b, p_I)
     gap = float(np.linalg.norm(p_I[0] - p_b[0]))
     obstacle = np.array([[*p_I[0], 0.25 * gap]])
     return chain, light, q0, q1, obstacle, gap
@@ -131,16 +143,16 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     status, *_ = check_edge(chain, obstacle, q0, q1)
     assert status is EdgeStatus.FREE  # ... so with a fixed base the edge misses the obstacle
     problem = Problem(chain, q0, PAPER_TARGET, 0.02, obstacle, "pushed", light)
-    free, lowest, _ = certify_floating_edge_np(problem, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3))
+    free, lowest, _ = certify_floating_edge_np(problem, q0, q1, IDENTITY_POSE[:4], np.zeros(3))
     assert not free and lowest <= 0.0  # the verifier sees the collision
     # The planner's check: obstacles seen from the base, grown by their drift along the edge.
     quats = np.empty((9, 4))
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
-    F.base_edge_into(chain.dh, chain.ee, F.mass_arrays(light, 7), q0, q1, F.IDENTITY_POSE.copy(), 8, quats,
+    base_edge_into(chain.dh, chain.ee, mass_arrays(light, 7), q0, q1, IDENTITY_POSE.copy(), 8, quats,
                      pos, pose1)  # fmt: skip
     grown = np.empty_like(obstacle)
-    F.obstacles_in_base_into(obstacle, quats, pos, grown)
+    obstacles_in_base_into(obstacle, quats, pos, grown)
     assert grown[0, 3] > obstacle[0, 3]
     status, *_ = check_edge(chain, grown, q0, q1)
     assert status is not EdgeStatus.FREE
@@ -160,19 +172,19 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
     quats = np.empty((9, 4))
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
-    F.base_edge_into(chain.dh, chain.ee, F.mass_arrays(mass, n), q0, q1, F.IDENTITY_POSE.copy(), 8, quats,
+    base_edge_into(chain.dh, chain.ee, mass_arrays(mass, n), q0, q1, IDENTITY_POSE.copy(), 8, quats,
                      pos, pose1)  # fmt: skip
     grown = np.empty_like(obstacles)
-    F.obstacles_in_base_into(obstacles, quats, pos, grown)
-    fine_q, fine_r = F.integrate_edge(chain.dh, chain.ee, mass, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 256)
+    obstacles_in_base_into(obstacles, quats, pos, grown)
+    fine_q, fine_r = integrate_edge(chain.dh, chain.ee, mass, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 256)
     for qt, rb in zip(fine_q, fine_r, strict=True):
-        seen = (F.quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T
+        seen = (quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T
         assert np.all(np.linalg.norm(seen - grown[:, :3], axis=1) + obstacles[:, 3] <= grown[:, 3] + 1e-12)
 
 
 def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector() -> None:
     chain = paper_chain()
-    mass = F.mass_arrays(PAPER_MASS, 7)
+    mass = mass_arrays(PAPER_MASS, 7)
     rng = np.random.default_rng(3)
     ratios = []
     misses = []
@@ -181,21 +193,19 @@ def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector(
         dp = rng.normal(0.0, 1.0, 3)
         dp *= 0.05 / np.linalg.norm(dp)  # a 5 cm end-effector step
         q1 = np.empty(7)
-        F.reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, dp, 3, q1)
-        quats, pos = F.integrate_edge(
-            chain.dh, chain.ee, PAPER_MASS, q0, q1, F.IDENTITY_POSE[:4], np.zeros(3), 16
+        reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, dp, 3, q1)
+        quats, pos = integrate_edge(
+            chain.dh, chain.ee, PAPER_MASS, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 16
         )
-        p_I = F.placed_joint_positions(
-            chain.dh, chain.ee, q1[None], np.concatenate([quats[-1], pos[-1]])[None]
-        )
+        p_I = placed_joint_positions(chain.dh, chain.ee, q1[None], np.concatenate([quats[-1], pos[-1]])[None])
         moved = p_I[0, -1] - joint_positions(chain.dh, chain.ee, q0)[-1]
         misses.append(np.linalg.norm(moved - dp) / np.linalg.norm(dp))
         # Compare with the least-norm step of the generalized Jacobian alone (the base free to turn).
-        J_g = F.generalized_jacobian(chain.dh, chain.ee, PAPER_MASS, q0, F.IDENTITY_POSE[:4], np.zeros(3))
+        J_g = generalized_jacobian(chain.dh, chain.ee, PAPER_MASS, q0, IDENTITY_POSE[:4], np.zeros(3))
         q_free = q0 + np.linalg.lstsq(J_g, dp, rcond=None)[0]
-        free_q, _ = F.integrate_edge(chain.dh, chain.ee, PAPER_MASS, q0, q_free, F.IDENTITY_POSE[:4],
+        free_q, _ = integrate_edge(chain.dh, chain.ee, PAPER_MASS, q0, q_free, IDENTITY_POSE[:4],
                                      np.zeros(3), 16)  # fmt: skip
-        ratios.append(F.attitude_change(quats[-1]) / F.attitude_change(free_q[-1]))
+        ratios.append(attitude_change(quats[-1]) / attitude_change(free_q[-1]))
     assert np.median(ratios) < 0.01 and max(ratios) < 0.1
     # The end-effector goes where it was asked, up to the damping and the linearisation.
     assert np.median(misses) < 0.15 and np.percentile(misses, 90) < 0.5  # measured: median 10 %, max 71 %
@@ -211,7 +221,7 @@ def test_reaction_null_space_lowers_the_planned_attitude_change() -> None:
                 problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed)
             )
             assert result.status is Status.EXACT_SOLUTION
-            finals.append(F.attitude_change(result.tree_base[result.path[-1], :4]))
+            finals.append(attitude_change(result.tree_base[result.path[-1], :4]))
         change[rns] = float(np.median(finals))
     assert change[True] < 0.7 * change[False]
 
@@ -228,14 +238,14 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     Q, B, _ = path_arrays(problem, result)
     B2 = B.copy()
     B2[3:, 4] += 1e-4  # the base 0.1 mm off from node 3 on
-    P2 = F.placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B2)
+    P2 = placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B2)
     failures = verify_path(problem, Q, P2, B2).failures
     (message,) = failures  # reported once, at the first node that is off
     assert message.startswith("node 3: stored base pose is 9.9") and message.endswith(
         "e-05 off the re-integration"
     )
     # A fixed-base reading of a free-floating path (identity poses) is caught too.
-    ident = np.tile(F.IDENTITY_POSE, (len(Q), 1))
+    ident = np.tile(IDENTITY_POSE, (len(Q), 1))
     P3 = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
     assert not verify_path(problem, Q, P3, ident).passed
     assert verify_path(problem, Q, P3, None).failures == [

@@ -14,7 +14,7 @@ from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_le
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.shortcut import shortcut_path
 from spacearm_cli.core.types import Problem
-from spacearm_cli.core.verify import verify_path
+from spacearm_cli.core.verify.path import verify_path
 from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,

@@ -12,7 +12,7 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.trajectory import polyline_trajectory, spline_certified, trajectory
 from spacearm_cli.core.types import Chain
-from spacearm_cli.core.verify import check_trajectory_np
+from spacearm_cli.core.verify.trajectory import check_trajectory_np
 from tests.reference import PAPER_Q_START, chains, configurations, finite, paper_chain
 
 DT = 0.01

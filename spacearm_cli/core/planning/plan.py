@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from spacearm_cli.core.floating_base import IDENTITY_POSE
+from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt

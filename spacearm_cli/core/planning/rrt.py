@@ -35,17 +35,15 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.collision import edge_check, link_clearances_into, motion_bound_matrix
-from spacearm_cli.core.floating_base import (
+from spacearm_cli.core.floating.momentum import MassArrays, base_edge_into, mass_arrays
+from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
-    MassArrays,
-    base_edge_into,
-    mass_arrays,
     obstacles_in_base_into,
     place_points_into,
     quat_matrix_into,
-    reaction_null_space_step_into,
     to_base_into,
 )
+from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import distance3, joint_positions, joint_positions_into, link_lengths
@@ -65,7 +63,7 @@ _CONNECT_ITERS = 100
 _CONNECT_AIM = 1e-5
 # Goal connection with a moving base: rounds of (solve, integrate, correct the aim).
 _CONNECT_ROUNDS = 6
-# Midpoint refinements of the reaction-null-space projection (see floating_base).
+# Midpoint refinements of the reaction-null-space projection (see `floating.rns`).
 RNS_ROUNDS = 3
 # A reaction-null-space step moving any joint further than this [rad] falls back to FABRIK.
 _RNS_MAX_JOINT_STEP = 0.5

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.collision import motion_bound_matrix
-from spacearm_cli.core.floating_base import IDENTITY_POSE
+from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (

@@ -1,0 +1,119 @@
+"""Base poses and the frames they relate, as compiled kernels over plain arrays.
+
+A base pose travels as one (7,) array ``[w, x, y, z, r_x, r_y, r_z]``: the attitude quaternion (scalar
+first, base-to-inertial: ``R(quat)`` rotates base-frame vectors into Σ_I) and then the base-frame origin
+in Σ_I [m]. ``quat_matrix_into`` is the one quaternion-to-matrix conversion of the planner's code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.kinematics import joint_positions_batch
+
+# An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
+# inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
+DRIFT_SAFETY = 1.25
+DRIFT_FLOOR = 1e-6
+
+IDENTITY_POSE = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+IDENTITY_POSE.setflags(write=False)
+
+
+@njit(cache=True)
+def quat_matrix_into(qt: FloatArray, R: FloatArray) -> None:
+    """R (3, 3) = ``^I R_b`` of the quaternion ``qt[0:4]`` = (w, x, y, z), normalised here."""
+    w, x, y, z = qt[0], qt[1], qt[2], qt[3]
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    R[0, 0] = 1 - s * (y * y + z * z)
+    R[0, 1] = s * (x * y - w * z)
+    R[0, 2] = s * (x * z + w * y)
+    R[1, 0] = s * (x * y + w * z)
+    R[1, 1] = 1 - s * (x * x + z * z)
+    R[1, 2] = s * (y * z - w * x)
+    R[2, 0] = s * (x * z - w * y)
+    R[2, 1] = s * (y * z + w * x)
+    R[2, 2] = 1 - s * (x * x + y * y)
+
+
+@njit(cache=True)
+def place_points_into(pose: FloatArray, x_b: FloatArray, out: FloatArray) -> None:
+    """Base-frame points x_b (K, 3) [m] into Σ_I by a pose (7,): ``out = R_b x_b + r_b`` (K, 3)."""
+    R = np.empty((3, 3))
+    quat_matrix_into(pose, R)
+    for k in range(x_b.shape[0]):
+        x0, x1, x2 = x_b[k, 0], x_b[k, 1], x_b[k, 2]
+        for a in range(3):
+            out[k, a] = R[a, 0] * x0 + R[a, 1] * x1 + R[a, 2] * x2 + pose[4 + a]
+
+
+@njit(cache=True)
+def to_base_into(pose: FloatArray, x_I: FloatArray, out: FloatArray) -> None:
+    """An inertial point x_I (3,) [m] in the base frame of a pose (7,): ``out = R_bᵀ (x_I − r_b)``."""
+    R = np.empty((3, 3))
+    quat_matrix_into(pose, R)
+    d0, d1, d2 = x_I[0] - pose[4], x_I[1] - pose[5], x_I[2] - pose[6]
+    for a in range(3):
+        out[a] = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+
+
+@njit(cache=True)
+def obstacles_in_base_into(
+    obstacles: FloatArray, quats: FloatArray, pos: FloatArray, out: FloatArray
+) -> None:
+    """Obstacles (M, 4) seen from the base at the edge start, grown to cover their drift along the edge.
+
+    Obstacle j's centre in the base frame at s_k is ``c_jk = R_kᵀ (o_j − r_k)``. `out[j]` is ``[c_j0,
+    r_j + δ_j]`` with ``δ_j = DRIFT_SAFETY · max_k |c_jk − c_j0| + DRIFT_FLOOR``: an arm that keeps
+    clear of the grown sphere, moving as in a fixed base frame, keeps clear of the real one (Eq. 13-14)
+    as long as the drift between the RK4 nodes stays within the 25 % allowance. That allowance is
+    empirical, not a proven bound: on extreme random edges the dense maximum reached 0.86 of the grown
+    value, and a hypothesis test checks random arms against 256-step integrations.
+    """
+    R = np.empty((3, 3))
+    c0 = np.empty(3)
+    for j in range(obstacles.shape[0]):
+        drift = 0.0
+        for k in range(quats.shape[0]):
+            quat_matrix_into(quats[k], R)
+            d0 = obstacles[j, 0] - pos[k, 0]
+            d1 = obstacles[j, 1] - pos[k, 1]
+            d2 = obstacles[j, 2] - pos[k, 2]
+            e2 = 0.0
+            for a in range(3):
+                c = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+                if k == 0:
+                    c0[a] = c
+                e2 += (c - c0[a]) ** 2
+            drift = max(drift, np.sqrt(e2))
+        for a in range(3):
+            out[j, a] = c0[a]
+        out[j, 3] = obstacles[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+
+
+def placed_joint_positions(dh: FloatArray, ee: FloatArray, Q: FloatArray, poses: FloatArray) -> FloatArray:
+    """Joint positions and end-effector of K configurations Q (K, N) [rad] in Σ_I, each placed by its
+    base pose (K, 7): (K, N+1, 3) [m]."""
+    P = joint_positions_batch(dh, ee, np.ascontiguousarray(Q, dtype=np.float64))
+    out = np.empty_like(P)
+    for k in range(P.shape[0]):
+        place_points_into(np.ascontiguousarray(poses[k], dtype=np.float64), P[k], out[k])
+    return out
+
+
+def attitude_change(quat: FloatArray) -> float:
+    """Rotation angle [rad] of an attitude quaternion (w, x, y, z) from the identity, in [0, π]."""
+    q = np.asarray(quat, dtype=np.float64)
+    return float(2.0 * np.arctan2(np.linalg.norm(q[1:4]), abs(q[0])))
+
+
+def roll_pitch_yaw(quats: FloatArray) -> FloatArray:
+    """Z-Y-X (yaw, pitch, roll) Euler angles of attitude quaternions (K, 4): (K, 3) ``[roll, pitch, yaw]``
+    [rad], ``R = R_z(yaw) R_y(pitch) R_x(roll)`` (for plots and files; the code keeps quaternions)."""
+    w, x, y, z = (np.atleast_2d(quats) / np.linalg.norm(np.atleast_2d(quats), axis=1, keepdims=True)).T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=1)

@@ -1,0 +1,134 @@
+"""`verify_path`: the independent checks of a path before it is written (see the package docstring)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.types import Problem
+from spacearm_cli.core.verify.geometry import (
+    certify_edge_np,
+    certify_floating_edge_np,
+    clearance_np,
+    frames_np_single,
+    place_np,
+    points_np,
+)
+from spacearm_cli.core.verify.momentum import integrate_edge_np
+
+
+@dataclass(frozen=True, slots=True)
+class Verification:
+    """Outcome of `verify_path`: which checks failed (empty = passed) and the path's minimum clearance."""
+
+    failures: list[str] = field(default_factory=list)
+    min_clearance: float = np.inf
+    checks: tuple[str, ...] = ()
+    base_integration_error: float | None = None  # free-floating: planner's RK4 vs 4x finer, largest node
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+
+# Stored base poses must match the verifier's re-integration with the planner's RK4 steps to this
+# (quaternion components; metres relative to 1 + |r_b|): numpy and numba round differently, no more.
+BASE_POSE_TOL = 1e-9
+# The verifier certifies clearance with the base integrated this many times finer than the planner,
+# and fails a path whose planned poses differ from that by more than BASE_INTEGRATION_TOL (quaternion
+# components / metres): then the scenario needs more base.rk4_steps.
+VERIFY_REFINE = 4
+BASE_INTEGRATION_TOL = 1e-6
+
+
+def verify_path(
+    problem: Problem,
+    Q: FloatArray,
+    positions: FloatArray,
+    base_poses: FloatArray | None = None,
+    base_steps: int = 8,
+    fk_tol: float = 1e-9,
+) -> Verification:
+    """Re-check a path: Q (P, N) [rad], its stored joint positions (P, N+1, 3) [m] in Σ_I and, for a
+    free-floating base (`problem.mass`), its stored base poses (P, 7) ``[w, x, y, z, r_b]``, integrated
+    by the planner with `base_steps` RK4 steps per edge."""
+    chain = problem.chain
+    floating = problem.mass is not None
+    failures: list[str] = []
+    checks: tuple[str, ...] = (
+        "starts at the start configuration",
+        "ends within goal tolerance",
+        f"stored joint positions equal FK of the joint angles (to {fk_tol:g} m)",
+        "joint angles within limits at every node (hence along every linear edge)",
+        "clearance > 0 along every continuous edge (certified by interval bounds, numpy)",
+    )
+    if floating:
+        checks = (
+            *checks[:2],
+            f"stored joint positions equal FK placed by the stored base pose (to {fk_tol:g} m)",
+            f"stored base poses equal an independent re-integration of the zero-momentum motion "
+            f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g}), "
+            f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
+            checks[3],
+            "clearance > 0 along every continuous edge, obstacles fixed in the inertial frame and the arm "
+            f"placed by the base integrated {VERIFY_REFINE}x finer (interval bounds including the base's "
+            "motion, numpy)",
+        )
+    if Q.shape[0] == 0:
+        return Verification(["empty path"], np.inf, checks)
+    if not np.array_equal(Q[0], problem.q_start):
+        failures.append("first node is not the start configuration")
+    P = points_np(chain.dh, chain.ee, Q)
+    if floating:
+        if base_poses is None or base_poses.shape != (Q.shape[0], 7):
+            return Verification(["a free-floating path needs a base pose (7,) per node"], np.inf, checks)
+        P = place_np(P, base_poses[:, :4], base_poses[:, 4:])
+    goal_error = float(np.linalg.norm(P[-1, -1] - problem.target))
+    if goal_error > problem.tolerance:
+        failures.append(
+            f"last end-effector is {goal_error:.4f} m from the target (tolerance {problem.tolerance} m)"
+        )
+    fk_error = float(np.max(np.abs(P - positions)))
+    if fk_error > fk_tol:
+        failures.append(f"stored joint positions differ from FK by {fk_error:.3g} m")
+    lo, hi = chain.limits[:, 0], chain.limits[:, 1]
+    bad = np.argwhere((lo > Q) | (hi < Q))
+    if bad.size:
+        node, joint = bad[0]
+        failures.append(f"node {node}: joint {joint + 1} outside its limits")
+    lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
+    identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
+    fine = coarse = identity
+    if floating and base_poses is not None and not np.allclose(base_poses[0], identity, rtol=0.0,
+                                                                 atol=BASE_POSE_TOL):  # fmt: skip
+        failures.append("node 0: the base does not start at the identity pose")
+    pose_failed = False
+    integration_error = 0.0
+    for k in range(Q.shape[0] - 1):
+        if floating:
+            assert base_poses is not None and problem.mass is not None
+            quats, pos, _ = integrate_edge_np(chain.dh, chain.ee, problem.mass, Q[k], Q[k + 1], coarse[:4],
+                                              coarse[4:], base_steps, frames_np_single)  # fmt: skip
+            coarse = np.concatenate([quats[-1], pos[-1]])
+            free, c, fine = certify_floating_edge_np(
+                problem, Q[k], Q[k + 1], fine[:4], fine[4:], VERIFY_REFINE * base_steps
+            )
+            integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
+            off = np.abs(coarse - base_poses[k + 1])
+            off[4:] /= 1.0 + np.linalg.norm(coarse[4:])
+            if float(off.max()) > BASE_POSE_TOL and not pose_failed:
+                pose_failed = True  # later nodes inherit the difference: report the first only
+                failures.append(f"node {k + 1}: stored base pose is {off.max():.3g} off the re-integration")
+        else:
+            free, c = certify_edge_np(chain, problem.obstacles, Q[k], Q[k + 1])
+        lowest = min(lowest, c)
+        if not free:
+            failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
+    if floating and integration_error > BASE_INTEGRATION_TOL:
+        failures.append(
+            f"the planner's {base_steps}-step RK4 differs from a {VERIFY_REFINE}x finer integration by "
+            f"{integration_error:.3g} (> {BASE_INTEGRATION_TOL:g}): raise base.rk4_steps"
+        )
+    return Verification(failures, lowest, checks, integration_error if floating else None)
