@@ -62,28 +62,26 @@ TARGET_RATIO = 4.0
 
 def spacearm_records(chain: Chain, q0: np.ndarray, targets: np.ndarray, name: str) -> dict[str, Any]:
     """Per-solve timings from Python, the compiled batch, success recomputed with spacearm's FK."""
-    lo = np.ascontiguousarray(chain.limits[:, 0])
-    hi = np.ascontiguousarray(chain.limits[:, 1])
+    arm = chain.arrays
+    lo, hi = arm.lo, arm.hi
     code = solver_code(name)
     q = np.empty(chain.n_joints)
     scratch = np.empty(MAX_ITERS)
     times, Q, iters = [], np.empty((len(targets), chain.n_joints)), []
     q[:] = q0
-    solve_with_code(code, chain.dh, chain.ee, lo, hi, q, targets[0], MAX_ITERS, TOL, scratch)  # warm
+    solve_with_code(code, arm, q, targets[0], MAX_ITERS, TOL, scratch)  # warm
     for j in range(targets.shape[0]):
         q[:] = q0
         t0 = time.perf_counter()
-        it, _ = solve_with_code(code, chain.dh, chain.ee, lo, hi, q, targets[j], MAX_ITERS, TOL, scratch)
+        it, _ = solve_with_code(code, arm, q, targets[j], MAX_ITERS, TOL, scratch)
         times.append(time.perf_counter() - t0)
         Q[j] = q
         iters.append(int(it))
-    err = np.linalg.norm(joint_positions_batch(chain.dh, chain.ee, Q)[:, -1] - targets, axis=1)
+    err = np.linalg.norm(joint_positions_batch(chain.arrays, Q)[:, -1] - targets, axis=1)
     within = bool(np.all((lo <= Q) & (hi >= Q)))
     q0c = np.ascontiguousarray(q0, dtype=np.float64)
-    batch_s = median_time(
-        lambda: solve_many(code, chain.dh, chain.ee, lo, hi, q0c, targets, MAX_ITERS, TOL), 1, 7
-    )
-    _, b_errs = solve_many(code, chain.dh, chain.ee, lo, hi, q0c, targets, MAX_ITERS, TOL)
+    batch_s = median_time(lambda: solve_many(code, arm, q0c, targets, MAX_ITERS, TOL), 1, 7)
+    _, b_errs = solve_many(code, arm, q0c, targets, MAX_ITERS, TOL)
     return {
         "solver": f"spacearm {name}",
         "success_rate": float(np.mean(err <= TOL)),
@@ -118,7 +116,7 @@ def check_rtb_fk(ets: Any, chain: Chain, rng: np.random.Generator) -> float:
     worst = 0.0
     for q in rng.uniform(-np.pi, np.pi, size=(200, chain.n_joints)):
         p_rtb = np.asarray(ets.fkine(q))[:3, 3]
-        worst = max(worst, float(np.max(np.abs(p_rtb - joint_positions(chain.dh, chain.ee, q)[-1]))))
+        worst = max(worst, float(np.max(np.abs(p_rtb - joint_positions(chain.arrays, q)[-1]))))
     return worst
 
 
@@ -142,7 +140,7 @@ def rtb_records(
             iters.append(int(sol.iterations))
     if not joint_limits:
         Q = np.mod(Q + np.pi, 2 * np.pi) - np.pi  # the same pose; within joint 7's [-pi, pi]
-    err = np.linalg.norm(joint_positions_batch(chain.dh, chain.ee, Q)[:, -1] - targets, axis=1)
+    err = np.linalg.norm(joint_positions_batch(chain.arrays, Q)[:, -1] - targets, axis=1)
     return {
         "solver": f"RTB ets().ik_LM, joint_limits={joint_limits}",
         "success_rate": float(np.mean(err <= TOL)),

@@ -21,8 +21,9 @@ import numpy as np
 from benchlib import machine_line, median_time, numpy_frames
 from numba import njit
 
-from spacearm_cli.core.collision import clearance, edge_check, motion_bound_matrix
+from spacearm_cli.core.collision import clearance, edge_check
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, joint_positions_into
+from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
 
@@ -35,29 +36,29 @@ def numpy_fk(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _loop_fk(dh, ee, Q, out):  # type: ignore[no-untyped-def]
+def _loop_fk(arm, Q, out):  # type: ignore[no-untyped-def]
     acc = 0.0
     for k in range(Q.shape[0]):
-        joint_positions_into(dh, ee, Q[k], out)
+        joint_positions_into(arm, Q[k], out)
         acc += out[-1, 0]
     return acc
 
 
 @njit(cache=True)
-def _loop_fk_clearance(dh, ee, radii, obstacles, Q, out):  # type: ignore[no-untyped-def]
+def _loop_fk_clearance(arm, scene, Q, out):  # type: ignore[no-untyped-def]
     acc = 0.0
     for k in range(Q.shape[0]):
-        joint_positions_into(dh, ee, Q[k], out)
-        c, _, _ = clearance(out, radii, obstacles)
+        joint_positions_into(arm, Q[k], out)
+        c, _, _ = clearance(arm, scene, out)
         acc += c
     return acc
 
 
 @njit(cache=True)
-def _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, margin):  # type: ignore[no-untyped-def]
+def _loop_edges(arm, scene, Q0, Q1):  # type: ignore[no-untyped-def]
     steps = 0
     for k in range(Q0.shape[0]):
-        _, _, _, n = edge_check(dh, ee, radii, obstacles, W, Q0[k], Q1[k], margin, 100000)
+        _, _, _, n = edge_check(arm, scene, Q0[k], Q1[k])
         steps += n
     return steps
 
@@ -89,35 +90,33 @@ def main() -> None:
     warm_up()
     problem = load_scenario(ROOT / "scenarios" / "xie2020_case2.yaml").to_problem()
     ch = problem.chain
-    dh, ee, radii, obstacles = ch.dh, ch.ee, ch.link_radii, problem.obstacles
+    dh, ee, arm = ch.dh, ch.ee, ch.arrays
+    scene = scene_arrays(problem.obstacles, 1e-4, 100000)
     rng = np.random.default_rng(args.seed)
     Q = rng.uniform(-np.pi, np.pi, size=(1000, ch.n_joints))
     q = Q[0].copy()
     out = np.empty((ch.n_joints + 1, 3))
-    W = motion_bound_matrix(dh, ee)
     # RRT-like edges: from random collision-free configurations, joint steps of about 0.1 rad each.
-    pts = joint_positions_batch(dh, ee, Q)
-    free = np.array([clearance(p, radii, obstacles)[0] > 0 for p in pts])
+    pts = joint_positions_batch(arm, Q)
+    free = np.array([clearance(arm, scene, p)[0] > 0 for p in pts])
     Q0 = Q[free][:200]
     Q1 = Q0 + rng.normal(0, 0.1, size=Q0.shape)
     for _ in range(3):  # compile the loops
-        _loop_fk(dh, ee, Q[:2], out), _loop_fk_clearance(dh, ee, radii, obstacles, Q[:2], out)
-        _loop_edges(dh, ee, radii, obstacles, W, Q0[:2], Q1[:2], 1e-4)
+        _loop_fk(arm, Q[:2], out), _loop_fk_clearance(arm, scene, Q[:2], out)
+        _loop_edges(arm, scene, Q0[:2], Q1[:2])
 
     rec: dict[str, float] = {}
     rec["numpy_fk_us"] = median_time(lambda: numpy_fk(dh, ee, q), 300) * 1e6
-    rec["fk_python_call_us"] = median_time(lambda: joint_positions(dh, ee, q), 20000) * 1e6
-    rec["fk_in_loop_us"] = median_time(lambda: _loop_fk(dh, ee, Q, out), 20) / len(Q) * 1e6
-    rec["fk_batch_1000_us"] = median_time(lambda: joint_positions_batch(dh, ee, Q), 50) * 1e6
-    p0 = joint_positions(dh, ee, q)
-    rec["clearance_python_call_us"] = median_time(lambda: clearance(p0, radii, obstacles), 20000) * 1e6
+    rec["fk_python_call_us"] = median_time(lambda: joint_positions(arm, q), 20000) * 1e6
+    rec["fk_in_loop_us"] = median_time(lambda: _loop_fk(arm, Q, out), 20) / len(Q) * 1e6
+    rec["fk_batch_1000_us"] = median_time(lambda: joint_positions_batch(arm, Q), 50) * 1e6
+    p0 = joint_positions(arm, q)
+    rec["clearance_python_call_us"] = median_time(lambda: clearance(arm, scene, p0), 20000) * 1e6
     rec["fk_plus_clearance_in_loop_us"] = (
-        median_time(lambda: _loop_fk_clearance(dh, ee, radii, obstacles, Q, out), 20) / len(Q) * 1e6
+        median_time(lambda: _loop_fk_clearance(arm, scene, Q, out), 20) / len(Q) * 1e6
     )
-    rec["edge_check_in_loop_us"] = (
-        median_time(lambda: _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, 1e-4), 5) / len(Q0) * 1e6
-    )
-    rec["edge_check_mean_steps"] = _loop_edges(dh, ee, radii, obstacles, W, Q0, Q1, 1e-4) / len(Q0)
+    rec["edge_check_in_loop_us"] = median_time(lambda: _loop_edges(arm, scene, Q0, Q1), 5) / len(Q0) * 1e6
+    rec["edge_check_mean_steps"] = _loop_edges(arm, scene, Q0, Q1) / len(Q0)
     rec.update(compile_times())
 
     rows = [

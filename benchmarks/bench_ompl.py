@@ -62,7 +62,7 @@ def spacearm_once(problem: Problem, options: Any, seed: int) -> dict[str, Any]:
     verified = None
     if ok:
         Q = res.tree_q[res.path]
-        P = joint_positions_batch(ch.dh, ch.ee, Q)  # compiled FK; verify_path redoes it in numpy
+        P = joint_positions_batch(ch.arrays, Q)  # compiled FK; verify_path redoes it in numpy
         verified = verify_path(problem, Q, P).passed
     return {
         "seed": seed,

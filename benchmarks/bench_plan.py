@@ -33,7 +33,6 @@ from benchlib import machine_line, median_time, numpy_frames
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
-from spacearm_cli.core.kinematics import link_lengths
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, rrt_options
@@ -162,12 +161,12 @@ def numpy_fabrik_operation(
 
 
 @njit(cache=False)
-def _loop_fabrik(dh, ee, lengths, lo, hi, q0, target, q, pts, pf, frame, k):  # type: ignore[no-untyped-def]
+def _loop_fabrik(arm, q0, target, q, pts, pf, frame, k):  # type: ignore[no-untyped-def]
     """K operations, each from the start configuration: q <- q0 (7 copies), then one operation."""
     acc = 0.0
     for _ in range(k):
         q[:] = q0
-        fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q, target, pts, pf, frame, q)
+        fabrik_paper_operation_into(arm, q, target, pts, pf, frame, q)
         acc += pts[-1, 0]
     return acc
 
@@ -175,16 +174,14 @@ def _loop_fabrik(dh, ee, lengths, lo, hi, q0, target, q, pts, pf, frame, k):  # 
 def bench_fabrik(problem: Any) -> dict[str, Any]:
     ch = problem.chain
     n = ch.n_joints
-    dh, ee = ch.dh, ch.ee
-    lengths = link_lengths(dh, ee)
-    lo = np.ascontiguousarray(ch.limits[:, 0])
-    hi = np.ascontiguousarray(ch.limits[:, 1])
+    dh, ee, arm = ch.dh, ch.ee, ch.arrays
+    lengths, lo, hi = arm.lengths, arm.lo, arm.hi
     q0 = np.array(problem.q_start)
     target = np.array(problem.target)
     q_out = np.empty(n)
     pts, pf, frame = np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3))
 
-    fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q0, target, pts, pf, frame, q_out)
+    fabrik_paper_operation_into(arm, q0, target, pts, pf, frame, q_out)
     p_kernel = pts[n].copy()
     q_np, p_np = numpy_fabrik_operation(dh, ee, lengths, lo, hi, q0, target)
     rec: dict[str, Any] = {
@@ -197,17 +194,13 @@ def bench_fabrik(problem: Any) -> dict[str, Any]:
     rec["check_ok"] = rec["check_ee_diff_m"] <= 1e-9
 
     scratch = (np.empty(n), np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3)))
-    _loop_fabrik(dh, ee, lengths, lo, hi, q0, target, *scratch, 2)  # compile
+    _loop_fabrik(arm, q0, target, *scratch, 2)  # compile
     rec["loop_k"] = LOOP_K
     rec["compiled_loop_us"] = (
-        median_time(lambda: _loop_fabrik(dh, ee, lengths, lo, hi, q0, target, *scratch, LOOP_K), 1) / LOOP_K
+        median_time(lambda: _loop_fabrik(arm, q0, target, *scratch, LOOP_K), 1) / LOOP_K
     ) * 1e6
     rec["python_call_us"] = (
-        median_time(
-            lambda: fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q0, target, pts, pf, frame, q_out),
-            20000,
-        )
-        * 1e6
+        median_time(lambda: fabrik_paper_operation_into(arm, q0, target, pts, pf, frame, q_out), 20000) * 1e6
     )
     rec["numpy_us"] = (
         median_time(lambda: numpy_fabrik_operation(dh, ee, lengths, lo, hi, q0, target), 200) * 1e6

@@ -53,7 +53,7 @@ DEFAULT_SCENARIOS = [ROOT / "scenarios" / "xie2020_case2.yaml"]
 
 
 def _verified(problem: Problem, Q: np.ndarray) -> bool:
-    P = joint_positions_batch(problem.chain.dh, problem.chain.ee, np.ascontiguousarray(Q))
+    P = joint_positions_batch(problem.chain.arrays, np.ascontiguousarray(Q))
     return verify_path(problem, Q, P).passed
 
 

@@ -34,12 +34,13 @@ import numpy as np
 from benchlib import machine_line, median_time
 from numba import njit
 
-from spacearm_cli.core.collision import edge_check, link_clearances_into, motion_bound_matrix
+from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
-from spacearm_cli.core.kinematics import joint_positions, link_lengths
+from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.nearest import index_clear, index_insert, index_nearest, new_index
 from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, rrt_options
 
@@ -68,14 +69,15 @@ def _requests(index, tree_ee, samples, step, near_out, req_out):  # type: ignore
 
 
 @njit(cache=True)
-def _fabrik_loop(dh, ee, lengths, lo, hi, tree_q, near, req):  # type: ignore[no-untyped-def]
-    n = dh.shape[0]
+def _fabrik_loop(arm, tree_q, near, req):  # type: ignore[no-untyped-def]
+    n = arm.dh.shape[0]
+    lo, hi = arm.lo, arm.hi
     q = np.empty(n)
     pts, pf, frame = np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3))
     acc = 0.0
     for k in range(near.shape[0]):
         q[:] = tree_q[near[k]]
-        fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q, req[k], pts, pf, frame, q)
+        fabrik_paper_operation_into(arm, q, req[k], pts, pf, frame, q)
         within = True
         for j in range(n):
             if q[j] < lo[j] or q[j] > hi[j]:
@@ -85,30 +87,30 @@ def _fabrik_loop(dh, ee, lengths, lo, hi, tree_q, near, req):  # type: ignore[no
 
 
 @njit(cache=True)
-def _edge_loop(dh, ee, radii, obstacles, W, tree_q, parent, margin):  # type: ignore[no-untyped-def]
+def _edge_loop(arm, scene, tree_q, parent):  # type: ignore[no-untyped-def]
     steps = 0
     for k in range(1, tree_q.shape[0]):
-        _, _, _, s = edge_check(dh, ee, radii, obstacles, W, tree_q[parent[k]], tree_q[k], margin, 100000)
+        _, _, _, s = edge_check(arm, scene, tree_q[parent[k]], tree_q[k])
         steps += s
     return steps
 
 
 @njit(cache=True)
-def _extensions(dh, ee, lengths, lo, hi, radii, obstacles, W, tree_q, near, req, margin, out):  # type: ignore[no-untyped-def]
+def _extensions(arm, scene, tree_q, near, req, out):  # type: ignore[no-untyped-def]
     """RRT extensions from the tree's nodes: per request, (edge status, steps, end configuration collides)."""
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     q = np.empty(n)
     pts, pf, frame = np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3))
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
     for k in range(near.shape[0]):
         q[:] = tree_q[near[k]]
-        fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q, req[k], pts, pf, frame, q)
-        status, _, _, steps = edge_check(dh, ee, radii, obstacles, W, tree_q[near[k]], q, margin, 100000)
-        link_clearances_into(pts, radii, obstacles, per_link, nearest)
+        fabrik_paper_operation_into(arm, q, req[k], pts, pf, frame, q)
+        status, _, _, steps = edge_check(arm, scene, tree_q[near[k]], q)
+        link_clearances_into(arm, scene, pts, per_link, nearest)
         out[k, 0] = status
         out[k, 1] = steps
-        out[k, 2] = 1 if per_link.min() <= margin else 0
+        out[k, 2] = 1 if per_link.min() <= scene.margin else 0
 
 
 @njit(cache=True)
@@ -119,16 +121,14 @@ def _insert_loop(index, tree_ee):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _connect_loop(dh, ee, lo, hi, tree_q, nodes, target):  # type: ignore[no-untyped-def]
-    n = dh.shape[0]
+def _connect_loop(arm, tree_q, nodes, target):  # type: ignore[no-untyped-def]
+    n = arm.dh.shape[0]
     q = np.empty(n)
     errs = np.empty(100)
     acc = 0.0
     for k in range(nodes.shape[0]):
         q[:] = tree_q[nodes[k]]
-        _, e = dls_solve_into(
-            dh, ee, lo, hi, q, target, 100, 1e-5, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errs
-        )
+        _, e = dls_solve_into(arm, q, target, 100, 1e-5, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errs)
         acc += e
     return acc
 
@@ -144,10 +144,8 @@ def main() -> None:
     problem = loaded.to_problem()
     options = rrt_options(loaded.scenario, problem)
     ch = problem.chain
-    dh, ee, radii, obstacles = ch.dh, ch.ee, ch.link_radii, problem.obstacles
-    lo, hi = np.ascontiguousarray(ch.limits[:, 0]), np.ascontiguousarray(ch.limits[:, 1])
-    lengths = link_lengths(dh, ee)
-    W = motion_bound_matrix(dh, ee)
+    arm = ch.arrays
+    scene = scene_arrays(problem.obstacles, options.clearance_margin, 100000)
     target = np.array(problem.target)
     box_lo, box_hi = np.array(options.sampling_lo), np.array(options.sampling_hi)
     load_before = os.getloadavg()
@@ -177,8 +175,8 @@ def main() -> None:
     tree_ee = np.ascontiguousarray(mid.tree_ee)
     tree_q = np.ascontiguousarray(mid.tree_q)
     parent = np.ascontiguousarray(mid.tree_parent)
-    root = joint_positions(dh, ee, problem.q_start)[0]
-    reach = float(np.sum(lengths))
+    root = joint_positions(arm, problem.q_start)[0]
+    reach = ch.reach
     index = new_index(root, reach * (1.0 + 1e-9) + 1e-9, tree_ee.shape[0])
     _insert_loop(index, tree_ee)
     rng = np.random.default_rng(0)
@@ -194,27 +192,19 @@ def main() -> None:
         connect_nodes = np.array([int(np.argmin(d_goal))])
     for f in (  # compile / load
         lambda: _nearest_loop(index, tree_ee, samples[:2]),
-        lambda: _fabrik_loop(dh, ee, lengths, lo, hi, tree_q, near[:2], req[:2]),
-        lambda: _edge_loop(dh, ee, radii, obstacles, W, tree_q[:3], parent[:3], options.clearance_margin),
-        lambda: _connect_loop(dh, ee, lo, hi, tree_q, connect_nodes[:1], target),
+        lambda: _fabrik_loop(arm, tree_q, near[:2], req[:2]),
+        lambda: _edge_loop(arm, scene, tree_q[:3], parent[:3]),
+        lambda: _connect_loop(arm, tree_q, connect_nodes[:1], target),
     ):
         f()
     k_nodes = tree_ee.shape[0]
-    edge_steps = _edge_loop(dh, ee, radii, obstacles, W, tree_q, parent, options.clearance_margin)
+    edge_steps = _edge_loop(arm, scene, tree_q, parent)
     cost = {
         "nearest_query": median_time(lambda: _nearest_loop(index, tree_ee, samples), 1, 7) / m,
-        "fabrik_operation_and_limits": median_time(
-            lambda: _fabrik_loop(dh, ee, lengths, lo, hi, tree_q, near, req), 1, 7
-        )
-        / m,
-        "edge_check_step": median_time(
-            lambda: _edge_loop(dh, ee, radii, obstacles, W, tree_q, parent, options.clearance_margin), 5, 7
-        )
-        / edge_steps,
+        "fabrik_operation_and_limits": median_time(lambda: _fabrik_loop(arm, tree_q, near, req), 1, 7) / m,
+        "edge_check_step": median_time(lambda: _edge_loop(arm, scene, tree_q, parent), 5, 7) / edge_steps,
         "index_insert": median_time(lambda: _insert_loop(index, tree_ee), 20, 7) / k_nodes,
-        "goal_connection_dls": median_time(
-            lambda: _connect_loop(dh, ee, lo, hi, tree_q, connect_nodes, target), 5, 7
-        )
+        "goal_connection_dls": median_time(lambda: _connect_loop(arm, tree_q, connect_nodes, target), 5, 7)
         / connect_nodes.size,
     }
     one = rrt_options(loaded.scenario, problem, max_iterations=1)
@@ -222,11 +212,9 @@ def main() -> None:
         plan_rrt(problem, one, np.random.default_rng(s)).planning_s for s in range(200)
     )
     ext = np.zeros((m, 3), dtype=np.int64)
-    _extensions(
-        dh, ee, lengths, lo, hi, radii, obstacles, W, tree_q, near, req, options.clearance_margin, ext
-    )
-    hit = ext[:, 0] == 1
-    free = ext[:, 0] == 0
+    _extensions(arm, scene, tree_q, near, req, ext)
+    hit = ext[:, 0] == EdgeStatus.COLLISION
+    free = ext[:, 0] == EdgeStatus.FREE
     extensions = {
         "requests": m,
         "colliding_fraction": float(hit.mean()),

@@ -163,8 +163,18 @@ def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ())
             skipped = None
             if algorithm != "rrt" and s.base.type == "free_floating":
                 skipped = f"skipped: {algorithm} plans in joint space, which needs a fixed base"
-            entries.append(Entry(index + k, path, f"{s.name} [{algorithm}]", loaded, text, skipped=skipped,
-                                 seeds=seeds, algorithm=algorithm))  # fmt: skip
+            entries.append(
+                Entry(
+                    index + k,
+                    path,
+                    f"{s.name} [{algorithm}]",
+                    loaded,
+                    text,
+                    skipped=skipped,
+                    seeds=seeds,
+                    algorithm=algorithm,
+                )
+            )
     return entries
 
 

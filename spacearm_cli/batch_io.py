@@ -125,15 +125,20 @@ def junit_xml(summaries: Sequence[dict[str, Any]], wall_s: float, timestamp: dt.
     suite = ET.SubElement(
         root,
         "testsuite",
-        {"name": "spacearm.batch", **attrs, "timestamp": timestamp.isoformat(timespec="seconds"),
-         "hostname": socket.gethostname()},
-    )  # fmt: skip
+        {
+            "name": "spacearm.batch",
+            **attrs,
+            "timestamp": timestamp.isoformat(timespec="seconds"),
+            "hostname": socket.gethostname(),
+        },
+    )
     for s in summaries:
         planning = s["stats"]["planning_s_total"] if s["stats"] else 0.0
         case = ET.SubElement(
-            suite, "testcase", {"classname": "spacearm.batch", "name": s["name"], "file": s["file"],
-                                "time": f"{planning:.6f}"}
-        )  # fmt: skip
+            suite,
+            "testcase",
+            {"classname": "spacearm.batch", "name": s["name"], "file": s["file"], "time": f"{planning:.6f}"},
+        )
         if s["status"] == FAILED:
             missed = [c["text"] for c in s["expectations"] if not c["met"]]
             failure = ET.SubElement(case, "failure", {"message": s["reason"], "type": "ExpectationMissed"})
@@ -268,9 +273,11 @@ def _common_properties(entry: Entry, time_limit: float | None) -> dict[str, floa
 
 
 def ompl_log(
-    entries: Sequence[Entry], runs: Sequence[Sequence[dict[str, Any]]], time_limit: float | None,
+    entries: Sequence[Entry],
+    runs: Sequence[Sequence[dict[str, Any]]],
+    time_limit: float | None,
     started: dt.datetime,
-) -> str:  # fmt: skip
+) -> str:
     """One scenario file's runs as one OMPL benchmark experiment: one planner per entry (see the notes)."""
     entry = entries[0]
     assert entry.loaded is not None

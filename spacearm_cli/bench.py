@@ -35,22 +35,15 @@ def _median_call_s(fn: Callable[[], object], min_total_s: float = 0.05, repeats:
     return statistics.median(times)
 
 
-def _limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
-    return np.ascontiguousarray(chain.limits[:, 0]), np.ascontiguousarray(chain.limits[:, 1])
-
-
 def table3(problem: Problem, operations: tuple[int, ...] = (1, 10, 100)) -> list[dict[str, Any]]:
     """Time of k paper-FABRIK operations from the start towards the target (tolerance 0: all k run)."""
-    chain = problem.chain
-    lo, hi = _limits(chain)
+    arm = problem.chain.arrays
     rows = []
     for k in operations:
         errors = np.empty(k)
 
         def run(k: int = k, errors: FloatArray = errors) -> object:
-            return fabrik_paper_solve(
-                chain.dh, chain.ee, lo, hi, problem.q_start, problem.target, k, 0.0, errors
-            )
+            return fabrik_paper_solve(arm, problem.q_start, problem.target, k, 0.0, errors)
 
         seconds = _median_call_s(run)
         rows.append(
@@ -68,7 +61,6 @@ def table3(problem: Problem, operations: tuple[int, ...] = (1, 10, 100)) -> list
 def table4(problem: Problem, solvers: list[str], max_iters: int, tol: float) -> list[dict[str, Any]]:
     """Each solver from the paper's start towards its target: iterations to `tol`, time, final error."""
     chain = problem.chain
-    lo, hi = _limits(chain)
     target = np.array(problem.target)  # writable, the array type the random-target runs use too
     rows = []
     for name in solvers:
@@ -79,9 +71,7 @@ def table4(problem: Problem, solvers: list[str], max_iters: int, tol: float) -> 
 
         def run(code: int = code, q: FloatArray = q, scratch: FloatArray = scratch) -> object:
             q[:] = problem.q_start
-            return solve_with_code(
-                code, chain.dh, chain.ee, lo, hi, q, problem.target, max_iters, tol, scratch
-            )
+            return solve_with_code(code, chain.arrays, q, problem.target, max_iters, tol, scratch)
 
         rows.append(
             {
@@ -101,7 +91,7 @@ def random_reachable_targets(chain: Chain, m: int, rng: np.random.Generator) -> 
     lo = np.where(np.isfinite(chain.limits[:, 0]), chain.limits[:, 0], -np.pi)
     hi = np.where(np.isfinite(chain.limits[:, 1]), chain.limits[:, 1], np.pi)
     Q = rng.uniform(lo, hi, size=(m, chain.n_joints))
-    return Q, np.ascontiguousarray(joint_positions_batch(chain.dh, chain.ee, Q)[:, -1])
+    return Q, np.ascontiguousarray(joint_positions_batch(chain.arrays, Q)[:, -1])
 
 
 def random_targets_stats(
@@ -115,23 +105,21 @@ def random_targets_stats(
     """Every solver from the same start towards every target: one record per (solver, target).
 
     Each solve is timed from Python around the compiled call, so the time includes numba's dispatch
-    (about 1 µs).
+    (about 1.5 µs for the arm record).
     """
     chain = problem.chain
-    lo, hi = _limits(chain)
+    arm = chain.arrays
     q = np.empty(chain.n_joints)
     scratch = np.empty(max_iters)
     records = []
     for name in solvers:
         code = solver_code(name)
         q[:] = problem.q_start
-        solve_with_code(code, chain.dh, chain.ee, lo, hi, q, targets[0], max_iters, tol, scratch)  # untimed
+        solve_with_code(code, arm, q, targets[0], max_iters, tol, scratch)  # untimed
         for j in range(targets.shape[0]):
             q[:] = problem.q_start
             t0 = time.perf_counter()
-            it, err = solve_with_code(
-                code, chain.dh, chain.ee, lo, hi, q, targets[j], max_iters, tol, scratch
-            )
+            it, err = solve_with_code(code, arm, q, targets[j], max_iters, tol, scratch)
             seconds = time.perf_counter() - t0
             within = bool(np.all((q >= chain.limits[:, 0]) & (q <= chain.limits[:, 1])))
             records.append(

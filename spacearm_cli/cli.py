@@ -202,18 +202,32 @@ def plan(
         if reaction_null_space:
             _check_rns(loaded.path, problem)
         options = rrt_options(
-            s, problem, goal_bias=goal_bias, time_limit=time_limit, max_iterations=max_iterations,
-            goal_connect=goal_connect, reaction_null_space=reaction_null_space, algorithm=algorithm,
+            s,
+            problem,
+            goal_bias=goal_bias,
+            time_limit=time_limit,
+            max_iterations=max_iterations,
+            goal_connect=goal_connect,
+            reaction_null_space=reaction_null_space,
+            algorithm=algorithm,
             shortcut=shortcut,
-        )  # fmt: skip
+        )
         _check_base(loaded.path, problem, options)
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
         _warm_up(*_parts_for(problem, [options]))
         from spacearm_cli.runner import run_plan
 
-        ok = run_plan(loaded, problem, options, seed, out_dir, plots=not no_plots, console=console,
-                      trajectory_mode=trajectory)  # fmt: skip
+        ok = run_plan(
+            loaded,
+            problem,
+            options,
+            seed,
+            out_dir,
+            plots=not no_plots,
+            console=console,
+            trajectory_mode=trajectory,
+        )
     raise typer.Exit(0 if ok else 1)
 
 
@@ -242,8 +256,11 @@ def _check_rns(path: Path, problem: Problem) -> None:
     if problem.mass is None:
         raise ScenarioError(path, "--reaction-null-space needs base: type: free_floating")
     if problem.chain.n_joints < 6:
-        raise ScenarioError(path, f"the reaction null space needs at least 6 joints (3 for the end-effector, "
-                            f"3 for the attitude), the arm has {problem.chain.n_joints}")  # fmt: skip
+        raise ScenarioError(
+            path,
+            f"the reaction null space needs at least 6 joints (3 for the end-effector, "
+            f"3 for the attitude), the arm has {problem.chain.n_joints}",
+        )
 
 
 def _check_base(path: Path, problem: Problem, options: RRTOptions) -> None:
@@ -251,11 +268,15 @@ def _check_base(path: Path, problem: Problem, options: RRTOptions) -> None:
     if problem.mass is None:
         return
     if options.algorithm != "rrt":
-        raise ScenarioError(path, f"{options.algorithm} plans in joint space with a fixed base; a "
-                            "free-floating base needs rrt (use --bases fixed to compare)")  # fmt: skip
+        raise ScenarioError(
+            path,
+            f"{options.algorithm} plans in joint space with a fixed base; a "
+            "free-floating base needs rrt (use --bases fixed to compare)",
+        )
     if options.shortcut:
-        raise ScenarioError(path, "shortcutting needs a fixed base (a changed path moves the spacecraft "
-                            "differently)")  # fmt: skip
+        raise ScenarioError(
+            path, "shortcutting needs a fixed base (a changed path moves the spacecraft differently)"
+        )
 
 
 def _choices(text: str | None, name: str, allowed: tuple[str, ...]) -> list[str]:
@@ -385,9 +406,15 @@ def compare(
                     for gc in connects if name == "rrt" else connects[:1]:
                         for b in biases if name == "rrt" else biases[:1]:
                             options = rrt_options(
-                                s, problem, goal_bias=b, max_iterations=max_iterations, goal_connect=gc,
-                                reaction_null_space=use_rns, algorithm=name, shortcut=shortcut,
-                            )  # fmt: skip
+                                s,
+                                problem,
+                                goal_bias=b,
+                                max_iterations=max_iterations,
+                                goal_connect=gc,
+                                reaction_null_space=use_rns,
+                                algorithm=name,
+                                shortcut=shortcut,
+                            )
                             _check_base(loaded.path, problems[base_name], options)
                             label = setting_label(options, base_name)
                             settings.append((label, problems[base_name], options))
@@ -441,7 +468,6 @@ def bench_ik(
 
     from spacearm_cli import bench
     from spacearm_cli.core.ik.solve import SOLVERS
-    from spacearm_cli.core.kinematics import end_effector
     from spacearm_cli.report import bench_tables, console, err_console, write_json_atomic
     from spacearm_cli.scenario import load_scenario, packaged_scenario
 
@@ -466,7 +492,7 @@ def bench_ik(
         records = bench.random_targets_stats(
             problem, names, goals, max_iters, tol, lambda: progress.advance(task)
         )
-    start_error = float(np.linalg.norm(end_effector(problem.chain, problem.q_start) - problem.target))
+    start_error = float(np.linalg.norm(problem.chain.end_effector(problem.q_start) - problem.target))
     doc = {
         "schema_version": 1,
         "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},

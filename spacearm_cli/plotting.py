@@ -9,7 +9,7 @@ import numpy as np
 
 from spacearm_cli.core.floating.momentum import path_base_motion
 from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions, roll_pitch_yaw
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, PlanResult, Problem
 from spacearm_cli.report import replaced_atomically
@@ -91,7 +91,7 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     """The arm at its start configuration, the obstacles and the target, equal 3-D scales."""
     plt = _pyplot()
     chain = problem.chain
-    points = joint_positions(chain.dh, chain.ee, problem.q_start)
+    points = chain.joint_positions(problem.q_start)
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     draw_spheres(ax, problem.obstacles)
@@ -114,13 +114,13 @@ def ee_along_path(problem: Problem, Q: FloatArray, B: FloatArray, per_edge: int 
     would show cutting through obstacles the motion goes round."""
     chain = problem.chain
     if len(Q) < 2:
-        return placed_joint_positions(chain.dh, chain.ee, Q, B)[:, -1]
+        return placed_joint_positions(chain.arrays, Q, B)[:, -1]
     s = np.arange(per_edge) / per_edge
     Qs = np.concatenate([Q[k] + s[:, None] * (Q[k + 1] - Q[k]) for k in range(len(Q) - 1)] + [Q[-1:]])
     if problem.mass is None:
-        return joint_positions_batch(chain.dh, chain.ee, np.ascontiguousarray(Qs))[:, -1]
-    _, quats, pos = path_base_motion(chain.dh, chain.ee, problem.mass, Q, B, per_edge)
-    return placed_joint_positions(chain.dh, chain.ee, Qs, np.concatenate([quats, pos], axis=1))[:, -1]
+        return joint_positions_batch(chain.arrays, np.ascontiguousarray(Qs))[:, -1]
+    _, quats, pos = path_base_motion(chain, problem.mass, Q, B, per_edge)
+    return placed_joint_positions(chain.arrays, Qs, np.concatenate([quats, pos], axis=1))[:, -1]
 
 
 def plan_figures(
@@ -136,7 +136,7 @@ def plan_figures(
     chain = problem.chain
     Q = result.tree_q[result.path]
     B = result.tree_base[result.path]
-    P = placed_joint_positions(chain.dh, chain.ee, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    P = placed_joint_positions(chain.arrays, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
     written: list[Path] = []
     start = result.tree_ee[0]
     t = problem.target
@@ -147,12 +147,27 @@ def plan_figures(
     ax = fig.add_subplot(projection="3d")
     draw_spheres(ax, problem.obstacles)
     tree = result.tree_ee
-    ax.scatter(tree[1:, 0], tree[1:, 1], tree[1:, 2], marker="*", s=6, color="tab:gray", alpha=0.5,
-               label=f"tree nodes ({len(tree)})")  # fmt: skip
+    ax.scatter(
+        tree[1:, 0],
+        tree[1:, 1],
+        tree[1:, 2],
+        marker="*",
+        s=6,
+        color="tab:gray",
+        alpha=0.5,
+        label=f"tree nodes ({len(tree)})",
+    )
     curve = ee_along_path(problem, Q, B) if len(P) else np.empty((0, 3))
     if len(P):
-        ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="tab:blue", lw=2.5,
-                label=f"end-effector path ({len(P)} nodes)")  # fmt: skip
+        ax.plot(
+            curve[:, 0],
+            curve[:, 1],
+            curve[:, 2],
+            "-",
+            color="tab:blue",
+            lw=2.5,
+            label=f"end-effector path ({len(P)} nodes)",
+        )
     ax.plot(*[[v] for v in start], "o", color="tab:orange", ms=8, label="start $p_{Es}$")
     ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
     set_equal_axes(ax, extent)
@@ -197,8 +212,14 @@ def plan_figures(
     names = [f"joint {i + 1}" for i in range(chain.n_joints)] + ["end-effector"]
     for a, axis_name in enumerate("xyz"):
         for i in range(chain.n_joints + 1):
-            axes[a].plot(nodes, P[:, i, a], marker=".", ms=3, label=names[i],
-                         color="red" if i == chain.n_joints else None)  # fmt: skip
+            axes[a].plot(
+                nodes,
+                P[:, i, a],
+                marker=".",
+                ms=3,
+                label=names[i],
+                color="red" if i == chain.n_joints else None,
+            )
         axes[a].set_ylabel(f"{axis_name} [m]")
         axes[a].grid(alpha=0.3)
     axes[-1].set_xlabel("path node")
@@ -219,7 +240,7 @@ def base_motion_figure(
     """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes."""
     plt = _pyplot()
     assert problem.mass is not None
-    t, quats, pos = path_base_motion(problem.chain.dh, problem.chain.ee, problem.mass, Q, B, base_steps)
+    t, quats, pos = path_base_motion(problem.chain, problem.mass, Q, B, base_steps)
     rpy = np.degrees(roll_pitch_yaw(quats))
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for a, name in enumerate(("roll (x)", "pitch (y)", "yaw (z)")):
@@ -246,8 +267,11 @@ def trajectory_figure(
     plt = _pyplot()
     v_max, a_max = (np.degrees(x) for x in limits)
     fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
-    series = ((traj.q, "position [deg]", None), (traj.qd, "velocity [deg/s]", v_max),
-              (traj.qdd, "acceleration [deg/s²]", a_max))  # fmt: skip
+    series = (
+        (traj.q, "position [deg]", None),
+        (traj.qd, "velocity [deg/s]", v_max),
+        (traj.qdd, "acceleration [deg/s²]", a_max),
+    )
     for ax, (values, name, limit) in zip(axes, series, strict=True):
         for j in range(values.shape[1]):
             ax.plot(traj.t, np.degrees(values[:, j]), lw=1, label=f"joint {j + 1}")
@@ -290,10 +314,13 @@ def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> Non
         ax.set_visible(False)
     for ax, (key, name, scale) in zip(grid.flat, panels, strict=False):
         data = [
-            [float(r[key]) * scale for r in records
-             if r["setting"] == k and r["success"] and r[key] is not None]
+            [
+                float(r[key]) * scale
+                for r in records
+                if r["setting"] == k and r["success"] and r[key] is not None
+            ]
             for k in keys
-        ]  # fmt: skip
+        ]
         ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
         ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=7)
         ax.set_title(name)

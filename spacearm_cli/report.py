@@ -24,7 +24,6 @@ from spacearm_cli.core.floating.pose import (
     placed_joint_positions,
     roll_pitch_yaw,
 )
-from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.planning.joint_space import joint_step
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
@@ -97,7 +96,7 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
     s = loaded.scenario
     problem = loaded.to_problem()
     chain = problem.chain
-    points = joint_positions(chain.dh, chain.ee, problem.q_start)
+    points = chain.joint_positions(problem.q_start)
     c, link, obstacle = configuration_clearance(chain, problem.obstacles, problem.q_start)
     limited = int(np.sum(np.isfinite(chain.limits).all(axis=1)))
     target_dist = float(np.linalg.norm(problem.target - points[0]))
@@ -106,7 +105,7 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
     table.add_column()
     table.add_row("description", s.description or "—")
     table.add_row("joints", f"{chain.n_joints} revolute ({limited} with limits)")
-    table.add_row("reach", f"{reach(chain):.3f} m (summed link lengths from joint 1)")
+    table.add_row("reach", f"{chain.reach:.3f} m (summed link lengths from joint 1)")
     table.add_row("obstacles", f"{len(problem.obstacles)} spheres")
     table.add_row("start end-effector", _vec(points[-1]))
     if link >= 0 and obstacle >= 0:
@@ -150,7 +149,7 @@ def path_document(
     floating = problem.mass is not None
     Q = result.tree_q[result.path]
     B = result.tree_base[result.path]
-    P = placed_joint_positions(chain.dh, chain.ee, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    P = placed_joint_positions(chain.arrays, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
     success = result.status.success and verification is not None and verification.passed
     if result.status is Status.INVALID_GOAL:
         reason = (
@@ -382,7 +381,7 @@ def bench_tables(doc: dict[str, Any]) -> list[Table]:
     tol = doc["settings"]["tolerance_m"]
     budget = doc["settings"]["max_iterations"]
     t4_title = f"Table 4 — paper start -> paper target, tolerance {tol:g} m, at most {budget} iterations"
-    t4 = Table(title=escape(t4_title), title_justify="left")  # fmt: skip
+    t4 = Table(title=escape(t4_title), title_justify="left")
     for col in ("solver", "reached", "iterations", "time", "final error"):
         t4.add_column(col, justify="right")
     for r in doc["table4"]:
@@ -397,7 +396,7 @@ def bench_tables(doc: dict[str, Any]) -> list[Table]:
     ts_title = (
         f"{m} random reachable targets (seed {doc['settings']['seed']}), tolerance {tol:g} m, same start"
     )
-    ts = Table(title=escape(ts_title), title_justify="left")  # fmt: skip
+    ts = Table(title=escape(ts_title), title_justify="left")
     for col in ("solver", "success", "median time", "p95 time", "median iters", "p95 iters", "median error"):
         ts.add_column(col, justify="right")
     for r in doc["summary"]:

@@ -43,7 +43,7 @@ def solve(problem: Problem, options: RRTOptions, seed: int, progress: Progress |
 def path_points(problem: Problem, result: PlanResult) -> FloatArray:
     """Joint positions and end-effector of each path node in Σ_I (P, N+1, 3) [m], the base placed."""
     Q = result.tree_q[result.path]
-    return placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, result.tree_base[result.path])
+    return placed_joint_positions(problem.chain.arrays, Q, result.tree_base[result.path])
 
 
 def verify(problem: Problem, options: RRTOptions, result: PlanResult) -> Verification | None:
@@ -78,10 +78,21 @@ def timed_trajectory(
     if mode == "spline" and problem.mass is not None:
         used = "polyline"
         note = "spline needs a fixed base (a free-floating base's motion depends on the path)"
-    traj = trajectory(problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt,
-                      options.clearance_margin)  # fmt: skip
-    failures = check_trajectory_np(traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v_max, a_max,
-                                   traj.mode == "polyline", problem.chain.limits)  # fmt: skip
+    traj = trajectory(
+        problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt, options.clearance_margin
+    )
+    failures = check_trajectory_np(
+        traj.t,
+        traj.q,
+        traj.qd,
+        traj.qdd,
+        traj.node_times,
+        Q,
+        v_max,
+        a_max,
+        traj.mode == "polyline",
+        problem.chain.limits,
+    )
     summary = {
         "requested_mode": mode,
         "mode": traj.mode,
@@ -102,8 +113,11 @@ def timed_trajectory(
 
 def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
     st = doc["stats"]
-    table = Table(title=f"{doc['scenario']['name']} — seed {doc['planner']['seed']}", show_header=False,
-                  title_justify="left")  # fmt: skip
+    table = Table(
+        title=f"{doc['scenario']['name']} — seed {doc['planner']['seed']}",
+        show_header=False,
+        title_justify="left",
+    )
     table.add_column(style="bold")
     table.add_column()
     verdict = "[green]path found[/]" if doc["success"] else f"[red]no path[/]: {doc['reason']}"
@@ -196,8 +210,12 @@ def run_plan(
         label = f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})"
         plan_figures(problem, result, out_dir, label, options.base_steps)
         if traj is not None:
-            trajectory_figure(traj, loaded.scenario.trajectory.limits(problem.chain.n_joints),
-                              out_dir / "trajectory.png", label)  # fmt: skip
+            trajectory_figure(
+                traj,
+                loaded.scenario.trajectory.limits(problem.chain.n_joints),
+                out_dir / "trajectory.png",
+                label,
+            )
     console.print(summary_table(doc, out_dir))
     timed = doc.get("trajectory")
     if timed is not None and not timed["checks"]["passed"]:

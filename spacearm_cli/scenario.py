@@ -20,7 +20,6 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 
 from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.floating.mass import MassProperties, slender_link_mass_properties
-from spacearm_cli.core.kinematics import joint_positions, reach
 from spacearm_cli.core.planning.rrt import default_sampling_box
 from spacearm_cli.core.types import Chain, Problem, RRTOptions
 from spacearm_cli.errors import ScenarioError
@@ -463,12 +462,17 @@ def _check_semantics(loaded: LoadedScenario) -> None:
         if isinstance(value, list) and len(value) != n:
             fail(("trajectory", key), f"expected one limit or {n} (one per joint), got {len(value)}")
     if isinstance(s.base, FreeFloatingBase) and s.planner.algorithm != "rrt":
-        fail(("planner", "algorithm"), f"{s.planner.algorithm} plans in joint space with a fixed base; a "
-             "free-floating base needs rrt (its motion depends on the path, so a goal tree's base poses "
-             "are unknown)")  # fmt: skip
+        fail(
+            ("planner", "algorithm"),
+            f"{s.planner.algorithm} plans in joint space with a fixed base; a "
+            "free-floating base needs rrt (its motion depends on the path, so a goal tree's base poses "
+            "are unknown)",
+        )
     if isinstance(s.base, FreeFloatingBase) and s.planner.shortcut:
-        fail(("planner", "shortcut"), "shortcutting needs a fixed base (a changed path moves the "
-             "spacecraft differently)")  # fmt: skip
+        fail(
+            ("planner", "shortcut"),
+            "shortcutting needs a fixed base (a changed path moves the spacecraft differently)",
+        )
     if s.planner.reaction_null_space and not isinstance(s.base, FreeFloatingBase):
         fail(("planner", "reaction_null_space"), "the reaction null space needs base: type: free_floating")
     if s.planner.reaction_null_space and n < 6:
@@ -508,9 +512,9 @@ def _check_semantics(loaded: LoadedScenario) -> None:
                 f"target lies inside obstacle {j + 1} (centre {list(ob[:3])}, radius {ob[3]:g} m, "
                 f"{gap:.3f} m from its centre)",
             )
-    base = joint_positions(chain.dh, chain.ee, problem.q_start)[0]
+    base = chain.joint_positions(problem.q_start)[0]
     dist = float(np.linalg.norm(problem.target - base))
-    arm_reach = reach(chain)
+    arm_reach = chain.reach
     if dist > arm_reach:
         fail(
             ("goal", "position"),

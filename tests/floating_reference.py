@@ -13,16 +13,17 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.mass import MassProperties, _readonly
-from spacearm_cli.core.floating.momentum import _check_inputs
+from spacearm_cli.core.floating.momentum import check_mass_inputs
 from spacearm_cli.core.kinematics import fk_frames, position_jacobian
+from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.momentum import _skew, base_twist_np, momentum_base_axes_np, quat_to_matrix
 
 
 def momentum_base_axes(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray
+    chain: Chain, mass: MassProperties, q: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The verifier's H_b (6, 6), H_bm (6, N) in base axes and p_E (3,), with the compiled FK of q."""
-    return momentum_base_axes_np(dh, mass, fk_frames(dh, ee, q))
+    return momentum_base_axes_np(chain.dh, mass, fk_frames(chain.arrays, q))
 
 
 base_twist = base_twist_np
@@ -90,12 +91,12 @@ def _rotate6(R_b: FloatArray, H: FloatArray) -> FloatArray:
 
 
 def momentum_matrices(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray, R_b: FloatArray, r_b: FloatArray
+    chain: Chain, mass: MassProperties, q: FloatArray, R_b: FloatArray, r_b: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """Momentum matrices of Eq. 6: ``[P; L] = H_b [v_b; ω_b] + H_bm q̇``, in inertial axes.
 
     Args:
-        dh: (N, 4) modified-DH rows; ee: (4,) end-effector row (see `kinematics`).
+        chain: the arm (N revolute joints, see `kinematics`).
         mass: mass properties of the base and the N links.
         q: (N,) joint angles [rad].
         R_b: (3, 3) base attitude ``^I R_b`` (base-frame vectors into Σ_I).
@@ -107,10 +108,10 @@ def momentum_matrices(
         about the base origin; H_bm (6, N) [kg m, kg m²]: momentum per joint rate. P [kg m/s] is the total
         linear momentum, L [kg m²/s] the total angular momentum about the base-frame origin.
     """
-    dh, ee, q = _check_inputs(dh, ee, mass, q)
+    q = check_mass_inputs(chain, mass, q)
     R_b = np.asarray(R_b, dtype=np.float64)
     del r_b  # the reference point is the base origin: r_b drops out
-    H_b, H_bm, _ = momentum_base_axes(dh, ee, mass, q)
+    H_b, H_bm, _ = momentum_base_axes(chain, mass, q)
     M = H_b[0, 0]
     H_b = _rotate6(R_b, _rotate6(R_b, H_b).T).T  # blockdiag(R) H blockdiag(R)ᵀ
     H_b = 0.5 * (H_b + H_b.T)
@@ -119,18 +120,18 @@ def momentum_matrices(
 
 
 def system_com(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray, quat: FloatArray, r_b: FloatArray
+    chain: Chain, mass: MassProperties, q: FloatArray, quat: FloatArray, r_b: FloatArray
 ) -> FloatArray:
     """The whole system's centre of mass (3,) [m] in Σ_I, at configuration q and base pose (quat, r_b)."""
-    dh, ee, q = _check_inputs(dh, ee, mass, q)
-    frames = fk_frames(dh, ee, q)
+    q = check_mass_inputs(chain, mass, q)
+    frames = fk_frames(chain.arrays, q)
     c = frames[:-1, :3, 3] + np.einsum("kab,kb->ka", frames[:-1, :3, :3], mass.link_coms)
     rho = (mass.base_mass * mass.base_com + mass.link_masses @ c) / mass.total_mass
     return quat_to_matrix(quat) @ rho + np.asarray(r_b, dtype=np.float64)
 
 
 def generalized_jacobian(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray, quat: FloatArray, r_b: FloatArray
+    chain: Chain, mass: MassProperties, q: FloatArray, quat: FloatArray, r_b: FloatArray
 ) -> FloatArray:
     """The generalized Jacobian (3, N) [m/rad]: end-effector inertial velocity per joint rate, base reacting.
 
@@ -138,9 +139,9 @@ def generalized_jacobian(
     and ``J_b = [E, −S(R_b p_E)]`` (3, 6) the end-effector velocity per base twist ``[v_b; ω_b]``. `r_b`
     does not change the result (velocities are taken relative to the base origin).
     """
-    dh, ee, q = _check_inputs(dh, ee, mass, q)
+    q = check_mass_inputs(chain, mass, q)
     del r_b
-    H_b, H_bm, p_E = momentum_base_axes(dh, ee, mass, q)
-    J_m = position_jacobian(dh, ee, q)
+    H_b, H_bm, p_E = momentum_base_axes(chain, mass, q)
+    J_m = position_jacobian(chain.arrays, q)
     J_b = np.hstack([np.eye(3), -_skew(p_E)])
     return quat_to_matrix(quat) @ (J_m - J_b @ np.linalg.solve(H_b, H_bm))

@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.geometry import clearance_np, frames_np, points_np, segment_distance_np
 
@@ -30,6 +31,20 @@ PAPER_OBSTACLES = np.array([[-0.2, 0.6, 0.0, 0.1], [0.4, 1.0, -0.4, 0.1], [-0.5,
 
 def paper_chain() -> Chain:
     return Chain.unlimited(PAPER_DH, PAPER_EE, link_radius=0.01)
+
+
+def arm_of(
+    dh: np.ndarray, ee: np.ndarray, radius: float = 0.01, limits: np.ndarray | None = None
+) -> ArmArrays:
+    """The kernels' arm record of a chain with the same link radius [m] on every link, and joint limits
+    (N, 2) [rad] (None: unlimited)."""
+    n = np.asarray(dh).shape[0]
+    if limits is None:
+        limits = np.tile([-np.inf, np.inf], (n, 1))
+    return Chain(dh, ee, np.full(n, radius), limits).arrays
+
+
+PAPER_ARM = arm_of(PAPER_DH, PAPER_EE)
 
 
 def paper_problem(tolerance: float = 0.02) -> Problem:

@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 from spacearm_cli import batch as engine
 from spacearm_cli.batch_io import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.cli import app
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, reach
+from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.runner import solve
 from spacearm_cli.scenario import Expect, load_scenario, rrt_options
 
@@ -447,7 +447,7 @@ def _segment_sphere_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> flo
 
 def test_the_target_is_behind_an_obstacle_as_seen_from_the_start() -> None:
     problem = load_scenario(SCENARIOS / "behind_obstacle.yaml").to_problem()
-    start = joint_positions(problem.chain.dh, problem.chain.ee, problem.q_start)[-1]
+    start = joint_positions(problem.chain.arrays, problem.q_start)[-1]
     hidden = [_segment_sphere_distance(start, problem.target, o[:3]) < o[3] for o in problem.obstacles]
     assert any(hidden)
 
@@ -461,14 +461,14 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
     assert np.allclose((centres - centres.mean(axis=0)) @ normal, 0.0, atol=1e-3)
     window = centres.mean(axis=0)
     gaps = np.linalg.norm(centres - window, axis=1) - r
-    assert 0.1 < 2 * gaps.min() < 0.1 * reach(problem.chain)  # 0.22 m wide, the arm reaches 2.8 m
-    start = joint_positions(problem.chain.dh, problem.chain.ee, problem.q_start)[-1]
+    assert 0.1 < 2 * gaps.min() < 0.1 * problem.chain.reach  # 0.22 m wide, the arm reaches 2.8 m
+    start = joint_positions(problem.chain.arrays, problem.q_start)[-1]
     assert min(_segment_sphere_distance(start, problem.target, c) for c in centres) < r  # no straight way
     options = rrt_options(loaded.scenario, problem)
     for seed in (1, 2, 3):
         result = solve(problem, options, seed)
         assert result.status.success
-        ee = joint_positions_batch(problem.chain.dh, problem.chain.ee, result.tree_q[result.path])[:, -1]
+        ee = joint_positions_batch(problem.chain.arrays, result.tree_q[result.path])[:, -1]
         side = (ee - window) @ normal
         k = int(np.flatnonzero(np.diff(np.sign(side)))[-1])  # the last crossing of the wall's plane
         crossing = ee[k] + side[k] / (side[k] - side[k + 1]) * (ee[k + 1] - ee[k])

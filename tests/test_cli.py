@@ -351,7 +351,7 @@ def test_figures_draw_the_end_effector_along_the_edges_not_the_chords() -> None:
         result = plan(problem, options_for(problem, "rrt"), np.random.default_rng(0))
         Q, B = result.tree_q[result.path], result.tree_base[result.path]
         curve = ee_along_path(problem, Q, B, per_edge=8)
-        nodes = placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)[:, -1]
+        nodes = placed_joint_positions(problem.chain.arrays, Q, B)[:, -1]
         assert curve.shape == (8 * (len(Q) - 1) + 1, 3)
         # Every 8th sample is a node (the base integrated along the edge lands on the stored pose).
         np.testing.assert_allclose(curve[::8], nodes, atol=1e-8)

@@ -12,7 +12,6 @@ import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
-from spacearm_cli.core.kinematics import end_effector
 from spacearm_cli.errors import ScenarioError
 from spacearm_cli.scenario import load_scenario, packaged_scenario
 from tests.reference import PAPER_DH, PAPER_EE, PAPER_OBSTACLES, PAPER_Q_START
@@ -30,7 +29,7 @@ def test_paper_scenarios_hold_table_1(name: str) -> None:
     np.testing.assert_allclose(problem.chain.ee, PAPER_EE, atol=1e-15)
     np.testing.assert_allclose(problem.q_start, PAPER_Q_START, atol=1e-15)
     np.testing.assert_allclose(problem.obstacles, PAPER_OBSTACLES)
-    np.testing.assert_allclose(end_effector(problem.chain, problem.q_start), [-0.86, 1.81, 0.83], atol=1e-9)
+    np.testing.assert_allclose(problem.chain.end_effector(problem.q_start), [-0.86, 1.81, 0.83], atol=1e-9)
     assert loaded.scenario.planner.goal_bias == (0.0 if "case1" in name else 0.01)
     np.testing.assert_allclose(problem.chain.limits[6], np.radians([-180, 180]))
     assert np.all(np.isinf(problem.chain.limits[:6]))

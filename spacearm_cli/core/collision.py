@@ -15,8 +15,10 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_into, link_lengths
-from spacearm_cli.core.types import Chain, FloatArray
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.kinematics import joint_positions_into
+from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.types import Chain
 
 
 class EdgeStatus(IntEnum):
@@ -50,19 +52,21 @@ def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def link_clearances_into(
-    points: FloatArray, radii: FloatArray, obstacles: FloatArray, out: FloatArray, nearest: np.ndarray
+    arm: ArmArrays, scene: SceneArrays, points: FloatArray, out: FloatArray, nearest: np.ndarray
 ) -> None:
     """Per-link clearance [m] to the nearest obstacle, and that obstacle's index (-1 if none).
 
     Args:
+        arm: the arm (its link radii).
+        scene: the obstacles, in the frame of `points`.
         points: (N+1, 3) joint positions and end-effector [m].
-        radii: (N,) link radii [m].
-        obstacles: (M, 4) spheres.
         out: (N,) written with ``min_j dist(p_oj, link_i) − r_Li − r_oj`` (+inf when M = 0).
         nearest: (N,) int64, written with the argmin j.
     """
+    radii = arm.radii
+    obstacles = scene.spheres
     n = radii.shape[0]
     for i in range(n):
         best = np.inf
@@ -81,15 +85,16 @@ def link_clearances_into(
 
 
 @njit(cache=True)
-def clearance(points: FloatArray, radii: FloatArray, obstacles: FloatArray) -> tuple[float, int, int]:
+def clearance(arm: ArmArrays, scene: SceneArrays, points: FloatArray) -> tuple[float, int, int]:
     """Clearance of a configuration [m] and the closest (link, obstacle) pair, 0-based (-1 if none).
 
-    A clearance ``<= 0`` is a collision (Eq. 12).
+    `points` (N+1, 3) [m] are the configuration's joint positions; a clearance ``<= 0`` is a collision
+    (Eq. 12).
     """
-    n = radii.shape[0]
+    n = arm.radii.shape[0]
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
-    link_clearances_into(points, radii, obstacles, per_link, nearest)
+    link_clearances_into(arm, scene, points, per_link, nearest)
     best = np.inf
     link = -1
     obstacle = -1
@@ -102,50 +107,25 @@ def clearance(points: FloatArray, radii: FloatArray, obstacles: FloatArray) -> t
 
 
 @njit(cache=True)
-def motion_bound_matrix(dh: FloatArray, ee: FloatArray) -> FloatArray:
-    """(N, N) matrix W [m/rad]: no point of link i moves faster than ``sum_j W[i, j] · |q̇_j|``.
-
-    A point x of link i is carried by joints 1..i; joint j turns it about the axis through p_j, so
-    its speed from joint j is ``|z_j × (x − p_j)| · |q̇_j| <= |x − p_j| · |q̇_j|``. Along the chain
-    ``|x − p_j| <= L_j + … + L_i`` (the link lengths from joint j to the far end of link i), a bound
-    that holds in every configuration. Joint j > i does not move link i, so ``W[i, j] = 0`` there.
-    """
-    n = dh.shape[0]
-    lengths = link_lengths(dh, ee)
-    W = np.zeros((n, n))
-    for i in range(n):
-        acc = 0.0
-        for j in range(i, -1, -1):
-            acc += lengths[j]
-            W[i, j] = acc
-    return W
-
-
-@njit(cache=True)
 def edge_check(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    q0: FloatArray,
-    q1: FloatArray,
-    margin: float,
-    max_steps: int,
-) -> tuple[int, float, float, int]:
+    arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
+) -> tuple[EdgeStatus, float, float, int]:
     """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1].
 
     Conservative advancement: at s, link i has clearance c_i and moves at most
-    ``B_i = sum_j W[i, j] |q1_j − q0_j|`` metres per unit of s, so its clearance stays positive for
-    every s' < s + c_i / B_i; the next s is the smallest such bound over links. The check stops with
-    COLLISION as soon as a visited configuration has clearance <= `margin` [m], so it can never pass
-    a colliding edge; it may reject an edge that comes within `margin` of an obstacle.
+    ``B_i = sum_j W[i, j] |q1_j − q0_j|`` metres per unit of s (W = `arm.motion_bound`), so its
+    clearance stays positive for every s' < s + c_i / B_i; the next s is the smallest such bound over
+    links. The check stops with COLLISION as soon as a visited configuration has clearance <=
+    `scene.margin` [m], so it can never pass a colliding edge; it may reject an edge that comes within
+    the margin of an obstacle. After `scene.max_steps` configurations it stops UNDECIDED.
 
     Returns:
-        (status, s, min_clearance, steps): an `EdgeStatus` value, the parameter where it stopped, the
+        (status, s, min_clearance, steps): the `EdgeStatus`, the parameter where it stopped, the
         smallest clearance seen at the visited configurations [m], and the configurations evaluated.
     """
-    n = dh.shape[0]
+    W = arm.motion_bound
+    margin = scene.margin
+    n = arm.dh.shape[0]
     points = np.empty((n + 1, 3))
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
@@ -157,11 +137,11 @@ def edge_check(
     s = 0.0
     min_c = np.inf
     steps = 0
-    while steps < max_steps:
+    while steps < scene.max_steps:
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
-        joint_positions_into(dh, ee, q, points)
-        link_clearances_into(points, radii, obstacles, per_link, nearest)
+        joint_positions_into(arm, q, points)
+        link_clearances_into(arm, scene, points, per_link, nearest)
         steps += 1
         advance = np.inf
         for i in range(n):
@@ -169,15 +149,15 @@ def edge_check(
             if c < min_c:
                 min_c = c
             if c <= margin:
-                return 1, s, min_c, steps
+                return EdgeStatus.COLLISION, s, min_c, steps
             if B[i] > 0.0:
                 r = c / B[i]
                 if r < advance:
                     advance = r
         if s >= 1.0:
-            return 0, 1.0, min_c, steps
+            return EdgeStatus.FREE, 1.0, min_c, steps
         s = min(1.0, s + advance)
-    return 2, s, min_c, steps
+    return EdgeStatus.UNDECIDED, s, min_c, steps
 
 
 # ---------------------------------------------------------------------------------------------
@@ -186,8 +166,8 @@ def edge_check(
 
 def configuration_clearance(chain: Chain, obstacles: FloatArray, q: FloatArray) -> tuple[float, int, int]:
     """Clearance [m] of configuration `q` [rad] and the closest (link, obstacle), 0-based."""
-    pts = joint_positions(chain.dh, chain.ee, np.ascontiguousarray(q, dtype=np.float64))
-    c, link, obstacle = clearance(pts, chain.link_radii, np.ascontiguousarray(obstacles).reshape(-1, 4))
+    scene = scene_arrays(obstacles, 0.0, 1)
+    c, link, obstacle = clearance(chain.arrays, scene, chain.joint_positions(q))
     return float(c), int(link), int(obstacle)
 
 
@@ -200,16 +180,10 @@ def check_edge(
     max_steps: int = 100_000,
 ) -> tuple[EdgeStatus, float, float, int]:
     """`edge_check` on a `Chain`; see there. Returns (status, s, min_clearance [m], steps)."""
-    W = motion_bound_matrix(chain.dh, chain.ee)
     status, s, min_c, steps = edge_check(
-        chain.dh,
-        chain.ee,
-        chain.link_radii,
-        np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 4),
-        W,
+        chain.arrays,
+        scene_arrays(obstacles, margin, max_steps),
         np.ascontiguousarray(q0, dtype=np.float64),
         np.ascontiguousarray(q1, dtype=np.float64),
-        margin,
-        max_steps,
     )
     return EdgeStatus(status), float(s), float(min_c), int(steps)

@@ -4,8 +4,9 @@ Conventions (Eq. 1-3 of the paper, Craig's modified DH):
 ``T_{i-1,i} = RotX(alpha_{i-1}) · TransX(a_{i-1}) · RotZ(theta_i) · TransZ(d_i)`` with
 ``theta_i = dh[i, 3] + q[i]``; the fixed end-effector row ``ee`` is one more such transform.
 
-Inputs: ``dh`` (N, 4) rows ``[a [m], alpha [rad], d [m], theta_offset [rad]]``, ``ee`` (4,), ``q`` (N,)
-[rad]. Outputs are in the base frame (the inertial frame Σ0 for a fixed base), metres.
+Inputs: the arm record (`records.ArmArrays`: ``dh`` (N, 4) rows ``[a [m], alpha [rad], d [m],
+theta_offset [rad]]`` and ``ee`` (4,)) and ``q`` (N,) [rad]. Outputs are in the base frame (the inertial
+frame Σ0 for a fixed base), metres.
 ``joint_positions`` has N + 1 rows: the origins of joints 1..N, then the end-effector, so that rows
 i and i+1 are the ends of link i.
 """
@@ -15,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.types import Chain, FloatArray
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.records import ArmArrays
 
 
 @njit(cache=True)
@@ -52,13 +54,14 @@ def distance3(a: FloatArray, b: FloatArray) -> float:
     return np.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
 
 
-@njit(cache=True)
-def joint_positions_into(dh: FloatArray, ee: FloatArray, q: FloatArray, out: FloatArray) -> None:
+@njit(cache=True, inline="always")
+def joint_positions_into(arm: ArmArrays, q: FloatArray, out: FloatArray) -> None:
     """Write joint origins 1..N and the end-effector, (N+1, 3) [m], into `out`.
 
     The hottest kernel (every edge-check step, every FABRIK operation), so the frame lives in scalars
     (no allocation); each step is `step_frame_cs` written out, with the same floating-point operations.
     """
+    dh, ee = arm.dh, arm.ee
     n = dh.shape[0]
     r00, r01, r02 = 1.0, 0.0, 0.0
     r10, r11, r12 = 0.0, 1.0, 0.0
@@ -78,43 +81,51 @@ def joint_positions_into(dh: FloatArray, ee: FloatArray, q: FloatArray, out: Flo
         px += r00 * a + r01 * ty + r02 * tz
         py += r10 * a + r11 * ty + r12 * tz
         pz += r20 * a + r21 * ty + r22 * tz
-        r00, r01, r02 = (r00 * ct + r01 * st * ca + r02 * st * sa, -r00 * st + r01 * ct * ca + r02 * ct * sa,
-                         -r01 * sa + r02 * ca)  # fmt: skip
-        r10, r11, r12 = (r10 * ct + r11 * st * ca + r12 * st * sa, -r10 * st + r11 * ct * ca + r12 * ct * sa,
-                         -r11 * sa + r12 * ca)  # fmt: skip
-        r20, r21, r22 = (r20 * ct + r21 * st * ca + r22 * st * sa, -r20 * st + r21 * ct * ca + r22 * ct * sa,
-                         -r21 * sa + r22 * ca)  # fmt: skip
+        r00, r01, r02 = (
+            r00 * ct + r01 * st * ca + r02 * st * sa,
+            -r00 * st + r01 * ct * ca + r02 * ct * sa,
+            -r01 * sa + r02 * ca,
+        )
+        r10, r11, r12 = (
+            r10 * ct + r11 * st * ca + r12 * st * sa,
+            -r10 * st + r11 * ct * ca + r12 * ct * sa,
+            -r11 * sa + r12 * ca,
+        )
+        r20, r21, r22 = (
+            r20 * ct + r21 * st * ca + r22 * st * sa,
+            -r20 * st + r21 * ct * ca + r22 * ct * sa,
+            -r21 * sa + r22 * ca,
+        )
         out[i, 0] = px
         out[i, 1] = py
         out[i, 2] = pz
 
 
 @njit(cache=True)
-def joint_positions(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+def joint_positions(arm: ArmArrays, q: FloatArray) -> FloatArray:
     """Joint origins 1..N and the end-effector position, (N+1, 3) [m], in the base frame."""
-    out = np.empty((dh.shape[0] + 1, 3))
-    joint_positions_into(dh, ee, q, out)
+    out = np.empty((arm.dh.shape[0] + 1, 3))
+    joint_positions_into(arm, q, out)
     return out
 
 
 @njit(cache=True)
-def joint_positions_batch(dh: FloatArray, ee: FloatArray, Q: FloatArray) -> FloatArray:
+def joint_positions_batch(arm: ArmArrays, Q: FloatArray) -> FloatArray:
     """Batched `joint_positions`: Q (K, N) [rad] -> (K, N+1, 3) [m], one compiled loop over K."""
     k = Q.shape[0]
-    out = np.empty((k, dh.shape[0] + 1, 3))
+    out = np.empty((k, arm.dh.shape[0] + 1, 3))
     for j in range(k):
-        joint_positions_into(dh, ee, Q[j], out[j])
+        joint_positions_into(arm, Q[j], out[j])
     return out
 
 
-@njit(cache=True)
-def axes_and_positions_into(
-    dh: FloatArray, ee: FloatArray, q: FloatArray, z_out: FloatArray, p_out: FloatArray
-) -> None:
+@njit(cache=True, inline="always")
+def axes_and_positions_into(arm: ArmArrays, q: FloatArray, z_out: FloatArray, p_out: FloatArray) -> None:
     """Write joint axes z_i (N, 3) (unit, base frame) and positions (N+1, 3) [m].
 
     Joint i turns about the z axis of its own frame Σi, through its origin p_i (modified DH).
     """
+    dh, ee = arm.dh, arm.ee
     n = dh.shape[0]
     R = np.eye(3)
     p = np.zeros(3)
@@ -129,8 +140,9 @@ def axes_and_positions_into(
 
 
 @njit(cache=True)
-def fk_frames(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+def fk_frames(arm: ArmArrays, q: FloatArray) -> FloatArray:
     """Homogeneous transforms ``T_base_i`` of frames 1..N and ``T_base_E``, (N+1, 4, 4) (Eq. 3)."""
+    dh, ee = arm.dh, arm.ee
     n = dh.shape[0]
     out = np.zeros((n + 1, 4, 4))
     R = np.eye(3)
@@ -146,16 +158,16 @@ def fk_frames(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def position_jacobian_into(
-    dh: FloatArray, ee: FloatArray, q: FloatArray, z: FloatArray, p: FloatArray, J_out: FloatArray
+    arm: ArmArrays, q: FloatArray, z: FloatArray, p: FloatArray, J_out: FloatArray
 ) -> None:
     """Write the end-effector position Jacobian (3, N) [m/rad]; `z`, `p` are scratch (N,3), (N+1,3).
 
     Column i is ``z_i × (p_E − p_i)``: the velocity of the end-effector per unit rate of joint i.
     """
-    n = dh.shape[0]
-    axes_and_positions_into(dh, ee, q, z, p)
+    n = arm.dh.shape[0]
+    axes_and_positions_into(arm, q, z, p)
     for i in range(n):
         rx = p[n, 0] - p[i, 0]
         ry = p[n, 1] - p[i, 1]
@@ -166,34 +178,9 @@ def position_jacobian_into(
 
 
 @njit(cache=True)
-def position_jacobian(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
+def position_jacobian(arm: ArmArrays, q: FloatArray) -> FloatArray:
     """End-effector position Jacobian d p_E / d q, (3, N) [m/rad], in the base frame."""
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     J = np.empty((3, n))
-    position_jacobian_into(dh, ee, q, np.empty((n, 3)), np.empty((n + 1, 3)), J)
+    position_jacobian_into(arm, q, np.empty((n, 3)), np.empty((n + 1, 3)), J)
     return J
-
-
-@njit(cache=True)
-def link_lengths(dh: FloatArray, ee: FloatArray) -> FloatArray:
-    """Length of each link, (N,) [m]: joint i -> joint i+1, and joint N -> end-effector.
-
-    The offset from frame i to frame i+1's origin is ``RotX(alpha_i) · (a_i, 0, d_{i+1})``, whose norm
-    does not depend on any joint angle, so link lengths are constants of the chain.
-    """
-    n = dh.shape[0]
-    out = np.empty(n)
-    for i in range(n - 1):
-        out[i] = np.sqrt(dh[i + 1, 0] ** 2 + dh[i + 1, 2] ** 2)
-    out[n - 1] = np.sqrt(ee[0] ** 2 + ee[2] ** 2)
-    return out
-
-
-def reach(chain: Chain) -> float:
-    """Upper bound on the end-effector's distance from joint 1 [m]: the summed link lengths."""
-    return float(np.sum(link_lengths(chain.dh, chain.ee)))
-
-
-def end_effector(chain: Chain, q: FloatArray) -> FloatArray:
-    """End-effector position (3,) [m] of configuration `q` [rad]."""
-    return joint_positions(chain.dh, chain.ee, np.ascontiguousarray(q, dtype=np.float64))[-1]

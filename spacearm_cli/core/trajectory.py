@@ -14,7 +14,7 @@ A planned path is a polyline in joint space: straight edges between nodes, each 
   certified here on its own: split into straight chords, each checked by the certified edge check with
   the margin grown by how far the spline can stray from the chord (the chord error of a cubic piece is at most
   ``h² max|q''| / 8`` per joint, q'' being linear on the piece, and a configuration that far in joint j
-  moves a point of link i at most ``Σ_j W[i, j] dev_j``, see `collision.motion_bound_matrix`); its joint
+  moves a point of link i at most ``Σ_j W[i, j] dev_j``, see `records.motion_bound_np`); its joint
   limits are checked at the exact extrema of each cubic piece. If either fails, the caller falls back to
   the polyline.
 
@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from spacearm_cli.core.collision import edge_check, motion_bound_matrix
+from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.types import Chain, FloatArray
 
 MODES = ("spline", "polyline")
@@ -125,8 +126,15 @@ def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt:
     if not ts:  # every edge of zero length
         z = np.zeros((1, Q.shape[1]))
         return Trajectory("polyline", np.zeros(1), Q[:1].copy(), z, z.copy(), np.array(node_times), 0.0)
-    return Trajectory("polyline", np.concatenate(ts), np.concatenate(qs), np.concatenate(qds),
-                      np.concatenate(qdds), np.array(node_times), t0)  # fmt: skip
+    return Trajectory(
+        "polyline",
+        np.concatenate(ts),
+        np.concatenate(qs),
+        np.concatenate(qds),
+        np.concatenate(qdds),
+        np.array(node_times),
+        t0,
+    )
 
 
 def _knots(Q: FloatArray) -> FloatArray:
@@ -157,9 +165,14 @@ def _stationary_points(a: FloatArray, b: FloatArray, c: FloatArray, h: float) ->
 
 
 def spline_certified(
-    chain: Chain, obstacles: FloatArray, coefficients: FloatArray, knots: FloatArray, margin: float,
-    chord_error: float = 1e-3, max_steps: int = 100_000,
-) -> tuple[bool, str]:  # fmt: skip
+    chain: Chain,
+    obstacles: FloatArray,
+    coefficients: FloatArray,
+    knots: FloatArray,
+    margin: float,
+    chord_error: float = 1e-3,
+    max_steps: int = 100_000,
+) -> tuple[bool, str]:
     """Certify a cubic spline path (scipy `CubicSpline.c` (4, P-1, N), knots (P,)) collision-free and within
     the joint limits; returns (ok, reason if not).
 
@@ -167,7 +180,7 @@ def spline_certified(
     `chord_error` [m] at any point of the arm, and each chord is certified against the obstacles grown by
     that (their radii; the margin is the edge check's).
     """
-    W = motion_bound_matrix(chain.dh, chain.ee)
+    W = chain.arrays.motion_bound
     lo, hi = chain.limits[:, 0], chain.limits[:, 1]
     obstacles = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 4)
     for k in range(coefficients.shape[1]):
@@ -188,23 +201,27 @@ def spline_certified(
         dev = qdd_max * (h / m) ** 2 / 8.0
         # A point of link i is within Σ_j W[i, j] dev_j of where the chord puts it: the obstacles grow by
         # that (the margin stays the edge check's own, which it enforces at the configurations it visits).
-        grown = obstacles.copy()
-        grown[:, 3] += float(np.max(W @ dev))
+        grown = scene_arrays(obstacles, margin, max_steps)
+        grown.spheres[:, 3] += float(np.max(W @ dev))
         xs_chord = np.linspace(0.0, h, m + 1)
         q_chord = ((c0 * xs_chord[:, None] + c1) * xs_chord[:, None] + c2) * xs_chord[:, None] + c3
         q_chord = np.ascontiguousarray(q_chord)
         for i in range(m):
-            status, _, _, _ = edge_check(chain.dh, chain.ee, chain.link_radii, grown, W, q_chord[i],
-                                         q_chord[i + 1], margin, max_steps)  # fmt: skip
-            if status != 0:
+            status, _, _, _ = edge_check(chain.arrays, grown, q_chord[i], q_chord[i + 1])
+            if status != EdgeStatus.FREE:
                 return False, f"the spline between nodes {k} and {k + 1} cannot be certified collision-free"
     return True, ""
 
 
 def spline_trajectory(
-    chain: Chain, obstacles: FloatArray, Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float,
+    chain: Chain,
+    obstacles: FloatArray,
+    Q: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+    dt: float,
     margin: float,
-) -> Trajectory:  # fmt: skip
+) -> Trajectory:
     """TOPP-RA along a cubic spline through Q, certified; the polyline timing if the spline fails."""
     Q = np.asarray(Q, dtype=np.float64)
     v_max = np.asarray(v_max, dtype=np.float64)
@@ -213,8 +230,16 @@ def spline_trajectory(
     Qd, index = _dedupe(Q)
     if Qd.shape[0] < 3:  # one straight edge: the spline is the edge, and TOPP-RA gives the trapezoid
         line = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory("polyline", line.t, line.q, line.qd, line.qdd, line.node_times, line.duration,
-                          "a straight path: the polyline timing is the time-optimal one")  # fmt: skip
+        return Trajectory(
+            "polyline",
+            line.t,
+            line.q,
+            line.qd,
+            line.qdd,
+            line.node_times,
+            line.duration,
+            "a straight path: the polyline timing is the time-optimal one",
+        )
     import toppra
     from toppra import algorithm, constraint
 
@@ -225,8 +250,16 @@ def spline_trajectory(
     ok, reason = spline_certified(chain, obstacles, path.cspl.c, knots, margin)
     if not ok:
         fallback = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory("polyline", fallback.t, fallback.q, fallback.qd, fallback.qdd, fallback.node_times,
-                          fallback.duration, f"spline refused: {reason}")  # fmt: skip
+        return Trajectory(
+            "polyline",
+            fallback.t,
+            fallback.q,
+            fallback.qd,
+            fallback.qdd,
+            fallback.node_times,
+            fallback.duration,
+            f"spline refused: {reason}",
+        )
     # TOPP-RA holds the limits at its gridpoints; between them q̈ can rise a little (the path's curvature
     # varies), so it is asked for 97 % of them, and the samples are then checked against the full limits.
     limits = [
@@ -237,8 +270,16 @@ def spline_trajectory(
     timed = algorithm.TOPPRA(limits, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
     if timed.compute_trajectory(0.0, 0.0) is None:
         fallback = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory("polyline", fallback.t, fallback.q, fallback.qd, fallback.qdd, fallback.node_times,
-                          fallback.duration, "spline refused: TOPP-RA found no feasible timing")  # fmt: skip
+        return Trajectory(
+            "polyline",
+            fallback.t,
+            fallback.q,
+            fallback.qd,
+            fallback.qdd,
+            fallback.node_times,
+            fallback.duration,
+            "spline refused: TOPP-RA found no feasible timing",
+        )
     grid = np.asarray(timed.problem_data.gridpoints)
     sd = np.asarray(timed.problem_data.sd_vec)
     grid_times, _ = _const_accel(grid, sd)
@@ -279,9 +320,15 @@ def _sample_const_accel(
 
 
 def trajectory(
-    chain: Chain, obstacles: FloatArray, Q: FloatArray, v_max: FloatArray, a_max: FloatArray, mode: str,
-    dt: float = 0.01, margin: float = 1e-4,
-) -> Trajectory:  # fmt: skip
+    chain: Chain,
+    obstacles: FloatArray,
+    Q: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+    mode: str,
+    dt: float = 0.01,
+    margin: float = 1e-4,
+) -> Trajectory:
     """Time the path Q (P, N) [rad] in `mode` ("spline" or "polyline"), sampled every `dt` [s]."""
     if mode not in MODES:
         raise ValueError(f"unknown trajectory mode {mode!r}; choose from {', '.join(MODES)}")

@@ -14,6 +14,8 @@ from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray, frozen
 from spacearm_cli.core.floating.mass import MassProperties
+from spacearm_cli.core.kinematics import joint_positions
+from spacearm_cli.core.records import ArmArrays, arm_arrays
 
 ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")  # planners `planning.plan.plan` dispatches to
 
@@ -29,12 +31,14 @@ class Chain:
         link_radii: (N,) capsule radius r_Li [m] of link i, the segment joint i -> joint i+1 (link N ends
             at the end-effector).
         limits: (N, 2) ``[min, max]`` of each joint variable q_i [rad]; ``±inf`` where unlimited.
+        arrays: the chain as the compiled kernels take it (`records.ArmArrays`), built once.
     """
 
     dh: FloatArray
     ee: FloatArray
     link_radii: FloatArray
     limits: FloatArray
+    arrays: ArmArrays = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = np.asarray(self.dh).shape[0] if np.asarray(self.dh).ndim == 2 else -1
@@ -42,11 +46,30 @@ class Chain:
         object.__setattr__(self, "ee", frozen(self.ee, (4,), "ee"))
         object.__setattr__(self, "link_radii", frozen(self.link_radii, (n,), "link_radii"))
         object.__setattr__(self, "limits", frozen(self.limits, (n, 2), "limits"))
+        object.__setattr__(self, "arrays", arm_arrays(self.dh, self.ee, self.link_radii, self.limits))
 
     @property
     def n_joints(self) -> int:
         """Number of revolute joints N."""
         return int(self.dh.shape[0])
+
+    @property
+    def link_lengths(self) -> FloatArray:
+        """(N,) link lengths [m]: joint i -> joint i+1, and joint N -> the end-effector."""
+        return self.arrays.lengths
+
+    @property
+    def reach(self) -> float:
+        """Upper bound on the end-effector's distance from joint 1 [m]: the summed link lengths."""
+        return float(np.sum(self.arrays.lengths))
+
+    def joint_positions(self, q: FloatArray) -> FloatArray:
+        """Joint origins 1..N and the end-effector (N+1, 3) [m] of configuration `q` (N,) [rad]."""
+        return joint_positions(self.arrays, np.ascontiguousarray(q, dtype=np.float64))
+
+    def end_effector(self, q: FloatArray) -> FloatArray:
+        """End-effector position (3,) [m] of configuration `q` (N,) [rad]."""
+        return self.joint_positions(q)[-1]
 
     @classmethod
     def unlimited(cls, dh: object, ee: object, link_radius: float = 0.01) -> Chain:

@@ -36,24 +36,25 @@ def warm_up(parts: Collection[str] = PARTS) -> float:
     chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0])
     q = np.zeros(2)
     obstacles = np.array([[1.0, 1.0, 1.0, 0.1]])
-    kinematics.joint_positions(chain.dh, chain.ee, q)
-    kinematics.joint_positions_batch(chain.dh, chain.ee, np.zeros((2, 2)))
-    kinematics.fk_frames(chain.dh, chain.ee, q)
-    kinematics.position_jacobian(chain.dh, chain.ee, q)
+    arm = chain.arrays
+    kinematics.joint_positions(arm, q)
+    kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
+    kinematics.fk_frames(arm, q)
+    kinematics.position_jacobian(arm, q)
     collision.configuration_clearance(chain, obstacles, q)
     collision.check_edge(chain, obstacles, q, q + 0.1)
     problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
     options = RRTOptions(0.05, 0.5, 20, (-0.3, -0.3, -0.3), (0.3, 0.3, 0.3))
     plan_rrt(problem, options, np.random.default_rng(0))
-    placed_joint_positions(chain.dh, chain.ee, np.zeros((1, 2)), IDENTITY_POSE[None, :])
+    placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
     if "ik" in parts:
         for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
-            solve_many(code, chain.dh, chain.ee, chain.limits[:, 0].copy(), chain.limits[:, 1].copy(), q,
-                       np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)  # fmt: skip
+            solve_many(code, arm, q, np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)
     if "floating" in parts:
-        mass = slender_link_mass_properties(chain.dh, chain.ee, base_mass=100.0, base_com=np.zeros(3),
-                                            base_inertia=np.eye(3))  # fmt: skip
-        integrate_edge(chain.dh, chain.ee, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
+        mass = slender_link_mass_properties(
+            chain.dh, chain.ee, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
+        )
+        integrate_edge(chain, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
         # The planner with a free-floating base, with and without the reaction null space.
         floating = dataclasses.replace(problem, mass=mass)
         plan_rrt(floating, options, np.random.default_rng(0))

@@ -50,11 +50,11 @@ def assert_valid_path(problem: Problem, result: PlanResult) -> np.ndarray:
     chain = problem.chain
     Q = path_q(result)
     np.testing.assert_array_equal(Q[0], problem.q_start)
-    P = joint_positions_batch(chain.dh, chain.ee, np.ascontiguousarray(Q))
+    P = joint_positions_batch(chain.arrays, np.ascontiguousarray(Q))
     assert np.linalg.norm(P[-1, -1] - problem.target) <= problem.tolerance
     # Tree bookkeeping: the stored end-effectors are FK of the configurations; bases are the identity.
     np.testing.assert_allclose(
-        joint_positions_batch(chain.dh, chain.ee, result.tree_q)[:, -1], result.tree_ee, atol=1e-12
+        joint_positions_batch(chain.arrays, result.tree_q)[:, -1], result.tree_ee, atol=1e-12
     )
     np.testing.assert_array_equal(result.tree_base, np.tile(IDENTITY_POSE, (result.tree_q.shape[0], 1)))
     # Consecutive path nodes are joined by a tree edge (either direction), or, where RRT-Connect's trees

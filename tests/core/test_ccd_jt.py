@@ -11,12 +11,15 @@ from spacearm_cli.core.ik.ccd import _constrained_angle, ccd_solve_into
 from spacearm_cli.core.ik.dls import DEFAULT_MAX_ERROR_STEP
 from spacearm_cli.core.ik.jt import jt_solve_into
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain
 from tests.reference import (
+    PAPER_ARM,
     PAPER_DH,
     PAPER_EE,
     PAPER_Q_START,
     PAPER_TARGET,
+    arm_of,
     chains,
     configurations,
     ref_points,
@@ -26,13 +29,11 @@ from tests.reference import (
 LO = np.full(7, -np.inf)
 HI = np.full(7, np.inf)
 LO[6], HI[6] = -np.pi, np.pi
+ARM = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([LO, HI]))
 
 
 def _ccd(
-    dh: np.ndarray,
-    ee: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    arm: ArmArrays,
     q0: np.ndarray,
     target: np.ndarray,
     iters: int,
@@ -40,15 +41,12 @@ def _ccd(
 ) -> tuple[np.ndarray, int, float, np.ndarray]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(iters, 1), np.nan)
-    it, err = ccd_solve_into(dh, ee, lo, hi, q, target, iters, tol, errors)
+    it, err = ccd_solve_into(arm, q, target, iters, tol, errors)
     return q, int(it), float(err), errors[:it]
 
 
 def _jt(
-    dh: np.ndarray,
-    ee: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    arm: ArmArrays,
     q0: np.ndarray,
     target: np.ndarray,
     iters: int,
@@ -56,7 +54,7 @@ def _jt(
 ) -> tuple[np.ndarray, int, float, np.ndarray]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(iters, 1), np.nan)
-    it, err = jt_solve_into(dh, ee, lo, hi, q, target, iters, tol, DEFAULT_MAX_ERROR_STEP, errors)
+    it, err = jt_solve_into(arm, q, target, iters, tol, DEFAULT_MAX_ERROR_STEP, errors)
     return q, int(it), float(err), errors[:it]
 
 
@@ -71,10 +69,10 @@ def _random_targets(seed: int, m: int) -> np.ndarray:
     """FK of seeded uniform random configurations in [-pi, pi]^7 of the paper arm: reachable targets."""
     rng = np.random.default_rng(seed)
     configs = rng.uniform(-np.pi, np.pi, (m, 7))
-    return np.ascontiguousarray(joint_positions_batch(PAPER_DH, PAPER_EE, configs)[:, -1])
+    return np.ascontiguousarray(joint_positions_batch(PAPER_ARM, configs)[:, -1])
 
 
-START_ERROR = float(np.linalg.norm(joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)[-1] - PAPER_TARGET))
+START_ERROR = float(np.linalg.norm(joint_positions(PAPER_ARM, PAPER_Q_START)[-1] - PAPER_TARGET))
 
 
 # --- the paper target ------------------------------------------------------------------------------
@@ -82,7 +80,7 @@ START_ERROR = float(np.linalg.norm(joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_S
 
 @pytest.mark.parametrize("name", ["ccd", "jt"])
 def test_error_drops_on_paper_target(name: str) -> None:
-    q, it, err, errors = SOLVERS[name](PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, PAPER_TARGET, 5, 0.0)
+    q, it, err, errors = SOLVERS[name](ARM, PAPER_Q_START, PAPER_TARGET, 5, 0.0)
     assert it == 5
     assert errors[0] < START_ERROR and err < errors[0]
     assert np.all(np.diff(errors) <= 1e-12), errors
@@ -91,15 +89,15 @@ def test_error_drops_on_paper_target(name: str) -> None:
 
 def test_ccd_reaches_paper_target() -> None:
     # Measured: 8 sweeps to 1e-4 m (7.8e-5 m), 11 to 1e-5 m, 20 to 1e-8 m.
-    _, it, err, _ = _ccd(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, PAPER_TARGET, 200, 1e-4)
+    _, it, err, _ = _ccd(ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-4)
     assert err <= 1e-4 and it <= 20, (it, err)
-    _, it5, err5, _ = _ccd(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, PAPER_TARGET, 200, 1e-5)
+    _, it5, err5, _ = _ccd(ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-5)
     assert err5 <= 1e-5 and it5 <= 30, (it5, err5)
 
 
 def test_jt_reaches_paper_target() -> None:
     # Measured with the 0.5 m error clamp: 21 iterations to 1e-4 m, 24 to 1e-5 m.
-    _, it, err, errors = _jt(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, PAPER_TARGET, 2000, 1e-5)
+    _, it, err, errors = _jt(ARM, PAPER_Q_START, PAPER_TARGET, 2000, 1e-5)
     assert err <= 1e-5 and it <= 200, (it, err)
     assert np.all(np.diff(errors) < 0.0)
 
@@ -111,7 +109,7 @@ def test_ccd_random_reachable_targets() -> None:
     targets = _random_targets(0, 200)
     reached = 0
     for target in targets:
-        q, _, err, errors = _ccd(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, target, 200, 1e-4)
+        q, _, err, errors = _ccd(ARM, PAPER_Q_START, target, 200, 1e-4)
         reached += err <= 1e-4
         assert LO[6] <= q[6] <= HI[6]
         assert np.all(np.diff(errors) <= 1e-12)
@@ -122,10 +120,10 @@ def test_ccd_random_reachable_targets() -> None:
 
 def test_jt_random_reachable_targets() -> None:
     targets = _random_targets(1, 50)
-    start = joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)[-1]
+    start = joint_positions(PAPER_ARM, PAPER_Q_START)[-1]
     reached = 0
     for target in targets:
-        _, _, err, errors = _jt(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, target, 200, 1e-3)
+        _, _, err, errors = _jt(ARM, PAPER_Q_START, target, 200, 1e-3)
         assert err < float(np.linalg.norm(start - target))
         assert np.all(np.diff(errors) < 0.0)  # backtracking: every accepted step lowers the error
         reached += err <= 1e-3
@@ -159,7 +157,8 @@ def _limited_problems(draw: st.DrawFn) -> tuple[np.ndarray, ...]:
 def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[np.ndarray, ...]) -> None:
     dh, ee, lo, hi, q0, target = problem
     start_err = _ee_error(dh, ee, q0, target)
-    q, it, err, errors = SOLVERS[name](dh, ee, lo, hi, q0, target, 30, 1e-6)
+    arm = arm_of(dh, ee, limits=np.column_stack([lo, hi]))
+    q, it, err, errors = SOLVERS[name](arm, q0, target, 30, 1e-6)
     assert np.all(np.isfinite(q)) and np.isfinite(err) and np.all(np.isfinite(errors))
     assert np.all(q >= lo) and np.all(q <= hi)
     assert err == pytest.approx(_ee_error(dh, ee, q, target), abs=1e-12)
@@ -176,11 +175,9 @@ def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[np.
 def test_target_at_end_effector_needs_no_iteration(name: str, chain: Chain, data: st.DataObject) -> None:
     n = chain.n_joints
     q0 = data.draw(configurations(n))
-    dh, ee = np.array(chain.dh), np.array(chain.ee)
-    target = joint_positions(dh, ee, q0)[-1].copy()
-    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    target = joint_positions(chain.arrays, q0)[-1].copy()
     for tol in (0.0, 1e-9):
-        q, it, err, _ = SOLVERS[name](dh, ee, lo, hi, q0, target, 10, tol)
+        q, it, err, _ = SOLVERS[name](chain.arrays, q0, target, 10, tol)
         assert it == 0 and err == 0.0
         np.testing.assert_array_equal(q, q0)
 
@@ -220,10 +217,11 @@ def test_degenerate_chain_stays_put() -> None:
     q0 = np.array([0.3, -0.2, 0.1])
     target = np.array([1.0, 2.0, 3.0])
     lo, hi = np.full(3, -1.0), np.full(3, 1.0)
-    q, it, err, _ = _ccd(dh, ee, lo, hi, q0, target, 5, 1e-6)
+    arm = arm_of(dh, ee, limits=np.column_stack([lo, hi]))
+    q, it, err, _ = _ccd(arm, q0, target, 5, 1e-6)
     np.testing.assert_array_equal(q, q0)
     assert it == 5 and err == pytest.approx(_ee_error(dh, ee, q0, target), abs=1e-12)
-    q, it, err, _ = _jt(dh, ee, lo, hi, q0, target, 5, 1e-6)
+    q, it, err, _ = _jt(arm, q0, target, 5, 1e-6)
     np.testing.assert_array_equal(q, q0)
     assert it == 0  # J^T e = 0: stationary, stops at once
     assert err == pytest.approx(_ee_error(dh, ee, q0, target), abs=1e-12)
@@ -233,9 +231,9 @@ def test_jt_stops_early_at_a_stationary_point() -> None:
     # A target out of reach: JT converges to the closest approach, where no step lowers the error, and
     # stops there. Measured: 216 iterations, 3.02635 m, the same closest approach CCD settles on.
     target = np.array([5.0, 0.0, 0.0])
-    q, it, err, errors = _jt(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, target, 100000, 1e-6)
+    q, it, err, errors = _jt(ARM, PAPER_Q_START, target, 100000, 1e-6)
     assert it < 2000
     assert np.all(np.diff(errors) < 0.0)
     assert err == pytest.approx(_ee_error(PAPER_DH, PAPER_EE, q, target), abs=1e-12)
-    _, _, err_ccd, _ = _ccd(PAPER_DH, PAPER_EE, LO, HI, PAPER_Q_START, target, 1000, 1e-6)
+    _, _, err_ccd, _ = _ccd(ARM, PAPER_Q_START, target, 1000, 1e-6)
     assert err == pytest.approx(err_ccd, abs=1e-6)

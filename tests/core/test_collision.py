@@ -98,7 +98,7 @@ def test_motion_bound_holds(data: st.DataObject) -> None:
     n = chain.n_joints
     q = data.draw(configurations(n))
     dq = data.draw(configurations(n))
-    W = C.motion_bound_matrix(chain.dh, chain.ee)
+    W = chain.arrays.motion_bound
     t = np.linspace(0, 1, 11)[:, None]
     for h in (1e-3, 0.1, 1.0):
         p0 = ref_points(chain.dh, chain.ee, q)

@@ -12,28 +12,37 @@ from spacearm_cli.core.ik.fabrik import (
     approach_sweep_into,
     fabrik_solve_into,
     fabrik_solve_tuned_into,
+    new_work,
 )
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain
-from tests.reference import PAPER_DH, PAPER_EE, PAPER_Q_START, PAPER_TARGET, chains, configurations
+from tests.reference import (
+    PAPER_ARM,
+    PAPER_DH,
+    PAPER_EE,
+    PAPER_Q_START,
+    PAPER_TARGET,
+    arm_of,
+    chains,
+    configurations,
+)
 
 TOL = 1e-4
 BUDGET = 200
 # The benchmark's limits for the paper arm: joint 7 in [-pi, pi], the others free.
 PAPER_LO = np.array([-np.inf] * 6 + [-np.pi])
 PAPER_HI = np.array([np.inf] * 6 + [np.pi])
+ARM = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([PAPER_LO, PAPER_HI]))
 
 
-def _ee(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
-    return joint_positions(dh, ee, np.ascontiguousarray(q, dtype=np.float64))[-1]
+def _ee(arm: ArmArrays, q: np.ndarray) -> np.ndarray:
+    return joint_positions(arm, np.ascontiguousarray(q, dtype=np.float64))[-1]
 
 
 def _solve(
-    dh: np.ndarray,
-    ee: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    arm: ArmArrays,
     q0: np.ndarray,
     target: np.ndarray,
     max_iters: int = BUDGET,
@@ -41,30 +50,28 @@ def _solve(
 ) -> tuple[np.ndarray, np.ndarray, int, float]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(max_iters, 1), np.nan)
-    it, err = fabrik_solve_into(
-        dh, ee, lo, hi, q, np.asarray(target, dtype=np.float64), max_iters, tol, errors
-    )
+    it, err = fabrik_solve_into(arm, q, np.asarray(target, dtype=np.float64), max_iters, tol, errors)
     return q, errors, it, err
 
 
 def _random_targets(m: int, seed: int) -> np.ndarray:
     """FK of m uniform random configurations of the paper arm in [-pi, pi]^7 (all reachable)."""
     qs = np.random.default_rng(seed).uniform(-np.pi, np.pi, (m, 7))
-    return joint_positions_batch(PAPER_DH, PAPER_EE, qs)[:, -1]
+    return joint_positions_batch(PAPER_ARM, qs)[:, -1]
 
 
 # --- the paper's target ---------------------------------------------------------------------------
 
 
 def test_paper_target_from_paper_start_converges() -> None:
-    q, errors, it, err = _solve(PAPER_DH, PAPER_EE, PAPER_LO, PAPER_HI, PAPER_Q_START, PAPER_TARGET)
+    q, errors, it, err = _solve(ARM, PAPER_Q_START, PAPER_TARGET)
     # Measured: 3 iterations, 1.6e-5 m (the paper's FABRIK stalls 4.5 cm away).
     assert err <= TOL, f"error {err} after {it} iterations"
     assert 1 <= it <= 10
     assert errors[it - 1] == err <= TOL
     assert np.all(errors[: it - 1] > TOL)
     assert np.all(np.isnan(errors[it:]))
-    assert float(np.linalg.norm(_ee(PAPER_DH, PAPER_EE, q) - PAPER_TARGET)) == pytest.approx(err, abs=1e-15)
+    assert float(np.linalg.norm(_ee(ARM, q) - PAPER_TARGET)) == pytest.approx(err, abs=1e-15)
 
 
 def test_end_effector_term_is_what_converges() -> None:
@@ -74,16 +81,12 @@ def test_end_effector_term_is_what_converges() -> None:
     for weight in (0.0, EE_WEIGHT):
         q = PAPER_Q_START.copy()
         errors = np.empty(1000)
-        results[weight] = fabrik_solve_tuned_into(
-            PAPER_DH, PAPER_EE, PAPER_LO, PAPER_HI, q, PAPER_TARGET, 1000, TOL, errors, weight, 0
-        )
+        results[weight] = fabrik_solve_tuned_into(ARM, q, PAPER_TARGET, 1000, TOL, errors, weight, 0)
     # Measured: weight 10 reaches 1e-4 m in 23 operations; weight 0 stalls at 0.369 m.
     it, err = results[EE_WEIGHT]
     assert err <= TOL and it <= 50, results
     assert results[0.0][1] > 0.1, results
-    _, ops, paper_err = fabrik_paper_solve(
-        PAPER_DH, PAPER_EE, PAPER_LO, PAPER_HI, PAPER_Q_START, PAPER_TARGET, 1000, TOL, np.empty(1000)
-    )
+    _, ops, paper_err = fabrik_paper_solve(ARM, PAPER_Q_START, PAPER_TARGET, 1000, TOL, np.empty(1000))
     assert ops == 1000 and paper_err > 0.02
 
 
@@ -95,7 +98,7 @@ def test_random_reachable_targets_converge() -> None:
     iterations = np.empty(200, dtype=np.int64)
     errors = np.empty(200)
     for k, target in enumerate(targets):
-        _, _, iterations[k], errors[k] = _solve(PAPER_DH, PAPER_EE, PAPER_LO, PAPER_HI, PAPER_Q_START, target)
+        _, _, iterations[k], errors[k] = _solve(ARM, PAPER_Q_START, target)
     ok = errors <= TOL
     # Measured on these 200: all converge, median 2 iterations (99.8 % of 1000 targets with seed 0).
     assert ok.mean() >= 0.99, f"{ok.sum()}/200 converged; misses at {np.flatnonzero(~ok)}"
@@ -107,16 +110,17 @@ def test_iterations_are_resumable_and_limits_hold_on_every_iteration() -> None:
     tightly limited paper arm stays within its limits."""
     lo = PAPER_Q_START - np.array([0.3, 0.5, 0.2, 1.0, 0.4, 0.6, 0.1])
     hi = PAPER_Q_START + np.array([0.4, 0.2, 0.6, 0.3, 0.5, 0.1, 0.7])
+    arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
     target = _random_targets(1, seed=7)[0]
     q_step = PAPER_Q_START.copy()
     errors_step = []
     for _ in range(30):
         one = np.empty(1)
-        it, err = fabrik_solve_into(PAPER_DH, PAPER_EE, lo, hi, q_step, target, 1, 0.0, one)
+        it, err = fabrik_solve_into(arm, q_step, target, 1, 0.0, one)
         assert it == 1
         assert np.all(q_step >= lo) and np.all(q_step <= hi)
         errors_step.append(err)
-    q_all, errors_all, it_all, _ = _solve(PAPER_DH, PAPER_EE, lo, hi, PAPER_Q_START, target, 30, 0.0)
+    q_all, errors_all, it_all, _ = _solve(arm, PAPER_Q_START, target, 30, 0.0)
     assert it_all == 30
     np.testing.assert_array_equal(q_all, q_step)
     np.testing.assert_array_equal(errors_all, errors_step)
@@ -124,32 +128,19 @@ def test_iterations_are_resumable_and_limits_hold_on_every_iteration() -> None:
 
 def test_approach_sweep_never_increases_the_error() -> None:
     n = 7
-    cs = np.column_stack(
-        [np.cos(np.r_[PAPER_DH[:, 1], PAPER_EE[1]]), np.sin(np.r_[PAPER_DH[:, 1], PAPER_EE[1]])]
-    )
     rng = np.random.default_rng(3)
     for target, q in zip(_random_targets(50, seed=5), rng.uniform(-np.pi, np.pi, (50, n)), strict=True):
         lo, hi = q - rng.uniform(0.0, 1.0, n), q + rng.uniform(0.0, 1.0, n)
-        pts = joint_positions(PAPER_DH, PAPER_EE, q)
+        arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
+        work = new_work(arm)
+        pts = work.pts
+        pts[:] = joint_positions(arm, q)
         before = float(np.linalg.norm(pts[-1] - target))
-        approach_sweep_into(
-            PAPER_DH,
-            cs,
-            lo,
-            hi,
-            q,
-            target,
-            1e-24,
-            pts,
-            np.empty((3, 3)),
-            np.empty(3),
-            np.empty(3),
-            np.empty(2),
-        )
-        after = float(np.linalg.norm(_ee(PAPER_DH, PAPER_EE, q) - target))
+        approach_sweep_into(arm, q, target, 1e-24, work)
+        after = float(np.linalg.norm(_ee(arm, q) - target))
         assert after <= before + 1e-12
         assert np.all(q >= lo) and np.all(q <= hi)
-        np.testing.assert_allclose(pts[-1], _ee(PAPER_DH, PAPER_EE, q), atol=1e-12)
+        np.testing.assert_allclose(pts[-1], _ee(arm, q), atol=1e-12)
 
 
 # --- random arms ----------------------------------------------------------------------------------
@@ -165,7 +156,7 @@ def _limited_problems(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, n
     lo = q0 - np.array([draw(_width) for _ in range(n)])
     hi = q0 + np.array([draw(_width) for _ in range(n)])
     if draw(st.booleans()):  # reachable: FK of another configuration (maybe outside the limits)
-        target = _ee(chain.dh, chain.ee, draw(configurations(n)))
+        target = _ee(chain.arrays, draw(configurations(n)))
     else:
         target = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(3)])
     return chain, q0, lo, hi, target
@@ -177,13 +168,13 @@ def test_random_arms_limits_finite_and_reported_error(
     problem: tuple[Chain, np.ndarray, np.ndarray, np.ndarray, np.ndarray], max_iters: int
 ) -> None:
     chain, q0, lo, hi, target = problem
-    dh, ee = np.array(chain.dh), np.array(chain.ee)
-    q, errors, it, err = _solve(dh, ee, lo, hi, q0, target, max_iters, 1e-6)
+    arm = arm_of(chain.dh, chain.ee, limits=np.column_stack([lo, hi]))
+    q, errors, it, err = _solve(arm, q0, target, max_iters, 1e-6)
     assert 0 <= it <= max_iters
     assert np.all(np.isfinite(q)) and np.isfinite(err)
     assert np.all(q >= lo) and np.all(q <= hi)
     assert np.all(np.isfinite(errors[:it]))
-    assert err == pytest.approx(float(np.linalg.norm(_ee(dh, ee, q) - target)), abs=1e-12)
+    assert err == pytest.approx(float(np.linalg.norm(_ee(arm, q) - target)), abs=1e-12)
     if it > 0:
         assert errors[it - 1] == err
     assert it == max_iters or err <= 1e-6
@@ -192,10 +183,8 @@ def test_random_arms_limits_finite_and_reported_error(
 @settings(max_examples=200, deadline=None)
 @given(chains(min_joints=1, max_joints=8), st.data())
 def test_target_at_end_effector_takes_no_iteration(chain: Chain, data: st.DataObject) -> None:
-    dh, ee = np.array(chain.dh), np.array(chain.ee)
     q0 = data.draw(configurations(chain.n_joints))
-    n = chain.n_joints
-    q, errors, it, err = _solve(dh, ee, np.full(n, -np.inf), np.full(n, np.inf), q0, _ee(dh, ee, q0), 50, 0.0)
+    q, errors, it, err = _solve(chain.arrays, q0, _ee(chain.arrays, q0), 50, 0.0)
     assert it == 0
     assert err == 0.0
     np.testing.assert_array_equal(q, q0)

@@ -14,12 +14,11 @@ from spacearm_cli.core.ik.fabrik_paper import (
     forward_stage_into,
     in_plane_signed_angle,
 )
-from spacearm_cli.core.kinematics import fk_frames, joint_positions, link_lengths
-from tests.reference import DEG, PAPER_DH, PAPER_EE, PAPER_Q_START, PAPER_TARGET
+from spacearm_cli.core.kinematics import fk_frames, joint_positions
+from spacearm_cli.core.records import ArmArrays
+from tests.reference import DEG, PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of
 
 PAPER_Q0 = PAPER_Q_START
-FREE_LO = np.full(7, -np.inf)
-FREE_HI = np.full(7, np.inf)
 
 FIG8 = {
     1: np.array([-0.4227, 0.7125, 1.0273]),
@@ -28,33 +27,33 @@ FIG8 = {
 }
 
 
-def _ee(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
-    return joint_positions(dh, ee, np.ascontiguousarray(q, dtype=np.float64))[-1]
+def _ee(arm: ArmArrays, q: np.ndarray) -> np.ndarray:
+    return joint_positions(arm, np.ascontiguousarray(q, dtype=np.float64))[-1]
+
+
+def _limited(dh: np.ndarray, ee: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> ArmArrays:
+    return arm_of(dh, ee, limits=np.column_stack([lo, hi]))
 
 
 def _paper_after(n_ops: int) -> tuple[np.ndarray, np.ndarray, int, float]:
     errors = np.full(n_ops, np.nan)
-    q, ops, err = fabrik_paper_solve(
-        PAPER_DH, PAPER_EE, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET, n_ops, 0.0, errors
-    )
+    q, ops, err = fabrik_paper_solve(PAPER_ARM, PAPER_Q0, PAPER_TARGET, n_ops, 0.0, errors)
     return q, errors, ops, err
 
 
-def _reference_operation(
-    dh: np.ndarray, ee: np.ndarray, lo: np.ndarray, hi: np.ndarray, q: np.ndarray, target: np.ndarray
-) -> np.ndarray:
+def _reference_operation(arm: ArmArrays, q: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Slow oracle: the rule as stated, with the full FK recomputed after every joint (fk_frames)."""
-    return _reference_operation_flagged(dh, ee, lo, hi, q, target)[0]
+    return _reference_operation_flagged(arm, q, target)[0]
 
 
 def _reference_operation_flagged(
-    dh: np.ndarray, ee: np.ndarray, lo: np.ndarray, hi: np.ndarray, q: np.ndarray, target: np.ndarray
+    arm: ArmArrays, q: np.ndarray, target: np.ndarray
 ) -> tuple[np.ndarray, bool]:
     """`_reference_operation`, and whether a decision was a near tie: on/off-axis within 2x of eps, or
     a turn of about ±pi."""
-    n = dh.shape[0]
-    lengths = link_lengths(dh, ee)
-    p = joint_positions(dh, ee, q)
+    n = arm.dh.shape[0]
+    lengths = arm.lengths
+    p = joint_positions(arm, q)
     eps = 1e-6 * (np.linalg.norm(p[0]) + lengths.sum()) + 1e-300
     pf = np.empty_like(p)
     forward_stage_into(lengths, p, target, pf)
@@ -69,7 +68,7 @@ def _reference_operation_flagged(
         return w
 
     for i in range(n):
-        frames = fk_frames(dh, ee, q)
+        frames = fk_frames(arm, q)
         z, o, cur = frames[i, :3, 2], frames[i, :3, 3], frames[:, :3, 3]
         delta = 0.0
         for j in range(i + 1, n + 1):
@@ -80,7 +79,7 @@ def _reference_operation_flagged(
                     delta = np.arctan2(np.cross(u, v) @ z, u @ v)
                     tie = tie or abs(abs(delta) - np.pi) < 1e-6  # +-pi: either sign is right
                 break
-        q[i] = min(max(q[i] + delta, lo[i]), hi[i])
+        q[i] = min(max(q[i] + delta, arm.lo[i]), arm.hi[i])
     return q, tie
 
 
@@ -88,12 +87,12 @@ def _reference_operation_flagged(
 
 
 def test_start_pose_matches_paper() -> None:
-    np.testing.assert_allclose(_ee(PAPER_DH, PAPER_EE, PAPER_Q0), [-0.86, 1.81, 0.83], atol=1e-9)
+    np.testing.assert_allclose(_ee(PAPER_ARM, PAPER_Q0), [-0.86, 1.81, 0.83], atol=1e-9)
 
 
 def test_figure8_one_operation() -> None:
-    q = fabrik_paper_operation(PAPER_DH, PAPER_EE, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET)
-    p = _ee(PAPER_DH, PAPER_EE, q)
+    q = fabrik_paper_operation(PAPER_ARM, PAPER_Q0, PAPER_TARGET)
+    p = _ee(PAPER_ARM, q)
     # Measured: (-0.42270, 0.71251, 1.02730) m.
     assert np.max(np.abs(p - FIG8[1])) <= 1e-4, f"after 1 operation: {p}"
 
@@ -101,7 +100,7 @@ def test_figure8_one_operation() -> None:
 @pytest.mark.parametrize("n_ops", [10, 100])
 def test_figure8_ten_and_hundred_operations(n_ops: int) -> None:
     q, _, _, err = _paper_after(n_ops)
-    p = _ee(PAPER_DH, PAPER_EE, q)
+    p = _ee(PAPER_ARM, q)
     gap = float(np.linalg.norm(p - FIG8[n_ops]))
     # Measured: 10 ops (-0.31595, 0.38919, 0.80913), 9.1 mm from the paper's point, error 0.1516 m;
     # 100 ops (-0.27816, 0.30796, 0.69315), 2.5 mm from the paper's point, error 0.0428 m.
@@ -121,57 +120,45 @@ def test_paper_fabrik_does_not_converge() -> None:
 
 
 def test_error_drops_and_solve_reports_fk_of_its_angles() -> None:
-    start_err = float(np.linalg.norm(_ee(PAPER_DH, PAPER_EE, PAPER_Q0) - PAPER_TARGET))
+    start_err = float(np.linalg.norm(_ee(PAPER_ARM, PAPER_Q0) - PAPER_TARGET))
     q, errors, ops, err = _paper_after(1)
     assert ops == 1
     assert errors[0] < start_err
-    fk_err = float(np.linalg.norm(_ee(PAPER_DH, PAPER_EE, q) - PAPER_TARGET))
+    fk_err = float(np.linalg.norm(_ee(PAPER_ARM, q) - PAPER_TARGET))
     assert err == pytest.approx(fk_err, abs=1e-12)
     assert errors[0] == err
     q20, errors20, _, err20 = _paper_after(20)
-    assert err20 == pytest.approx(
-        float(np.linalg.norm(_ee(PAPER_DH, PAPER_EE, q20) - PAPER_TARGET)), abs=1e-12
-    )
+    assert err20 == pytest.approx(float(np.linalg.norm(_ee(PAPER_ARM, q20) - PAPER_TARGET)), abs=1e-12)
     assert errors20[-1] == err20
     assert errors20[0] == errors[0]
 
 
 def test_solve_stops_at_tolerance() -> None:
     errors = np.full(50, np.nan)
-    _, ops, err = fabrik_paper_solve(
-        PAPER_DH, PAPER_EE, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET, 50, 0.2, errors
-    )
+    _, ops, err = fabrik_paper_solve(PAPER_ARM, PAPER_Q0, PAPER_TARGET, 50, 0.2, errors)
     assert 1 <= ops < 50
     assert err <= 0.2 < errors[ops - 2]
     assert np.all(np.isnan(errors[ops:]))
     # Already within tolerance: no operation at all.
-    q0, ops0, _ = fabrik_paper_solve(
-        PAPER_DH, PAPER_EE, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET, 50, 10.0, errors
-    )
+    q0, ops0, _ = fabrik_paper_solve(PAPER_ARM, PAPER_Q0, PAPER_TARGET, 50, 10.0, errors)
     assert ops0 == 0
     np.testing.assert_array_equal(q0, PAPER_Q0)
 
 
 def test_into_kernel_aliasing_and_outputs() -> None:
     n = 7
-    lengths = link_lengths(PAPER_DH, PAPER_EE)
+    lengths = PAPER_ARM.lengths
     pts, pf, frame = np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3))
     q_out = np.empty(n)
-    fabrik_paper_operation_into(
-        PAPER_DH, PAPER_EE, lengths, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET, pts, pf, frame, q_out
-    )
+    fabrik_paper_operation_into(PAPER_ARM, PAPER_Q0, PAPER_TARGET, pts, pf, frame, q_out)
     # pts holds FK(q_out); pf the forward stage (Eq. 19): p'_E = target, links of length l_k.
-    np.testing.assert_array_equal(pts, joint_positions(PAPER_DH, PAPER_EE, q_out))
+    np.testing.assert_array_equal(pts, joint_positions(PAPER_ARM, q_out))
     np.testing.assert_array_equal(pf[-1], PAPER_TARGET)
     np.testing.assert_allclose(np.linalg.norm(np.diff(pf, axis=0), axis=1), lengths, atol=1e-12)
     q_alias = PAPER_Q0.copy()
-    fabrik_paper_operation_into(
-        PAPER_DH, PAPER_EE, lengths, FREE_LO, FREE_HI, q_alias, PAPER_TARGET, pts, pf, frame, q_alias
-    )
+    fabrik_paper_operation_into(PAPER_ARM, q_alias, PAPER_TARGET, pts, pf, frame, q_alias)
     np.testing.assert_array_equal(q_alias, q_out)
-    np.testing.assert_allclose(
-        q_out, _reference_operation(PAPER_DH, PAPER_EE, FREE_LO, FREE_HI, PAPER_Q0, PAPER_TARGET), atol=1e-10
-    )
+    np.testing.assert_allclose(q_out, _reference_operation(PAPER_ARM, PAPER_Q0, PAPER_TARGET), atol=1e-10)
 
 
 def test_in_plane_signed_angle() -> None:
@@ -219,14 +206,15 @@ def _problems(draw: st.DrawFn, row: st.SearchStrategy = _row) -> tuple[np.ndarra
 @given(_problems())
 def test_random_chains_limits_finite_and_rigid(problem: tuple[np.ndarray, ...]) -> None:
     dh, ee, q, lo, hi, target = problem
-    q1 = fabrik_paper_operation(dh, ee, lo, hi, q, target)
+    arm = _limited(dh, ee, lo, hi)
+    q1 = fabrik_paper_operation(arm, q, target)
     assert np.all(np.isfinite(q1))
     assert np.all(q1 >= lo) and np.all(q1 <= hi)
-    p = joint_positions(dh, ee, q1)
+    p = joint_positions(arm, q1)
     assert np.all(np.isfinite(p))
-    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), link_lengths(dh, ee), atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), arm.lengths, atol=1e-9)
     errors = np.empty(5)
-    q5, ops, err = fabrik_paper_solve(dh, ee, lo, hi, q, target, 5, 0.0, errors)
+    q5, ops, err = fabrik_paper_solve(arm, q, target, 5, 0.0, errors)
     assert np.all(np.isfinite(q5)) and np.isfinite(err) and np.all(np.isfinite(errors[:ops]))
     assert np.all(q5 >= lo) and np.all(q5 <= hi)
 
@@ -250,10 +238,11 @@ def _fixed_point_drift(chain: tuple[np.ndarray, np.ndarray], qs: list[float]) ->
     """|p_E after one unlimited operation aimed at the current p_E - p_E| [m]."""
     dh, ee = chain
     n = dh.shape[0]
+    arm = arm_of(dh, ee)
     q = np.array(qs[:n])
-    p_e = _ee(dh, ee, q)
-    q1 = fabrik_paper_operation(dh, ee, np.full(n, -np.inf), np.full(n, np.inf), q, p_e)
-    return float(np.linalg.norm(_ee(dh, ee, q1) - p_e))
+    p_e = _ee(arm, q)
+    q1 = fabrik_paper_operation(arm, q, p_e)
+    return float(np.linalg.norm(_ee(arm, q1) - p_e))
 
 
 @settings(max_examples=200, deadline=None)
@@ -282,9 +271,10 @@ def test_matches_slow_reference(problem: tuple[np.ndarray, ...]) -> None:
     # Physical chains only: two correct implementations part ways on links of 1e-38 m (CI found one),
     # where every direction is rounding noise; the other properties above still cover such chains.
     dh, ee, q, lo, hi, target = problem
-    expected, tie = _reference_operation_flagged(dh, ee, lo, hi, q, target)
+    arm = _limited(dh, ee, lo, hi)
+    expected, tie = _reference_operation_flagged(arm, q, target)
     assume(not tie)  # on/off-axis decisions at the threshold may go either way under rounding
-    np.testing.assert_allclose(fabrik_paper_operation(dh, ee, lo, hi, q, target), expected, atol=1e-8)
+    np.testing.assert_allclose(fabrik_paper_operation(arm, q, target), expected, atol=1e-8)
 
 
 # --- on-axis / spherical-wrist geometry ------------------------------------------------------------
@@ -308,19 +298,20 @@ WRIST_EE = np.array([0.0, 0.0, 0.1, 0.0])  # p_E on z_7: joint 7 cannot move it 
 def test_on_axis_chain_is_finite_and_improves() -> None:
     n = WRIST_DH.shape[0]
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    arm = _limited(WRIST_DH, WRIST_EE, lo, hi)
     q0 = np.array([0.1, -0.4, 0.6, 0.2, -0.3, 0.5, 0.7])
-    target = _ee(WRIST_DH, WRIST_EE, np.array([0.9, -1.0, 1.2, -0.5, 0.6, -0.4, -0.2]))  # reachable
-    start_err = float(np.linalg.norm(_ee(WRIST_DH, WRIST_EE, q0) - target))
-    q1 = fabrik_paper_operation(WRIST_DH, WRIST_EE, lo, hi, q0, target)
+    target = _ee(arm, np.array([0.9, -1.0, 1.2, -0.5, 0.6, -0.4, -0.2]))  # reachable
+    start_err = float(np.linalg.norm(_ee(arm, q0) - target))
+    q1 = fabrik_paper_operation(arm, q0, target)
     assert np.all(np.isfinite(q1))
-    err1 = float(np.linalg.norm(_ee(WRIST_DH, WRIST_EE, q1) - target))
+    err1 = float(np.linalg.norm(_ee(arm, q1) - target))
     assert err1 < start_err, f"start {start_err}, after 1 op {err1}"
     assert q1[6] == q0[6]  # nothing downstream of joint 7 is off its axis
     errors = np.empty(50)
-    q50, _, err50 = fabrik_paper_solve(WRIST_DH, WRIST_EE, lo, hi, q0, target, 50, 0.0, errors)
+    q50, _, err50 = fabrik_paper_solve(arm, q0, target, 50, 0.0, errors)
     assert np.all(np.isfinite(q50)) and np.all(np.isfinite(errors))
     assert err50 < start_err
-    np.testing.assert_allclose(q1, _reference_operation(WRIST_DH, WRIST_EE, lo, hi, q0, target), atol=1e-10)
+    np.testing.assert_allclose(q1, _reference_operation(arm, q0, target), atol=1e-10)
 
 
 def test_fully_degenerate_chain_stays_finite() -> None:
@@ -328,5 +319,6 @@ def test_fully_degenerate_chain_stays_finite() -> None:
     dh = np.zeros((3, 4))
     ee = np.array([0.0, 0.0, 0.2, 0.0])
     q0 = np.array([0.3, -0.2, 0.1])
-    q1 = fabrik_paper_operation(dh, ee, np.full(3, -1.0), np.full(3, 1.0), q0, np.array([1.0, 2.0, 3.0]))
+    arm = _limited(dh, ee, np.full(3, -1.0), np.full(3, 1.0))
+    q1 = fabrik_paper_operation(arm, q0, np.array([1.0, 2.0, 3.0]))
     np.testing.assert_array_equal(q1, q0)

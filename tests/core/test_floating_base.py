@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, integrate_edge
+from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, base_arrays, integrate_edge
 from spacearm_cli.core.kinematics import position_jacobian
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.geometry import frames_np_single
@@ -162,7 +162,7 @@ def paper_chain() -> Chain:
 
 
 def check_edge_conserves_momentum(chain, mass, q0, q1, quat0, r_b0, steps: int, rtol: float) -> dict:
-    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, steps)
+    quats, rbs = integrate_edge(chain, mass, q0, q1, quat0, r_b0, steps)
     np.testing.assert_allclose(np.linalg.norm(quats, axis=1), 1.0, atol=1e-14)
     np.testing.assert_allclose(quats[0], quat0, atol=1e-15)
     np.testing.assert_allclose(rbs[0], r_b0, atol=0)
@@ -183,9 +183,7 @@ def check_edge_conserves_momentum(chain, mass, q0, q1, quat0, r_b0, steps: int, 
     arm_travel = max(np.linalg.norm(s[0][1:] - samples[0][0][1:], axis=1).max() for s in samples)
     assert drift <= rtol * arm_travel + 1e-14 * (1.0 + np.linalg.norm(c0)), (drift, arm_travel)
     worst["com"] = drift
-    np.testing.assert_allclose(
-        system_com(chain.dh, chain.ee, mass, q1, quats[-1], rbs[-1]), com(samples[-1]), atol=1e-12
-    )
+    np.testing.assert_allclose(system_com(chain, mass, q1, quats[-1], rbs[-1]), com(samples[-1]), atol=1e-12)
     return worst
 
 
@@ -219,7 +217,7 @@ def test_momentum_matrices_match_finite_differences(edge, data: st.DataObject) -
         bodies(chain, mass, q0 + t * qdot, exp_so3(w * t) @ R0, r_b0 + v * t) for t in h * np.arange(-2, 3)
     ]
     P, L, p_scale, l_scale, p_floor, l_floor = fd_momentum(samples, h, r_b0)  # L about the base origin
-    H_b, H_bm = momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
+    H_b, H_bm = momentum_matrices(chain, mass, q0, R0, r_b0)
     x = np.concatenate([v, w])
     got = H_b @ x + H_bm @ qdot
     np.testing.assert_allclose(got[:3], P, atol=1e-8 * p_scale + p_floor)
@@ -235,13 +233,13 @@ def test_momentum_matrices_match_finite_differences(edge, data: st.DataObject) -
 def test_H_b_is_symmetric_positive_definite(edge) -> None:
     chain, mass, q0, _, quat0, r_b0 = edge
     R0 = ref_rotation(quat0)
-    H_b, H_bm = momentum_matrices(chain.dh, chain.ee, mass, q0, R0, r_b0)
+    H_b, H_bm = momentum_matrices(chain, mass, q0, R0, r_b0)
     assert H_b.shape == (6, 6) and H_bm.shape == (6, chain.n_joints)
     np.testing.assert_array_equal(H_b, H_b.T)
     assert np.linalg.eigvalsh(H_b)[0] > 0.0
     np.testing.assert_allclose(H_b[:3, :3], mass.total_mass * np.eye(3), rtol=1e-12)
     # Frame covariance: rotating the base rotates the matrices block by block.
-    H_b1, H_bm1 = momentum_matrices(chain.dh, chain.ee, mass, q0, np.eye(3), np.zeros(3))
+    H_b1, H_bm1 = momentum_matrices(chain, mass, q0, np.eye(3), np.zeros(3))
     B = np.kron(np.eye(2), R0)
     np.testing.assert_allclose(H_b, B @ H_b1 @ B.T, atol=1e-10 * np.abs(H_b).max())
     np.testing.assert_allclose(H_bm, B @ H_bm1, atol=1e-10 * np.abs(H_b).max())
@@ -262,7 +260,7 @@ def heavier(mass: MassProperties, factor: float) -> MassProperties:
 
 
 def pose_change(chain, mass, q0, q1, quat0, r_b0) -> tuple[float, float]:
-    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 50)
+    quats, rbs = integrate_edge(chain, mass, q0, q1, quat0, r_b0, 50)
     dR = ref_rotation(quats[-1]) @ ref_rotation(quat0).T
     return float(np.linalg.norm(log_so3(dR))), float(np.linalg.norm(rbs[-1] - r_b0))
 
@@ -288,9 +286,9 @@ def test_heavy_base_tends_to_the_fixed_base(edge) -> None:
     assert a6 <= w_per_rate * dq + 1e-14, (a6, w_per_rate * dq)
     assert d6 <= v_per_rate * dq + 1e-14 * (1 + np.linalg.norm(r_b0)), (d6, v_per_rate * dq)
     assert a7 <= 0.11 * a6 + 1e-15 and d7 <= 0.11 * d6 + 1e-15
-    J_fixed = ref_rotation(quat0) @ position_jacobian(chain.dh, chain.ee, q0)
+    J_fixed = ref_rotation(quat0) @ position_jacobian(chain.arrays, q0)
     dev6, dev7 = (
-        np.abs(generalized_jacobian(chain.dh, chain.ee, heavier(mass, f), q0, quat0, r_b0) - J_fixed).max()
+        np.abs(generalized_jacobian(chain, heavier(mass, f), q0, quat0, r_b0) - J_fixed).max()
         for f in (1e6, 1e7)
     )
     assert dev6 <= v_per_rate + w_per_rate * R and dev7 <= 0.11 * dev6 + 1e-15
@@ -317,15 +315,15 @@ def test_generalized_jacobian_matches_short_integrated_edges(edge) -> None:
 
     def ee_after(sign: float) -> np.ndarray:
         qe = q0 + sign * eps * dq
-        quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, qe, quat0, r_b0, 4)
+        quats, rbs = integrate_edge(chain, mass, q0, qe, quat0, r_b0, 4)
         return rbs[-1] + ref_rotation(quats[-1]) @ ref_frames(chain.dh, chain.ee, qe)[-1, :3, 3]
 
     plus = ee_after(1.0)
     fd = (plus - ee_after(-1.0)) / (2 * eps)
     floor = 1e-14 * (1.0 + np.linalg.norm(plus)) / eps  # round-off of the difference [m per unit s]
-    J = generalized_jacobian(chain.dh, chain.ee, mass, q0, quat0, r_b0)
+    J = generalized_jacobian(chain, mass, q0, quat0, r_b0)
     assert J.shape == (3, chain.n_joints)
-    scale = np.abs(position_jacobian(chain.dh, chain.ee, q0)).max() * np.abs(dq).sum()
+    scale = np.abs(position_jacobian(chain.arrays, q0)).max() * np.abs(dq).sum()
     np.testing.assert_allclose(J @ dq, fd, atol=1e-6 * scale + floor)
 
 
@@ -338,7 +336,7 @@ def test_rk4_converges_at_fourth_order() -> None:
     q1 = q0 + 1.0  # a long edge, so that the error is well above round-off
 
     def end(steps: int) -> np.ndarray:
-        quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), steps)
+        quats, rbs = integrate_edge(paper_chain(), mass, q0, q1, IDENTITY, np.zeros(3), steps)
         return np.concatenate([quats[-1], rbs[-1]])
 
     ref = end(256)
@@ -350,7 +348,7 @@ def test_rk4_converges_at_fourth_order() -> None:
 def test_zero_edge_keeps_the_pose() -> None:
     mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     quat0 = np.array([0.5, 0.5, -0.5, 0.5])
-    quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, PAPER_Q_START, PAPER_Q_START, quat0, [1, 2, 3], 3)
+    quats, rbs = integrate_edge(paper_chain(), mass, PAPER_Q_START, PAPER_Q_START, quat0, [1, 2, 3], 3)
     np.testing.assert_allclose(quats, np.tile(quat0, (4, 1)), atol=1e-15)
     np.testing.assert_allclose(rbs, np.tile([1.0, 2.0, 3.0], (4, 1)), atol=1e-15)
 
@@ -359,8 +357,8 @@ def test_edge_is_reversible() -> None:
     # The base motion depends on the path only: going back along the same edge undoes it.
     mass = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
     q0, q1 = PAPER_Q_START, PAPER_Q_START + 0.3
-    quats, rbs = integrate_edge(PAPER_DH, PAPER_EE, mass, q0, q1, IDENTITY, np.zeros(3), 100)
-    back_q, back_r = integrate_edge(PAPER_DH, PAPER_EE, mass, q1, q0, quats[-1], rbs[-1], 100)
+    quats, rbs = integrate_edge(paper_chain(), mass, q0, q1, IDENTITY, np.zeros(3), 100)
+    back_q, back_r = integrate_edge(paper_chain(), mass, q1, q0, quats[-1], rbs[-1], 100)
     np.testing.assert_allclose(back_q[-1], IDENTITY, atol=1e-11)
     np.testing.assert_allclose(back_r[-1], 0.0, atol=1e-11)
 
@@ -441,11 +439,10 @@ def test_validation_errors_name_the_offender() -> None:
     with pytest.raises(ValueError, match="non-finite"):
         _valid(link_coms=np.full((3, 3), np.nan))
     with pytest.raises(ValueError, match="3 links but the chain has 7 joints"):
-        momentum_matrices(PAPER_DH, PAPER_EE, _valid(), PAPER_Q_START, np.eye(3), np.zeros(3))
+        momentum_matrices(paper_chain(), _valid(), PAPER_Q_START, np.eye(3), np.zeros(3))
     with pytest.raises(ValueError, match="steps"):
         integrate_edge(
-            PAPER_DH,
-            PAPER_EE,
+            paper_chain(),
             plausible_paper_mass_properties(PAPER_DH, PAPER_EE),
             PAPER_Q_START,
             PAPER_Q_START,
@@ -461,14 +458,11 @@ def test_compiled_kernels_match_the_numpy_path(edge) -> None:
     chain, mass, q0, q1, quat0, r_b0 = edge
     n = chain.n_joints
     H_b, H_bm = np.empty((6, 6)), np.empty((6, n))
-    _momentum_base_axes_nb(
-        chain.dh, chain.ee, mass.link_masses, mass.link_coms, mass.link_inertias, mass.base_mass,
-        mass.base_com, mass.base_inertia, q0, H_b, H_bm,
-    )  # fmt: skip
-    H_b_np, H_bm_np, _ = momentum_base_axes(chain.dh, chain.ee, mass, q0)
+    _momentum_base_axes_nb(chain.arrays, base_arrays(mass, n, 7), q0, H_b, H_bm)
+    H_b_np, H_bm_np, _ = momentum_base_axes(chain, mass, q0)
     np.testing.assert_allclose(H_b, H_b_np, atol=1e-12 * np.abs(H_b_np).max())
     np.testing.assert_allclose(H_bm, H_bm_np, atol=1e-12 * np.abs(H_b_np).max())
-    quats, rbs = integrate_edge(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7)
+    quats, rbs = integrate_edge(chain, mass, q0, q1, quat0, r_b0, 7)
     fk = frames_np_single
     quats_np, rbs_np, _ = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7, fk)
     np.testing.assert_allclose(quats, quats_np, atol=1e-12)

@@ -88,5 +88,5 @@ def test_random_arms_goals_keep_every_invariant(problem: Problem, seed: int) -> 
     goals = goal_configurations(problem, np.random.default_rng(seed), count=3, attempts=12)
     check_goals(problem, goals)
     if goals.shape[0]:
-        P = joint_positions_batch(problem.chain.dh, problem.chain.ee, goals)
+        P = joint_positions_batch(problem.chain.arrays, goals)
         assert np.all(np.linalg.norm(P[:, -1] - problem.target, axis=1) <= problem.tolerance)

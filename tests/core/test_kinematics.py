@@ -9,9 +9,11 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core import kinematics as K
 from tests.reference import (
+    PAPER_ARM,
     PAPER_DH,
     PAPER_EE,
     PAPER_Q_START,
+    arm_of,
     chains,
     configurations,
     paper_chain,
@@ -24,7 +26,7 @@ SETTINGS = settings(max_examples=150, deadline=None)
 
 def test_paper_start_end_effector_is_p_Es() -> None:
     # SPEC §1: FK of Table 1's start angles is the paper's p_Es, to 1e-9.
-    p = K.joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)
+    p = K.joint_positions(PAPER_ARM, PAPER_Q_START)
     np.testing.assert_allclose(p[-1], [-0.86, 1.81, 0.83], atol=1e-9)
     # Joint 1 sits 0.7 m from the spacecraft's centre of mass (the first row's d).
     np.testing.assert_allclose(p[0], [0.0, 0.7, 0.0], atol=1e-12)
@@ -32,10 +34,10 @@ def test_paper_start_end_effector_is_p_Es() -> None:
 
 def test_paper_link_lengths() -> None:
     expected = [0.43, 0.43, 0.38, 0.43, 0.43, 0.4, 0.3]
-    np.testing.assert_allclose(K.link_lengths(PAPER_DH, PAPER_EE), expected, atol=1e-12)
-    p = K.joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START)
+    np.testing.assert_allclose(paper_chain().link_lengths, expected, atol=1e-12)
+    p = K.joint_positions(PAPER_ARM, PAPER_Q_START)
     np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), expected, atol=1e-12)
-    assert K.reach(paper_chain()) == np.float64(sum(expected))
+    assert paper_chain().reach == np.float64(sum(expected))
 
 
 @SETTINGS
@@ -43,7 +45,7 @@ def test_paper_link_lengths() -> None:
 def test_frames_match_the_papers_matrix_product(data: st.DataObject) -> None:
     chain = data.draw(chains())
     q = data.draw(configurations(chain.n_joints))
-    frames = K.fk_frames(chain.dh, chain.ee, q)
+    frames = K.fk_frames(chain.arrays, q)
     np.testing.assert_allclose(frames, ref_frames(chain.dh, chain.ee, q), atol=1e-12)
     R = frames[:, :3, :3]
     np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
@@ -56,18 +58,16 @@ def test_points_axes_and_link_lengths_agree(data: st.DataObject) -> None:
     chain = data.draw(chains())
     q = data.draw(configurations(chain.n_joints))
     n = chain.n_joints
-    p = K.joint_positions(chain.dh, chain.ee, q)
+    p = K.joint_positions(chain.arrays, q)
     np.testing.assert_allclose(p, ref_points(chain.dh, chain.ee, q), atol=1e-12)
     z = np.empty((n, 3))
     p2 = np.empty((n + 1, 3))
-    K.axes_and_positions_into(chain.dh, chain.ee, q, z, p2)
+    K.axes_and_positions_into(chain.arrays, q, z, p2)
     np.testing.assert_allclose(p2, p, atol=0)
-    np.testing.assert_allclose(z, K.fk_frames(chain.dh, chain.ee, q)[:n, :3, 2], atol=1e-12)
+    np.testing.assert_allclose(z, K.fk_frames(chain.arrays, q)[:n, :3, 2], atol=1e-12)
     # Link lengths are constants of the chain, whatever the configuration.
-    np.testing.assert_allclose(
-        np.linalg.norm(np.diff(p, axis=0), axis=1), K.link_lengths(chain.dh, chain.ee), atol=1e-12
-    )
-    assert np.linalg.norm(p[-1] - p[0]) <= K.reach(chain) + 1e-12
+    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), chain.link_lengths, atol=1e-12)
+    assert np.linalg.norm(p[-1] - p[0]) <= chain.reach + 1e-12
 
 
 @SETTINGS
@@ -75,7 +75,7 @@ def test_points_axes_and_link_lengths_agree(data: st.DataObject) -> None:
 def test_jacobian_matches_central_differences(data: st.DataObject) -> None:
     chain = data.draw(chains())
     q = data.draw(configurations(chain.n_joints))
-    J = K.position_jacobian(chain.dh, chain.ee, q)
+    J = K.position_jacobian(chain.arrays, q)
     h = 1e-6
     fd = np.empty_like(J)
     for i in range(chain.n_joints):
@@ -93,18 +93,18 @@ def test_batched_fk_equals_single(data: st.DataObject) -> None:
     chain = data.draw(chains())
     k = data.draw(st.integers(0, 20))
     Q = np.array([data.draw(configurations(chain.n_joints)) for _ in range(k)]).reshape(k, chain.n_joints)
-    batch = K.joint_positions_batch(chain.dh, chain.ee, Q)
+    batch = K.joint_positions_batch(chain.arrays, Q)
     assert batch.shape == (k, chain.n_joints + 1, 3)
     for j in range(k):
-        np.testing.assert_array_equal(batch[j], K.joint_positions(chain.dh, chain.ee, Q[j]))
+        np.testing.assert_array_equal(batch[j], K.joint_positions(chain.arrays, Q[j]))
 
 
 def test_theta_offset_adds_to_joint_variable() -> None:
     dh = PAPER_DH.copy()
     dh[:, 3] = PAPER_Q_START
     np.testing.assert_allclose(
-        K.joint_positions(dh, PAPER_EE, np.zeros(7)),
-        K.joint_positions(PAPER_DH, PAPER_EE, PAPER_Q_START),
+        K.joint_positions(arm_of(dh, PAPER_EE), np.zeros(7)),
+        K.joint_positions(PAPER_ARM, PAPER_Q_START),
         atol=1e-12,
     )
 

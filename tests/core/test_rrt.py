@@ -34,7 +34,7 @@ def options_for(problem: Problem, goal_bias: float = 0.01, max_iterations: int =
 
 def path_of(result):  # (Q, positions)
     Q = result.tree_q[result.path]
-    return Q, joint_positions_batch(paper_chain().dh, paper_chain().ee, Q)
+    return Q, joint_positions_batch(paper_chain().arrays, Q)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -50,7 +50,7 @@ def test_case2_path_invariants(seed: int) -> None:
         result.tree_parent[1:] < np.arange(1, len(result.tree_parent))
     )
     np.testing.assert_allclose(
-        joint_positions_batch(paper_chain().dh, paper_chain().ee, result.tree_q)[:, -1],
+        joint_positions_batch(paper_chain().arrays, result.tree_q)[:, -1],
         result.tree_ee,
         atol=1e-12,
     )
@@ -123,7 +123,7 @@ def test_verifier_catches_corrupted_paths() -> None:
     q_bad = Q[0].copy()
     q_bad[3] += 1.0
     Qb = np.array([Q[0], q_bad])
-    Pb = joint_positions_batch(paper_chain().dh, paper_chain().ee, Qb)
+    Pb = joint_positions_batch(paper_chain().arrays, Qb)
     assert any("collides" in f for f in verify_path(problem, Qb, Pb).failures)
 
 
@@ -155,7 +155,7 @@ def test_random_arms_and_scenes_every_returned_path_verifies(data: st.DataObject
     event(result.status.name)
     if result.status is Status.EXACT_SOLUTION:
         Q = result.tree_q[result.path]
-        v = verify_path(problem, Q, joint_positions_batch(chain.dh, chain.ee, Q))
+        v = verify_path(problem, Q, joint_positions_batch(chain.arrays, Q))
         assert v.passed, v.failures
     else:
         assert len(result.path) == 0 and result.best_distance > 0.05

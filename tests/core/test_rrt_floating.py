@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import EdgeStatus, check_edge
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import base_edge_into, integrate_edge, mass_arrays
+from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into, integrate_edge
 from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
     attitude_change,
@@ -61,7 +61,7 @@ def scaled(mass: MassProperties, factor: float) -> MassProperties:
 def path_arrays(problem: Problem, result):
     Q = result.tree_q[result.path]
     B = result.tree_base[result.path]
-    return Q, B, placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B)
+    return Q, B, placed_joint_positions(problem.chain.arrays, Q, B)
 
 
 @pytest.mark.parametrize("rns", [False, True])
@@ -74,12 +74,13 @@ def test_floating_path_invariants(seed: int, rns: bool) -> None:
     np.testing.assert_array_equal(B[0], IDENTITY_POSE)
     np.testing.assert_allclose(np.linalg.norm(result.tree_base[:, :4], axis=1), 1.0, atol=1e-14)
     # Every node's end-effector is FK of its configuration placed by its stored base pose (in Σ_I) ...
-    P_all = placed_joint_positions(problem.chain.dh, problem.chain.ee, result.tree_q, result.tree_base)
+    P_all = placed_joint_positions(problem.chain.arrays, result.tree_q, result.tree_base)
     np.testing.assert_allclose(P_all[:, -1], result.tree_ee, atol=1e-12)
     # ... its base pose is its parent's integrated along the edge (the motion is path-dependent) ...
     for k in range(1, len(Q)):
-        quats, pos = integrate_edge(problem.chain.dh, problem.chain.ee, problem.mass, Q[k - 1], Q[k],
-                                      B[k - 1, :4], B[k - 1, 4:], 8)  # fmt: skip
+        quats, pos = integrate_edge(
+            problem.chain, problem.mass, Q[k - 1], Q[k], B[k - 1, :4], B[k - 1, 4:], 8
+        )
         np.testing.assert_allclose(np.concatenate([quats[-1], pos[-1]]), B[k], atol=1e-12)
     # ... and the independent verifier (numpy FK, its own RK4, obstacles fixed in Σ_I) passes the path.
     verification = verify_path(problem, Q, P, B)
@@ -94,11 +95,11 @@ def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
     problem = floating_problem()
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     Q, B, _ = path_arrays(problem, result)
-    c0 = system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
+    c0 = system_com(problem.chain, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
     for k in range(0, len(Q) - 1, 4):
         check_edge_conserves_momentum(paper_chain(), PAPER_MASS, Q[k], Q[k + 1], B[k, :4], B[k, 4:], 64, 1e-8)
     for k in range(len(Q)):  # the system's centre of mass never moves (to the 8-step RK4's ~1e-11 per edge)
-        c = system_com(problem.chain.dh, problem.chain.ee, PAPER_MASS, Q[k], B[k, :4], B[k, 4:])
+        c = system_com(problem.chain, PAPER_MASS, Q[k], B[k, :4], B[k, 4:])
         assert np.linalg.norm(c - c0) < 1e-10
 
 
@@ -127,9 +128,9 @@ def _base_pushed_collision():
     light = scaled(PAPER_MASS, 0.02)  # a 20 kg spacecraft: the base moves a lot
     q0 = PAPER_Q_START
     q1 = q0 + 0.3
-    quats, pos = integrate_edge(chain.dh, chain.ee, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 32)
+    quats, pos = integrate_edge(chain, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 32)
     mid = q0 + 0.5 * (q1 - q0)
-    p_b = joint_positions(chain.dh, chain.ee, mid)[-1:]
+    p_b = joint_positions(chain.arrays, mid)[-1:]
     p_I = np.empty((1, 3))
     place_points_into(np.concatenate([quats[16], pos[16]]), p_b, p_I)
     gap = float(np.linalg.norm(p_I[0] - p_b[0]))
@@ -149,8 +150,7 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     quats = np.empty((9, 4))
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
-    base_edge_into(chain.dh, chain.ee, mass_arrays(light, 7), q0, q1, IDENTITY_POSE.copy(), 8, quats,
-                     pos, pose1)  # fmt: skip
+    base_edge_into(chain.arrays, base_arrays(light, 7, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
     grown = np.empty_like(obstacle)
     obstacles_in_base_into(obstacle, quats, pos, grown)
     assert grown[0, 3] > obstacle[0, 3]
@@ -172,11 +172,10 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
     quats = np.empty((9, 4))
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
-    base_edge_into(chain.dh, chain.ee, mass_arrays(mass, n), q0, q1, IDENTITY_POSE.copy(), 8, quats,
-                     pos, pose1)  # fmt: skip
+    base_edge_into(chain.arrays, base_arrays(mass, n, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
     grown = np.empty_like(obstacles)
     obstacles_in_base_into(obstacles, quats, pos, grown)
-    fine_q, fine_r = integrate_edge(chain.dh, chain.ee, mass, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 256)
+    fine_q, fine_r = integrate_edge(chain, mass, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 256)
     for qt, rb in zip(fine_q, fine_r, strict=True):
         seen = (quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T
         assert np.all(np.linalg.norm(seen - grown[:, :3], axis=1) + obstacles[:, 3] <= grown[:, 3] + 1e-12)
@@ -184,7 +183,7 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
 
 def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector() -> None:
     chain = paper_chain()
-    mass = mass_arrays(PAPER_MASS, 7)
+    base = base_arrays(PAPER_MASS, 7, 16)
     rng = np.random.default_rng(3)
     ratios = []
     misses = []
@@ -193,18 +192,15 @@ def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector(
         dp = rng.normal(0.0, 1.0, 3)
         dp *= 0.05 / np.linalg.norm(dp)  # a 5 cm end-effector step
         q1 = np.empty(7)
-        reaction_null_space_step_into(chain.dh, chain.ee, mass, q0, dp, 3, q1)
-        quats, pos = integrate_edge(
-            chain.dh, chain.ee, PAPER_MASS, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 16
-        )
-        p_I = placed_joint_positions(chain.dh, chain.ee, q1[None], np.concatenate([quats[-1], pos[-1]])[None])
-        moved = p_I[0, -1] - joint_positions(chain.dh, chain.ee, q0)[-1]
+        reaction_null_space_step_into(chain.arrays, base, q0, dp, 3, q1)
+        quats, pos = integrate_edge(chain, PAPER_MASS, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 16)
+        p_I = placed_joint_positions(chain.arrays, q1[None], np.concatenate([quats[-1], pos[-1]])[None])
+        moved = p_I[0, -1] - joint_positions(chain.arrays, q0)[-1]
         misses.append(np.linalg.norm(moved - dp) / np.linalg.norm(dp))
         # Compare with the least-norm step of the generalized Jacobian alone (the base free to turn).
-        J_g = generalized_jacobian(chain.dh, chain.ee, PAPER_MASS, q0, IDENTITY_POSE[:4], np.zeros(3))
+        J_g = generalized_jacobian(chain, PAPER_MASS, q0, IDENTITY_POSE[:4], np.zeros(3))
         q_free = q0 + np.linalg.lstsq(J_g, dp, rcond=None)[0]
-        free_q, _ = integrate_edge(chain.dh, chain.ee, PAPER_MASS, q0, q_free, IDENTITY_POSE[:4],
-                                     np.zeros(3), 16)  # fmt: skip
+        free_q, _ = integrate_edge(chain, PAPER_MASS, q0, q_free, IDENTITY_POSE[:4], np.zeros(3), 16)
         ratios.append(attitude_change(quats[-1]) / attitude_change(free_q[-1]))
     assert np.median(ratios) < 0.01 and max(ratios) < 0.1
     # The end-effector goes where it was asked, up to the damping and the linearisation.
@@ -238,7 +234,7 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     Q, B, _ = path_arrays(problem, result)
     B2 = B.copy()
     B2[3:, 4] += 1e-4  # the base 0.1 mm off from node 3 on
-    P2 = placed_joint_positions(problem.chain.dh, problem.chain.ee, Q, B2)
+    P2 = placed_joint_positions(problem.chain.arrays, Q, B2)
     failures = verify_path(problem, Q, P2, B2).failures
     (message,) = failures  # reported once, at the first node that is off
     assert message.startswith("node 3: stored base pose is 9.9") and message.endswith(
@@ -246,7 +242,7 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     )
     # A fixed-base reading of a free-floating path (identity poses) is caught too.
     ident = np.tile(IDENTITY_POSE, (len(Q), 1))
-    P3 = joint_positions_batch(problem.chain.dh, problem.chain.ee, Q)
+    P3 = joint_positions_batch(problem.chain.arrays, Q)
     assert not verify_path(problem, Q, P3, ident).passed
     assert verify_path(problem, Q, P3, None).failures == [
         "a free-floating path needs a base pose (7,) per node"
@@ -262,7 +258,7 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     mass = data.draw(mass_properties(n))
     q_start = data.draw(configurations(n))
     q_goal = data.draw(configurations(n))
-    target = joint_positions(chain.dh, chain.ee, q_goal)[-1]
+    target = joint_positions(chain.arrays, q_goal)[-1]
     rns = data.draw(st.booleans()) and n >= 6
     problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass)
     lo, hi = default_sampling_box(problem)

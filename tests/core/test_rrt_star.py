@@ -173,7 +173,7 @@ def test_warm_start_within_a_spent_time_limit_runs_no_rrt_star_iteration() -> No
 def test_no_warm_start_to_report_when_the_start_is_at_the_target() -> None:
     base = paper_problem()
     chain = base.chain
-    at_start = dataclasses.replace(base, target=joint_positions(chain.dh, chain.ee, base.q_start)[-1])
+    at_start = dataclasses.replace(base, target=joint_positions(chain.arrays, base.q_start)[-1])
     result = plan(at_start, options_for(at_start, "rrt-star", max_iterations=50), np.random.default_rng(0))
     assert result.status is Status.EXACT_SOLUTION and len(result.path) == 1
     assert result.warm_start_iterations is None and result.warm_start_length is None

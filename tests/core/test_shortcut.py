@@ -34,7 +34,7 @@ def check_shortcut(problem: Problem, Q: np.ndarray, seed: int, rounds: int = 100
     assert stats.joint_length_after == joint_path_length(Q_s)
     assert stats.ee_length_after == pytest.approx(ee_path_length(problem, Q_s))
     assert (stats.nodes_before, stats.nodes_after) == (Q.shape[0], Q_s.shape[0])
-    v = verify_path(problem, Q_s, joint_positions_batch(problem.chain.dh, problem.chain.ee, Q_s))
+    v = verify_path(problem, Q_s, joint_positions_batch(problem.chain.arrays, Q_s))
     assert v.passed, v.failures
     return Q_s
 

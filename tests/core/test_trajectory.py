@@ -129,7 +129,7 @@ def test_spline_refused_where_it_meets_an_obstacle() -> None:
     knots = _knots(Q)
     path = toppra.SplineInterpolator(knots, Q, bc_type="not-a-knot")
     q_mid = path(0.5 * (knots[1] + knots[2]))
-    tip = joint_positions(chain.dh, chain.ee, np.ascontiguousarray(q_mid))[-1]
+    tip = joint_positions(chain.arrays, np.ascontiguousarray(q_mid))[-1]
     obstacle = np.array([[*tip, 0.02]])
     ok, reason = spline_certified(chain, obstacle, path.cspl.c, knots, 1e-4)
     assert not ok and "cannot be certified" in reason

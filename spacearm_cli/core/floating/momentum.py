@@ -60,22 +60,33 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.kinematics import fk_frames
+from spacearm_cli.core.records import ArmArrays, BaseArrays
+from spacearm_cli.core.types import Chain
 
-MassArrays = tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray]
 
-
-def mass_arrays(mass: MassProperties | None, n: int) -> MassArrays:
-    """The tuple the compiled planner takes: (link masses, link CoMs, link inertias, base mass, base CoM,
-    base inertia); placeholders of the right types for a fixed base (None)."""
+def base_arrays(mass: MassProperties | None, n: int, rk4_steps: int) -> BaseArrays:
+    """The base record the compiled kernels take (copies of the mass properties), or unit placeholders
+    of the same types with ``floating=False`` for a fixed base (`mass` None); `n` joints."""
     if mass is None:
-        return (np.ones(n), np.zeros((n, 3)), np.tile(np.eye(3), (n, 1, 1)), 1.0, np.zeros(3), np.eye(3))
-    return (
+        return BaseArrays(
+            False,
+            np.ones(n),
+            np.zeros((n, 3)),
+            np.tile(np.eye(3), (n, 1, 1)),
+            1.0,
+            np.zeros(3),
+            np.eye(3),
+            int(rk4_steps),
+        )
+    return BaseArrays(
+        True,
         np.array(mass.link_masses),
         np.array(mass.link_coms),
         np.array(mass.link_inertias),
         float(mass.base_mass),
         np.array(mass.base_com),
         np.array(mass.base_inertia),
+        int(rk4_steps),
     )
 
 
@@ -85,21 +96,13 @@ def mass_arrays(mass: MassProperties | None, n: int) -> MassArrays:
 
 @njit(cache=True)
 def _momentum_base_axes_nb(
-    dh: FloatArray,
-    ee: FloatArray,
-    link_m: FloatArray,
-    link_r: FloatArray,
-    link_I: FloatArray,
-    mb: float,
-    cb: FloatArray,
-    Ib: FloatArray,
-    q: FloatArray,
-    H_b: FloatArray,
-    H_bm: FloatArray,
+    arm: ArmArrays, base: BaseArrays, q: FloatArray, H_b: FloatArray, H_bm: FloatArray
 ) -> None:
     """Write H_b (6, 6) and H_bm (6, N) in base axes (Eq. 6); loops over links from the tip inwards."""
-    n = dh.shape[0]
-    frames = fk_frames(dh, ee, q)
+    link_m, link_r, link_I = base.link_mass, base.link_com, base.link_inertia
+    mb, cb, Ib = base.base_mass, base.base_com, base.base_inertia
+    n = arm.dh.shape[0]
+    frames = fk_frames(arm, q)
     Msuf = 0.0
     Csuf = np.zeros(3)
     Jsuf = np.zeros((3, 3))
@@ -222,14 +225,8 @@ def _rate_nb(qt: FloatArray, tw: FloatArray, dq_out: FloatArray, dr_out: FloatAr
 
 @njit(cache=True)
 def _integrate_edge_nb(
-    dh: FloatArray,
-    ee: FloatArray,
-    link_m: FloatArray,
-    link_r: FloatArray,
-    link_I: FloatArray,
-    mb: float,
-    cb: FloatArray,
-    Ib: FloatArray,
+    arm: ArmArrays,
+    base: BaseArrays,
     q0: FloatArray,
     dq: FloatArray,
     quat0: FloatArray,
@@ -239,15 +236,13 @@ def _integrate_edge_nb(
     pos: FloatArray,
 ) -> None:
     """RK4 of `integrate_edge` into quats (steps+1, 4) and pos (steps+1, 3)."""
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     nodes = 2 * steps + 1
     twist = np.empty((nodes, 6))
     H_b = np.empty((6, 6))
     H_bm = np.empty((6, n))
     for k in range(nodes):
-        _momentum_base_axes_nb(
-            dh, ee, link_m, link_r, link_I, mb, cb, Ib, q0 + (k / (nodes - 1)) * dq, H_b, H_bm
-        )
+        _momentum_base_axes_nb(arm, base, q0 + (k / (nodes - 1)) * dq, H_b, H_bm)
         _base_twist_nb(H_b, H_bm, dq, twist[k])
     qt = quat0.copy()
     r = r0.copy()
@@ -276,48 +271,42 @@ def _integrate_edge_nb(
 
 @njit(cache=True)
 def base_edge_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    mass: MassArrays,
+    arm: ArmArrays,
+    base: BaseArrays,
     q0: FloatArray,
     q1: FloatArray,
     pose0: FloatArray,
-    steps: int,
     quats: FloatArray,
     pos: FloatArray,
     pose1: FloatArray,
 ) -> None:
-    """Integrate the base along the edge q0 -> q1 from pose0 (7,): quats (steps+1, 4), pos (steps+1, 3)
-    at s = k/steps, and the end pose into pose1 (7,) (`integrate_edge` on plain arrays)."""
-    link_m, link_r, link_I, mb, cb, Ib = mass
+    """Integrate the base along the edge q0 -> q1 from pose0 (7,) with `base.rk4_steps` RK4 steps: quats
+    (steps+1, 4), pos (steps+1, 3) at s = k/steps, and the end pose into pose1 (7,) (`integrate_edge` on
+    plain arrays)."""
+    steps = base.rk4_steps
     dq = np.empty(q0.shape[0])
     for k in range(q0.shape[0]):
         dq[k] = q1[k] - q0[k]
-    _integrate_edge_nb(dh, ee, link_m, link_r, link_I, mb, cb, Ib, q0, dq, pose0[:4].copy(), pose0[4:].copy(),
-                       steps, quats, pos)  # fmt: skip
+    _integrate_edge_nb(arm, base, q0, dq, pose0[:4].copy(), pose0[4:].copy(), steps, quats, pos)
     for a in range(4):
         pose1[a] = quats[steps, a]
     for a in range(3):
         pose1[4 + a] = pos[steps, a]
 
 
-def _check_inputs(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, q: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    dh = np.ascontiguousarray(dh, dtype=np.float64)
-    ee = np.ascontiguousarray(ee, dtype=np.float64)
+def check_mass_inputs(chain: Chain, mass: MassProperties, q: FloatArray) -> FloatArray:
+    """`q` as a contiguous (N,) array, after checking that `mass` describes the chain's N links."""
     q = np.ascontiguousarray(q, dtype=np.float64)
-    n = dh.shape[0]
+    n = chain.n_joints
     if mass.n_links != n:
         raise InvalidInputError(f"mass properties describe {mass.n_links} links but the chain has {n} joints")
     if q.shape != (n,):
         raise InvalidInputError(f"q: expected shape ({n},), got {q.shape}")
-    return dh, ee, q
+    return q
 
 
 def integrate_edge(
-    dh: FloatArray,
-    ee: FloatArray,
+    chain: Chain,
     mass: MassProperties,
     q0: FloatArray,
     q1: FloatArray,
@@ -332,7 +321,7 @@ def integrate_edge(
     (renormalised after every step) and on the position; the global error is O(steps⁻⁴).
 
     Args:
-        dh, ee, mass: the arm and its mass properties.
+        chain, mass: the arm and its mass properties.
         q0, q1: (N,) the edge's ends [rad].
         quat0: (4,) base attitude at s = 0, ``(w, x, y, z)``, base-to-inertial.
         r_b0: (3,) base-frame origin at s = 0 in Σ_I [m].
@@ -341,7 +330,7 @@ def integrate_edge(
     Returns:
         quat (steps+1, 4) unit quaternions and r_b (steps+1, 3) [m] at ``s = k / steps``, k = 0..steps.
     """
-    dh, ee, q0 = _check_inputs(dh, ee, mass, q0)
+    q0 = check_mass_inputs(chain, mass, q0)
     q1 = np.asarray(q1, dtype=np.float64)
     if q1.shape != q0.shape:
         raise InvalidInputError(f"q1: expected shape {q0.shape}, got {q1.shape}")
@@ -358,28 +347,13 @@ def integrate_edge(
 
     quats = np.empty((steps + 1, 4))
     pos = np.empty((steps + 1, 3))
-    _integrate_edge_nb(
-        dh,
-        ee,
-        mass.link_masses,
-        mass.link_coms,
-        mass.link_inertias,
-        mass.base_mass,
-        mass.base_com,
-        mass.base_inertia,
-        q0,
-        np.ascontiguousarray(q1 - q0),
-        quat,
-        r,
-        steps,
-        quats,
-        pos,
-    )
+    base = base_arrays(mass, chain.n_joints, steps)
+    _integrate_edge_nb(chain.arrays, base, q0, np.ascontiguousarray(q1 - q0), quat, r, steps, quats, pos)
     return quats, pos
 
 
 def path_base_motion(
-    dh: FloatArray, ee: FloatArray, mass: MassProperties, Q: FloatArray, poses: FloatArray, steps: int = 16
+    chain: Chain, mass: MassProperties, Q: FloatArray, poses: FloatArray, steps: int = 16
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The base pose along a path, integrated edge by edge from each node's stored pose (for figures).
 
@@ -390,7 +364,7 @@ def path_base_motion(
     quats = [poses[:1, :4]]
     pos = [poses[:1, 4:]]
     for k in range(Q.shape[0] - 1):
-        qk, pk = integrate_edge(dh, ee, mass, Q[k], Q[k + 1], poses[k, :4], poses[k, 4:], steps)
+        qk, pk = integrate_edge(chain, mass, Q[k], Q[k + 1], poses[k, :4], poses[k, 4:], steps)
         t.append(k + np.arange(1, steps + 1) / steps)
         quats.append(qk[1:])
         pos.append(pk[1:])

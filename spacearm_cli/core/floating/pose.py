@@ -12,6 +12,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.records import ArmArrays
 
 # An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
 # inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
@@ -93,10 +94,10 @@ def obstacles_in_base_into(
         out[j, 3] = obstacles[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
 
 
-def placed_joint_positions(dh: FloatArray, ee: FloatArray, Q: FloatArray, poses: FloatArray) -> FloatArray:
+def placed_joint_positions(arm: ArmArrays, Q: FloatArray, poses: FloatArray) -> FloatArray:
     """Joint positions and end-effector of K configurations Q (K, N) [rad] in Σ_I, each placed by its
     base pose (K, 7): (K, N+1, 3) [m]."""
-    P = joint_positions_batch(dh, ee, np.ascontiguousarray(Q, dtype=np.float64))
+    P = joint_positions_batch(arm, np.ascontiguousarray(Q, dtype=np.float64))
     out = np.empty_like(P)
     for k in range(P.shape[0]):
         place_points_into(np.ascontiguousarray(poses[k], dtype=np.float64), P[k], out[k])

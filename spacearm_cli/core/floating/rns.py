@@ -10,28 +10,22 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.floating.momentum import (
-    MassArrays,
-    _base_twist_nb,
-    _momentum_base_axes_nb,
-    spd_solve_nb,
-)
+from spacearm_cli.core.floating.momentum import _base_twist_nb, _momentum_base_axes_nb, spd_solve_nb
 from spacearm_cli.core.kinematics import position_jacobian_into
+from spacearm_cli.core.records import ArmArrays, BaseArrays
 
 # Damping λ [m] of the reaction-null-space step's end-effector rows (as in damped least squares).
 RNS_DAMPING = 0.05
 
 
 @njit(cache=True)
-def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArray, dp: FloatArray,
-              out: FloatArray) -> None:  # fmt: skip
+def _rns_step(arm: ArmArrays, base: BaseArrays, q_lin: FloatArray, dp: FloatArray, out: FloatArray) -> None:
     """out (N,) = the least-norm joint step moving the end-effector by dp (3,) [m] at zero base attitude
     rate, linearised at q_lin (see `reaction_null_space_step_into`)."""
-    link_m, link_r, link_I, mb, cb, Ib = mass
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     H_b = np.empty((6, 6))
     H_bm = np.empty((6, n))
-    _momentum_base_axes_nb(dh, ee, link_m, link_r, link_I, mb, cb, Ib, q_lin, H_b, H_bm)
+    _momentum_base_axes_nb(arm, base, q_lin, H_b, H_bm)
     T = np.empty((6, n))
     col = np.empty(6)
     unit = np.zeros(n)
@@ -44,7 +38,7 @@ def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArra
     J = np.empty((3, n))
     z = np.empty((n, 3))
     p = np.empty((n + 1, 3))
-    position_jacobian_into(dh, ee, q_lin, z, p, J)
+    position_jacobian_into(arm, q_lin, z, p, J)
     pe = p[n]
     A = np.empty((6, n))
     for j in range(n):
@@ -81,9 +75,8 @@ def _rns_step(dh: FloatArray, ee: FloatArray, mass: MassArrays, q_lin: FloatArra
 
 @njit(cache=True)
 def reaction_null_space_step_into(
-    dh: FloatArray, ee: FloatArray, mass: MassArrays, q0: FloatArray, dp: FloatArray, rounds: int,
-    q1: FloatArray,
-) -> None:  # fmt: skip
+    arm: ArmArrays, base: BaseArrays, q0: FloatArray, dp: FloatArray, rounds: int, q1: FloatArray
+) -> None:
     """q1 = q0 + the joint step that moves the end-effector by dp (3,) [m, base axes] without turning the
     base.
 
@@ -97,12 +90,12 @@ def reaction_null_space_step_into(
     (Feeding back the attitude already accumulated was tried and dropped: turning the base back by even
     0.002 rad needs joint steps of radians, beyond the linearisation, and made the plans worse.)
     """
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     step = np.zeros(n)
     q_mid = np.empty(n)
     for _ in range(rounds):
         for j in range(n):
             q_mid[j] = q0[j] + 0.5 * step[j]
-        _rns_step(dh, ee, mass, q_mid, dp, step)
+        _rns_step(arm, base, q_mid, dp, step)
     for j in range(n):
         q1[j] = q0[j] + step[j]

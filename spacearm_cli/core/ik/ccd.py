@@ -25,8 +25,8 @@ until the sweep reaches them, by which time their frames are rebuilt from the fi
 the last joint, one more step with the end-effector row gives p_E exactly as `joint_positions` computes
 it (the same operations on the same angles), which is the reported error and the next sweep's p_E.
 
-Shapes: ``dh`` (N, 4) modified-DH rows ``[a [m], alpha [rad], d [m], theta_offset [rad]]``, ``ee`` (4,),
-``q`` (N,) [rad], positions (N+1, 3) [m] (joint origins 1..N, then the end-effector), base frame.
+Inputs: the arm record (`records.ArmArrays`), ``q`` (N,) [rad], positions (N+1, 3) [m] (joint origins
+1..N, then the end-effector), base frame.
 """
 
 from __future__ import annotations
@@ -34,9 +34,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import _in_plane_norm, _rotate_points_about_axis, in_plane_signed_angle
-from spacearm_cli.core.kinematics import _step_frame, distance3, link_lengths
-from spacearm_cli.core.types import FloatArray
+from spacearm_cli.core.kinematics import _step_frame, distance3
+from spacearm_cli.core.records import ArmArrays
 
 # A joint is skipped in a sweep when the in-plane (perpendicular to z_i) component of p_E − p_i or of
 # target − p_i is at most _EPS_REL · S [m], with S = |p_1| + the summed link lengths (the size of the
@@ -82,13 +83,12 @@ def _copy_frame(R_src: FloatArray, o_src: FloatArray, R_dst: FloatArray, o_dst: 
 
 
 @njit(cache=True)
-def _end_effector_into(
-    dh: FloatArray, ee: FloatArray, q: FloatArray, R: FloatArray, o: FloatArray, p_e: FloatArray
-) -> None:
+def _end_effector_into(arm: ArmArrays, q: FloatArray, R: FloatArray, o: FloatArray, p_e: FloatArray) -> None:
     """FK of the end-effector, (3,) [m] into `p_e`, in the same operations as `joint_positions_into`.
 
     `R` (3, 3) and `o` (3,) are scratch.
     """
+    dh, ee = arm.dh, arm.ee
     R[:, :] = 0.0
     R[0, 0] = 1.0
     R[1, 1] = 1.0
@@ -103,10 +103,7 @@ def _end_effector_into(
 
 @njit(cache=True)
 def ccd_solve_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -116,14 +113,15 @@ def ccd_solve_into(
     """Iterate CCD sweeps in place on `q` (N,) [rad] until ``|p_E − target| <= tol`` [m] or `max_iters`.
 
     Args:
-        dh, ee: the chain; lo, hi: (N,) joint limits [rad] (``±inf`` allowed), every joint is clamped to
-            them whenever it turns; target: (3,) [m]; tol [m].
+        arm: the arm; every joint is clamped to its limits [rad] (``±inf`` allowed) whenever it turns.
+        q: (N,) start angles [rad], overwritten; target: (3,) [m]; tol [m].
         errors_out: (>= max_iters,) receives ``|p_E − target|`` [m] after each sweep; later entries are
             left untouched.
 
     Returns:
         (sweeps used (0 if the start already meets tol), final error ``|FK(q)_E − target|`` [m]).
     """
+    dh, ee, lo, hi = arm.dh, arm.ee, arm.lo, arm.hi
     n = dh.shape[0]
     R = np.empty((3, 3))  # frame of the current joint: rotation,
     o = np.empty(3)  # origin p_i [m]
@@ -132,9 +130,9 @@ def ccd_solve_into(
     z = np.empty(3)
     pe_rows = np.empty((1, 3))  # p_E [m], as one row for `_rotate_points_about_axis`
     p_e = pe_rows[0]
-    _end_effector_into(dh, ee, q, R, o, p_e)
+    _end_effector_into(arm, q, R, o, p_e)
     origin_norm = np.sqrt(dh[0, 2] ** 2 + dh[0, 0] ** 2)  # |p_1|: frame 1 is one step from the base
-    eps = _EPS_REL * (origin_norm + np.sum(link_lengths(dh, ee))) + 1e-300
+    eps = _EPS_REL * (origin_norm + np.sum(arm.lengths)) + 1e-300
     err = distance3(target, p_e)
     it = 0
     while it < max_iters and err > tol:

@@ -14,11 +14,14 @@ target (to 1e-5 m) and a median of 7 (p95 11) on the random targets; a 0.1 m cla
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import distance3, position_jacobian_into
-from spacearm_cli.core.types import FloatArray
+from spacearm_cli.core.records import ArmArrays
 
 DEFAULT_DAMPING = 0.05  # λ [m]
 DEFAULT_MAX_ERROR_STEP = 0.5  # [m]
@@ -41,10 +44,7 @@ def _solve_sym3(A: FloatArray, b: FloatArray, x: FloatArray) -> None:
 
 @njit(cache=True)
 def dls_solve_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -58,14 +58,15 @@ def dls_solve_into(
     `errors_out` (>= max_iters,) receives the error after each iteration. Returns (iterations used,
     final error [m]).
     """
-    n = dh.shape[0]
+    lo, hi = arm.lo, arm.hi
+    n = arm.dh.shape[0]
     z = np.empty((n, 3))
     p = np.empty((n + 1, 3))
     J = np.empty((3, n))
     A = np.empty((3, 3))
     e = np.empty(3)
     y = np.empty(3)
-    position_jacobian_into(dh, ee, q, z, p, J)
+    position_jacobian_into(arm, q, z, p, J)
     err = distance3(target, p[n])
     it = 0
     lam2 = damping * damping
@@ -83,28 +84,33 @@ def dls_solve_into(
         for k in range(n):
             dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
             q[k] = min(max(q[k] + dq, lo[k]), hi[k])
-        position_jacobian_into(dh, ee, q, z, p, J)
+        position_jacobian_into(arm, q, z, p, J)
         err = distance3(target, p[n])
         errors_out[it] = err
         it += 1
     return it, err
 
 
+class NullSpaceWalk(NamedTuple):
+    """Settings of `dls_nearest_into`: DLS damping λ [m], the fraction `gain` of (q_ref − q) asked for per
+    iteration, the largest step `max_step` [rad] (L2) and the step `step_tol` [rad] that counts as
+    converged."""
+
+    damping: float
+    gain: float
+    max_step: float
+    step_tol: float
+
+
 @njit(cache=True)
 def dls_nearest_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     q_ref: FloatArray,
     target: FloatArray,
     max_iters: int,
     aim: float,
-    damping: float,
-    gain: float,
-    max_step: float,
-    step_tol: float,
+    walk: NullSpaceWalk,
 ) -> tuple[int, float]:
     """Move `q` (N,) [rad], in place, along the IK solutions of `target` towards `q_ref`: DLS with a
     secondary task (Nakamura's redundancy resolution), ``Δq = Jᵀ y + v`` with ``v = gain (q_ref − q)``
@@ -114,8 +120,11 @@ def dls_nearest_into(
     `aim` [m]. It converges to a configuration locally nearest `q_ref` among those reaching the target.
     If the error is then above `aim` (the walk passed near a singularity, where the small damping lets
     the secondary task pull the end-effector off), plain `dls_solve_into` restores it, up to
-    `max_iters` more iterations. Returns (iterations used in all, final error [m])."""
-    n = dh.shape[0]
+    `max_iters` more iterations. Returns (iterations used in all, final error [m]). The settings λ
+    (damping [m]), gain, max_step and step_tol come in `walk`."""
+    lo, hi = arm.lo, arm.hi
+    damping, gain, max_step, step_tol = walk.damping, walk.gain, walk.max_step, walk.step_tol
+    n = arm.dh.shape[0]
     z = np.empty((n, 3))
     p = np.empty((n + 1, 3))
     J = np.empty((3, n))
@@ -125,7 +134,7 @@ def dls_nearest_into(
     v = np.empty(n)
     dq = np.empty(n)
     lam2 = damping * damping
-    position_jacobian_into(dh, ee, q, z, p, J)
+    position_jacobian_into(arm, q, z, p, J)
     err = distance3(target, p[n])
     it = 0
     while it < max_iters:
@@ -150,14 +159,15 @@ def dls_nearest_into(
         scale = 1.0 if norm <= max_step else max_step / norm
         for k in range(n):
             q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
-        position_jacobian_into(dh, ee, q, z, p, J)
+        position_jacobian_into(arm, q, z, p, J)
         err = distance3(target, p[n])
         it += 1
         if norm < step_tol and err <= aim:
             break
     if err > aim:  # near a singularity the walk can lose the target: plain DLS brings it back
         errors = np.empty(max(max_iters, 1))
-        used, err = dls_solve_into(dh, ee, lo, hi, q, target, max_iters, aim, DEFAULT_DAMPING,
-                                   DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
+        used, err = dls_solve_into(
+            arm, q, target, max_iters, aim, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors
+        )
         it += used
     return it, err

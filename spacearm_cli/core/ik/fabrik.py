@@ -63,12 +63,15 @@ distance over 2e5 random configurations is 2.016 m), where the error falls subli
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
-from spacearm_cli.core.kinematics import distance3, link_lengths, step_frame_cs
-from spacearm_cli.core.types import FloatArray
+from spacearm_cli.core.kinematics import distance3, step_frame_cs
+from spacearm_cli.core.records import ArmArrays
 
 # Weight of the end-effector (aimed at the target) against 1 for each joint origin in the backward stage.
 EE_WEIGHT = 10.0
@@ -77,6 +80,21 @@ APPROACH_SWEEPS = 2
 # As in fabrik_paper: a point whose in-plane distance from a joint axis is at most _EPS_REL · S [m]
 # (S = |p_1| + the summed link lengths) lies on the axis, and its in-plane direction is rounding noise.
 _EPS_REL = 1e-6
+
+
+class Work(NamedTuple):
+    """Scratch of one solve, allocated once: ``cs`` (N+1, 2) cos and sin of each DH row's alpha, then of
+    the end-effector row's; ``pts`` and ``pf`` (N+1, 3) [m] the positions and the forward-stage
+    positions; the current joint frame ``R`` (3, 3), its origin ``o`` (3,) [m] and axis ``z`` (3,); the
+    fit sums ``acc`` (2,)."""
+
+    cs: FloatArray
+    pts: FloatArray
+    pf: FloatArray
+    R: FloatArray
+    o: FloatArray
+    z: FloatArray
+    acc: FloatArray
 
 
 @njit(cache=True)
@@ -90,6 +108,30 @@ def _base_frame(R: FloatArray, o: FloatArray) -> None:
 
 
 @njit(cache=True)
+def new_work(arm: ArmArrays) -> Work:
+    """The scratch of a solve on `arm`, with cos and sin of the alphas filled in."""
+    dh, ee = arm.dh, arm.ee
+    n = dh.shape[0]
+    cs = np.empty((n + 1, 2))
+    for i in range(n):
+        cs[i, 0] = np.cos(dh[i, 1])
+        cs[i, 1] = np.sin(dh[i, 1])
+    cs[n, 0] = np.cos(ee[1])
+    cs[n, 1] = np.sin(ee[1])
+    # One block: positions, forward-stage positions, frame rotation, origin, axis, fit sums.
+    block = np.empty((2 * n + 8, 3))
+    return Work(
+        cs,
+        block[: n + 1],
+        block[n + 1 : 2 * n + 2],
+        block[2 * n + 2 : 2 * n + 5],
+        block[2 * n + 5],
+        block[2 * n + 6],
+        block[2 * n + 7],
+    )
+
+
+@njit(cache=True)
 def _positions_into(
     dh: FloatArray,
     ee: FloatArray,
@@ -99,7 +141,11 @@ def _positions_into(
     R: FloatArray,
     o: FloatArray,
 ) -> None:
-    """Joint origins 1..N and the end-effector (N+1, 3) [m] into pts; R (3, 3), o (3,) scratch."""
+    """Joint origins 1..N and the end-effector (N+1, 3) [m] into pts; R (3, 3), o (3,) scratch.
+
+    The inner helpers take plain arrays, not the records: they run once per joint and iteration, and a
+    record passed to a call that is not inlined is copied member by member.
+    """
     n = dh.shape[0]
     _base_frame(R, o)
     for i in range(n):
@@ -213,21 +259,7 @@ def _turn_joint(
 
 @njit(cache=True)
 def fabrik_operation_into(
-    dh: FloatArray,
-    cs: FloatArray,
-    lengths: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    q: FloatArray,
-    target: FloatArray,
-    ee_weight: float,
-    eps2: float,
-    pts: FloatArray,
-    pf: FloatArray,
-    R: FloatArray,
-    o: FloatArray,
-    z: FloatArray,
-    acc: FloatArray,
+    arm: ArmArrays, q: FloatArray, target: FloatArray, ee_weight: float, eps2: float, work: Work
 ) -> None:
     """One operation, in place on q (N,) [rad]: forward stage (Eq. 19) and least-squares backward stage.
 
@@ -237,15 +269,15 @@ def fabrik_operation_into(
     forward-stage position), with weight `ee_weight`.
 
     Args:
-        cs: (N+1, 2) cos and sin of the alpha of each DH row, then of the end-effector row.
-        lengths: (N,) link lengths [m]. eps2: [m²], see `_accumulate_fit`.
-        pts: (N+1, 3) [m], ``FK(q)`` on entry; on return the positions after the backward stage (FK of the
-            new q up to rounding).
-        pf: (N+1, 3) [m] scratch; on return the forward-stage positions p'.
-        R (3, 3), o (3,), z (3,), acc (2,): scratch.
+        eps2: [m²], see `_accumulate_fit`.
+        work: scratch; ``work.pts`` (N+1, 3) [m] holds ``FK(q)`` on entry and on return the positions
+            after the backward stage (FK of the new q up to rounding); ``work.pf`` then holds the
+            forward-stage positions p'.
     """
     n = q.shape[0]
-    forward_stage_into(lengths, pts, target, pf)
+    dh, lo, hi = arm.dh, arm.lo, arm.hi
+    cs, pts, pf, R, o, z, acc = work.cs, work.pts, work.pf, work.R, work.o, work.z, work.acc
+    forward_stage_into(arm.lengths, pts, target, pf)
     _base_frame(R, o)
     for i in range(n):
         _joint_frame(dh, cs, q, i, R, o, z)
@@ -258,27 +290,16 @@ def fabrik_operation_into(
 
 
 @njit(cache=True)
-def approach_sweep_into(
-    dh: FloatArray,
-    cs: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    q: FloatArray,
-    target: FloatArray,
-    eps2: float,
-    pts: FloatArray,
-    R: FloatArray,
-    o: FloatArray,
-    z: FloatArray,
-    acc: FloatArray,
-) -> None:
+def approach_sweep_into(arm: ArmArrays, q: FloatArray, target: FloatArray, eps2: float, work: Work) -> None:
     """Final-approach sweep, in place on q: root to tip, joint i turns about z_i to bring the in-plane
     direction of ``p_E - p_i`` onto that of ``target - p_i``.
 
-    ``pts[N]`` [m] holds the end-effector of q on entry and is turned along with each joint; no other row
-    of pts is read or written. cs, eps2 and the scratch R, o, z, acc as in `fabrik_operation_into`.
+    ``work.pts[N]`` [m] holds the end-effector of q on entry and is turned along with each joint; no
+    other row of it is read or written. eps2 and work as in `fabrik_operation_into`.
     """
     n = q.shape[0]
+    dh, lo, hi = arm.dh, arm.lo, arm.hi
+    cs, pts, R, o, z, acc = work.cs, work.pts, work.R, work.o, work.z, work.acc
     _base_frame(R, o)
     for i in range(n):
         _joint_frame(dh, cs, q, i, R, o, z)
@@ -290,10 +311,7 @@ def approach_sweep_into(
 
 @njit(cache=True)
 def fabrik_solve_tuned_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -304,33 +322,20 @@ def fabrik_solve_tuned_into(
 ) -> tuple[int, float]:
     """`fabrik_solve_into` with the end-effector weight (>= 0) and the final-approach sweeps per
     iteration (>= 0) as arguments; ``(EE_WEIGHT, APPROACH_SWEEPS)`` are the shipped values."""
-    n = dh.shape[0]
-    lengths = link_lengths(dh, ee)
-    cs = np.empty((n + 1, 2))
-    for i in range(n):
-        cs[i, 0] = np.cos(dh[i, 1])
-        cs[i, 1] = np.sin(dh[i, 1])
-    cs[n, 0] = np.cos(ee[1])
-    cs[n, 1] = np.sin(ee[1])
-    # One scratch block: positions, forward-stage positions, frame rotation, origin, axis, fit sums.
-    work = np.empty((2 * n + 8, 3))
-    pts = work[: n + 1]
-    pf = work[n + 1 : 2 * n + 2]
-    R = work[2 * n + 2 : 2 * n + 5]
-    o = work[2 * n + 5]
-    z = work[2 * n + 6]
-    acc = work[2 * n + 7]
-    _positions_into(dh, ee, cs, q, pts, R, o)
-    scale = np.sqrt(pts[0, 0] ** 2 + pts[0, 1] ** 2 + pts[0, 2] ** 2) + np.sum(lengths)
+    n = arm.dh.shape[0]
+    work = new_work(arm)
+    pts = work.pts
+    _positions_into(arm.dh, arm.ee, work.cs, q, pts, work.R, work.o)
+    scale = np.sqrt(pts[0, 0] ** 2 + pts[0, 1] ** 2 + pts[0, 2] ** 2) + np.sum(arm.lengths)
     eps2 = (_EPS_REL * scale) ** 2 + 1e-300
     err = distance3(pts[n], target)
     it = 0
     while it < max_iters and err > tol:
-        fabrik_operation_into(dh, cs, lengths, lo, hi, q, target, ee_weight, eps2, pts, pf, R, o, z, acc)
+        fabrik_operation_into(arm, q, target, ee_weight, eps2, work)
         for _ in range(sweeps):
-            approach_sweep_into(dh, cs, lo, hi, q, target, eps2, pts, R, o, z, acc)
+            approach_sweep_into(arm, q, target, eps2, work)
         # Exact FK of the new angles: the next forward stage starts from it, and it is the reported error.
-        _positions_into(dh, ee, cs, q, pts, R, o)
+        _positions_into(arm.dh, arm.ee, work.cs, q, pts, work.R, work.o)
         err = distance3(pts[n], target)
         errors_out[it] = err
         it += 1
@@ -339,10 +344,7 @@ def fabrik_solve_tuned_into(
 
 @njit(cache=True)
 def fabrik_solve_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -355,9 +357,8 @@ def fabrik_solve_into(
     (`approach_sweep_into`). Allocates its scratch once per call, nothing per iteration.
 
     Args:
-        dh: (N, 4) modified-DH rows; ee: (4,) fixed end-effector row.
-        lo, hi: (N,) joint limits [rad] (``±inf`` allowed); every turn of a joint is clamped to them, so
-            q stays within them if it starts within them.
+        arm: the arm; every turn of a joint is clamped to its limits (``±inf`` allowed), so q stays
+            within them if it starts within them.
         q: (N,) start angles [rad], overwritten with the result.
         target: (3,) end-effector target [m]. max_iters: iteration budget. tol: [m].
         errors_out: (>= max_iters,) ``errors_out[k] = |FK(q)_E − target|`` [m] after iteration k + 1, for
@@ -366,6 +367,4 @@ def fabrik_solve_into(
     Returns:
         (iterations used, 0 if the start already meets tol; final error ``|FK(q)_E − target|`` [m]).
     """
-    return fabrik_solve_tuned_into(
-        dh, ee, lo, hi, q, target, max_iters, tol, errors_out, EE_WEIGHT, APPROACH_SWEEPS
-    )
+    return fabrik_solve_tuned_into(arm, q, target, max_iters, tol, errors_out, EE_WEIGHT, APPROACH_SWEEPS)

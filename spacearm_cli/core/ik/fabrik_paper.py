@@ -21,9 +21,9 @@ One *operation* is one forward stage plus one backward stage:
   end-effector of that FK).
 
 The paper's FABRIK does not converge on the paper's own target (it stalls about 4.5 cm away), which is
-why it is kept only as the baseline. All kernels are numba ``nopython``; shapes: ``dh`` (N, 4) modified-DH
-rows ``[a [m], alpha [rad], d [m], theta_offset [rad]]``, ``ee`` (4,), ``q`` (N,) [rad], positions
-(N+1, 3) [m] (joint origins 1..N, then the end-effector), all in the base frame.
+why it is kept only as the baseline. All kernels are numba ``nopython``; inputs: the arm record
+(`records.ArmArrays`: DH rows, link lengths, joint limits), ``q`` (N,) [rad], positions (N+1, 3) [m]
+(joint origins 1..N, then the end-effector), all in the base frame.
 """
 
 from __future__ import annotations
@@ -31,8 +31,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.kinematics import _step_frame, distance3, joint_positions_into, link_lengths
-from spacearm_cli.core.types import FloatArray
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.kinematics import _step_frame, distance3, joint_positions_into
+from spacearm_cli.core.records import ArmArrays
 
 # A point whose in-plane distance from a joint axis is at most _EPS_REL · S [m], with S = |p_1| + the sum
 # of the link lengths (the size of the coordinates, hence of their rounding), is treated as lying on the
@@ -141,11 +142,7 @@ def forward_stage_into(lengths: FloatArray, pts: FloatArray, target: FloatArray,
 
 @njit(cache=True)
 def fabrik_paper_operation_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lengths: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     pts: FloatArray,
@@ -156,9 +153,7 @@ def fabrik_paper_operation_into(
     """One paper-FABRIK operation (Eq. 19-30) from `q` towards `target`; the new angles go to `q_out`.
 
     Args:
-        dh: (N, 4) modified-DH rows; ee: (4,) fixed end-effector row.
-        lengths: (N,) link lengths [m], ``link_lengths(dh, ee)``.
-        lo, hi: (N,) joint limits [rad] (``±inf`` allowed); every q_out[i] is clamped to [lo_i, hi_i].
+        arm: the arm; every q_out[i] is clamped to its joint limits [lo_i, hi_i] (``±inf`` allowed).
         q: (N,) start configuration [rad]. target: (3,) end-effector target p_new [m].
         pts: (N+1, 3) scratch; on return it holds ``FK(q_out)`` (joint origins 1..N, end-effector), so
             ``pts[N]`` is the new node p''_E of Eq. 30.
@@ -167,8 +162,9 @@ def fabrik_paper_operation_into(
             its z axis).
         q_out: (N,) output angles [rad]. It may alias `q` (q is read in full before q_out is written).
     """
+    dh, lengths, lo, hi = arm.dh, arm.lengths, arm.lo, arm.hi
     n = dh.shape[0]
-    joint_positions_into(dh, ee, q, pts)
+    joint_positions_into(arm, q, pts)
     # Forward stage, Eq. 19, on the joint positions of the start configuration.
     forward_stage_into(lengths, pts, target, pf)
     for i in range(n):
@@ -198,10 +194,16 @@ def fabrik_paper_operation_into(
         delta = 0.0
         if j <= n and _in_plane_norm(z, pf[j, 0] - o[0], pf[j, 1] - o[1], pf[j, 2] - o[2]) > eps:
             delta = in_plane_signed_angle(
-                z[0], z[1], z[2],
-                pts[j, 0] - o[0], pts[j, 1] - o[1], pts[j, 2] - o[2],
-                pf[j, 0] - o[0], pf[j, 1] - o[1], pf[j, 2] - o[2],
-            )  # fmt: skip
+                z[0],
+                z[1],
+                z[2],
+                pts[j, 0] - o[0],
+                pts[j, 1] - o[1],
+                pts[j, 2] - o[2],
+                pf[j, 0] - o[0],
+                pf[j, 1] - o[1],
+                pf[j, 2] - o[2],
+            )
         # Eq. 26 / 28 with the joint limits (Eq. 17).
         q_new = min(max(q_out[i] + delta, lo[i]), hi[i])
         applied = q_new - q_out[i]
@@ -217,29 +219,22 @@ def fabrik_paper_operation_into(
                 R[r, 0] = r0 * c + r1 * s
                 R[r, 1] = -r0 * s + r1 * c
     # Eq. 30: joint positions are FK of the angles of the backward stage.
-    joint_positions_into(dh, ee, q_out, pts)
+    joint_positions_into(arm, q_out, pts)
 
 
 @njit(cache=True)
-def fabrik_paper_operation(
-    dh: FloatArray, ee: FloatArray, lo: FloatArray, hi: FloatArray, q: FloatArray, target: FloatArray
-) -> FloatArray:
+def fabrik_paper_operation(arm: ArmArrays, q: FloatArray, target: FloatArray) -> FloatArray:
     """Allocating convenience form of `fabrik_paper_operation_into`: returns the new angles (N,) [rad]."""
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     q_out = np.empty(n)
-    fabrik_paper_operation_into(
-        dh, ee, link_lengths(dh, ee), lo, hi, q, target,
-        np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3)), q_out,
-    )  # fmt: skip
+    pts = np.empty((n + 1, 3))
+    fabrik_paper_operation_into(arm, q, target, pts, np.empty((n + 1, 3)), np.empty((5, 3)), q_out)
     return q_out
 
 
 @njit(cache=True)
 def fabrik_paper_solve(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q0: FloatArray,
     target: FloatArray,
     max_ops: int,
@@ -257,17 +252,16 @@ def fabrik_paper_solve(
         (q, ops_used, final_error): the final angles (N,) [rad], the number of operations performed (0 if
         q0 already meets tol), and ``|FK(q)_E - target|`` [m].
     """
-    n = dh.shape[0]
-    lengths = link_lengths(dh, ee)
+    n = arm.dh.shape[0]
     pts = np.empty((n + 1, 3))
     pf = np.empty((n + 1, 3))
     frame = np.empty((5, 3))
     q = q0.copy()
-    joint_positions_into(dh, ee, q, pts)
+    joint_positions_into(arm, q, pts)
     err = distance3(pts[n], target)
     ops = 0
     while ops < max_ops and err > tol:
-        fabrik_paper_operation_into(dh, ee, lengths, lo, hi, q, target, pts, pf, frame, q)
+        fabrik_paper_operation_into(arm, q, target, pts, pf, frame, q)
         err = distance3(pts[n], target)
         errors_out[ops] = err
         ops += 1

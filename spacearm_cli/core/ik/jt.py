@@ -32,8 +32,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import distance3, position_jacobian_into
-from spacearm_cli.core.types import FloatArray
+from spacearm_cli.core.records import ArmArrays
 
 _MAX_JOINT_STEP = 0.5  # [rad] per joint and iteration
 _MAX_HALVINGS = 30  # α is reduced by at most 2^-30 ≈ 1e-9 before the solve is declared stationary
@@ -41,10 +42,7 @@ _MAX_HALVINGS = 30  # α is reduced by at most 2^-30 ≈ 1e-9 before the solve i
 
 @njit(cache=True)
 def jt_solve_into(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -57,7 +55,8 @@ def jt_solve_into(
     Stops after `max_iters` accepted steps, or earlier at a stationary point (no step lowers the error).
 
     Args:
-        dh, ee: the chain; lo, hi: (N,) joint limits [rad] (``±inf`` allowed); target: (3,) [m]; tol [m].
+        arm: the arm, with its joint limits [rad] (``±inf`` allowed); q: (N,) start angles [rad],
+            overwritten; target: (3,) [m]; tol [m].
         max_error_step: the error vector is clamped to this length [m] (e.g. ``dls.DEFAULT_MAX_ERROR_STEP``).
         errors_out: (>= max_iters,) receives ``|p_E − target|`` [m] after each iteration; later entries
             are left untouched.
@@ -65,14 +64,15 @@ def jt_solve_into(
     Returns:
         (iterations used, final error ``|FK(q)_E − target|`` [m]).
     """
-    n = dh.shape[0]
+    lo, hi = arm.lo, arm.hi
+    n = arm.dh.shape[0]
     z = np.empty((n, 3))
     p = np.empty((n + 1, 3))
     J = np.empty((3, n))
     g = np.empty(n)
     qt = np.empty(n)
     e = np.empty(3)
-    position_jacobian_into(dh, ee, q, z, p, J)
+    position_jacobian_into(arm, q, z, p, J)
     err = distance3(target, p[n])
     it = 0
     while it < max_iters and err > tol:
@@ -102,14 +102,14 @@ def jt_solve_into(
         for _ in range(_MAX_HALVINGS + 1):
             for k in range(n):
                 qt[k] = min(max(q[k] + alpha * g[k], lo[k]), hi[k])
-            position_jacobian_into(dh, ee, qt, z, p, J)
+            position_jacobian_into(arm, qt, z, p, J)
             err_t = distance3(target, p[n])
             if err_t < err:
                 accepted = True
                 break
             alpha *= 0.5
         if not accepted:
-            position_jacobian_into(dh, ee, q, z, p, J)  # restore; q is unchanged
+            position_jacobian_into(arm, q, z, p, J)  # restore; q is unchanged
             break
         for k in range(n):
             q[k] = qt[k]

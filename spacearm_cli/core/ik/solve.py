@@ -1,6 +1,6 @@
 """One interface for every IK solver: chain, start, target, budget, tolerance -> `IKResult`.
 
-Solvers (SPEC §3): ``fabrik-paper`` (the paper's operation, the reproducible baseline), ``fabrik``
+Solvers: ``fabrik-paper`` (the paper's operation, the reproducible baseline), ``fabrik``
 (a FABRIK-family solver that converges), ``dls`` (damped least squares), ``ccd`` (cyclic coordinate
 descent) and ``jt`` (Jacobian transpose). One iteration is one FABRIK operation, one CCD sweep or one
 Jacobian update. Every solver clamps each joint to its limits whenever it moves it.
@@ -13,12 +13,15 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.errors import UnknownNameError
 from spacearm_cli.core.ik.ccd import ccd_solve_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
 from spacearm_cli.core.ik.jt import jt_solve_into
-from spacearm_cli.core.types import Chain, FloatArray
+from spacearm_cli.core.records import ArmArrays
+from spacearm_cli.core.types import Chain
 
 SOLVERS = ("fabrik-paper", "fabrik", "dls", "ccd", "jt")
 _CODES = {name: i for i, name in enumerate(SOLVERS)}
@@ -46,10 +49,7 @@ class IKResult:
 @njit(cache=True)
 def solve_with_code(
     code: int,
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
     q: FloatArray,
     target: FloatArray,
     max_iters: int,
@@ -58,31 +58,23 @@ def solve_with_code(
 ) -> tuple[int, float]:
     """Run solver `code` (index into SOLVERS) in place on `q`; returns (iterations, final error [m])."""
     if code == 0:
-        q_new, it, err = fabrik_paper_solve(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
+        q_new, it, err = fabrik_paper_solve(arm, q, target, max_iters, tol, errors_out)
         q[:] = q_new
         return it, err
     if code == 1:
-        return fabrik_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
+        return fabrik_solve_into(arm, q, target, max_iters, tol, errors_out)
     if code == 2:
         return dls_solve_into(
-            dh, ee, lo, hi, q, target, max_iters, tol, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors_out
+            arm, q, target, max_iters, tol, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors_out
         )
     if code == 3:
-        return ccd_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, errors_out)
-    return jt_solve_into(dh, ee, lo, hi, q, target, max_iters, tol, DEFAULT_MAX_ERROR_STEP, errors_out)
+        return ccd_solve_into(arm, q, target, max_iters, tol, errors_out)
+    return jt_solve_into(arm, q, target, max_iters, tol, DEFAULT_MAX_ERROR_STEP, errors_out)
 
 
 @njit(cache=True)
 def solve_many(
-    code: int,
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    q0: FloatArray,
-    targets: FloatArray,
-    max_iters: int,
-    tol: float,
+    code: int, arm: ArmArrays, q0: FloatArray, targets: FloatArray, max_iters: int, tol: float
 ) -> tuple[np.ndarray, FloatArray]:
     """Solve towards each of `targets` (M, 3) from the same start `q0`, in one compiled loop.
 
@@ -95,16 +87,16 @@ def solve_many(
     scratch = np.empty(max(max_iters, 1))
     for j in range(m):
         q[:] = q0
-        iters[j], errs[j] = solve_with_code(code, dh, ee, lo, hi, q, targets[j], max_iters, tol, scratch)
+        iters[j], errs[j] = solve_with_code(code, arm, q, targets[j], max_iters, tol, scratch)
     return iters, errs
 
 
 def solver_code(name: str) -> int:
-    """Index of a solver name; raises ValueError listing the valid names."""
+    """Index of a solver name; raises UnknownNameError listing the valid names."""
     try:
         return _CODES[name]
     except KeyError:
-        raise ValueError(f"unknown IK solver {name!r}; choose from {', '.join(SOLVERS)}") from None
+        raise UnknownNameError(f"unknown IK solver {name!r}; choose from {', '.join(SOLVERS)}") from None
 
 
 def solve_ik(
@@ -114,9 +106,6 @@ def solve_ik(
     code = solver_code(solver)
     q = np.array(q0, dtype=np.float64)
     errors = np.empty(max(max_iters, 1))
-    lo = np.ascontiguousarray(chain.limits[:, 0])
-    hi = np.ascontiguousarray(chain.limits[:, 1])
-    iterations, error = solve_with_code(
-        code, chain.dh, chain.ee, lo, hi, q, np.asarray(target, dtype=np.float64), max_iters, tol, errors
-    )
+    target = np.asarray(target, dtype=np.float64)
+    iterations, error = solve_with_code(code, chain.arrays, q, target, max_iters, tol, errors)
     return IKResult(q, int(iterations), float(error), bool(error <= tol), errors[:iterations].copy())

@@ -38,15 +38,25 @@ Seeds are drawn for every attempt, kept or not, so the generator advances by exa
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import clearance
-from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_nearest_into, dls_solve_into
+from spacearm_cli.core.ik.dls import (
+    DEFAULT_DAMPING,
+    DEFAULT_MAX_ERROR_STEP,
+    NullSpaceWalk,
+    dls_nearest_into,
+    dls_solve_into,
+)
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_box
-from spacearm_cli.core.types import FloatArray, Problem, RRTOptions
+from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.types import Problem, RRTOptions
 
 AIM = 1e-5  # [m] the IK solvers' tolerance
 IK_ITERATIONS = 100  # FABRIK iterations per seed (to the handoff), then at most as many DLS iterations
@@ -82,29 +92,42 @@ def _shift_into_box(
     return True
 
 
+class GoalSearch(NamedTuple):
+    """How `goal_configurations` searches (see its arguments): `wanted` goals from at most `attempts`
+    seeds, IK to `aim` [m] with `iterations` per solver and the FABRIK-to-DLS `handoff` [m], goals kept
+    within `accept` [m] of the target and `min_separation` [rad] apart, the first moved to the solution
+    nearest the start when `nearest`."""
+
+    wanted: int
+    attempts: int
+    aim: float
+    accept: float
+    min_separation: float
+    iterations: int
+    handoff: float
+    nearest: bool
+
+
 @njit(cache=True)
 def _keeps(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
+    arm: ArmArrays,
+    scene: SceneArrays,
     target: FloatArray,
     accept: float,
-    margin: float,
     min_separation: float,
     q: FloatArray,
     kept: FloatArray,
     k: int,
     pts: FloatArray,
 ) -> bool:
-    """`q` reaches the target within `accept`, clears the obstacles by more than `margin` and is more
-    than `min_separation` [rad] from each of ``kept[:k]``."""
-    n = dh.shape[0]
-    joint_positions_into(dh, ee, q, pts)
+    """`q` reaches the target within `accept`, clears the obstacles by more than the scene's margin and
+    is more than `min_separation` [rad] from each of ``kept[:k]``."""
+    n = arm.dh.shape[0]
+    joint_positions_into(arm, q, pts)
     if distance3(pts[n], target) > accept:
         return False
-    c, _, _ = clearance(pts, radii, obstacles)
-    if not c > margin:
+    c, _, _ = clearance(arm, scene, pts)
+    if not c > scene.margin:
         return False
     for i in range(k):
         acc = 0.0
@@ -117,37 +140,33 @@ def _keeps(
 
 @njit(cache=True)
 def _goals_kernel(
-    dh: FloatArray,
-    ee: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    arm: ArmArrays,
+    scene: SceneArrays,
     box_lo: FloatArray,
     box_hi: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
     q_start: FloatArray,
     target: FloatArray,
-    count: int,
-    attempts: int,
-    aim: float,
-    accept: float,
-    margin: float,
-    min_separation: float,
-    iterations: int,
-    handoff: float,
-    nearest: bool,
+    search: GoalSearch,
     rng: np.random.Generator,
     out: FloatArray,
 ) -> int:
     """Fill ``out[:k]`` (count, N) with goal configurations (see the module docstring); returns k."""
-    n = dh.shape[0]
+    lo, hi = arm.lo, arm.hi
+    aim, accept, min_separation, iterations = (
+        search.aim,
+        search.accept,
+        search.min_separation,
+        search.iterations,
+    )
+    walk = NullSpaceWalk(NEAREST_DAMPING, NEAREST_GAIN, NEAREST_MAX_STEP, NEAREST_STEP_TOL)
+    n = arm.dh.shape[0]
     q = np.empty(n)
     q_plain = np.empty(n)
     errors = np.empty(max(iterations, 1))
     pts = np.empty((n + 1, 3))
     k = 0
-    for attempt in range(attempts):
-        if k >= count:
+    for attempt in range(search.attempts):
+        if k >= search.wanted:
             break
         if attempt == 0:
             for j in range(n):
@@ -155,28 +174,27 @@ def _goals_kernel(
         else:
             for j in range(n):
                 q[j] = box_lo[j] + rng.random() * (box_hi[j] - box_lo[j])
-        _, err = fabrik_solve_into(dh, ee, lo, hi, q, target, iterations, max(aim, handoff), errors)
+        _, err = fabrik_solve_into(arm, q, target, iterations, max(aim, search.handoff), errors)
         if err > aim:
-            _, err = dls_solve_into(dh, ee, lo, hi, q, target, iterations, aim, DEFAULT_DAMPING,
-                                    DEFAULT_MAX_ERROR_STEP, errors)  # fmt: skip
+            _, err = dls_solve_into(
+                arm, q, target, iterations, aim, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, errors
+            )
         if not _shift_into_box(q, q_start, lo, hi, box_lo, box_hi):
             continue
-        if attempt == 0 and nearest:
+        if attempt == 0 and search.nearest:
             # The start-seeded solution, moved along the solutions to the one locally nearest the start;
             # kept if it passes, else the plain solution is tried.
             q_plain[:] = q
-            dls_nearest_into(dh, ee, lo, hi, q, q_start, target, NEAREST_ITERATIONS, aim, NEAREST_DAMPING,
-                             NEAREST_GAIN, NEAREST_MAX_STEP, NEAREST_STEP_TOL)  # fmt: skip
+            dls_nearest_into(arm, q, q_start, target, NEAREST_ITERATIONS, aim, walk)
             inside = True
             for j in range(n):
                 inside = inside and box_lo[j] <= q[j] <= box_hi[j]
-            if inside and _keeps(dh, ee, radii, obstacles, target, accept, margin, min_separation, q, out, k,
-                                 pts):  # fmt: skip
+            if inside and _keeps(arm, scene, target, accept, min_separation, q, out, k, pts):
                 out[k, :] = q
                 k += 1
                 continue
             q[:] = q_plain
-        if _keeps(dh, ee, radii, obstacles, target, accept, margin, min_separation, q, out, k, pts):
+        if _keeps(arm, scene, target, accept, min_separation, q, out, k, pts):
             out[k, :] = q
             k += 1
     return k
@@ -213,14 +231,18 @@ def goal_configurations(
     attempts = 16 * count if attempts is None else attempts
     box_lo, box_hi = sampling_box(problem)
     out = np.empty((count, n))
-    lo = np.ascontiguousarray(chain.limits[:, 0])
-    hi = np.ascontiguousarray(chain.limits[:, 1])
-    k = _goals_kernel(
-        chain.dh, chain.ee, lo, hi,
-        box_lo, box_hi, chain.link_radii, problem.obstacles, problem.q_start, problem.target, count, attempts,
-        aim, problem.tolerance if accept is None else accept, margin, min_separation, iterations, HANDOFF,
-        nearest, rng, out,
-    )  # fmt: skip
+    search = GoalSearch(
+        wanted=int(count),
+        attempts=int(attempts),
+        aim=float(aim),
+        accept=float(problem.tolerance if accept is None else accept),
+        min_separation=float(min_separation),
+        iterations=int(iterations),
+        handoff=float(HANDOFF),
+        nearest=bool(nearest),
+    )
+    scene = scene_arrays(problem.obstacles, margin, 1)
+    k = _goals_kernel(chain.arrays, scene, box_lo, box_hi, problem.q_start, problem.target, search, rng, out)
     goals = out[:k]
     order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")
     return np.ascontiguousarray(goals[order])

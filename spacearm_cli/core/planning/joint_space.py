@@ -20,9 +20,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.collision import edge_check, link_clearances_into
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
-from spacearm_cli.core.types import FloatArray, Problem, RRTOptions
+from spacearm_cli.core.records import ArmArrays, SceneArrays
+from spacearm_cli.core.types import Problem, RRTOptions
 
 # Each planner's step η [rad] when `RRTOptions.joint_step` is None. Measured (50 seeds, shipped scenes):
 # RRT-Connect's median time falls from 0.5 to 1.0 rad (narrow passage 3.07 -> 2.26 ms, the others equal or
@@ -118,26 +120,16 @@ _PROBES = (1.0, 0.5, 0.25, 0.75)
 
 
 @njit(cache=True)
-def edge_free(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    q0: FloatArray,
-    q1: FloatArray,
-    margin: float,
-    max_steps: int,
-) -> tuple[bool, int]:
+def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray) -> tuple[bool, int]:
     """True when the straight edge q0 -> q1 is certified free by `collision.edge_check`; also returns the
     configurations evaluated.
 
-    First the configurations at s = 1, 1/2, 1/4, 3/4 are probed: one with clearance <= `margin` [m] rejects
-    the edge at once (the margin's meaning: such an edge is never accepted), which saves the
+    First the configurations at s = 1, 1/2, 1/4, 3/4 are probed: one with clearance <= `scene.margin` [m]
+    rejects the edge at once (the margin's meaning: such an edge is never accepted), which saves the
     conservative advancement its slow walk up to an obstacle in the middle of a long edge. A probe can
     only reject; acceptance is always `edge_check`'s certificate.
     """
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
     q = np.empty(n)
     pts = np.empty((n + 1, 3))
     per_link = np.empty(n)
@@ -146,14 +138,14 @@ def edge_free(
     for s in _PROBES:
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
-        joint_positions_into(dh, ee, q, pts)
-        link_clearances_into(pts, radii, obstacles, per_link, nearest)
+        joint_positions_into(arm, q, pts)
+        link_clearances_into(arm, scene, pts, per_link, nearest)
         probes += 1
         for i in range(n):
-            if per_link[i] <= margin:
+            if per_link[i] <= scene.margin:
                 return False, probes
-    status, _, _, steps = edge_check(dh, ee, radii, obstacles, W, q0, q1, margin, max_steps)
-    return status == 0, probes + steps
+    status, _, _, steps = edge_check(arm, scene, q0, q1)
+    return status == EdgeStatus.FREE, probes + steps
 
 
 def joint_path_length(Q: FloatArray) -> float:
@@ -167,12 +159,5 @@ def ee_path_length(problem: Problem, Q: FloatArray) -> float:
     """End-effector polyline length through the nodes of Q (P, N) [m] (fixed base)."""
     if Q.shape[0] < 2:
         return 0.0
-    P = joint_positions_batch(problem.chain.dh, problem.chain.ee, np.ascontiguousarray(Q))[:, -1]
+    P = joint_positions_batch(problem.chain.arrays, np.ascontiguousarray(Q))[:, -1]
     return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
-
-
-def doubled_rows(a: np.ndarray, fill: float) -> np.ndarray:
-    """`a` with twice the rows, the new ones set to `fill` (tree arrays growing between chunks)."""
-    out = np.full((2 * a.shape[0], *a.shape[1:]), fill, dtype=a.dtype)
-    out[: a.shape[0]] = a
-    return out

@@ -38,10 +38,11 @@ import numpy as np
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import joint_path_length
-from spacearm_cli.core.planning.rrt import ProgressFn, plan_rrt
+from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.planning.rrt_connect import plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star import plan_rrt_star
 from spacearm_cli.core.planning.shortcut import shortcut_path
+from spacearm_cli.core.planning.tree import ProgressFn
 from spacearm_cli.core.types import ALGORITHMS, PlanResult, Problem, RRTOptions, Status
 
 WARM_START_ITERATIONS = 20_000  # RRT-Connect's least iteration budget in a warm start (the scenarios')
@@ -97,13 +98,22 @@ def _warm_rrt_star(
         in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
         if options.shortcut and in_time:
             initial, _ = shortcut_path(
-                problem, initial, rng, options.shortcut_rounds, options.clearance_margin,
+                problem,
+                initial,
+                rng,
+                options.shortcut_rounds,
+                options.clearance_margin,
                 options.edge_max_steps,
-            )  # fmt: skip
+            )
     result = plan_rrt_star(
-        problem, options, rng, progress, goals=first.goal_configurations, initial_path=initial,
+        problem,
+        options,
+        rng,
+        progress,
+        goals=first.goal_configurations,
+        initial_path=initial,
         started=started,
-    )  # fmt: skip
+    )
     return dataclasses.replace(
         result,
         warm_start_iterations=first.iterations,
@@ -125,7 +135,7 @@ def shortcut_result(
     parents = np.arange(k - 1, k + m - 1, dtype=np.int64)
     parents[0] = 0
     chain = problem.chain
-    ee_extra = joint_positions_batch(chain.dh, chain.ee, np.ascontiguousarray(extra))[:, -1]
+    ee_extra = joint_positions_batch(chain.arrays, np.ascontiguousarray(extra))[:, -1]
     return dataclasses.replace(
         result,
         tree_q=np.concatenate([result.tree_q, extra]),

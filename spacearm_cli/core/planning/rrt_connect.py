@@ -28,16 +28,16 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.collision import motion_bound_matrix
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
-    doubled_rows,
     edge_free,
     joint_step,
     nearest_q,
@@ -45,8 +45,9 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.rrt import ProgressFn, chain_to_root
-from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
+from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 
 # counters[] slots shared between the compiled loop and Python.
 (N_START, N_GOAL, ITERATIONS, REJ_COLLISION, EDGE_STEPS, CONN_START, CONN_GOAL, SWAP, FULL) = range(9)
@@ -56,25 +57,30 @@ MIN_CAPACITY = 1024  # initial rows of each tree's arrays (they double as needed
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 
 
+class ConnectParams(NamedTuple):
+    """RRT-Connect's settings in its compiled loop: the step ε [rad] (L2), the sampling box (N,) [rad]
+    and the most EXTENDs one CONNECT makes."""
+
+    step: float
+    box_lo: FloatArray
+    box_hi: FloatArray
+    max_connect: int
+
+
 @njit(cache=True)
 def _extend(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    margin: float,
-    edge_max_steps: int,
+    arm: ArmArrays,
+    scene: SceneArrays,
     step: float,
-    tree_q: FloatArray,
-    tree_parent: np.ndarray,
+    tree: JointTree,
     counters: np.ndarray,
     slot: int,
     q_to: FloatArray,
     q_new: FloatArray,
 ) -> tuple[int, int]:
-    """EXTEND the tree ``tree_q[:counters[slot]]`` towards `q_to`: returns (outcome, node), the node
+    """EXTEND the tree ``tree.q[:counters[slot]]`` towards `q_to`: returns (outcome, node), the node
     added (or, for REACHED with nothing to add, the existing node equal to `q_to`; -1 when TRAPPED)."""
+    tree_q = tree.q
     n_nodes = counters[slot]
     near, dist = nearest_q(tree_q, n_nodes, q_to)
     if dist <= 0.0:
@@ -83,48 +89,39 @@ def _extend(
         counters[FULL] = 1  # cannot happen (see CHUNK's guard); never write past the arrays
         return _TRAPPED, -1
     reached = steer_into(tree_q[near], q_to, dist, step, q_new)
-    free, steps = edge_free(dh, ee, radii, obstacles, W, tree_q[near], q_new, margin, edge_max_steps)
+    free, steps = edge_free(arm, scene, tree_q[near], q_new)
     counters[EDGE_STEPS] += steps
     if not free:
         counters[REJ_COLLISION] += 1
         return _TRAPPED, -1
     tree_q[n_nodes, :] = q_new
-    tree_parent[n_nodes] = near
+    tree.parent[n_nodes] = near
     counters[slot] = n_nodes + 1
     return (_REACHED if reached else _ADVANCED), n_nodes
 
 
 @njit(cache=True)
 def _connect_chunk(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    margin: float,
-    edge_max_steps: int,
-    step: float,
-    box_lo: FloatArray,
-    box_hi: FloatArray,
-    max_connect: int,
+    arm: ArmArrays,
+    scene: SceneArrays,
+    params: ConnectParams,
     rng: np.random.Generator,
-    start_q: FloatArray,
-    start_parent: np.ndarray,
-    goal_q: FloatArray,
-    goal_parent: np.ndarray,
+    start: JointTree,
+    goal: JointTree,
     counters: np.ndarray,
     stop_at: int,
 ) -> bool:
     """Run RRT-Connect iterations until `stop_at` iterations in total, the trees meet (returns True;
     counters[CONN_START] and counters[CONN_GOAL] hold the start-tree node and the goal-tree node with
     the same configuration), or an iteration might not fit in the arrays (returns False, FULL set)."""
-    n = dh.shape[0]
+    n = arm.dh.shape[0]
+    box_lo, box_hi = params.box_lo, params.box_hi
     q_rand = np.empty(n)
     q_new = np.empty(n)
     q_target = np.empty(n)
-    worst = max_connect + 1
+    worst = params.max_connect + 1
     while counters[ITERATIONS] < stop_at:
-        if counters[N_START] + worst > start_q.shape[0] or counters[N_GOAL] + worst > goal_q.shape[0]:
+        if counters[N_START] + worst > start.q.shape[0] or counters[N_GOAL] + worst > goal.q.shape[0]:
             counters[FULL] = 1
             return False
         counters[ITERATIONS] += 1
@@ -133,26 +130,15 @@ def _connect_chunk(
         from_start = counters[SWAP] == 0
         counters[SWAP] = 1 - counters[SWAP]
         # Tree A is the start tree when from_start, else the goal tree; B is the other one.
-        if from_start:
-            outcome, a = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, start_q,
-                                 start_parent, counters, N_START, q_rand, q_new)  # fmt: skip
-        else:
-            outcome, a = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, goal_q,
-                                 goal_parent, counters, N_GOAL, q_rand, q_new)  # fmt: skip
+        tree_a, slot_a = (start, N_START) if from_start else (goal, N_GOAL)
+        tree_b, slot_b = (goal, N_GOAL) if from_start else (start, N_START)
+        outcome, a = _extend(arm, scene, params.step, tree_a, counters, slot_a, q_rand, q_new)
         if outcome == _TRAPPED:
             continue
-        if from_start:
-            q_target[:] = start_q[a]
-        else:
-            q_target[:] = goal_q[a]
+        q_target[:] = tree_a.q[a]
         # CONNECT tree B to q_target.
-        for _ in range(max_connect):
-            if from_start:
-                outcome, b = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, goal_q,
-                                     goal_parent, counters, N_GOAL, q_target, q_new)  # fmt: skip
-            else:
-                outcome, b = _extend(dh, ee, radii, obstacles, W, margin, edge_max_steps, step, start_q,
-                                     start_parent, counters, N_START, q_target, q_new)  # fmt: skip
+        for _ in range(params.max_connect):
+            outcome, b = _extend(arm, scene, params.step, tree_b, counters, slot_b, q_target, q_new)
             if outcome == _REACHED:
                 counters[CONN_START] = a if from_start else b
                 counters[CONN_GOAL] = b if from_start else a
@@ -178,12 +164,11 @@ def plan_rrt_connect(
     """
     require_fixed_base(problem, "rrt-connect")
     chain = problem.chain
+    arm = chain.arrays
     n = chain.n_joints
-    dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter()
     goals = planner_goals(problem, options, rng, goals)
     box_lo, box_hi = sampling_box(problem)
-    W = motion_bound_matrix(dh, ee)
     step = joint_step(options, "rrt-connect")
     max_connect = math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step) + 1
     capacity = max(MIN_CAPACITY, max_connect + 2)  # an iteration adds at most max_connect + 1 per tree
@@ -198,26 +183,25 @@ def plan_rrt_connect(
     counters[N_GOAL] = goals.shape[0]
     counters[CONN_START] = counters[CONN_GOAL] = -1
 
-    start_error = float(np.linalg.norm(joint_positions(dh, ee, problem.q_start)[-1] - problem.target))
+    start_error = float(np.linalg.norm(chain.end_effector(problem.q_start) - problem.target))
     reached = start_error <= problem.tolerance
     status = Status.ITERATION_LIMIT
     time_fired = False
     if goals.shape[0] == 0 and not reached:
         status = Status.INVALID_GOAL
+    scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
+    params = ConnectParams(float(step), box_lo, box_hi, int(max_connect))
     while status is not Status.INVALID_GOAL and not reached and counters[ITERATIONS] < options.max_iterations:
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
-        reached = _connect_chunk(
-            dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,
-            step, box_lo, box_hi, max_connect, rng, start_q, start_parent, goal_q, goal_parent, counters,
-            stop_at,
-        )  # fmt: skip
+        start, goal = JointTree(start_q, start_parent), JointTree(goal_q, goal_parent)
+        reached = _connect_chunk(arm, scene, params, rng, start, goal, counters, stop_at)
         if counters[FULL]:  # grow the arrays (doubling) and carry on where the chunk stopped
             counters[FULL] = 0
             start_q, goal_q = doubled_rows(start_q, 0.0), doubled_rows(goal_q, 0.0)
             start_parent, goal_parent = doubled_rows(start_parent, -1), doubled_rows(goal_parent, -1)
         if progress is not None:
             ns = int(counters[N_START])
-            d = joint_positions_batch(dh, ee, start_q[:ns])[:, -1] - problem.target
+            d = joint_positions_batch(arm, start_q[:ns])[:, -1] - problem.target
             progress(
                 int(counters[ITERATIONS]),
                 ns + int(counters[N_GOAL]),
@@ -233,7 +217,7 @@ def plan_rrt_connect(
     tree_parent = np.concatenate(
         [start_parent[:ns], np.where(goal_parent[:ng] >= 0, goal_parent[:ng] + ns, -1)]
     )
-    tree_ee = joint_positions_batch(dh, ee, tree_q)[:, -1].copy()
+    tree_ee = joint_positions_batch(arm, tree_q)[:, -1].copy()
     path = np.empty(0, dtype=np.int64)
     if reached:
         status = Status.EXACT_SOLUTION

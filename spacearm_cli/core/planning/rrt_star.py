@@ -55,17 +55,17 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.collision import motion_bound_matrix
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
-    doubled_rows,
     edge_free,
     joint_step,
     nearest_q,
@@ -73,8 +73,9 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.rrt import ProgressFn, chain_to_root
-from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows
+from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
 
 (N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)
 CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stops within ~2 ms
@@ -84,6 +85,47 @@ GOAL_BIAS = 0.05  # probability of drawing a goal configuration not yet in the t
 RADIUS_CAP = 4.0  # the near radius never exceeds this many steps η
 INFORMED = True  # informed sampling once a path exists (Gammell et al. 2014)
 _COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
+
+
+class StarParams(NamedTuple):
+    """RRT*'s settings in its compiled loop: the step η [rad], the radius constant γ and cap [rad], the
+    probability of drawing a missing goal, the sampling box (N,) [rad], and informed sampling on/off."""
+
+    step: float
+    gamma: float
+    radius_cap: float
+    goal_bias: float
+    box_lo: FloatArray
+    box_hi: FloatArray
+    informed: bool
+
+
+class StarGoals(NamedTuple):
+    """The goal configurations `q` (K, N) [rad], each one's node in the tree `node` (K,) (-1: not in it),
+    and their informed-sampling frames (`informed_frames`): `c_min` (K,), `centres` (K, N), `C` (K, N, N)."""
+
+    q: FloatArray
+    node: np.ndarray
+    c_min: FloatArray
+    centres: FloatArray
+    C: FloatArray
+
+
+class StarTree(NamedTuple):
+    """RRT*'s tree in capacity rows: `q` (K, N) [rad], `parent`, `cost` [rad] (joint-space length from the
+    start), children as linked lists (`first_child`, `next_sibling`); the scratch `near_idx`, `near_sum`
+    and `stack`; `best_cost` (1,) [rad] of the best goal node (inf: none); `counters` (the slots above)."""
+
+    q: FloatArray
+    parent: np.ndarray
+    cost: FloatArray
+    first_child: np.ndarray
+    next_sibling: np.ndarray
+    near_idx: np.ndarray
+    near_sum: FloatArray
+    stack: np.ndarray
+    best_cost: FloatArray
+    counters: np.ndarray
 
 
 def rrt_star_gamma(box_lo: FloatArray, box_hi: FloatArray) -> float:
@@ -96,18 +138,10 @@ def rrt_star_gamma(box_lo: FloatArray, box_hi: FloatArray) -> float:
 
 @njit(cache=True)
 def _certify(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    margin: float,
-    edge_max_steps: int,
-    q0: FloatArray,
-    q1: FloatArray,
-    counters: np.ndarray,
+    arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray, counters: np.ndarray
 ) -> bool:
-    free, steps = edge_free(dh, ee, radii, obstacles, W, q0, q1, margin, edge_max_steps)
+    """`joint_space.edge_free`, counting the check and the configurations it evaluated."""
+    free, steps = edge_free(arm, scene, q0, q1)
     counters[EDGE_STEPS] += steps
     counters[EDGE_CHECKS] += 1
     return free
@@ -185,10 +219,7 @@ def informed_frames(q_start: FloatArray, goals: FloatArray) -> tuple[FloatArray,
 def _informed_sample(
     rng: np.random.Generator,
     q_start: FloatArray,
-    goals: FloatArray,
-    c_min: FloatArray,
-    centres: FloatArray,
-    C: FloatArray,
+    star_goals: StarGoals,
     c_best: float,
     box_lo: FloatArray,
     box_hi: FloatArray,
@@ -200,6 +231,7 @@ def _informed_sample(
     some goal g}`` (Gammell et al. 2014, with several goals: an ellipsoid chosen in proportion to its
     volume, a uniform point in it, kept with probability 1 / the number of ellipsoids holding it).
     Returns False after `_INFORMED_TRIES` rejected draws (the caller samples the box instead)."""
+    goals, c_min, centres, C = star_goals.q, star_goals.c_min, star_goals.centres, star_goals.C
     n = q_start.shape[0]
     k = goals.shape[0]
     total = 0.0
@@ -251,46 +283,37 @@ def _informed_sample(
 
 @njit(cache=True)
 def _star_chunk(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    margin: float,
-    edge_max_steps: int,
-    step: float,
-    gamma: float,
-    radius_cap: float,
-    goal_bias: float,
-    box_lo: FloatArray,
-    box_hi: FloatArray,
-    goals: FloatArray,
-    goal_node: np.ndarray,
-    informed: bool,
-    c_min: FloatArray,
-    centres: FloatArray,
-    C: FloatArray,
+    arm: ArmArrays,
+    scene: SceneArrays,
+    params: StarParams,
+    star_goals: StarGoals,
     rng: np.random.Generator,
-    tree_q: FloatArray,
-    parent: np.ndarray,
-    cost: FloatArray,
-    first_child: np.ndarray,
-    next_sibling: np.ndarray,
-    near_idx: np.ndarray,
-    near_sum: FloatArray,
-    stack: np.ndarray,
-    best_cost: FloatArray,
-    counters: np.ndarray,
+    tree: StarTree,
     stop_at: int,
 ) -> None:
     """Run RRT* iterations until `stop_at` iterations in total (see the module docstring).
 
-    Tree state in the caller's arrays (capacity rows): `tree_q`, `parent`, `cost` [rad], `first_child`,
-    `next_sibling`; `goal_node[g]` is goal g's node (-1: not in the tree); `best_cost[0]` the best goal
-    node's cost (inf: none), its node in counters[BEST_NODE]. `near_idx`, `near_sum`, `stack` are
-    scratch of capacity rows.
+    Tree state in `tree` (capacity rows); `star_goals.node[g]` is goal g's node (-1: not in the tree);
+    `tree.best_cost[0]` is the best goal node's cost (inf: none), its node in counters[BEST_NODE].
     """
-    n = dh.shape[0]
+    step, gamma, radius_cap, goal_bias = params.step, params.gamma, params.radius_cap, params.goal_bias
+    box_lo, box_hi, informed = params.box_lo, params.box_hi, params.informed
+    goals, goal_node = star_goals.q, star_goals.node
+    tree_q, parent, cost, first_child, next_sibling = (
+        tree.q,
+        tree.parent,
+        tree.cost,
+        tree.first_child,
+        tree.next_sibling,
+    )
+    near_idx, near_sum, stack, best_cost, counters = (
+        tree.near_idx,
+        tree.near_sum,
+        tree.stack,
+        tree.best_cost,
+        tree.counters,
+    )
+    n = arm.dh.shape[0]
     k_goals = goals.shape[0]
     q_rand = np.empty(n)
     q_new = np.empty(n)
@@ -321,7 +344,7 @@ def _star_chunk(
             informed
             and best_cost[0] < np.inf
             and _informed_sample(
-                rng, tree_q[0], goals, c_min, centres, C, best_cost[0], box_lo, box_hi, weights, ball, q_rand
+                rng, tree_q[0], star_goals, best_cost[0], box_lo, box_hi, weights, ball, q_rand
             )
         ):
             for k in range(n):
@@ -332,7 +355,7 @@ def _star_chunk(
         if dist <= 0.0:
             continue
         landed = steer_into(tree_q[near], q_rand, dist, step, q_new)
-        if not _certify(dh, ee, radii, obstacles, W, margin, edge_max_steps, tree_q[near], q_new, counters):
+        if not _certify(arm, scene, tree_q[near], q_new, counters):
             counters[REJ_COLLISION] += 1
             continue
         d_near = distance_q(tree_q[near], q_new)
@@ -365,7 +388,7 @@ def _star_chunk(
             if a_min < 0:
                 break
             x = near_idx[a_min]
-            if _certify(dh, ee, radii, obstacles, W, margin, edge_max_steps, tree_q[x], q_new, counters):
+            if _certify(arm, scene, tree_q[x], q_new, counters):
                 p = x
                 c_best = s_min
                 break
@@ -383,9 +406,7 @@ def _star_chunk(
             if x == p:
                 continue
             c_via = c_best + distance_q(q_new, tree_q[x])  # cost[x] may have fallen in this loop
-            if c_via < cost[x] - _COST_EPS and _certify(
-                dh, ee, radii, obstacles, W, margin, edge_max_steps, q_new, tree_q[x], counters
-            ):
+            if c_via < cost[x] - _COST_EPS and _certify(arm, scene, q_new, tree_q[x], counters):
                 delta = cost[x] - c_via
                 _detach(parent, first_child, next_sibling, x)
                 _attach(parent, first_child, next_sibling, x, new)
@@ -402,7 +423,7 @@ def _star_chunk(
             # Only a goal within the near radius, and only if it would beat the best path so far.
             if dg > r or not c_best + dg < best_cost[0]:
                 continue
-            if _certify(dh, ee, radii, obstacles, W, margin, edge_max_steps, q_new, goals[g], counters):
+            if _certify(arm, scene, q_new, goals[g], counters):
                 j = counters[N_NODES]
                 tree_q[j, :] = goals[g]
                 cost[j] = c_best + dg
@@ -420,19 +441,16 @@ def _star_chunk(
                     counters[FIRST_SOLUTION] = counters[ITERATIONS]
 
 
-def _seed_tree(
-    q_start: FloatArray,
-    goals: FloatArray,
-    path: FloatArray,
-    tree_q: FloatArray,
-    parent: np.ndarray,
-    cost: FloatArray,
-    first_child: np.ndarray,
-    goal_node: np.ndarray,
-    best_cost: FloatArray,
-    counters: np.ndarray,
-) -> None:
+def _seed_tree(q_start: FloatArray, star_goals: StarGoals, path: FloatArray, tree: StarTree) -> None:
     """Put `path` (P, N), start to a goal row, in the empty tree as a chain; it becomes the best path."""
+    goals, goal_node = star_goals.q, star_goals.node
+    tree_q, parent, cost, first_child, counters = (
+        tree.q,
+        tree.parent,
+        tree.cost,
+        tree.first_child,
+        tree.counters,
+    )
     if not np.array_equal(path[0], q_start):
         raise ValueError("the initial path must start at the start configuration")
     hits = np.flatnonzero(np.all(goals == path[-1], axis=1))
@@ -446,7 +464,7 @@ def _seed_tree(
     for i in range(1, p):  # the compiled loop's own distance, summed in path order
         cost[i] = cost[i - 1] + distance_q(path[i - 1], path[i])
     goal_node[hits[0]] = p - 1
-    best_cost[0] = cost[p - 1]
+    tree.best_cost[0] = cost[p - 1]
     counters[N_NODES] = p
     counters[BEST_NODE] = p - 1
     counters[FIRST_SOLUTION] = 0
@@ -475,15 +493,14 @@ def plan_rrt_star(
     """
     require_fixed_base(problem, "rrt-star")
     chain = problem.chain
+    arm = chain.arrays
     n = chain.n_joints
-    dh, ee = chain.dh, chain.ee
     t0 = time.perf_counter() if started is None else started
     goals = planner_goals(problem, options, rng, goals)
     step = joint_step(options, "rrt-star")
     box_lo, box_hi = sampling_box(problem)
     gamma = rrt_star_gamma(box_lo, box_hi)
     c_min, centres, C = informed_frames(problem.q_start, goals)
-    W = motion_bound_matrix(dh, ee)
     # Rows for max_iterations + K + 1 nodes at most, allocated as needed (doubling between chunks), so
     # that a large budget under a time limit costs nothing up front.
     seed = np.empty((0, n)) if initial_path is None else np.ascontiguousarray(initial_path, dtype=np.float64)
@@ -498,19 +515,26 @@ def plan_rrt_star(
     near_idx = np.empty(capacity, dtype=np.int64)
     near_sum = np.empty(capacity)
     stack = np.empty(capacity, dtype=np.int64)
-    goal_node = np.full(goals.shape[0], -1, dtype=np.int64)
+    star_goals = StarGoals(goals, np.full(goals.shape[0], -1, dtype=np.int64), c_min, centres, C)
     best_cost = np.array([np.inf])
     counters = np.zeros(8, dtype=np.int64)
     tree_q[0] = problem.q_start
     counters[N_NODES] = 1
     counters[BEST_NODE] = counters[FIRST_SOLUTION] = -1
 
-    start_error = float(np.linalg.norm(joint_positions(dh, ee, problem.q_start)[-1] - problem.target))
+    def tree() -> StarTree:
+        return StarTree(
+            tree_q, parent, cost, first_child, next_sibling, near_idx, near_sum, stack, best_cost, counters
+        )
+
+    start_error = float(np.linalg.norm(chain.end_effector(problem.q_start) - problem.target))
     at_start = start_error <= problem.tolerance
     if seed.shape[0] and not at_start:  # (a start within the tolerance is the path: the seed is not used)
-        _seed_tree(
-            problem.q_start, goals, seed, tree_q, parent, cost, first_child, goal_node, best_cost, counters
-        )
+        _seed_tree(problem.q_start, star_goals, seed, tree())
+    scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
+    params = StarParams(
+        float(step), float(gamma), float(RADIUS_CAP * step), float(GOAL_BIAS), box_lo, box_hi, bool(INFORMED)
+    )
     status = Status.ITERATION_LIMIT
     time_fired = False
     if goals.shape[0] == 0 and not at_start:
@@ -530,21 +554,16 @@ def plan_rrt_star(
             )
             cost, near_sum = doubled_rows(cost, 0.0), doubled_rows(near_sum, 0.0)
             near_idx, stack = doubled_rows(near_idx, 0), doubled_rows(stack, 0)
-        _star_chunk(
-            dh, ee, chain.link_radii, problem.obstacles, W, options.clearance_margin, options.edge_max_steps,
-            step, gamma, RADIUS_CAP * step, GOAL_BIAS, box_lo, box_hi, goals, goal_node, INFORMED, c_min,
-            centres, C, rng, tree_q, parent,
-            cost, first_child, next_sibling, near_idx, near_sum, stack, best_cost, counters, stop_at,
-        )  # fmt: skip
+        _star_chunk(arm, scene, params, star_goals, rng, tree(), stop_at)
         if progress is not None:
             m = int(counters[N_NODES])
-            d = joint_positions_batch(dh, ee, tree_q[:m])[:, -1] - problem.target
+            d = joint_positions_batch(arm, tree_q[:m])[:, -1] - problem.target
             progress(int(counters[ITERATIONS]), m, float(np.min(np.linalg.norm(d, axis=1))))
     planning_s = time.perf_counter() - t0
 
     m = int(counters[N_NODES])
     tree_q_out = tree_q[:m].copy()
-    tree_ee = joint_positions_batch(dh, ee, tree_q_out)[:, -1].copy()
+    tree_ee = joint_positions_batch(arm, tree_q_out)[:, -1].copy()
     path = np.empty(0, dtype=np.int64)
     best_node = int(counters[BEST_NODE])
     if at_start:

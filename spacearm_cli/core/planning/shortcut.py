@@ -28,7 +28,7 @@ import time
 import numpy as np
 from numba import njit
 
-from spacearm_cli.core.collision import motion_bound_matrix
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
     edge_free,
@@ -36,7 +36,8 @@ from spacearm_cli.core.planning.joint_space import (
     joint_path_length,
     require_fixed_base,
 )
-from spacearm_cli.core.types import FloatArray, Problem, ShortcutStats
+from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.types import Problem, ShortcutStats
 
 _GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
 
@@ -45,19 +46,9 @@ SHORTCUTS, REMOVED, EDGE_CHECKS, EDGE_STEPS = range(4)
 
 
 @njit(cache=True)
-def _check(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
-    q0: FloatArray,
-    q1: FloatArray,
-    margin: float,
-    max_steps: int,
-    stats: np.ndarray,
-) -> bool:
-    free, steps = edge_free(dh, ee, radii, obstacles, W, q0, q1, margin, max_steps)
+def _check(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray, stats: np.ndarray) -> bool:
+    """`joint_space.edge_free`, counting the check and the configurations it evaluated in `stats`."""
+    free, steps = edge_free(arm, scene, q0, q1)
     stats[EDGE_CHECKS] += 1
     stats[EDGE_STEPS] += steps
     return free
@@ -65,15 +56,10 @@ def _check(
 
 @njit(cache=True)
 def _shortcut_kernel(
-    dh: FloatArray,
-    ee: FloatArray,
-    radii: FloatArray,
-    obstacles: FloatArray,
-    W: FloatArray,
+    arm: ArmArrays,
+    scene: SceneArrays,
     Q: FloatArray,
     rounds: int,
-    margin: float,
-    max_steps: int,
     rng: np.random.Generator,
     buf: FloatArray,
     stats: np.ndarray,
@@ -124,9 +110,9 @@ def _shortcut_kernel(
         if not distance_q(a, b) < old - _GAIN:
             continue
         if not (
-            _check(dh, ee, radii, obstacles, W, a, b, margin, max_steps, stats)
-            and _check(dh, ee, radii, obstacles, W, buf[i], a, margin, max_steps, stats)
-            and _check(dh, ee, radii, obstacles, W, b, buf[j + 1], margin, max_steps, stats)
+            _check(arm, scene, a, b, stats)
+            and _check(arm, scene, buf[i], a, stats)
+            and _check(arm, scene, b, buf[j + 1], stats)
         ):
             continue
         # Splice: rows 0..i, a, b, rows j+1..m-1.
@@ -147,8 +133,7 @@ def _shortcut_kernel(
     while k < m - 1:
         direct = distance_q(buf[k - 1], buf[k + 1])
         via = distance_q(buf[k - 1], buf[k]) + distance_q(buf[k], buf[k + 1])
-        if direct <= via and _check(dh, ee, radii, obstacles, W, buf[k - 1], buf[k + 1], margin, max_steps,
-                                    stats):  # fmt: skip
+        if direct <= via and _check(arm, scene, buf[k - 1], buf[k + 1], stats):
             for r in range(k, m - 1):
                 buf[r, :] = buf[r + 1]
             m -= 1
@@ -176,11 +161,10 @@ def shortcut_path(
     t0 = time.perf_counter()
     chain = problem.chain
     Q = np.ascontiguousarray(Q, dtype=np.float64)
-    W = motion_bound_matrix(chain.dh, chain.ee)
     buf = np.empty((Q.shape[0] + max(rounds, 0) + 1, Q.shape[1]))
     stats = np.zeros(4, dtype=np.int64)
-    m = _shortcut_kernel(chain.dh, chain.ee, chain.link_radii, problem.obstacles, W, Q, max(rounds, 0),
-                         margin, max_steps, rng, buf, stats)  # fmt: skip
+    scene = scene_arrays(problem.obstacles, margin, max_steps)
+    m = _shortcut_kernel(chain.arrays, scene, Q, max(rounds, 0), rng, buf, stats)
     out = buf[:m].copy()
     before, after = joint_path_length(Q), joint_path_length(out)
     if after > before:  # rounding only (see the module docstring): keep the original

@@ -169,8 +169,9 @@ def certify_floating_edge_np(
     """
     chain = problem.chain
     assert problem.mass is not None
-    quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, problem.mass, q0, q1, quat0, r0,
-                                          steps, frames_np_single)  # fmt: skip
+    quats, pos, twist = integrate_edge_np(
+        chain.dh, chain.ee, problem.mass, q0, q1, quat0, r0, steps, frames_np_single
+    )
     arm = _arm_length(chain, q0)
     rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
     v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)

@@ -101,16 +101,28 @@ def verify_path(
     lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
     identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
     fine = coarse = identity
-    if floating and base_poses is not None and not np.allclose(base_poses[0], identity, rtol=0.0,
-                                                                 atol=BASE_POSE_TOL):  # fmt: skip
+    if (
+        floating
+        and base_poses is not None
+        and not np.allclose(base_poses[0], identity, rtol=0.0, atol=BASE_POSE_TOL)
+    ):
         failures.append("node 0: the base does not start at the identity pose")
     pose_failed = False
     integration_error = 0.0
     for k in range(Q.shape[0] - 1):
         if floating:
             assert base_poses is not None and problem.mass is not None
-            quats, pos, _ = integrate_edge_np(chain.dh, chain.ee, problem.mass, Q[k], Q[k + 1], coarse[:4],
-                                              coarse[4:], base_steps, frames_np_single)  # fmt: skip
+            quats, pos, _ = integrate_edge_np(
+                chain.dh,
+                chain.ee,
+                problem.mass,
+                Q[k],
+                Q[k + 1],
+                coarse[:4],
+                coarse[4:],
+                base_steps,
+                frames_np_single,
+            )
             coarse = np.concatenate([quats[-1], pos[-1]])
             free, c, fine = certify_floating_edge_np(
                 problem, Q[k], Q[k + 1], fine[:4], fine[4:], VERIFY_REFINE * base_steps

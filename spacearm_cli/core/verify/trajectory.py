@@ -8,9 +8,17 @@ from spacearm_cli.core.arrays import FloatArray
 
 
 def check_trajectory_np(
-    t: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray, node_times: FloatArray, Q: FloatArray,
-    v_max: FloatArray, a_max: FloatArray, polyline: bool, limits: FloatArray | None = None,
-) -> list[str]:  # fmt: skip
+    t: FloatArray,
+    q: FloatArray,
+    qd: FloatArray,
+    qdd: FloatArray,
+    node_times: FloatArray,
+    Q: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+    polyline: bool,
+    limits: FloatArray | None = None,
+) -> list[str]:
     """Independent checks of a timed trajectory against its path Q (P, N) [rad]; returns the failures.
 
     - Limits: |q̇_j| <= v_j and |q̈_j| <= a_j at every sample (to 1e-9 relative), and also for the divided

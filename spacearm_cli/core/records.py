@@ -1,0 +1,144 @@
+"""The typed records the compiled kernels take: the arm, the scene, the free-floating base, the goal.
+
+A kernel's inputs are grouped into a few named tuples of plain arrays and numbers (numba compiles them
+as structs), built once per problem by the functions below, so that a new piece of the world model is a
+new field, not a new parameter threaded through every call. Each planner adds its own tree record and
+parameter record (`planning.rrt`, `planning.rrt_connect`, `planning.rrt_star`).
+
+Units: metres and radians; positions in the base frame of the arm (the inertial frame for a fixed
+base) unless a field says otherwise.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from spacearm_cli.core.arrays import FloatArray
+
+
+class ArmArrays(NamedTuple):
+    """A serial chain of N revolute joints in modified (Craig) DH convention, with its collision model.
+
+    Attributes:
+        dh: (N, 4) rows ``[a_{i-1} [m], alpha_{i-1} [rad], d_i [m], theta_offset_i [rad]]`` (Eq. 1-3).
+        ee: (4,) the fixed end-effector row ``[a [m], alpha [rad], d [m], theta [rad]]``.
+        lengths: (N,) link lengths [m]: joint i -> joint i+1, and joint N -> the end-effector.
+        radii: (N,) capsule radius r_Li [m] of each link (Eq. 8-12).
+        lo, hi: (N,) joint limits [rad], ``±inf`` where unlimited (Eq. 17).
+        motion_bound: (N, N) W [m/rad]: no point of link i moves faster than ``Σ_j W[i, j] |q̇_j|``
+            (see `arm_arrays`).
+    """
+
+    dh: FloatArray
+    ee: FloatArray
+    lengths: FloatArray
+    radii: FloatArray
+    lo: FloatArray
+    hi: FloatArray
+    motion_bound: FloatArray
+
+
+class SceneArrays(NamedTuple):
+    """The obstacles as the edge checks see them, and how close counts as touching.
+
+    Attributes:
+        spheres: (M, 4) rows ``[x, y, z, r]`` [m], in the frame the arm's points are computed in.
+        margin: an edge whose clearance falls to this [m] or below is rejected.
+        max_steps: conservative-advancement steps per edge before it counts as undecided (not free).
+    """
+
+    spheres: FloatArray
+    margin: float
+    max_steps: int
+
+
+class BaseArrays(NamedTuple):
+    """The spacecraft's mass model, for a free-floating base (Eq. 5-7); unit placeholders when fixed.
+
+    Attributes:
+        floating: True when the base moves with the arm (the other fields are then the real model).
+        link_mass: (N,) [kg]; link_com: (N, 3) [m] in frame i; link_inertia: (N, 3, 3) [kg m²] about the
+            link's centre of mass, frame-i axes.
+        base_mass [kg], base_com (3,) [m] and base_inertia (3, 3) [kg m²], in the base frame.
+        rk4_steps: RK4 steps integrating the base pose along an edge.
+    """
+
+    floating: bool
+    link_mass: FloatArray
+    link_com: FloatArray
+    link_inertia: FloatArray
+    base_mass: float
+    base_com: FloatArray
+    base_inertia: FloatArray
+    rk4_steps: int
+
+
+class GoalArrays(NamedTuple):
+    """The end-effector target p_Ed (3,) [m] in the inertial frame, and the tolerance [m] (Step 7)."""
+
+    target: FloatArray
+    tolerance: float
+
+
+def link_lengths_np(dh: FloatArray, ee: FloatArray) -> FloatArray:
+    """Length of each link, (N,) [m]: joint i -> joint i+1, and joint N -> the end-effector.
+
+    The offset from frame i to frame i+1's origin is ``RotX(alpha_i) · (a_i, 0, d_{i+1})``, whose norm
+    does not depend on any joint angle, so link lengths are constants of the chain.
+    """
+    rows = np.vstack([dh[1:], ee[None, :]])
+    return np.sqrt(rows[:, 0] * rows[:, 0] + rows[:, 2] * rows[:, 2])
+
+
+def motion_bound_np(lengths: FloatArray) -> FloatArray:
+    """(N, N) matrix W [m/rad]: no point of link i moves faster than ``Σ_j W[i, j] · |q̇_j|``.
+
+    A point x of link i is carried by joints 1..i; joint j turns it about the axis through p_j, so its
+    speed from joint j is ``|z_j × (x − p_j)| · |q̇_j| <= |x − p_j| · |q̇_j|``. Along the chain ``|x − p_j|
+    <= L_j + … + L_i`` (the link lengths from joint j to the far end of link i), a bound that holds in
+    every configuration. Joint j > i does not move link i, so ``W[i, j] = 0`` there.
+    """
+    n = lengths.shape[0]
+    W = np.zeros((n, n))
+    for i in range(n):
+        acc = 0.0
+        for j in range(i, -1, -1):
+            acc += float(lengths[j])
+            W[i, j] = acc
+    return W
+
+
+def _read_only(a: FloatArray) -> FloatArray:
+    out = np.array(a, dtype=np.float64, order="C", copy=True)
+    out.setflags(write=False)
+    return out
+
+
+def arm_arrays(dh: FloatArray, ee: FloatArray, radii: FloatArray, limits: FloatArray) -> ArmArrays:
+    """The arm record of a chain: read-only copies, with its link lengths and motion bounds."""
+    lengths = link_lengths_np(np.asarray(dh, dtype=np.float64), np.asarray(ee, dtype=np.float64))
+    return ArmArrays(
+        dh=_read_only(dh),
+        ee=_read_only(ee),
+        lengths=_read_only(lengths),
+        radii=_read_only(radii),
+        lo=_read_only(limits[:, 0]),
+        hi=_read_only(limits[:, 1]),
+        motion_bound=_read_only(motion_bound_np(lengths)),
+    )
+
+
+def scene_arrays(spheres: FloatArray, margin: float, max_steps: int) -> SceneArrays:
+    """A scene record with its own (writable) copy of the spheres (M, 4) [m]."""
+    return SceneArrays(
+        np.array(np.reshape(spheres, (-1, 4)), dtype=np.float64, order="C", copy=True),
+        float(margin),
+        int(max_steps),
+    )
+
+
+def goal_arrays(target: FloatArray, tolerance: float) -> GoalArrays:
+    """A goal record: a copy of the target (3,) [m] and the tolerance [m]."""
+    return GoalArrays(np.array(target, dtype=np.float64, copy=True), float(tolerance))
