@@ -10,9 +10,15 @@ dropped, see `TIMING_KEYS`) and hashed.
     python benchmarks/behaviour_outputs.py check  [--manifest FILE] [--keep DIR]
 
 `record` writes the manifest (default `benchmarks/behaviour_outputs.json`): per run, the command, the
-SHA-256 of each reduced output and a few fields to read a difference by. `check` re-runs every command
-and lists each output whose hash differs; it exits 1 if any does. `--keep DIR` keeps the reduced
+SHA-256 of each reduced output, of each of its parts (`fingerprint`: every top-level key of a JSON
+document, every key of its `planner` block, every column of a list of records) and a few fields to read
+a difference by. `check` re-runs every command and lists each output whose hash differs, with the parts
+that differ; it exits 1 if any does. `--allow PART` (repeatable, e.g. `planner.step`) accepts
+differences in those parts only, and says how many files they touched. `--keep DIR` keeps the reduced
 outputs, so that two runs can be compared with `diff -r`.
+
+The manifest of another source tree is recorded by running this script with `PYTHONPATH` pointing at
+it (the script drives the command line, which every version has).
 """
 
 from __future__ import annotations
@@ -128,6 +134,31 @@ def reduce_file(path: Path) -> bytes | None:
     return None  # PNGs, JUnit (timestamps, host name)
 
 
+def _sha(value: Any) -> str:
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def fingerprint(path: Path) -> dict[str, str]:
+    """Hashes of the parts of a reduced output: each top-level key of a JSON document (each key of its
+    `planner` block, each column of a list of records), each column of a JSON-lines file."""
+    if path.suffix == ".jsonl":
+        rows = [reduced(json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+        return {f"[].{k}": _sha([r.get(k) for r in rows]) for k in sorted({k for r in rows for k in r})}
+    if path.suffix != ".json":
+        return {}
+    doc = reduced(json.loads(path.read_text()))
+    parts: dict[str, str] = {}
+    for key, value in doc.items():
+        if key == "planner" and isinstance(value, dict):
+            parts.update({f"planner.{k}": _sha(v) for k, v in value.items()})
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            for field in sorted({k for v in value for k in v}):
+                parts[f"{key}[].{field}"] = _sha([v.get(field) for v in value])
+        else:
+            parts[key] = _sha(value)
+    return parts
+
+
 def summary_fields(doc: dict[str, Any]) -> dict[str, Any]:
     """A few fields of a path.json that say what a run did, for reading a difference."""
     stats = doc.get("stats", {})
@@ -152,6 +183,7 @@ def run_all(keep: Path | None) -> dict[str, Any]:
             t0 = time.perf_counter()
             result = runner.invoke(app, [*args, "--out", str(folder)])
             files: dict[str, str] = {}
+            parts: dict[str, dict[str, str]] = {}
             summary: dict[str, Any] = {}
             for path in sorted(folder.rglob("*")) if folder.exists() else []:
                 data = reduce_file(path)
@@ -159,13 +191,20 @@ def run_all(keep: Path | None) -> dict[str, Any]:
                     continue
                 rel = path.relative_to(folder).as_posix()
                 files[rel] = hashlib.sha256(data).hexdigest()
+                parts[rel] = fingerprint(path)
                 if keep is not None:
                     target = keep / name / rel
                     target.parent.mkdir(parents=True, exist_ok=True)
                     target.write_bytes(data)
                 if rel == "path.json":
                     summary = summary_fields(json.loads(path.read_text()))
-            out[name] = {"command": args, "exit_code": result.exit_code, "files": files, "summary": summary}
+            out[name] = {
+                "command": args,
+                "exit_code": result.exit_code,
+                "files": files,
+                "parts": parts,
+                "summary": summary,
+            }
             print(
                 f"{k + 1:4d} {name}: exit {result.exit_code}, {len(files)} files, "
                 f"{time.perf_counter() - t0:.1f} s",
@@ -179,6 +218,7 @@ def main() -> int:
     parser.add_argument("mode", choices=("record", "check"))
     parser.add_argument("--manifest", type=Path, default=DEFAULT_MANIFEST)
     parser.add_argument("--keep", type=Path, default=None, help="keep the reduced outputs in this folder")
+    parser.add_argument("--allow", action="append", default=[], help="a part allowed to differ (repeatable)")
     args = parser.parse_args()
     if args.keep is not None and args.keep.exists():
         shutil.rmtree(args.keep)
@@ -189,7 +229,7 @@ def main() -> int:
         print(f"recorded {len(runs)} runs, {files} files in {args.manifest}")
         return 0
     expected = json.loads(args.manifest.read_text())["runs"]
-    differ = []
+    differ, allowed = [], {}
     for name in sorted(set(expected) | set(runs)):
         old, new = expected.get(name), runs.get(name)
         if old is None or new is None:
@@ -198,14 +238,26 @@ def main() -> int:
         if old["exit_code"] != new["exit_code"]:
             differ.append(f"{name}: exit code {old['exit_code']} -> {new['exit_code']}")
         for file in sorted(set(old["files"]) | set(new["files"])):
-            if old["files"].get(file) != new["files"].get(file):
-                differ.append(f"{name}/{file} differs (was {old['summary']}, now {new['summary']})")
+            if old["files"].get(file) == new["files"].get(file):
+                continue
+            a, b = old.get("parts", {}).get(file, {}), new["parts"].get(file, {})
+            changed = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+            if changed and all(k in args.allow for k in changed):
+                for k in changed:
+                    allowed[k] = allowed.get(k, 0) + 1
+                continue
+            differ.append(
+                f"{name}/{file} differs in {', '.join(changed) or 'its bytes'} "
+                f"(was {old['summary']}, now {new['summary']})"
+            )
     total = sum(len(r["files"]) for r in expected.values())
+    for part, count in sorted(allowed.items()):
+        print(f"allowed: {part} differs in {count} files")
     if differ:
         print(f"{len(differ)} differences in {len(expected)} runs ({total} files):")
         print("\n".join(differ))
         return 1
-    print(f"identical: {len(runs)} runs, {total} files (timing fields excluded)")
+    print(f"identical: {len(runs)} runs, {total} files (timing fields excluded, allowed parts aside)")
     return 0
 
 

@@ -29,7 +29,7 @@ from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, rrt_options
+from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_free_floating.yaml"
@@ -53,7 +53,7 @@ def main() -> None:
     loaded = load_scenario(SCENARIO)
     floating = loaded.to_problem()
     fixed = dataclasses.replace(floating, mass=None)
-    options = rrt_options(loaded.scenario, floating)
+    options = planner_options(loaded.scenario)
     settings = {
         "fixed": (fixed, options),
         "free-floating": (floating, options),
@@ -61,7 +61,7 @@ def main() -> None:
     }
     print(f"# {machine_line()}")
     print(f"# {SCENARIO.name}, seeds 0..{args.seeds - 1}, goal_bias {options.goal_bias}, tolerance "
-          f"{floating.tolerance} m, {options.base_steps} RK4 steps per edge")  # fmt: skip
+          f"{floating.tolerance} m, {floating.rk4_steps} RK4 steps per edge")  # fmt: skip
 
     runs: dict[str, list[Any]] = {}
     for name, (problem, opts) in settings.items():

@@ -1,6 +1,6 @@
 """Planning on the paper's Case 2: spacearm's RRT against OMPL's RRTConnect through its Python bindings.
 
-spacearm: `plan_rrt` on `scenarios/xie2020_case2.yaml` with the scenario's options (`rrt_options`
+spacearm: `plan_rrt` on `scenarios/xie2020_case2.yaml` with the scenario's options (`planner_options`
 defaults: certified edges, goal connection), seeds 0..N-1 (``np.random.default_rng(seed)``); success
 rate and median planning time (`PlanResult.planning_s`, the compiled loop; the wall time of the Python
 call is printed beside it). Every returned path is re-verified by `core.verify.verify_path` (numpy).
@@ -41,7 +41,7 @@ from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import certify_edge_np, clearance_np, points_np
 from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, rrt_options
+from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -194,7 +194,7 @@ def main() -> None:
     warm_up()
     loaded = load_scenario(SCENARIO)
     problem = loaded.to_problem()
-    options = rrt_options(loaded.scenario, problem)
+    options = planner_options(loaded.scenario)
     plan_rrt(problem, options, np.random.default_rng(12345))  # throw-away, warm
     q_goal = goal_configuration(problem)
     ompls: list[OmplProblem] = []

@@ -35,7 +35,7 @@ from numba import njit
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, rrt_options
+from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -50,8 +50,8 @@ EPS_DIR = 1e-150
 
 def run_plans(loaded: Any, problem: Any, mode: str, case: str, seeds: int) -> list[dict[str, Any]]:
     """One record per seed for (mode, case)."""
-    options = rrt_options(
-        loaded.scenario, problem, goal_bias=CASES[case], goal_connect=MODES[mode], max_iterations=20000
+    options = planner_options(
+        loaded.scenario, goal_bias=CASES[case], goal_connect=MODES[mode], max_iterations=20000
     )
     records = []
     for seed in range(seeds):
@@ -237,7 +237,7 @@ def main() -> None:
     warm_up()
     loaded = load_scenario(SCENARIO)
     problem = loaded.to_problem()
-    plan_rrt(problem, rrt_options(loaded.scenario, problem), np.random.default_rng(12345))  # throw-away
+    plan_rrt(problem, planner_options(loaded.scenario), np.random.default_rng(12345))  # throw-away
 
     records: list[dict[str, Any]] = []
     summaries: dict[str, dict[str, Any]] = {}

@@ -1,7 +1,7 @@
 """Planner comparison: the paper's RRT vs joint-space RRT-Connect and informed RRT*, with shortcutting.
 
 For each scenario (default: `scenarios/xie2020_case2.yaml`, options from its `planner` section via
-`rrt_options`) and seeds 0..N-1 (``np.random.default_rng(seed)``, the same seeds for every planner),
+`planner_options`) and seeds 0..N-1 (``np.random.default_rng(seed)``, the same seeds for every planner),
 each planner runs through `planning.plan.plan` twice: without shortcutting (the planner's path, "before",
 and its time) and with it (the shortened path, "after"). Every path, before and after shortcutting, is
 re-checked by the independent verifier (`verify.verify_path`); a run counts as a success only if both
@@ -42,11 +42,12 @@ from benchlib import machine_line
 
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_length
+from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.plan import plan
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions
+from spacearm_cli.core.types import PlanResult, Problem
 from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, rrt_options
+from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIOS = [ROOT / "scenarios" / "xie2020_case2.yaml"]
@@ -57,7 +58,7 @@ def _verified(problem: Problem, Q: np.ndarray) -> bool:
     return verify_path(problem, Q, P).passed
 
 
-def run(problem: Problem, options: RRTOptions, seed: int, label: str) -> dict[str, Any]:
+def run(problem: Problem, options: PlannerOptions, seed: int, label: str) -> dict[str, Any]:
     """One plan without shortcutting (the planner's path and time) and one with it (`plan` with
     ``shortcut=True``, the same seed), reduced to a record; both paths verified independently.
 
@@ -156,16 +157,17 @@ def main() -> None:
     for path in args.scenarios:
         loaded = load_scenario(path)
         problem = loaded.to_problem()
-        base = dataclasses.replace(rrt_options(loaded.scenario, problem), shortcut=True, time_limit=None)
         if problem.mass is not None:
             print(
                 f"\n{path.name}: free-floating base — joint-space planners do not apply (rrt only); skipped"
             )
             continue
+        budgets = {"rrt": 20000, "rrt-connect": 20000, "rrt-star": args.star_iterations}
         settings = {
-            "rrt": dataclasses.replace(base, algorithm="rrt", max_iterations=20000),
-            "rrt-connect": dataclasses.replace(base, algorithm="rrt-connect", max_iterations=20000),
-            "rrt-star": dataclasses.replace(base, algorithm="rrt-star", max_iterations=args.star_iterations),
+            name: dataclasses.replace(
+                planner_options(loaded.scenario, name, shortcut=True), max_iterations=budget, time_limit=None
+            )
+            for name, budget in budgets.items()
         }
         for opts in settings.values():  # throw-away runs
             plan(problem, opts, np.random.default_rng(10**6))

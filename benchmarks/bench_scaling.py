@@ -35,8 +35,8 @@ import numpy as np
 from bench_nearest import measure, rrt_points
 from benchlib import machine_line
 
-from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
-from spacearm_cli.core.types import Chain, Problem, RRTOptions
+from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.geometry import points_np, segment_distance_np
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
@@ -74,9 +74,7 @@ def per_iteration(problems: list[Problem], seeds: int) -> list[dict[str, float]]
     load from other jobs on the machine spreads over all the points instead of inflating one."""
     options = []
     for problem in problems:
-        lo, hi = default_sampling_box(problem)
-        options.append(RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, sampling_lo=lo,
-                                  sampling_hi=hi, goal_connect=False))  # fmt: skip
+        options.append(RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, goal_connect=False))
         plan_rrt(problem, options[-1], np.random.default_rng(999))  # warm (compiled for this array layout)
     runs: list[list[Any]] = [[] for _ in problems]
     for seed in range(seeds):

@@ -4,7 +4,7 @@ The planner's loop is one compiled function, so a sampling profiler (py-spy) see
 frame that calls `_rrt_chunk`; and the loop cannot be timed with a part removed without editing the
 core. Instead this script:
 
-1. plans Case 2 (`rrt_options` defaults) for seeds 0..N-1 and records, per run, the counters of its
+1. plans Case 2 (`planner_options` defaults) for seeds 0..N-1 and records, per run, the counters of its
    `PlanResult`: iterations, nodes added, rejections (collision, joint limits, no progress), certified
    edge-check steps (configurations evaluated) and goal-connection attempts, beside `planning_s`;
 2. times each kernel of one iteration separately, in compiled loops, on inputs taken from those runs:
@@ -42,7 +42,7 @@ from spacearm_cli.core.nearest import index_clear, index_insert, index_nearest, 
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, rrt_options
+from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -142,12 +142,13 @@ def main() -> None:
     warm_up()
     loaded = load_scenario(SCENARIO)
     problem = loaded.to_problem()
-    options = rrt_options(loaded.scenario, problem)
+    options = planner_options(loaded.scenario)
     ch = problem.chain
     arm = ch.arrays
     scene = scene_arrays(problem.obstacles, options.clearance_margin, 100000)
     target = np.array(problem.target)
-    box_lo, box_hi = np.array(options.sampling_lo), np.array(options.sampling_hi)
+    box = options.sampling_box(problem)
+    box_lo, box_hi = np.array(box.min), np.array(box.max)
     load_before = os.getloadavg()
 
     plan_rrt(problem, options, np.random.default_rng(12345))  # warm
@@ -187,7 +188,7 @@ def main() -> None:
     req = np.empty((m, 3))
     _requests(index, tree_ee, samples, options.step, near, req)
     d_goal = np.linalg.norm(tree_ee - target, axis=1)
-    connect_nodes = np.flatnonzero(d_goal <= options.connect_radius)
+    connect_nodes = np.flatnonzero(d_goal <= options.goal_connect_radius)
     if connect_nodes.size == 0:
         connect_nodes = np.array([int(np.argmin(d_goal))])
     for f in (  # compile / load
@@ -207,7 +208,7 @@ def main() -> None:
         "goal_connection_dls": median_time(lambda: _connect_loop(arm, tree_q, connect_nodes, target), 5, 7)
         / connect_nodes.size,
     }
-    one = rrt_options(loaded.scenario, problem, max_iterations=1)
+    one = planner_options(loaded.scenario, max_iterations=1)
     cost["compiled_loop_call"] = statistics.median(
         plan_rrt(problem, one, np.random.default_rng(s)).planning_s for s in range(200)
     )

@@ -1,11 +1,13 @@
-"""`spacearm batch` (SPEC §6): every scenario for N seeds, on worker processes or a Dask cluster.
+"""`spacearm batch`: every scenario for N seeds, on worker processes or a Dask cluster (`executors`).
 
 A run's record depends only on the scenario file's bytes and the seed: each job carries the file's text,
 the worker parses it itself and calls `runner.run_record`, so neither the worker count nor the executor
 changes a record (only its timing fields). Records are written as they arrive, so an interrupted batch
-keeps every finished run, and rewritten sorted by scenario then seed when the batch ends.
+keeps every finished run, and rewritten sorted by scenario then seed when the batch ends. Every planner
+of the registry can run a scenario (`--algorithms`); one that cannot plan it is skipped with the reason.
 
-No terminal output here: the CLI draws progress and tables (`batch_io`), this module runs and judges.
+No terminal output here: the CLI draws progress and tables (`report.tables`), this module runs and
+judges; `report.junit` and `report.ompl_log` write the reports.
 """
 
 from __future__ import annotations
@@ -13,34 +15,32 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
-import logging
-import multiprocessing
-import os
 import signal
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import TracebackType
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import yaml
 
-from spacearm_cli.core.types import Problem, RRTOptions
-from spacearm_cli.errors import OutputError, ScenarioError, SpacearmError
-from spacearm_cli.report import write_text_atomic
-from spacearm_cli.runner import run_record
-from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, rrt_options, to_problem
+from spacearm_cli.core.errors import UnsupportedProblemError
+from spacearm_cli.core.planning.options import PlannerOptions
+from spacearm_cli.core.planning.registry import planner_spec
+from spacearm_cli.core.types import Problem
+from spacearm_cli.errors import BatchInputError, OutputError, ScenarioError, SpacearmError
+from spacearm_cli.executors import DaskExecutor, Executor, InlineExecutor, ProcessExecutor
+from spacearm_cli.executors import make_executor as _make_executor
+from spacearm_cli.report.files import write_jsonl_atomic
+from spacearm_cli.runner import RunRecord, run_record
+from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, planner_options, to_problem
+
+__all__ = ["BatchInputError", "DaskExecutor", "Executor", "InlineExecutor", "ProcessExecutor"]
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 # Fields of a record that measure time; every other field is a function of (file bytes, seed).
 TIMING_FIELDS = ("planning_s", "run_s")
-
-
-class BatchInputError(SpacearmError):
-    """A batch that cannot start: a path that does not exist, a folder without scenarios, no executor."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -85,6 +85,11 @@ class Entry:
             return self.algorithm
         return self.loaded.scenario.planner.algorithm if self.loaded is not None else "rrt"
 
+    def options(self, time_limit: float | None = None) -> PlannerOptions:
+        """The options this entry's runs take (`time_limit` [s] from the command line, if given)."""
+        assert self.loaded is not None, "a bad file has no options"
+        return planner_options(self.loaded.scenario, self.planner, time_limit=time_limit)
+
     @property
     def key(self) -> tuple[str, str]:
         """(file, planner): what its records carry, so one file can run with several planners."""
@@ -108,9 +113,26 @@ class Job:
     algorithm: str | None = None
 
 
-def record_key(r: dict[str, Any]) -> tuple[str, str]:
-    """The (file, planner) entry a record belongs to."""
-    return str(r["file"]), str(r["algorithm"])
+@dataclass(frozen=True, slots=True)
+class BatchRecord:
+    """One run of a batch: which scenario file and seed (`run.seed`), the run's `RunRecord`, and the
+    wall time of the whole run [s] (planning and re-verification)."""
+
+    scenario: str
+    file: str
+    sha256: str
+    run: RunRecord
+    run_s: float
+
+    @property
+    def key(self) -> tuple[str, str]:
+        """The (file, planner) entry the record belongs to."""
+        return self.file, self.run.algorithm
+
+    def to_json(self) -> dict[str, Any]:
+        """The record as runs.jsonl holds it: scenario, file, sha256, the run's fields, then run_s."""
+        return {"scenario": self.scenario, "file": self.file, "sha256": self.sha256, **self.run.to_json(),
+                "run_s": self.run_s}  # fmt: skip
 
 
 def discover(paths: Sequence[Path]) -> list[Path]:
@@ -133,11 +155,22 @@ def discover(paths: Sequence[Path]) -> list[Path]:
     return list(unique.values())
 
 
+def _skip_reason(loaded: LoadedScenario, algorithm: str) -> str | None:
+    """Why `algorithm` cannot plan the scenario (`PlannerSpec.validate`), or None."""
+    try:
+        options = planner_options(loaded.scenario, algorithm)
+        planner_spec(algorithm).validate(loaded.to_problem(), options)
+    except (UnsupportedProblemError, SpacearmError) as exc:
+        return f"skipped: {exc}"
+    return None
+
+
 def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ()) -> list[Entry]:
     """Find and validate every scenario; a bad file becomes an `Entry` with its error (the rest still run).
 
     With `algorithms`, every valid scenario becomes one entry per planner, named ``name [planner]``; a
-    joint-space planner on a free-floating scenario is skipped with the reason.
+    planner that cannot plan the scenario (a joint-space one on a free-floating base, say) is skipped
+    with the reason.
     """
     entries: list[Entry] = []
     for path in discover(paths):
@@ -160,9 +193,7 @@ def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ())
             entries.append(Entry(index, path, s.name, loaded, text, seeds=seeds))
             continue
         for k, algorithm in enumerate(algorithms):
-            skipped = None
-            if algorithm != "rrt" and s.base.type == "free_floating":
-                skipped = f"skipped: {algorithm} plans in joint space, which needs a fixed base"
+            skipped = _skip_reason(loaded, algorithm)
             entries.append(
                 Entry(
                     index + k,
@@ -205,21 +236,19 @@ def warm_worker() -> None:
 
 
 @functools.lru_cache(maxsize=64)
-def _setup(text: str, time_limit: float | None, algorithm: str | None) -> tuple[Problem, RRTOptions]:
+def _setup(text: str, time_limit: float | None, algorithm: str | None) -> tuple[Problem, PlannerOptions]:
     """Problem and options of a scenario's text (validated by the parent; parsed once per process)."""
     scenario = Scenario.model_validate(yaml.safe_load(text))
-    problem = to_problem(scenario)
-    return problem, rrt_options(scenario, problem, time_limit=time_limit, algorithm=algorithm)
+    return to_problem(scenario), planner_options(scenario, algorithm, time_limit=time_limit)
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """One run reduced to its record: which scenario and seed, then `runner.run_record`'s fields."""
+def run_job(job: Job) -> BatchRecord:
+    """One run reduced to its record: which scenario and seed, then `runner.run_record`'s record."""
     warm_worker()
     problem, options = _setup(job.text, job.time_limit, job.algorithm)
     t0 = time.perf_counter()
     record = run_record(problem, options, job.seed)
-    run_s = time.perf_counter() - t0
-    return {"scenario": job.name, "file": job.file, "sha256": job.sha256, **record, "run_s": run_s}
+    return BatchRecord(job.name, job.file, job.sha256, record, time.perf_counter() - t0)
 
 
 def _init_process_worker() -> None:
@@ -228,160 +257,9 @@ def _init_process_worker() -> None:
     warm_worker()
 
 
-# ---------------------------------------------------------------------------------------------
-# Executors: where the jobs run. Each is a context manager that yields records as they finish and,
-# when left by an exception (Ctrl-C included), stops its workers.
-
-
-class Executor(Protocol):
-    """Runs jobs and yields their records in the order they finish."""
-
-    description: str
-
-    def __enter__(self) -> Executor: ...
-
-    def __exit__(
-        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None: ...
-
-    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]: ...
-
-
-class InlineExecutor:
-    """Every run in this process, one after the other (`--workers 1`: no start-up cost)."""
-
-    description = "1 worker (this process)"
-
-    def __enter__(self) -> InlineExecutor:
-        warm_worker()
-        return self
-
-    def __exit__(self, *exc_info: object) -> None:
-        return None
-
-    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
-        for job in jobs:
-            yield run_job(job)
-
-
-class ProcessExecutor:
-    """A `ProcessPoolExecutor` of `workers` spawned processes (numba and fork do not mix well)."""
-
-    def __init__(self, workers: int) -> None:
-        self.workers = workers
-        self.description = f"{workers} worker processes"
-        self._pool: ProcessPoolExecutor | None = None
-        self._futures: list[Future[dict[str, Any]]] = []
-
-    def __enter__(self) -> ProcessExecutor:
-        self._pool = ProcessPoolExecutor(
-            max_workers=self.workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_init_process_worker,
-        )
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, *exc_info: object) -> None:
-        pool, self._pool = self._pool, None
-        if pool is None:
-            return
-        if kind is None:
-            pool.shutdown(wait=True)
-            return
-        for future in self._futures:
-            future.cancel()
-        # Python < 3.14 has no terminate_workers(): end the running workers ourselves, so that an
-        # interrupted batch does not wait for runs in flight.
-        processes = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.terminate()
-        for process in processes:
-            process.join(timeout=5)
-
-    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
-        assert self._pool is not None, "use the executor in a with statement"
-        self._futures = [self._pool.submit(run_job, job) for job in jobs]
-        for future in as_completed(self._futures):
-            yield future.result()
-
-
-class DaskExecutor:
-    """Runs on a Dask distributed cluster at `address`, or on a local cluster of `workers` processes on
-    loopback when no address is given. The workers need spacearm installed (`pip install spacearm[dask]`)."""
-
-    def __init__(self, workers: int, address: str | None = None) -> None:
-        self.workers = workers
-        self.address = address
-        self.description = (
-            f"Dask cluster at {address}" if address else f"local Dask cluster, {workers} worker processes"
-        )
-        self._client: Any = None
-        self._cluster: Any = None
-        self._futures: list[Any] = []
-
-    def __enter__(self) -> DaskExecutor:
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise BatchInputError(
-                "--executor dask needs Dask distributed: pip install 'spacearm[dask]'"
-            ) from None
-        try:
-            if self.address is None:
-                self._cluster = LocalCluster(
-                    n_workers=self.workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,  # not the nanny's "still alive, killing" on Ctrl-C
-                )
-                self._client = Client(self._cluster)
-            else:
-                self._client = Client(self.address, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            self._close()
-            where = self.address or "a local cluster"
-            raise BatchInputError(f"cannot reach the Dask scheduler at {where}: {exc}") from None
-        return self
-
-    def _close(self) -> None:
-        if self._client is not None:
-            self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
-        self._client = self._cluster = None
-
-    def __exit__(self, kind: type[BaseException] | None, *exc_info: object) -> None:
-        if kind is not None and self._client is not None and self._futures:
-            self._client.cancel(self._futures)
-        self._close()
-
-    def results(self, jobs: Sequence[Job]) -> Iterator[dict[str, Any]]:
-        from distributed import as_completed as dask_as_completed
-
-        assert self._client is not None, "use the executor in a with statement"
-        self._futures = [self._client.submit(run_job, job, pure=False) for job in jobs]
-        for future in dask_as_completed(self._futures):
-            yield future.result()
-
-
-def default_workers() -> int:
-    """The CPUs this process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:
-    """`process` (one worker runs in this process) or `dask` (an existing cluster, or a local one)."""
-    if kind == "dask":
-        return DaskExecutor(workers, address)
-    if address is not None:
-        raise BatchInputError("--address is for --executor dask")
-    return InlineExecutor() if workers == 1 else ProcessExecutor(workers)
+    """`executors.make_executor` with the batch's worker start-up (Ctrl-C to the parent, kernels loaded)."""
+    return _make_executor(kind, workers, address, _init_process_worker if kind == "process" else None)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -392,7 +270,7 @@ def make_executor(kind: str, workers: int, address: str | None = None) -> Execut
 class Outcome:
     """What a batch ran: its records (sorted by scenario, then seed), how many jobs, whether interrupted."""
 
-    records: list[dict[str, Any]]
+    records: list[BatchRecord]
     total: int
     interrupted: bool
     wall_s: float
@@ -400,14 +278,10 @@ class Outcome:
     failed: int = field(default=0)
 
 
-def record_order(entries: Sequence[Entry]) -> Callable[[dict[str, Any]], tuple[int, int]]:
+def record_order(entries: Sequence[Entry]) -> Callable[[BatchRecord], tuple[int, int]]:
     """Sort key of records: the scenario's place in the batch, then the seed."""
     index = {e.key: e.index for e in entries}
-    return lambda r: (index[record_key(r)], int(r["seed"]))
-
-
-def _write_jsonl_atomic(path: Path, records: Sequence[dict[str, Any]]) -> None:
-    write_text_atomic(path, "".join(json.dumps(record, allow_nan=False) + "\n" for record in records))
+    return lambda r: (index[r.key], r.run.seed)
 
 
 def execute(
@@ -415,7 +289,7 @@ def execute(
     jobs: Sequence[Job],
     executor: Executor,
     out_dir: Path,
-    on_record: Callable[[dict[str, Any]], None] | None = None,
+    on_record: Callable[[BatchRecord], None] | None = None,
 ) -> Outcome:
     """Run `jobs` on `executor`, appending each record to `out_dir/runs.jsonl` as it arrives.
 
@@ -429,13 +303,13 @@ def execute(
         partial = runs_path.open("w", encoding="utf-8")
     except OSError as exc:
         raise OutputError(runs_path, exc.strerror or str(exc)) from None
-    records: list[dict[str, Any]] = []
+    records: list[BatchRecord] = []
     interrupted = False
     t0 = time.perf_counter()
     try:
         with partial, executor:
-            for record in executor.results(jobs):
-                partial.write(json.dumps(record, allow_nan=False) + "\n")
+            for record in executor.results(run_job, jobs):
+                partial.write(json.dumps(record.to_json(), allow_nan=False) + "\n")
                 partial.flush()
                 records.append(record)
                 if on_record is not None:
@@ -444,14 +318,14 @@ def execute(
         interrupted = True
     wall_s = time.perf_counter() - t0
     records.sort(key=record_order(entries))
-    _write_jsonl_atomic(runs_path, records)
-    failed = sum(not r["success"] for r in records)
+    write_jsonl_atomic(runs_path, [r.to_json() for r in records])
+    failed = sum(not r.run.success for r in records)
     return Outcome(records, len(jobs), interrupted, wall_s, runs_path, failed)
 
 
-def strip_timing(record: dict[str, Any]) -> dict[str, Any]:
+def strip_timing(record: BatchRecord) -> dict[str, Any]:
     """A record without its timing fields: what must be equal between executors and worker counts."""
-    return {k: v for k, v in record.items() if k not in TIMING_FIELDS}
+    return {k: v for k, v in record.to_json().items() if k not in TIMING_FIELDS}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -465,20 +339,20 @@ def _stat(values: Sequence[float]) -> dict[str, float] | None:
     return {"median": float(median), "p95": float(p95)}
 
 
-def scenario_stats(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+def scenario_stats(runs: Sequence[RunRecord]) -> dict[str, Any]:
     """Success rate; median and p95 of planning time and iterations over all runs, and of path length
     over the successful ones; the least and the median clearance of the verified paths (None = no
     obstacles)."""
-    ok = [r for r in runs if r["success"]]
-    clearances = [r["min_clearance_m"] for r in ok if r["min_clearance_m"] is not None]
+    ok = [r for r in runs if r.success]
+    clearances = [r.min_clearance_m for r in ok if r.min_clearance_m is not None]
     return {
         "runs": len(runs),
         "successes": len(ok),
         "success_rate": len(ok) / len(runs) if runs else 0.0,
-        "planning_s": _stat([r["planning_s"] for r in runs]),
-        "planning_s_total": float(sum(r["planning_s"] for r in runs)),
-        "iterations": _stat([r["iterations"] for r in runs]),
-        "ee_path_length_m": _stat([r["ee_path_length_m"] for r in ok]),
+        "planning_s": _stat([r.planning_s for r in runs]),
+        "planning_s_total": float(sum(r.planning_s for r in runs)),
+        "iterations": _stat([r.iterations for r in runs]),
+        "ee_path_length_m": _stat([r.ee_path_length_m for r in ok if r.ee_path_length_m is not None]),
         "min_clearance_m": (
             {"min": float(min(clearances)), "median": float(np.median(clearances))} if clearances else None
         ),
@@ -531,11 +405,11 @@ def check_expectations(expect: Expect | None, stats: dict[str, Any]) -> list[dic
 PASSED, FAILED, ERROR, SKIPPED = "passed", "failed", "error", "skipped"
 
 
-def summarise(entries: Sequence[Entry], records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+def summarise(entries: Sequence[Entry], records: Sequence[BatchRecord]) -> list[dict[str, Any]]:
     """One summary per scenario: status (passed / failed / error / skipped), reason, stats, checks."""
-    by_key: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    by_key: dict[tuple[str, str], list[RunRecord]] = {}
     for r in records:
-        by_key.setdefault(record_key(r), []).append(r)
+        by_key.setdefault(r.key, []).append(r.run)
     out = []
     for e in entries:
         row: dict[str, Any] = {

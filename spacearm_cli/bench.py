@@ -10,10 +10,12 @@ from typing import Any
 
 import numpy as np
 
+from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
 from spacearm_cli.core.ik.solve import solve_ik, solve_with_code, solver_code
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.types import Chain, FloatArray, Problem
+from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.scenario import LoadedScenario
 
 # The paper's Table 3: average runtimes of 1, 10 and 100 FABRIK operations (MATLAB, i7-4510U) [s].
 PAPER_TABLE3_S = {1: 0.00047, 10: 0.0045, 100: 0.048}
@@ -159,3 +161,38 @@ def summarise(records: list[dict[str, Any]], solvers: list[str]) -> list[dict[st
             }
         )
     return rows
+
+
+def bench_document(
+    loaded: LoadedScenario,
+    problem: Problem,
+    solvers: list[str],
+    targets: int,
+    tol: float,
+    max_iters: int,
+    seed: int,
+    table3_rows: list[dict[str, Any]],
+    table4_rows: list[dict[str, Any]],
+    progress: Callable[[], None] | None = None,
+) -> dict[str, Any]:
+    """bench_ik.json: the settings, Tables 3 and 4, and every solver towards `targets` random reachable
+    targets (seeded by `seed`) with their summary; `progress()` is called after each solve."""
+    _, goals = random_reachable_targets(problem.chain, targets, np.random.default_rng(seed))
+    records = random_targets_stats(problem, solvers, goals, max_iters, tol, progress)
+    start_error = float(np.linalg.norm(problem.chain.end_effector(problem.q_start) - problem.target))
+    return {
+        "schema_version": 1,
+        "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},
+        "settings": {
+            "solvers": solvers,
+            "targets": targets,
+            "tolerance_m": tol,
+            "max_iterations": max_iters,
+            "seed": seed,
+        },
+        "table3": table3_rows,
+        "table4_start_error_m": start_error,
+        "table4": table4_rows,
+        "summary": summarise(records, solvers),
+        "records": records,
+    }

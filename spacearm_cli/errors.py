@@ -1,12 +1,31 @@
-"""Errors a user can act on. The CLI prints them as one line and exits with code 2."""
+"""Errors a user can act on. The CLI prints them as one line and exits with code 2.
+
+The root, `SpacearmError`, and the errors of the numerics (bad values, unknown names, planner options,
+problems a planner cannot plan) live in `core.errors`; the ones of files and batches are here.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from spacearm_cli.core.errors import (
+    InvalidInputError,
+    OptionError,
+    SpacearmError,
+    UnknownNameError,
+    UnsupportedProblemError,
+)
 
-class SpacearmError(Exception):
-    """Base class of every error the CLI reports as bad input (exit code 2)."""
+__all__ = [
+    "BatchInputError",
+    "InvalidInputError",
+    "OptionError",
+    "OutputError",
+    "ScenarioError",
+    "SpacearmError",
+    "UnknownNameError",
+    "UnsupportedProblemError",
+]
 
 
 class ScenarioError(SpacearmError):
@@ -30,3 +49,7 @@ class OutputError(SpacearmError):
 
     def __init__(self, path: Path | str, reason: str) -> None:
         super().__init__(f"cannot write {path}: {reason}")
+
+
+class BatchInputError(SpacearmError):
+    """A batch that cannot start: a path that does not exist, a folder without scenarios, no executor."""

@@ -11,12 +11,14 @@ from spacearm_cli.core.floating.momentum import path_base_motion
 from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions, roll_pitch_yaw
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
-from spacearm_cli.core.types import FloatArray, PlanResult, Problem
-from spacearm_cli.report import replaced_atomically
+from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
+from spacearm_cli.report.files import replaced_atomically
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+    from spacearm_cli.runner import RunRecord
 
 
 def _pyplot():  # type: ignore[no-untyped-def]
@@ -124,7 +126,7 @@ def ee_along_path(problem: Problem, Q: FloatArray, B: FloatArray, per_edge: int 
 
 
 def plan_figures(
-    problem: Problem, result: PlanResult, out_dir: Path, label: str, base_steps: int = 8
+    problem: Problem, result: PlanResult, path: FoundPath, out_dir: Path, label: str
 ) -> list[Path]:
     """Figures 9-12 (13-16) of the paper for one plan; returns the files written.
 
@@ -134,9 +136,7 @@ def plan_figures(
     """
     plt = _pyplot()
     chain = problem.chain
-    Q = result.tree_q[result.path]
-    B = result.tree_base[result.path]
-    P = placed_joint_positions(chain.arrays, Q, B) if len(Q) else np.empty((0, chain.n_joints + 1, 3))
+    Q, B, P = path.q, path.base, path.points
     written: list[Path] = []
     start = result.tree_ee[0]
     t = problem.target
@@ -230,17 +230,16 @@ def plan_figures(
 
     if problem.mass is not None:
         written.append(out_dir / "base_motion.png")
-        base_motion_figure(problem, Q, B, written[-1], label, base_steps)
+        base_motion_figure(problem, Q, B, written[-1], label)
     return written
 
 
-def base_motion_figure(
-    problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str, base_steps: int = 8
-) -> None:
-    """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes."""
+def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str) -> None:
+    """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes
+    with the planner's RK4 steps."""
     plt = _pyplot()
     assert problem.mass is not None
-    t, quats, pos = path_base_motion(problem.chain, problem.mass, Q, B, base_steps)
+    t, quats, pos = path_base_motion(problem.chain, problem.mass, Q, B, problem.rk4_steps)
     rpy = np.degrees(roll_pitch_yaw(quats))
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for a, name in enumerate(("roll (x)", "pitch (y)", "yaw (z)")):
@@ -290,7 +289,7 @@ def trajectory_figure(
     save_figure(fig, path)
 
 
-def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> None:
+def compare_figure(records: list[tuple[str, RunRecord]], path: Path, title: str) -> None:
     """Distributions over seeds (successful runs) of tree size, iterations, time and path length (the
     joint-space length too when planners are compared, and the spacecraft's attitude change when a
     setting has a free-floating base), one box per setting."""
@@ -301,11 +300,11 @@ def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> Non
         ("planning_s", "planning time [ms]", 1e3),
         ("ee_path_length_m", "end-effector path [m]", 1.0),
     ]
-    if len({r["algorithm"] for r in records}) > 1:  # RRT*'s cost, where the planners differ
+    if len({r.algorithm for _, r in records}) > 1:  # RRT*'s cost, where the planners differ
         panels.append(("joint_path_length_rad", "joint-space path [rad]", 1.0))
-    if any(r["attitude_change_deg"] is not None for r in records):
+    if any(r.attitude_change_deg is not None for _, r in records):
         panels.append(("attitude_change_deg", "spacecraft attitude change [deg]", 1.0))
-    keys = list(dict.fromkeys(str(r["setting"]) for r in records))
+    keys = list(dict.fromkeys(label for label, _ in records))
     width = max(4.0, 1.1 * len(keys))  # per panel, so that the setting labels do not overlap
     cols = min(len(panels), 3 if len(keys) > 3 or len(panels) > 4 else len(panels))
     rows = -(-len(panels) // cols)
@@ -313,14 +312,8 @@ def compare_figure(records: list[dict[str, Any]], path: Path, title: str) -> Non
     for ax in grid.flat[len(panels) :]:
         ax.set_visible(False)
     for ax, (key, name, scale) in zip(grid.flat, panels, strict=False):
-        data = [
-            [
-                float(r[key]) * scale
-                for r in records
-                if r["setting"] == k and r["success"] and r[key] is not None
-            ]
-            for k in keys
-        ]
+        values = [(label, getattr(r, key)) for label, r in records if r.success]
+        data = [[float(v) * scale for label, v in values if label == k and v is not None] for k in keys]
         ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
         ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=7)
         ax.set_title(name)

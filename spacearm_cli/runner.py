@@ -1,79 +1,100 @@
-"""One planning run as the CLI does it: plan, re-verify, write path.json and figures, summarise."""
+"""One planning run as the command line does it: plan, re-verify, time the path, build path.json.
+
+`run_plan` computes everything of a run (no I/O) and returns a `Plan`; `write_plan` writes its files. The
+command line, the Python API (`spacearm_cli.plan`) and `compare`/`batch` (through `run_record`) all go
+through here, so that a seed gives the same results wherever it runs.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
-from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions
+from spacearm_cli.core.floating.pose import attitude_change
+from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.plan import plan
+from spacearm_cli.core.planning.registry import spec_of
+from spacearm_cli.core.planning.tree import ProgressFn
 from spacearm_cli.core.trajectory import Trajectory, trajectory
-from spacearm_cli.core.types import FloatArray, PlanResult, Problem, RRTOptions
-from spacearm_cli.core.verify.path import Verification, verify_path
-from spacearm_cli.core.verify.trajectory import check_trajectory_np
-from spacearm_cli.report import (
-    err_console,
-    finite_or_none,
-    path_document,
-    write_json_atomic,
-    write_trajectory_csv,
-)
+from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
+from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
+from spacearm_cli.report.documents import finite_or_none, path_document
 from spacearm_cli.scenario import LoadedScenario
 
-
-def solve(problem: Problem, options: RRTOptions, seed: int, progress: Progress | None = None) -> PlanResult:
-    """Run the RRT with a generator seeded by `seed`, updating a rich progress bar if given."""
-    rng = np.random.default_rng(seed)
-    if progress is None:
-        return plan(problem, options, rng)
-    task = progress.add_task("planning", total=options.max_iterations, nodes=1, best=float("nan"))
-
-    def update(iterations: int, nodes: int, best: float) -> None:
-        progress.update(task, completed=iterations, nodes=nodes, best=best)
-
-    return plan(problem, options, rng, progress=update)
+TRAJECTORY_MODES = ("polyline", "spline", "none")
 
 
-def path_points(problem: Problem, result: PlanResult) -> FloatArray:
-    """Joint positions and end-effector of each path node in Σ_I (P, N+1, 3) [m], the base placed."""
-    Q = result.tree_q[result.path]
-    return placed_joint_positions(problem.chain.arrays, Q, result.tree_base[result.path])
+@dataclass(frozen=True, slots=True, eq=False)
+class Plan:
+    """Everything one planning run produced.
+
+    Attributes:
+        loaded: the scenario; problem: its core problem; options: the planner's options; seed: the seed.
+        result: what the planner returned (status, tree, statistics).
+        path: the path read out of the tree, with its positions and lengths (empty without a path).
+        verification: the independent checks of the path (None when no path was found).
+        trajectory: the timed trajectory (None without a path, or with mode "none").
+        document: the path.json document.
+    """
+
+    loaded: LoadedScenario
+    problem: Problem
+    options: PlannerOptions
+    seed: int
+    result: PlanResult
+    path: FoundPath
+    verification: Verification | None
+    trajectory: Trajectory | None
+    document: dict[str, Any]
+
+    @property
+    def status(self) -> Status:
+        """How the planner's run ended."""
+        return self.result.status
+
+    @property
+    def success(self) -> bool:
+        """A path was found, it passed the independent verification, and its trajectory its checks."""
+        timed = self.document.get("trajectory")
+        return bool(self.document["success"]) and (timed is None or bool(timed["checks"]["passed"]))
+
+    @property
+    def label(self) -> str:
+        """The scenario and the planner's parameters, for figure titles."""
+        return f"{self.loaded.scenario.name} ({self.options.title()})"
 
 
-def verify(problem: Problem, options: RRTOptions, result: PlanResult) -> Verification | None:
+def solve(
+    problem: Problem, options: PlannerOptions, seed: int, progress: ProgressFn | None = None
+) -> PlanResult:
+    """Run the planner of `options` with a generator seeded by `seed` (see `core.planning.plan`)."""
+    return plan(problem, options, np.random.default_rng(seed), progress)
+
+
+def verify(problem: Problem, result: PlanResult, path: FoundPath) -> Verification | None:
     """Independent re-verification of a found path (None when no path was found)."""
     if not result.status.success:
         return None
-    Q = result.tree_q[result.path]
-    poses = result.tree_base[result.path] if problem.mass is not None else None
-    return verify_path(problem, Q, path_points(problem, result), poses, options.base_steps)
-
-
-def base_motion(problem: Problem, result: PlanResult) -> tuple[float, float] | None:
-    """Final base attitude change [deg] and displacement [m] along the found path (free-floating base)."""
-    if problem.mass is None or not len(result.path):
-        return None
-    final = result.tree_base[result.path[-1]]
-    return math.degrees(attitude_change(final[:4])), float(np.linalg.norm(final[4:]))
+    poses = path.base if problem.mass is not None else None
+    return verify_path(problem, path.q, path.points, poses, problem.rk4_steps)
 
 
 def timed_trajectory(
-    loaded: LoadedScenario, problem: Problem, options: RRTOptions, result: PlanResult, mode: str
+    loaded: LoadedScenario, problem: Problem, options: PlannerOptions, path: FoundPath, mode: str
 ) -> tuple[Trajectory | None, dict[str, Any] | None]:
-    """The found path's time parameterisation in `mode` (polyline, spline or none) and its path.json
-    summary, with the independent checks of `verify.check_trajectory_np`."""
-    if mode == "none" or not result.status.success:
+    """The path's time parameterisation in `mode` (polyline, spline or none) and its path.json summary,
+    with the independent checks of `verify.check_trajectory_np`."""
+    if mode == "none" or path.nodes == 0:
         return None, None
     settings = loaded.scenario.trajectory
-    n = problem.chain.n_joints
-    v_max, a_max = settings.limits(n)
-    Q = result.tree_q[result.path]
+    v_max, a_max = settings.limits(problem.chain.n_joints)
+    Q = path.q
     used, note = mode, ""
     if mode == "spline" and problem.mass is not None:
         used = "polyline"
@@ -81,17 +102,10 @@ def timed_trajectory(
     traj = trajectory(
         problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt, options.clearance_margin
     )
+    polyline = traj.mode == "polyline"
+    limits = problem.chain.limits
     failures = check_trajectory_np(
-        traj.t,
-        traj.q,
-        traj.qd,
-        traj.qdd,
-        traj.node_times,
-        Q,
-        v_max,
-        a_max,
-        traj.mode == "polyline",
-        problem.chain.limits,
+        traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v_max, a_max, polyline, limits
     )
     summary = {
         "requested_mode": mode,
@@ -111,171 +125,190 @@ def timed_trajectory(
     return traj, summary
 
 
-def summary_table(doc: dict[str, Any], out_dir: Path) -> Table:
-    st = doc["stats"]
-    table = Table(
-        title=f"{doc['scenario']['name']} — seed {doc['planner']['seed']}",
-        show_header=False,
-        title_justify="left",
-    )
-    table.add_column(style="bold")
-    table.add_column()
-    verdict = "[green]path found[/]" if doc["success"] else f"[red]no path[/]: {doc['reason']}"
-    table.add_row("result", verdict)
-    table.add_row(
-        "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
-    )
-    table.add_row("iterations", f"{st['iterations']}")
-    warm = st.get("warm_start")
-    if warm is not None:
-        length, its = warm["initial_joint_path_length_rad"], warm["rrt_connect_iterations"]
-        table.add_row(
-            "warm start",
-            f"RRT-Connect, {its} iteration{'' if its == 1 else 's'}: "
-            + ("no path (cold start)" if length is None else f"a {length:.3f} rad path"),
-        )
-    table.add_row("tree nodes", f"{st['tree_nodes']}")
-    table.add_row("planning time", f"{doc['timing']['planning_s'] * 1e3:.1f} ms")
-    if doc["success"]:
-        table.add_row("path nodes", f"{st['path_nodes']}")
-        table.add_row("end-effector path", f"{st['ee_path_length_m']:.3f} m (node to node)")
-        table.add_row("joint-space path", f"{st['joint_path_length_rad']:.3f} rad")
-        cut = st.get("shortcut")
-        if cut is not None:
-            table.add_row(
-                "shortcutting",
-                f"{cut['joint_length_before']:.3f} -> {cut['joint_length_after']:.3f} rad, "
-                f"{cut['ee_length_before']:.3f} -> {cut['ee_length_after']:.3f} m, "
-                f"{cut['nodes_before']} -> {cut['nodes_after']} nodes",
-            )
-        clearance = st["min_clearance_m"]
-        table.add_row(
-            "min clearance",
-            "no obstacles" if clearance is None else f"{clearance:.4f} m along the continuous path",
-        )
-        table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
-        base = st.get("base")
-        if base is not None:
-            rns = " (reaction null space)" if doc["planner"]["reaction_null_space"] else ""
-            turned, moved = base["attitude_change_deg"], base["displacement_m"] * 1e3
-            table.add_row("spacecraft motion", f"turned {turned:.3f}°, moved {moved:.1f} mm{rns}")
-        table.add_row(
-            "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
-        )
-        traj = doc.get("trajectory")
-        if traj is not None:
-            how = "at rest at every node" if traj["mode"] == "polyline" else "TOPP-RA along a spline"
-            extra = f" ({traj['note']})" if traj["note"] else ""
-            table.add_row("trajectory", f"{traj['duration_s']:.2f} s, {how}{extra}")
-    else:
-        table.add_row("closest approach", f"{st['best_distance_m']:.4f} m")
-    table.add_row("written to", str(out_dir))
-    return table
-
-
 def run_plan(
     loaded: LoadedScenario,
-    problem: Problem,
-    options: RRTOptions,
+    options: PlannerOptions,
     seed: int,
-    out_dir: Path,
-    plots: bool,
-    console: Console,
     trajectory_mode: str | None = None,
-) -> bool:
-    """Plan, verify, time the path, write `out_dir/path.json`, `trajectory.csv` (and figures); print a
-    summary. True on success. `trajectory_mode` overrides the scenario's trajectory.mode."""
-    with Progress(
-        TextColumn("[bold]planning"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("iterations · {task.fields[nodes]} nodes · best {task.fields[best]:.3f} m"),
-        TimeElapsedColumn(),
-        console=err_console,
-        transient=True,
-    ) as progress:
-        result = solve(problem, options, seed, progress)
-    verification = verify(problem, options, result)
-    doc = path_document(loaded, problem, options, seed, result, verification)
+    progress: ProgressFn | None = None,
+) -> Plan:
+    """Plan `loaded` with `options` and `seed`, re-verify the path and time it (`trajectory_mode`
+    overrides the scenario's trajectory.mode); nothing is written."""
+    problem = loaded.to_problem()
+    spec_of(options).validate(problem, options)
+    result = solve(problem, options, seed, progress)
+    path = result.found_path(problem)
+    verification = verify(problem, result, path)
+    doc = path_document(loaded, problem, options, seed, result, path, verification)
     traj = None
     if doc["success"]:
         mode = loaded.scenario.trajectory.mode if trajectory_mode is None else trajectory_mode
-        traj, doc["trajectory"] = timed_trajectory(loaded, problem, options, result, mode)
-    write_json_atomic(out_dir / "path.json", doc)
-    if traj is not None:
-        write_trajectory_csv(out_dir / "trajectory.csv", traj)
-    if plots:
+        traj, doc["trajectory"] = timed_trajectory(loaded, problem, options, path, mode)
+    return Plan(loaded, problem, options, seed, result, path, verification, traj, doc)
+
+
+def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
+    """Write `out_dir/path.json`, `trajectory.csv` and (with `figures`) the PNGs; returns the files."""
+    from spacearm_cli.report.files import write_json_atomic, write_trajectory_csv
+
+    written = [out_dir / "path.json"]
+    write_json_atomic(written[0], run.document)
+    if run.trajectory is not None:
+        written.append(out_dir / "trajectory.csv")
+        write_trajectory_csv(written[-1], run.trajectory)
+    if figures:
         from spacearm_cli.plotting import plan_figures, trajectory_figure
 
-        label = f"{loaded.scenario.name} (p_goal = {options.goal_bias:g})"
-        plan_figures(problem, result, out_dir, label, options.base_steps)
-        if traj is not None:
-            trajectory_figure(
-                traj,
-                loaded.scenario.trajectory.limits(problem.chain.n_joints),
-                out_dir / "trajectory.png",
-                label,
-            )
-    console.print(summary_table(doc, out_dir))
-    timed = doc.get("trajectory")
-    if timed is not None and not timed["checks"]["passed"]:
-        err_console.print("[bold red]trajectory checks failed:[/] " + "; ".join(timed["checks"]["failures"]))
-        return False
-    return bool(doc["success"])
+        written += plan_figures(run.problem, run.result, run.path, out_dir, run.label)
+        if run.trajectory is not None:
+            limits = run.loaded.scenario.trajectory.limits(run.problem.chain.n_joints)
+            written.append(out_dir / "trajectory.png")
+            trajectory_figure(run.trajectory, limits, written[-1], run.label)
+    return written
 
 
-def run_record(problem: Problem, options: RRTOptions, seed: int) -> dict[str, Any]:
-    """One plan reduced to the numbers `compare` reports; success requires the independent verification."""
+@dataclass(frozen=True, slots=True)
+class RunRecord:
+    """One plan reduced to the numbers `compare` and `batch` report, in JSON's units.
+
+    `success` is a path found *and* independently re-verified; the path figures are None without one.
+    `goal_bias`, `goal_connect` and `reaction_null_space` are None for a planner without that option.
+    """
+
+    algorithm: str
+    shortcut: bool
+    goal_bias: float | None
+    goal_connect: bool | None
+    base: str
+    reaction_null_space: bool | None
+    seed: int
+    success: bool
+    status: str
+    iterations: int
+    tree_nodes: int
+    path_nodes: int | None
+    planning_s: float
+    ee_path_length_m: float | None
+    min_clearance_m: float | None
+    best_distance_m: float
+    joint_path_length_rad: float | None
+    joint_path_length_before_shortcut_rad: float | None
+    ee_path_length_before_shortcut_m: float | None
+    attitude_change_deg: float | None
+    base_displacement_m: float | None
+
+    def to_json(self) -> dict[str, Any]:
+        """The record as written (field names as keys, in order)."""
+        return dataclasses.asdict(self)
+
+
+def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecord:
+    """One plan reduced to a `RunRecord` (no trajectory; the verification decides success)."""
     result = solve(problem, options, seed)
-    verification = verify(problem, options, result)
+    path = result.found_path(problem)
+    verification = verify(problem, result, path)
     ok = verification is not None and verification.passed
-    ee_len = None
-    if ok:
-        P = path_points(problem, result)
-        ee_len = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1)))
-    motion = base_motion(problem, result) if ok else None
-    cut = result.shortcut
-    return {
-        "algorithm": options.algorithm,
-        "shortcut": options.shortcut,
-        "goal_bias": options.goal_bias,
-        "goal_connect": options.goal_connect,
-        "base": "fixed" if problem.mass is None else "free-floating",
-        "reaction_null_space": options.reaction_null_space,
-        "seed": seed,
-        "success": ok,
-        "status": result.status.value,
-        "iterations": result.iterations,
-        "tree_nodes": int(result.tree_ee.shape[0]),
-        "path_nodes": len(result.path) if ok else None,
-        "planning_s": result.planning_s,
-        "ee_path_length_m": ee_len,
-        "min_clearance_m": finite_or_none(verification.min_clearance)
-        if ok and verification is not None
-        else None,
-        "best_distance_m": result.best_distance,
-        "joint_path_length_rad": float(
-            np.sum(np.linalg.norm(np.diff(result.tree_q[result.path], axis=0), axis=1))
-        )
-        if ok
-        else None,
-        "joint_path_length_before_shortcut_rad": cut.joint_length_before if ok and cut is not None else None,
-        "ee_path_length_before_shortcut_m": cut.ee_length_before if ok and cut is not None else None,
-        "attitude_change_deg": None if motion is None else motion[0],
-        "base_displacement_m": None if motion is None else motion[1],
-    }
+    clearance = finite_or_none(verification.min_clearance) if verification is not None and ok else None
+    motion = None
+    if ok and problem.mass is not None:
+        final = path.base[-1]
+        motion = math.degrees(attitude_change(final[:4])), float(np.linalg.norm(final[4:]))
+    cut = result.shortcut if ok else None
+    return RunRecord(
+        algorithm=result.algorithm,
+        shortcut=options.shortcut,
+        goal_bias=getattr(options, "goal_bias", None),
+        goal_connect=getattr(options, "goal_connect", None),
+        base="fixed" if problem.mass is None else "free-floating",
+        reaction_null_space=getattr(options, "reaction_null_space", None),
+        seed=seed,
+        success=ok,
+        status=result.status.value,
+        iterations=result.iterations,
+        tree_nodes=int(result.tree_ee.shape[0]),
+        path_nodes=path.nodes if ok else None,
+        planning_s=result.planning_s,
+        ee_path_length_m=path.ee_length_m if ok else None,
+        min_clearance_m=clearance,
+        best_distance_m=result.best_distance,
+        joint_path_length_rad=path.joint_length_rad if ok else None,
+        joint_path_length_before_shortcut_rad=None if cut is None else cut.joint_length_before,
+        ee_path_length_before_shortcut_m=None if cut is None else cut.ee_length_before,
+        attitude_change_deg=None if motion is None else motion[0],
+        base_displacement_m=None if motion is None else motion[1],
+    )
+
+
+Setting = tuple[str, Problem, PlannerOptions]
 
 
 def compare_runs(
-    settings: list[tuple[str, Problem, RRTOptions]], seeds: list[int], progress: Progress | None = None
-) -> list[dict[str, Any]]:
-    """Every (label, problem, options) setting for every seed; each record carries its setting's label
-    (a run with seed s is reproduced by `spacearm plan --seed s`)."""
-    task = progress.add_task("comparing", total=len(settings) * len(seeds)) if progress is not None else None
+    settings: list[Setting], seeds: list[int], advance: Callable[[], None] | None = None
+) -> list[tuple[str, RunRecord]]:
+    """Every (label, problem, options) setting for every seed, as (label, record); a run with seed s is
+    reproduced by `spacearm plan --seed s`. `advance()` is called after each run."""
     records = []
     for label, problem, options in settings:
         for seed in seeds:
-            records.append({"setting": label, **run_record(problem, options, seed)})
-            if progress is not None and task is not None:
-                progress.advance(task)
+            records.append((label, run_record(problem, options, seed)))
+            if advance is not None:
+                advance()
     return records
+
+
+def compare_settings(
+    loaded: LoadedScenario,
+    algorithms: list[str],
+    bases: list[str],
+    biases: list[float],
+    connects: list[bool | None],
+    rns: list[bool] | None,
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    shortcut: bool | None = None,
+) -> tuple[list[Setting], Problem]:
+    """The settings `compare` runs, and the problem (with `tolerance` [m] if given): every planner of
+    `algorithms` (default: the file's) on every base of `bases` ("fixed", "free-floating"; default: the
+    file's); for the paper's RRT also every reaction-null-space setting of `rns` (free-floating bases;
+    None: the file's), goal connection of `connects` (None: the file's) and p_goal of `biases`. A setting
+    that cannot be planned is a `ScenarioError` naming the flag."""
+    from spacearm_cli.core.planning.registry import planner_spec
+    from spacearm_cli.errors import OptionError, ScenarioError, UnsupportedProblemError
+    from spacearm_cli.report.documents import setting_label
+    from spacearm_cli.scenario import planner_options
+
+    problem = loaded.to_problem()
+    if tolerance is not None:
+        problem = dataclasses.replace(problem, tolerance=tolerance)
+    bases = bases or ["fixed" if problem.mass is None else "free-floating"]
+    if "free-floating" in bases and problem.mass is None:
+        raise ScenarioError(loaded.path, "needs base: type: free_floating", "--bases free-floating")
+    if rns and any(rns) and "free-floating" not in bases:
+        raise ScenarioError(loaded.path, "needs a free-floating setting (--bases free-floating)", "--rns on")
+    problems = {"fixed": dataclasses.replace(problem, mass=None), "free-floating": problem}
+    settings: list[Setting] = []
+    for name in algorithms or [loaded.scenario.planner.algorithm]:
+        rrt = name == "rrt"
+        for base in bases:
+            rns_list: list[bool | None] = [None]
+            if rrt:
+                rns_list = list(rns or [None]) if base != "fixed" else [False]
+            for use_rns in rns_list:
+                for gc in connects if rrt else [None]:
+                    for b in biases if rrt else [None]:
+                        try:
+                            options = planner_options(
+                                loaded.scenario,
+                                name,
+                                goal_bias=b,
+                                max_iterations=max_iterations,
+                                goal_connect=gc,
+                                reaction_null_space=use_rns,
+                                shortcut=shortcut,
+                            )
+                            planner_spec(name).validate(problems[base], options)
+                        except (OptionError, UnsupportedProblemError) as exc:
+                            flag = {"reaction_null_space": "--rns", "shortcut": "--shortcut"}.get(exc.option)
+                            raise ScenarioError(loaded.path, str(exc), flag or "--algorithms") from None
+                        settings.append((setting_label(options, base), problems[base], options))
+    return settings, problem

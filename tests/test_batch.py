@@ -17,11 +17,11 @@ import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli import batch as engine
-from spacearm_cli.batch_io import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.cli import app
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.report.ompl_log import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.runner import solve
-from spacearm_cli.scenario import Expect, load_scenario, rrt_options
+from spacearm_cli.scenario import Expect, load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -97,7 +97,7 @@ def test_records_match_plan_for_the_same_seed(suite: tuple[Any, Path]) -> None:
     record = next(r for r in _records(out / "runs.jsonl") if r["scenario"] == "cluttered" and r["seed"] == 7)
     loaded = load_scenario(SCENARIOS / "cluttered.yaml")
     problem = loaded.to_problem()
-    result = solve(problem, rrt_options(loaded.scenario, problem), 7)
+    result = solve(problem, planner_options(loaded.scenario), 7)
     assert result.iterations == record["iterations"]
     assert len(result.path) == record["path_nodes"]
 
@@ -371,7 +371,7 @@ def test_records_are_equal_for_one_worker_two_workers_and_dask(tmp_path: Path) -
     ):
         outcome = engine.execute(entries, jobs, executor, tmp_path / label)
         assert not outcome.interrupted and len(outcome.records) == 8
-        assert _records(tmp_path / label / "runs.jsonl") == outcome.records
+        assert _records(tmp_path / label / "runs.jsonl") == [r.to_json() for r in outcome.records]
         runs[label] = [engine.strip_timing(r) for r in outcome.records]
     assert isinstance(engine.make_executor("process", 2), engine.ProcessExecutor)
     assert runs["inline"] == runs["pool"] == runs["dask"]
@@ -382,8 +382,8 @@ def test_an_interrupt_keeps_the_finished_records_on_disk(tmp_path: Path) -> None
     entries = engine.prepare([CASE2], 6)
     seen: list[int] = []
 
-    def interrupt_after_three(record: dict[str, Any]) -> None:
-        seen.append(record["seed"])
+    def interrupt_after_three(record: engine.BatchRecord) -> None:
+        seen.append(record.run.seed)
         if len(seen) == 3:
             raise KeyboardInterrupt
 
@@ -398,7 +398,7 @@ def test_ctrl_c_says_how_many_ran_and_exits_130(tmp_path: Path, monkeypatch: pyt
     calls = []
     run_job = engine.run_job
 
-    def run_then_interrupt(job: engine.Job) -> dict[str, Any]:
+    def run_then_interrupt(job: engine.Job) -> engine.BatchRecord:
         calls.append(job.seed)
         if len(calls) == 3:
             raise KeyboardInterrupt
@@ -464,7 +464,7 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
     assert 0.1 < 2 * gaps.min() < 0.1 * problem.chain.reach  # 0.22 m wide, the arm reaches 2.8 m
     start = joint_positions(problem.chain.arrays, problem.q_start)[-1]
     assert min(_segment_sphere_distance(start, problem.target, c) for c in centres) < r  # no straight way
-    options = rrt_options(loaded.scenario, problem)
+    options = planner_options(loaded.scenario)
     for seed in (1, 2, 3):
         result = solve(problem, options, seed)
         assert result.status.success

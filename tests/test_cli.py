@@ -286,7 +286,7 @@ def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) ->
     assert fixed["attitude_change_deg"] is None and fixed["base"] == "fixed"
     assert free["attitude_change_deg"]["median"] > 0 and rns["reaction_null_space"] is True
     bad = runner.invoke(app, ["compare", str(CASE2), "--bases", "free-floating", "--out", str(out)])
-    assert bad.exit_code == 2 and "--bases free-floating needs base: type: free_floating" in bad.stderr
+    assert bad.exit_code == 2 and "--bases free-floating: needs base: type: free_floating" in bad.stderr
     bad = runner.invoke(app, ["compare", str(CASE2), "--bases", "wobbly", "--out", str(out)])
     assert bad.exit_code == 2
 

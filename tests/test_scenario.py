@@ -344,7 +344,7 @@ def test_reaction_null_space_needs_a_free_floating_base(tmp_path: Path) -> None:
     result = runner.invoke(app, ["validate", str(fixed)])
     assert result.exit_code == 2
     (message,) = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert ": planner.reaction_null_space: the reaction null space needs base: type: free_floating" in message
+    assert ": planner.reaction_null_space: the reaction null space needs a free-floating base" in message
     result = runner.invoke(app, ["plan", str(CASE2), "--reaction-null-space", "--out", str(tmp_path / "o")])
     assert result.exit_code == 2 and not (tmp_path / "o").exists()
-    assert "--reaction-null-space needs base: type: free_floating" in result.stderr
+    assert "--reaction-null-space: the reaction null space needs a free-floating base" in result.stderr

@@ -14,10 +14,9 @@ from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray, frozen
 from spacearm_cli.core.floating.mass import MassProperties
+from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.records import ArmArrays, arm_arrays
-
-ALGORITHMS = ("rrt", "rrt-connect", "rrt-star")  # planners `planning.plan.plan` dispatches to
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -92,6 +91,7 @@ class Problem:
         obstacles: (M, 4) spheres ``[x, y, z, r]`` [m].
         name: the scenario's name, for reports.
         mass: mass properties of a free-floating base (spacecraft and links); None for a fixed base.
+        rk4_steps: RK4 steps per edge integrating a free-floating base's pose (unused for a fixed base).
     """
 
     chain: Chain
@@ -101,6 +101,7 @@ class Problem:
     obstacles: FloatArray
     name: str = field(default="")
     mass: MassProperties | None = None
+    rk4_steps: int = 8
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
@@ -123,56 +124,6 @@ class Status(Enum):
         return self is Status.EXACT_SOLUTION
 
 
-@dataclass(frozen=True, slots=True)
-class RRTOptions:
-    """Settings of the paper's end-effector RRT (Section III.B).
-
-    Attributes:
-        step: u [m], the distance from the nearest node towards the random point (Improved Step 2); a
-            random point nearer than u is taken as it is.
-        goal_bias: p_goal, the probability of drawing the target as the random point.
-        max_iterations: iteration budget (deterministic termination).
-        sampling_lo, sampling_hi: (3,) corners of the box random points are drawn from [m].
-        ik_operations: FABRIK operations per new node (the paper: 1).
-        clearance_margin: an edge whose clearance falls to this or below is rejected [m].
-        time_limit: optional wall-clock limit [s]; when it fires, the output says so.
-        edge_max_steps: conservative-advancement step budget per edge (undecided counts as colliding).
-        goal_connect: try a converging IK solve to the target from each new node within
-            `connect_radius` [m] of it (ours, not the paper's; see planning/rrt.py).
-        base_steps: RK4 steps per edge integrating a free-floating base's pose (ignored for a fixed base).
-        reaction_null_space: steer each extension towards zero base-attitude change (free-floating base).
-        algorithm: ``"rrt"`` (the paper's end-effector RRT), ``"rrt-connect"`` or ``"rrt-star"`` (joint
-            space, fixed base only; see `planning.plan`).
-        joint_step: joint-space planners' step [rad], the L2 norm of Δq of one extension (None: each
-            planner's own default, `joint_space.DEFAULT_JOINT_STEP`).
-        goal_configurations: joint-space planners: how many distinct IK solutions of the target to use as
-            goal configurations (see `planning.goals`).
-        shortcut: shorten a found path by random shortcuts and a final pass (`planning.shortcut`).
-        shortcut_rounds: random shortcut attempts.
-        warm_start: ``"rrt-star"`` starts from RRT-Connect's path for the same seed (`planning.plan`).
-    """
-
-    step: float
-    goal_bias: float
-    max_iterations: int
-    sampling_lo: tuple[float, float, float]
-    sampling_hi: tuple[float, float, float]
-    ik_operations: int = 1
-    clearance_margin: float = 1e-4
-    time_limit: float | None = None
-    edge_max_steps: int = 100_000
-    goal_connect: bool = True
-    connect_radius: float = 0.3
-    base_steps: int = 8
-    reaction_null_space: bool = False
-    algorithm: str = "rrt"
-    joint_step: float | None = None
-    goal_configurations: int = 4
-    shortcut: bool = False
-    shortcut_rounds: int = 200
-    warm_start: bool = True
-
-
 @dataclass(frozen=True, slots=True, eq=False)
 class PlanResult:
     """A planner run: its status, the tree it grew and the path read back through parents.
@@ -193,7 +144,7 @@ class PlanResult:
         planning_s: wall-clock planning time [s] (the only non-deterministic field).
         rns_fallbacks: reaction-null-space steps (extensions and goal connections) that fell back to the
             plain step (joint limits, or a step too long to stay linear).
-        algorithm: the planner that ran (`RRTOptions.algorithm`).
+        algorithm: the planner that ran (its name in `planning.registry`).
         goal_configurations: (K, N) joint-space goals [rad] a joint-space planner used; None for "rrt".
         first_solution_iteration: iteration at which a first path was found (None if none); an anytime
             planner (RRT*) keeps improving it afterwards.
@@ -232,6 +183,45 @@ class PlanResult:
     shortcut: ShortcutStats | None = None
     warm_start_iterations: int | None = None
     warm_start_length: float | None = None
+
+    def found_path(self, problem: Problem) -> FoundPath:
+        """The path read out of the tree, with its positions and lengths (empty when there is none)."""
+        return FoundPath.of(problem, self)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FoundPath:
+    """A planner's path with what every report and check needs, computed once per plan.
+
+    Attributes:
+        q: (P, N) configurations [rad], from the start; P = 0 when no path was found.
+        base: (P, 7) base poses ``[w, x, y, z, r_x, r_y, r_z]`` (the identity for a fixed base).
+        points: (P, N+1, 3) joint positions and end-effector in Σ_I [m], placed by the base pose.
+        joint_length_rad: joint-space length, the sum over edges of |Δq|₂ [rad].
+        ee_length_m: end-effector polyline length through the nodes [m].
+    """
+
+    q: FloatArray
+    base: FloatArray
+    points: FloatArray
+    joint_length_rad: float
+    ee_length_m: float
+
+    @classmethod
+    def of(cls, problem: Problem, result: PlanResult) -> FoundPath:
+        """The path of `result` (a plan of `problem`)."""
+        Q = result.tree_q[result.path]
+        B = result.tree_base[result.path]
+        n = problem.chain.n_joints
+        P = placed_joint_positions(problem.chain.arrays, Q, B) if len(Q) else np.empty((0, n + 1, 3))
+        ee = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1))) if len(P) else 0.0
+        joints = float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1))) if len(Q) else 0.0
+        return cls(Q, B, P, joints, ee)
+
+    @property
+    def nodes(self) -> int:
+        """Path nodes P."""
+        return int(self.q.shape[0])
 
 
 @dataclass(frozen=True, slots=True)

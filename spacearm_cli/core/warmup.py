@@ -1,4 +1,4 @@
-"""Compile (or load from numba's on-disk cache) every kernel before the first timed call."""
+"""Compile (or load from numba's on-disk cache) the kernels a command uses, before its first timed call."""
 
 from __future__ import annotations
 
@@ -14,56 +14,46 @@ from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
-from spacearm_cli.core.planning.rrt import plan_rrt
-from spacearm_cli.core.types import Chain, Problem, RRTOptions
-
-PARTS = ("rrt", "ik", "floating", "joint")
+from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
+from spacearm_cli.core.types import Chain, Problem
 
 
-def warm_up(parts: Collection[str] = PARTS) -> float:
-    """Call each kernel of `parts` once with the argument types real calls use; returns the seconds.
+def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True) -> float:
+    """Call each kernel once with the argument types real calls use; returns the seconds it took.
 
-    The first run on a machine compiles (seconds); later runs load numba's cache (tens of milliseconds
-    per kernel, so a command warms only what it uses). Parts: "rrt" (kinematics, collision, the paper's
-    planner), "ik" (the five IK solvers of bench-ik), "floating" (the base's integration),
-    "joint" (goal configurations, RRT-Connect, RRT*, shortcutting). Arrays of a `Chain` are read-only,
-    which numba treats as a type of its own, so the warm-up goes through a `Chain` too.
+    Always: kinematics, collision and the base placement. Then each of `planners` (names in the
+    registry) on a tiny problem, with shortcutting; with `floating` the free-floating base's integration
+    and the planners that take one on a free-floating base; with `ik` the five IK solvers as `bench-ik`
+    calls them. The first run on a machine compiles (seconds per kernel); later runs load numba's cache
+    (tens of milliseconds per kernel), so a command warms only what it uses. Arrays of a `Chain` are
+    read-only, which numba treats as a type of its own, so the warm-up goes through a `Chain` too.
     """
-    unknown = set(parts) - set(PARTS)
-    if unknown:
-        raise ValueError(f"unknown warm-up parts {sorted(unknown)}; choose from {PARTS}")
+    specs = [planner_spec(name) for name in planners]
     t0 = time.perf_counter()
     chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0])
+    arm = chain.arrays
     q = np.zeros(2)
     obstacles = np.array([[1.0, 1.0, 1.0, 0.1]])
-    arm = chain.arrays
     kinematics.joint_positions(arm, q)
     kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
     kinematics.fk_frames(arm, q)
     kinematics.position_jacobian(arm, q)
     collision.configuration_clearance(chain, obstacles, q)
     collision.check_edge(chain, obstacles, q, q + 0.1)
-    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
-    options = RRTOptions(0.05, 0.5, 20, (-0.3, -0.3, -0.3), (0.3, 0.3, 0.3))
-    plan_rrt(problem, options, np.random.default_rng(0))
     placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
-    if "ik" in parts:
-        for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
-            solve_many(code, arm, q, np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)
-    if "floating" in parts:
+    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
+    for spec in specs:
+        plan(problem, spec.options.build({"max_iterations": 20, "shortcut": True}), np.random.default_rng(0))
+    if floating:
         mass = slender_link_mass_properties(
             chain.dh, chain.ee, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
         )
         integrate_edge(chain, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
-        # The planner with a free-floating base, with and without the reaction null space.
-        floating = dataclasses.replace(problem, mass=mass)
-        plan_rrt(floating, options, np.random.default_rng(0))
-        plan_rrt(floating, dataclasses.replace(options, reaction_null_space=True), np.random.default_rng(0))
-    if "joint" in parts:  # the joint-space planners (goal configurations included) and shortcutting
-        for algorithm in ("rrt", "rrt-connect", "rrt-star"):
-            plan(
-                problem,
-                dataclasses.replace(options, algorithm=algorithm, shortcut=True),
-                np.random.default_rng(0),
-            )
+        moving = dataclasses.replace(problem, mass=mass)
+        for spec in specs:
+            if spec.free_floating:
+                plan(moving, spec.options.build({"max_iterations": 20}), np.random.default_rng(0))
+    if ik:
+        for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
+            solve_many(code, arm, q, np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)
     return time.perf_counter() - t0

@@ -11,8 +11,9 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core.floating.mass import plausible_paper_mass_properties
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.rrt import default_sampling_box
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.planning.options import PlannerOptions
+from spacearm_cli.core.planning.registry import planner_spec
+from spacearm_cli.core.types import PlanResult, Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (
     PAPER_DH,
@@ -31,13 +32,16 @@ def floating_paper_problem() -> Problem:
     return dataclasses.replace(paper_problem(), mass=mass)
 
 
-def options_for(problem: Problem, algorithm: str, max_iterations: int = 20000, **kw: object) -> RRTOptions:
-    lo, hi = default_sampling_box(problem)
-    settings: dict[str, object] = {"step": 0.2, "goal_bias": 0.01, **kw}
-    return RRTOptions(
-        max_iterations=max_iterations, sampling_lo=lo, sampling_hi=hi, algorithm=algorithm,
-        **settings,  # type: ignore[arg-type]
-    )  # fmt: skip
+def options_for(
+    problem: Problem, algorithm: str, max_iterations: int = 20000, **kw: object
+) -> PlannerOptions:
+    """`algorithm`'s options with `max_iterations` and `kw` (the paper's u = 0.2 m, p_goal = 0.01 and a
+    0.3 m connection radius for rrt); a setting the planner does not take is left out."""
+    spec = planner_spec(algorithm)
+    values: dict[str, object] = {"max_iterations": max_iterations, **kw}
+    if algorithm == "rrt":
+        values = {"step": 0.2, "goal_bias": 0.01, "connect_radius": 0.3, **values}
+    return spec.options.build({k: v for k, v in values.items() if k in spec.options.names()})
 
 
 def path_q(result: PlanResult) -> np.ndarray:

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
-from spacearm_cli.core.types import Problem, RRTOptions, Status
+from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (
     PAPER_Q_START,
@@ -26,10 +26,8 @@ from tests.reference import (
 
 
 def options_for(problem: Problem, goal_bias: float = 0.01, max_iterations: int = 20000, **kw) -> RRTOptions:
-    lo, hi = default_sampling_box(problem)
-    return RRTOptions(
-        step=0.2, goal_bias=goal_bias, max_iterations=max_iterations, sampling_lo=lo, sampling_hi=hi, **kw
-    )
+    """The paper's settings: u = 0.2 m, sampling in the default box, a 0.3 m goal-connection radius."""
+    return RRTOptions(step=0.2, goal_bias=goal_bias, max_iterations=max_iterations, connect_radius=0.3, **kw)
 
 
 def path_of(result):  # (Q, positions)

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.planning import rrt_connect
-from spacearm_cli.core.planning.joint_space import DEFAULT_JOINT_STEP
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
 from spacearm_cli.core.types import Problem, Status
 from tests.core.joint_planning import (
     assert_valid_path,
@@ -35,7 +35,7 @@ def test_paper_path_invariants(seed: int) -> None:
     assert any(np.array_equal(Q[-1], g) for g in result.goal_configurations)
     assert result.first_solution_iteration == result.iterations
     # Steps are at most the step (L2, RRT-Connect's default 1 rad); the joining edge too.
-    assert np.all(np.linalg.norm(np.diff(Q, axis=0), axis=1) <= DEFAULT_JOINT_STEP["rrt-connect"] + 1e-12)
+    assert np.all(np.linalg.norm(np.diff(Q, axis=0), axis=1) <= RRTConnectOptions().joint_step + 1e-12)
 
 
 def test_same_seed_same_bytes_other_seed_other_tree() -> None:

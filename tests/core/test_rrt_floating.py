@@ -22,8 +22,8 @@ from spacearm_cli.core.floating.pose import (
 )
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
-from spacearm_cli.core.planning.rrt import default_sampling_box, plan_rrt
-from spacearm_cli.core.types import Chain, Problem, RRTOptions, Status
+from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.types import Chain, Problem, Status
 from spacearm_cli.core.verify.geometry import certify_floating_edge_np
 from spacearm_cli.core.verify.momentum import quat_to_matrix
 from spacearm_cli.core.verify.path import verify_path
@@ -48,8 +48,8 @@ def floating_problem(mass: MassProperties = PAPER_MASS, chain: Chain | None = No
 
 
 def options_for(problem: Problem, **kw) -> RRTOptions:
-    lo, hi = default_sampling_box(problem)
-    return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, sampling_lo=lo, sampling_hi=hi, **kw)
+    """The paper's settings: u = 0.2 m, sampling in the default box, a 0.3 m goal-connection radius."""
+    return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, connect_radius=0.3, **kw)
 
 
 def scaled(mass: MassProperties, factor: float) -> MassProperties:
@@ -260,14 +260,14 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     q_goal = data.draw(configurations(n))
     target = joint_positions(chain.arrays, q_goal)[-1]
     rns = data.draw(st.booleans()) and n >= 6
-    problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass)
-    lo, hi = default_sampling_box(problem)
     # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge nearly always keep the
     # integration within the verifier's tolerance (8, the scenario default for the paper's 1000 kg, do
     # not). Where they do not, the verifier must say so, and only that, and 4x the steps must verify.
     for steps in (32, 128):
-        options = RRTOptions(step=0.1, goal_bias=0.05, max_iterations=3000, sampling_lo=lo, sampling_hi=hi,
-                             connect_radius=0.3, reaction_null_space=rns, base_steps=steps)  # fmt: skip
+        problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass, rk4_steps=steps)
+        options = RRTOptions(
+            step=0.1, goal_bias=0.05, max_iterations=3000, connect_radius=0.3, reaction_null_space=rns
+        )
         result = plan_rrt(problem, options, np.random.default_rng(0))
         if result.status is not Status.EXACT_SOLUTION:
             return
@@ -293,9 +293,8 @@ def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
 
 def test_verifier_asks_for_more_rk4_steps_when_the_base_is_too_light_for_them() -> None:
     light = scaled(PAPER_MASS, 0.05)  # a 50 kg spacecraft under a 56 kg arm, one RK4 step per edge
-    problem = floating_problem(light)
-    options = dataclasses.replace(options_for(problem), base_steps=1)
-    result = plan_rrt(problem, options, np.random.default_rng(0))
+    problem = dataclasses.replace(floating_problem(light), rk4_steps=1)
+    result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     assert result.status is Status.EXACT_SOLUTION
     Q, B, P = path_arrays(problem, result)
     failures = verify_path(problem, Q, P, B, base_steps=1).failures

@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import joint_path_length
-from spacearm_cli.core.planning.plan import WARM_START_ITERATIONS, plan
-from spacearm_cli.core.planning.rrt_star import rrt_star_gamma
+from spacearm_cli.core.planning.plan import plan
+from spacearm_cli.core.planning.rrt_star import WARM_START_ITERATIONS, rrt_star_gamma
 from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.scenario import load_scenario
 from tests.core.joint_planning import (
@@ -98,7 +98,7 @@ def _warm_vs_connect(problem: Problem, seed: int, shortcut: bool, iterations: in
     and the seeded tree."""
     options = options_for(problem, "rrt-star", max_iterations=iterations, shortcut=shortcut)
     star = plan(problem, options, np.random.default_rng(seed))
-    plain = dataclasses.replace(options, algorithm="rrt-connect", max_iterations=WARM_START_ITERATIONS)
+    plain = options_for(problem, "rrt-connect", max_iterations=WARM_START_ITERATIONS, shortcut=shortcut)
     connect = plan(problem, plain, np.random.default_rng(seed))
     assert star.status.success == connect.status.success
     if not connect.status.success:

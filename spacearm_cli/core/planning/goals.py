@@ -38,13 +38,14 @@ Seeds are drawn for every attempt, kept or not, so the generator advances by exa
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import clearance
+from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.ik.dls import (
     DEFAULT_DAMPING,
     DEFAULT_MAX_ERROR_STEP,
@@ -54,9 +55,9 @@ from spacearm_cli.core.ik.dls import (
 )
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
-from spacearm_cli.core.planning.joint_space import require_fixed_base, sampling_box
+from spacearm_cli.core.planning.joint_space import sampling_box
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
-from spacearm_cli.core.types import Problem, RRTOptions
+from spacearm_cli.core.types import Problem
 
 AIM = 1e-5  # [m] the IK solvers' tolerance
 IK_ITERATIONS = 100  # FABRIK iterations per seed (to the handoff), then at most as many DLS iterations
@@ -216,14 +217,20 @@ def goal_configurations(
     start first; K = 0 when none of `attempts` seeds (default ``16 · count``) gave one.
 
     Args:
-        problem: fixed base (a free-floating base raises ValueError, see `joint_space`).
+        problem: fixed base (a free-floating base raises `UnsupportedProblemError`: the base pose at a
+            goal configuration depends on the path that reaches it).
         rng: draws the random seeds.
-        margin: a goal's clearance must exceed this [m] (the planners pass `RRTOptions.clearance_margin`).
+        margin: a goal's clearance must exceed this [m] (the planners pass their `clearance_margin`).
         aim: IK tolerance [m]; accept: largest end-effector error kept [m] (default: the tolerance).
         min_separation: [rad] L2 distance between kept goals; iterations: IK budget per solver and seed.
         nearest: move the start-seeded solution to the one locally nearest the start (see the module).
     """
-    require_fixed_base(problem, "goal_configurations")
+    if problem.mass is not None:
+        raise UnsupportedProblemError(
+            "goal_configurations",
+            "goal configurations need a fixed base: with a free-floating base the "
+            "spacecraft's pose at a configuration depends on the path that reaches it",
+        )
     chain = problem.chain
     n = chain.n_joints
     if count <= 0:
@@ -248,8 +255,18 @@ def goal_configurations(
     return np.ascontiguousarray(goals[order])
 
 
+class JointSpaceOptions(Protocol):
+    """What `planner_goals` reads of a joint-space planner's options."""
+
+    @property
+    def goal_configurations(self) -> int: ...
+
+    @property
+    def clearance_margin(self) -> float: ...
+
+
 def planner_goals(
-    problem: Problem, options: RRTOptions, rng: np.random.Generator, goals: FloatArray | None
+    problem: Problem, options: JointSpaceOptions, rng: np.random.Generator, goals: FloatArray | None
 ) -> FloatArray:
     """A joint-space planner's goals (K, N) [rad]: `goals` if given, else `goal_configurations` with
     `options.goal_configurations` solutions and the planner's clearance margin, drawn from `rng`."""

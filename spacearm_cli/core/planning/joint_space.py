@@ -24,31 +24,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
-from spacearm_cli.core.types import Problem, RRTOptions
-
-# Each planner's step η [rad] when `RRTOptions.joint_step` is None. Measured (50 seeds, shipped scenes):
-# RRT-Connect's median time falls from 0.5 to 1.0 rad (narrow passage 3.07 -> 2.26 ms, the others equal or
-# lower; 1.5 and 2.0 no better), while RRT*'s paths after 1000 iterations are longer at 1.0 (narrow
-# passage 3.40 -> 4.08 rad, also with its near-radius cap held at 2 rad).
-DEFAULT_JOINT_STEP = {"rrt-connect": 1.0, "rrt-star": 0.5}
-
-
-def joint_step(options: RRTOptions, algorithm: str) -> float:
-    """The step [rad] `algorithm` extends by: `options.joint_step`, else its `DEFAULT_JOINT_STEP`."""
-    step = DEFAULT_JOINT_STEP[algorithm] if options.joint_step is None else float(options.joint_step)
-    if not step > 0.0:
-        raise ValueError(f"joint_step must be > 0 rad, got {step}")
-    return step
-
-
-def require_fixed_base(problem: Problem, who: str) -> None:
-    """Raise ValueError for a free-floating base: a joint-space goal tree cannot know its base poses."""
-    if problem.mass is not None:
-        raise ValueError(
-            f"{who} plans in joint space and needs a fixed base: with a free-floating base the spacecraft's "
-            "pose at a goal configuration depends on the path that reaches it (zero-momentum motion is "
-            "non-holonomic), so goal configurations and a goal tree are undefined; use algorithm 'rrt'"
-        )
+from spacearm_cli.core.types import Problem
 
 
 def sampling_box(problem: Problem) -> tuple[FloatArray, FloatArray]:

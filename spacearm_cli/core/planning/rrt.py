@@ -32,13 +32,15 @@ state).
 from __future__ import annotations
 
 import time
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
+from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into
 from spacearm_cli.core.floating.pose import obstacles_in_base_into, place_points_into, to_base_into
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
@@ -46,6 +48,7 @@ from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dl
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.nearest import index_nearest
+from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, SamplingBox, option
 from spacearm_cli.core.planning.rrt_floating import (
     CONNECT_AIM,
     CONNECT_ITERS,
@@ -80,12 +83,86 @@ from spacearm_cli.core.records import (
     goal_arrays,
     scene_arrays,
 )
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.types import PlanResult, Problem, Status
 
 # A new node closer than this to its parent [m] is a stalled IK step, not an extension.
 _MIN_PROGRESS = 1e-9
 # Iterations per compiled chunk between progress reports / time-limit checks.
 CHUNK = 2048
+
+
+@dataclass(frozen=True, kw_only=True)
+class RRTOptions(PlannerOptions):
+    """The paper's end-effector RRT (Section III.B): its own options (and those of `PlannerOptions`)."""
+
+    planner: ClassVar[str] = "rrt"
+
+    step: float = option(0.2, "RRT step u, from the nearest node towards the random point", "m", gt=0)
+    goal_bias: float = option(
+        0.01, "p_goal, the probability of drawing the target (0: the paper's Case 1)", ge=0, le=1
+    )
+    sampling: SamplingBox | None = option(
+        None,
+        "the box random points are drawn from; default: a cube of half-width the arm's reach around joint 1",
+        "m",
+    )
+    ik_solver: str = option(
+        "fabrik-paper", "IK of each new node: the paper's FABRIK", choices=("fabrik-paper",)
+    )
+    ik_operations: int = option(1, "FABRIK operations per node (the paper: 1)", ge=1)
+    goal_connect: bool = option(
+        True,
+        "ours: a node within connect_radius of the target also tries a "
+        "converging IK solve to it (false: the paper's algorithm exactly)",
+    )
+    connect_radius: float | None = option(None, "goal-connection radius; default 1.5 x step", "m", gt=0)
+    reaction_null_space: bool = option(
+        False,
+        "free-floating base: extend with steps that keep the "
+        "spacecraft's attitude where they stay within the joint limits",
+    )
+
+    @property
+    def goal_connect_radius(self) -> float:
+        """The goal-connection radius in use [m]: `connect_radius`, else 1.5 × `step`."""
+        return 1.5 * self.step if self.connect_radius is None else float(self.connect_radius)
+
+    def sampling_box(self, problem: Problem) -> SamplingBox:
+        """The sampling box in use [m]: `sampling`, else a cube of half-width the reach around joint 1."""
+        if self.sampling is not None:
+            return self.sampling
+        return default_sampling_box(problem)
+
+    def check_problem(self, problem: Problem) -> None:
+        if self.reaction_null_space and problem.mass is None:
+            raise UnsupportedProblemError(
+                self.planner,
+                "the reaction null space needs a free-floating base",
+                option="reaction_null_space",
+            )
+        if self.reaction_null_space and problem.chain.n_joints < 6:
+            raise UnsupportedProblemError(
+                self.planner,
+                "the reaction null space needs at least 6 joints (3 for the end-effector, 3 for the "
+                f"attitude), the arm has {problem.chain.n_joints}",
+                option="reaction_null_space",
+            )
+
+    def title(self) -> str:
+        return f"rrt, p_goal = {self.goal_bias:g}"
+
+    def settings(self, problem: Problem) -> dict[str, Any]:
+        box = self.sampling_box(problem)
+        return {
+            "step": self.step,
+            "goal_bias": self.goal_bias,
+            "ik_solver": self.ik_solver,
+            "ik_operations": self.ik_operations,
+            "goal_connect": self.goal_connect,
+            "connect_radius_m": self.goal_connect_radius if self.goal_connect else None,
+            "sampling": {"min": list(box.min), "max": list(box.max)},
+            "reaction_null_space": self.reaction_null_space,
+        }
 
 
 class RRTParams(NamedTuple):
@@ -282,14 +359,14 @@ def _rrt_chunk(
     return False
 
 
-def default_sampling_box(problem: Problem) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def default_sampling_box(problem: Problem) -> SamplingBox:
     """A cube of half-width equal to the arm's reach, centred on joint 1: every reachable point [m]."""
     chain = problem.chain
     base = chain.joint_positions(problem.q_start)[0]
     r = chain.reach
     lo = base - r
     hi = base + r
-    return (float(lo[0]), float(lo[1]), float(lo[2])), (float(hi[0]), float(hi[1]), float(hi[2]))
+    return SamplingBox((float(lo[0]), float(lo[1]), float(lo[2])), (float(hi[0]), float(hi[1]), float(hi[2])))
 
 
 def plan_rrt(
@@ -300,13 +377,12 @@ def plan_rrt(
 ) -> PlanResult:
     """Grow the paper's RRT until a node is within tolerance of the target or a budget runs out.
 
-    `progress(iterations, tree_nodes, best_distance_m)` is called between compiled chunks.
+    `progress(iterations, tree_nodes, best_distance_m)` is called between compiled chunks. Raises
+    `UnsupportedProblemError` for options the problem does not allow (`PlannerSpec.validate`).
     """
+    SPEC.validate(problem, options)
     chain = problem.chain
     arm = chain.arrays
-    floating = problem.mass is not None
-    if options.reaction_null_space and not floating:
-        raise ValueError("the reaction null space needs a free-floating base (Problem.mass)")
     # One node per iteration plus a connected goal node; reaction-null-space connections add chains of
     # nodes, so they get room for more (and the loop stops if the tree fills up).
     capacity = options.max_iterations * (4 if options.reaction_null_space else 1) + 2
@@ -317,19 +393,20 @@ def plan_rrt(
         capacity, problem.q_start, start_points[-1], start_points[0], chain.reach * (1.0 + 1e-9) + 1e-9
     )
     tree.best[0] = float(np.linalg.norm(start_points[-1] - problem.target))
+    box = options.sampling_box(problem)
     params = RRTParams(
         step=float(options.step),
         goal_bias=float(options.goal_bias),
-        box_lo=np.array(options.sampling_lo, dtype=np.float64),
-        box_hi=np.array(options.sampling_hi, dtype=np.float64),
+        box_lo=np.array(box.min, dtype=np.float64),
+        box_hi=np.array(box.max, dtype=np.float64),
         ik_operations=int(options.ik_operations),
         goal_connect=bool(options.goal_connect),
-        connect_radius=float(options.connect_radius),
+        connect_radius=options.goal_connect_radius,
         reaction_null_space=bool(options.reaction_null_space),
     )
     scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
     goal = goal_arrays(problem.target, problem.tolerance)
-    base = base_arrays(problem.mass, chain.n_joints, options.base_steps)
+    base = base_arrays(problem.mass, chain.n_joints, problem.rk4_steps)
     counters = tree.counters
     t0 = time.perf_counter()
     status = Status.ITERATION_LIMIT
@@ -368,3 +445,14 @@ def plan_rrt(
         planning_s=planning_s,
         rns_fallbacks=int(counters[RNS_FALLBACK]),
     )
+
+
+SPEC = PlannerSpec(
+    name="rrt",
+    summary="the paper's RRT over end-effector positions, one FABRIK operation per node (fixed or "
+    "free-floating base)",
+    options=RRTOptions,
+    run=plan_rrt,
+    free_floating=True,
+    ompl_name="geometric_spacearm_RRT",
+)

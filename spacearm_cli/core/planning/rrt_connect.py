@@ -7,9 +7,9 @@ Each iteration:
 1. draw q_rand uniform in the sampling box (`joint_space.sampling_box`: the joint limits, or
    ``q_start ± π`` for an unlimited joint);
 2. EXTEND tree A towards q_rand: nearest node q_near (L2), ``q_new = q_near + min(1, ε/|d|) d`` with
-   ``d = q_rand − q_near`` and ε = `joint_space.joint_step` [rad] (an L2 step, 1 rad by default); add
+   ``d = q_rand − q_near`` and ε = `RRTConnectOptions.joint_step` [rad] (an L2 step, 1 rad by default); add
    q_new if the straight edge q_near → q_new is certified free (`collision.edge_check`, margin and step
-   budget of `RRTOptions`; an undecided edge counts as colliding);
+   budget of the planner's options; an undecided edge counts as colliding);
 3. if it was added, CONNECT tree B to q_new: repeated EXTENDs of B towards q_new until one lands on it
    exactly (the trees meet: a path) or an edge fails (trapped);
 4. swap A and B.
@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -37,17 +38,11 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.goals import planner_goals
-from spacearm_cli.core.planning.joint_space import (
-    edge_free,
-    joint_step,
-    nearest_q,
-    require_fixed_base,
-    sampling_box,
-    steer_into,
-)
+from spacearm_cli.core.planning.joint_space import edge_free, nearest_q, sampling_box, steer_into
+from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.types import PlanResult, Problem, Status
 
 # counters[] slots shared between the compiled loop and Python.
 (N_START, N_GOAL, ITERATIONS, REJ_COLLISION, EDGE_STEPS, CONN_START, CONN_GOAL, SWAP, FULL) = range(9)
@@ -55,6 +50,24 @@ CHUNK = 256
 MIN_CAPACITY = 1024  # initial rows of each tree's arrays (they double as needed)
 # EXTEND outcomes.
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
+
+
+@dataclass(frozen=True, kw_only=True)
+class RRTConnectOptions(PlannerOptions):
+    """Joint-space RRT-Connect: its own options (and those of `PlannerOptions`)."""
+
+    planner: ClassVar[str] = "rrt-connect"
+
+    joint_step: float = option(1.0, "extension step, |Δq|₂", "rad", gt=0)
+    goal_configurations: int = option(
+        4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
+    )
+
+    def title(self) -> str:
+        return f"rrt-connect, η = {self.joint_step:g} rad"
+
+    def settings(self, problem: Problem) -> dict[str, Any]:
+        return {"joint_step_rad": self.joint_step, "goal_configurations": self.goal_configurations}
 
 
 class ConnectParams(NamedTuple):
@@ -150,7 +163,7 @@ def _connect_chunk(
 
 def plan_rrt_connect(
     problem: Problem,
-    options: RRTOptions,
+    options: RRTConnectOptions,
     rng: np.random.Generator,
     progress: ProgressFn | None = None,
     goals: FloatArray | None = None,
@@ -160,16 +173,16 @@ def plan_rrt_connect(
     `goals` (K, N) [rad] overrides the goal configurations (default: `goal_configurations` with
     `options.goal_configurations` solutions, drawn from `rng` first). `progress(iterations, nodes of both
     trees, best distance [m])` is called between compiled chunks; the distance is that of the nearest
-    start-tree end-effector to the target. Fixed base only (ValueError otherwise).
+    start-tree end-effector to the target. Fixed base only (`UnsupportedProblemError` otherwise).
     """
-    require_fixed_base(problem, "rrt-connect")
+    SPEC.validate(problem, options)
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
     t0 = time.perf_counter()
     goals = planner_goals(problem, options, rng, goals)
     box_lo, box_hi = sampling_box(problem)
-    step = joint_step(options, "rrt-connect")
+    step = float(options.joint_step)
     max_connect = math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step) + 1
     capacity = max(MIN_CAPACITY, max_connect + 2)  # an iteration adds at most max_connect + 1 per tree
     start_q = np.zeros((capacity, n))
@@ -248,3 +261,13 @@ def plan_rrt_connect(
         first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
         time_limit_fired=time_fired,
     )
+
+
+SPEC = PlannerSpec(
+    name="rrt-connect",
+    summary="joint-space RRT-Connect to IK solutions of the target (fixed base)",
+    options=RRTConnectOptions,
+    run=plan_rrt_connect,
+    free_floating=False,
+    ompl_name="geometric_spacearm_RRTConnect",
+)

@@ -6,7 +6,7 @@ end-effector path length is reported beside it but not optimised.
 
 Each iteration:
 
-1. draw q_rand: with probability `GOAL_BIAS` a goal configuration not yet in the tree (uniformly among
+1. draw q_rand: with probability `goal_bias` a goal configuration not yet in the tree (uniformly among
    them); otherwise, before a path exists, uniform in the sampling box (`joint_space.sampling_box`), and
    once one of cost c exists, uniform in the informed set — the configurations in the box that could
    lie on a shorter path, ``|q − q_start| + |q − g| < c`` for some goal g, a union of prolate
@@ -14,7 +14,7 @@ Each iteration:
    a uniform point in it, kept with probability 1 / the number of ellipsoids holding it);
 2. steer from the nearest node by at most η = `joint_space.joint_step` [rad] (L2, 0.5 rad by default)
    to q_new; keep it only if that edge is certified free (`collision.edge_check`, the margin and budget
-   of `RRTOptions`);
+   of the options);
 3. near set: the nodes within ``r_n = min(γ (log n / n)^{1/d}, RADIUS_CAP · η)`` of q_new (n nodes,
    d joints), with ``γ = 2 (1 + 1/d)^{1/d} (μ / ζ_d)^{1/d}`` — Karaman & Frazzoli's bound for RRT*'s
    radius, μ the box's volume (an upper bound of the free space's), ζ_d the unit d-ball's volume. On
@@ -53,9 +53,11 @@ brute force (`joint_space`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -67,24 +69,57 @@ from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
     edge_free,
-    joint_step,
+    joint_path_length,
     nearest_q,
-    require_fixed_base,
     sampling_box,
     steer_into,
 )
+from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
+from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
+from spacearm_cli.core.planning.shortcut import shortcut_path
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
-from spacearm_cli.core.types import PlanResult, Problem, RRTOptions, Status
+from spacearm_cli.core.types import PlanResult, Problem, Status
 
 (N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)
 CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stops within ~2 ms
 MIN_CAPACITY = 4096  # initial tree rows (they double as needed)
 _INFORMED_TRIES = 100  # rejected informed draws before falling back to the box
-GOAL_BIAS = 0.05  # probability of drawing a goal configuration not yet in the tree
 RADIUS_CAP = 4.0  # the near radius never exceeds this many steps η
 INFORMED = True  # informed sampling once a path exists (Gammell et al. 2014)
 _COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
+
+
+@dataclass(frozen=True, kw_only=True)
+class RRTStarOptions(PlannerOptions):
+    """Joint-space informed RRT*: its own options (and those of `PlannerOptions`)."""
+
+    planner: ClassVar[str] = "rrt-star"
+
+    max_iterations: int = option(1000, "iteration budget: RRT* is anytime and runs all of it", gt=0)
+    joint_step: float = option(0.5, "extension step η, |Δq|₂", "rad", gt=0)
+    goal_configurations: int = option(
+        4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
+    )
+    goal_bias: float = option(
+        0.05, "probability of drawing a goal configuration not yet in the tree", ge=0, le=1
+    )
+    warm_start: bool = option(
+        True,
+        "start from RRT-Connect's path for the same seed (informed from the "
+        "first iteration; never longer than RRT-Connect's)",
+    )
+
+    def title(self) -> str:
+        return f"rrt-star, p_goal = {self.goal_bias:g}, η = {self.joint_step:g} rad"
+
+    def settings(self, problem: Problem) -> dict[str, Any]:
+        return {
+            "joint_step_rad": self.joint_step,
+            "goal_configurations": self.goal_configurations,
+            "goal_bias": self.goal_bias,
+            "warm_start": self.warm_start,
+        }
 
 
 class StarParams(NamedTuple):
@@ -472,7 +507,7 @@ def _seed_tree(q_start: FloatArray, star_goals: StarGoals, path: FloatArray, tre
 
 def plan_rrt_star(
     problem: Problem,
-    options: RRTOptions,
+    options: RRTStarOptions,
     rng: np.random.Generator,
     progress: ProgressFn | None = None,
     goals: FloatArray | None = None,
@@ -485,19 +520,20 @@ def plan_rrt_star(
     `goals` (K, N) [rad] overrides the goal configurations (default: `goal_configurations`, drawn from
     `rng` first). `initial_path` (P, N) [rad], a path already certified with the same margin from the
     start to one of the goal rows (exactly), seeds the tree as a chain, so that the search is informed
-    from its first iteration and its result is never longer (`planning.plan`'s warm start). `started`
+    from its first iteration and its result is never longer (the warm start of `run_rrt_star`). `started`
     (a `time.perf_counter()` reading) is when the time budget began, if before this call: `planning_s`
     and the time limit count from it. `progress(iterations, tree nodes, best distance [m])` is called
     between chunks; the distance is the nearest end-effector's to the target. Fixed base only
-    (ValueError otherwise, also for an initial path that does not run from the start to a goal).
+    (`UnsupportedProblemError` otherwise; ValueError for an initial path that does not run from the start
+    to a goal).
     """
-    require_fixed_base(problem, "rrt-star")
+    SPEC.validate(problem, options)
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
     t0 = time.perf_counter() if started is None else started
     goals = planner_goals(problem, options, rng, goals)
-    step = joint_step(options, "rrt-star")
+    step = float(options.joint_step)
     box_lo, box_hi = sampling_box(problem)
     gamma = rrt_star_gamma(box_lo, box_hi)
     c_min, centres, C = informed_frames(problem.q_start, goals)
@@ -533,7 +569,13 @@ def plan_rrt_star(
         _seed_tree(problem.q_start, star_goals, seed, tree())
     scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
     params = StarParams(
-        float(step), float(gamma), float(RADIUS_CAP * step), float(GOAL_BIAS), box_lo, box_hi, bool(INFORMED)
+        float(step),
+        float(gamma),
+        float(RADIUS_CAP * step),
+        float(options.goal_bias),
+        box_lo,
+        box_hi,
+        bool(INFORMED),
     )
     status = Status.ITERATION_LIMIT
     time_fired = False
@@ -594,3 +636,85 @@ def plan_rrt_star(
         first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
         time_limit_fired=time_fired,
     )
+
+
+# RRT-Connect's least iteration budget in a warm start (the shipped scenarios' budget): RRT*'s own default
+# of 1000 iterations left RRT-Connect without a path in the narrow passage on 1 seed of 50.
+WARM_START_ITERATIONS = 20_000
+
+
+def run_rrt_star(
+    problem: Problem, options: RRTStarOptions, rng: np.random.Generator, progress: ProgressFn | None = None
+) -> PlanResult:
+    """RRT* as the registry runs it: warm-started from RRT-Connect's path when `options.warm_start`.
+
+    The warm start runs RRT-Connect first, with its own default step, RRT*'s common options and goal
+    count, at least `WARM_START_ITERATIONS` iterations and the same generator, so it finds exactly the
+    path a plain ``rrt-connect`` run with that seed finds (shortened the same way when
+    `options.shortcut`); RRT* starts from that path, informed from its first iteration (Gammell et al.
+    2014 take their initial solution from any planner). RRT*'s best cost never rises, so its path is
+    never longer than RRT-Connect's for the same seed and budget, and it is found whenever RRT-Connect
+    finds one. A problem without a solution costs up to that many RRT-Connect iterations first (on a
+    trapped start, 0.4 s instead of 2 ms). The time limit covers both planners: RRT-Connect stops at
+    it, the shortening of its path is skipped and RRT* runs no iteration once it has passed; so under a
+    time limit the guarantee holds when RRT-Connect (and its shortening) finish within it. At fixed
+    iteration budgets it is exact (up to rounding: the lengths are sums of the same edge lengths in
+    another order, equal to ~1e-15 relative). Without a first path RRT* runs cold.
+    """
+    SPEC.validate(problem, options)
+    if not options.warm_start:
+        return plan_rrt_star(problem, options, rng, progress)
+    started = time.perf_counter()
+    connect = RRTConnectOptions(
+        max_iterations=max(options.max_iterations, WARM_START_ITERATIONS),
+        time_limit=options.time_limit,
+        clearance_margin=options.clearance_margin,
+        edge_max_steps=options.edge_max_steps,
+        goal_configurations=options.goal_configurations,
+    )
+    # Progress counts RRT*'s iterations (its budget); during the warm start it shows nodes and distance.
+    warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
+    first = plan_rrt_connect(problem, connect, rng, warm_progress)
+    if first.status is Status.INVALID_GOAL or (first.status.success and len(first.path) < 2):
+        # Nothing to warm-start from (no goal configurations, or the start is within the tolerance):
+        # RRT* finds the same and reports it.
+        return plan_rrt_star(
+            problem, options, rng, progress, goals=first.goal_configurations, started=started
+        )
+    initial = None
+    if first.status.success:
+        initial = first.tree_q[first.path]
+        in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
+        if options.shortcut and in_time:
+            initial, _ = shortcut_path(
+                problem,
+                initial,
+                rng,
+                options.shortcut_rounds,
+                options.clearance_margin,
+                options.edge_max_steps,
+            )
+    result = plan_rrt_star(
+        problem,
+        options,
+        rng,
+        progress,
+        goals=first.goal_configurations,
+        initial_path=initial,
+        started=started,
+    )
+    return dataclasses.replace(
+        result,
+        warm_start_iterations=first.iterations,
+        warm_start_length=None if initial is None else joint_path_length(initial),
+    )
+
+
+SPEC = PlannerSpec(
+    name="rrt-star",
+    summary="joint-space informed RRT*, anytime, cost the joint-space path length (fixed base)",
+    options=RRTStarOptions,
+    run=run_rrt_star,
+    free_floating=False,
+    ompl_name="geometric_spacearm_RRTstar",
+)

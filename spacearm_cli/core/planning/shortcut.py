@@ -29,12 +29,12 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
     edge_free,
     ee_path_length,
     joint_path_length,
-    require_fixed_base,
 )
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
 from spacearm_cli.core.types import Problem, ShortcutStats
@@ -154,10 +154,16 @@ def shortcut_path(
     """Shorten the path Q (P, N) [rad] (its edges certified free, fixed base); returns (Q', stats) with
     Q'[0] = Q[0], Q'[-1] = Q[-1] and joint-space length(Q') <= length(Q).
 
-    `margin` [m] and `max_steps` are the edge check's (pass `RRTOptions.clearance_margin` and
+    `margin` [m] and `max_steps` are the edge check's (pass the options' `clearance_margin` and
     `edge_max_steps`); `rng` draws the random shortcuts.
     """
-    require_fixed_base(problem, "shortcutting")
+    if problem.mass is not None:
+        raise UnsupportedProblemError(
+            "shortcut",
+            "shortcutting needs a fixed base: a changed path moves a free-floating spacecraft "
+            "differently, so the planned base poses would no longer hold",
+            option="shortcut",
+        )
     t0 = time.perf_counter()
     chain = problem.chain
     Q = np.ascontiguousarray(Q, dtype=np.float64)

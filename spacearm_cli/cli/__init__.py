@@ -1,0 +1,11 @@
+"""The `spacearm` command line: load a scenario, build the options, run, render. Thin by design: the work
+is in `runner`, `batch` and `bench`, the output in `report`. The commands register on `app.app`, in the
+order `--help` lists them."""
+
+# isort: off
+from spacearm_cli.cli import plan_commands, study_commands, batch_command
+from spacearm_cli.cli.app import app, main
+
+# isort: on
+
+__all__ = ["app", "batch_command", "main", "plan_commands", "study_commands"]

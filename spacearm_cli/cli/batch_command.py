@@ -1,0 +1,155 @@
+"""`spacearm batch`: a suite of scenarios over many seeds, with a JUnit report and OMPL logs."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+
+from spacearm_cli.cli.app import (
+    PLANNER_LIST,
+    PLANNERS,
+    app,
+    choices,
+    user_errors,
+    warm_up_kernels,
+)
+
+
+class ExecutorName(StrEnum):
+    """Where `batch` runs: worker processes here, or a Dask distributed cluster."""
+
+    process = "process"
+    dask = "dask"
+
+
+@app.command()
+def batch(
+    paths: Annotated[
+        list[Path],
+        typer.Argument(
+            help="Scenario files, or folders of them (each folder's *.yaml, *.yml).", show_default=False
+        ),
+    ],
+    seeds: Annotated[
+        int,
+        typer.Option(
+            help="Runs per scenario, with seeds planner.seed .. planner.seed+N-1 "
+            "(`spacearm plan FILE --seed S` reproduces any run).",
+            min=1,
+        ),
+    ] = 20,
+    workers: Annotated[
+        int | None,
+        typer.Option(help=r"Worker processes \[default: the CPU count]; 1 runs in this process.", min=1),
+    ] = None,
+    out: Annotated[
+        Path, typer.Option("--out", "-o", help="Folder for runs.jsonl and summary.json.", file_okay=False)
+    ] = Path("out/batch"),
+    junit: Annotated[
+        Path | None, typer.Option(help=r"JUnit XML report \[default: OUT/junit.xml].", dir_okay=False)
+    ] = None,
+    ompl_log: Annotated[
+        Path | None,
+        typer.Option(
+            help="Also write OMPL benchmark logs (for ompl_benchmark_statistics.py and Planner Arena): "
+            "FILE for one scenario, FILE's stem + .<scenario> for several (one experiment per file).",
+            dir_okay=False,
+        ),
+    ] = None,
+    time_limit: Annotated[
+        float | None,
+        typer.Option(help=r"Wall-clock limit per run \[s] (records then depend on machine speed).", min=0),
+    ] = None,
+    algorithms: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Comma-separated planners to run every scenario with ({PLANNER_LIST}; one entry each, "
+            "'name \\[planner]'; the OMPL log puts them side by side) \\[default: each scenario's "
+            "planner.algorithm].",
+            show_default=False,
+        ),
+    ] = None,
+    executor: Annotated[
+        ExecutorName, typer.Option(help="Where runs go: local worker processes, or a Dask cluster.")
+    ] = ExecutorName.process,
+    address: Annotated[
+        str | None,
+        typer.Option(
+            help=r"Dask scheduler, e.g. tcp://HOST:8786 \[default: start a local cluster on loopback]."
+        ),
+    ] = None,
+) -> None:
+    """Run every scenario for N seeds in parallel; check each scenario's `expect:` block; write records,
+    a summary and a JUnit report (exit 0 all expectations hold, 1 one is missed, 2 bad input, 130 Ctrl-C)."""
+    import datetime as dt
+
+    from spacearm_cli import batch as engine
+    from spacearm_cli.report.files import write_json_atomic, write_text_atomic
+    from spacearm_cli.report.junit import junit_xml
+    from spacearm_cli.report.ompl_log import write_ompl_logs
+    from spacearm_cli.report.tables import batch_progress, batch_table, console, err_console
+
+    planners = choices(algorithms, "--algorithms", tuple(PLANNERS))
+    started = dt.datetime.now().astimezone()
+    with user_errors():
+        entries = engine.prepare(paths, seeds, planners)
+        for e in entries:
+            if e.error is not None:
+                err_console.print(f"[bold red]error:[/] {escape(e.error)}", highlight=False, soft_wrap=True)
+            elif e.skipped is not None:
+                err_console.print(f"{escape(e.file)}: {escape(e.skipped)}", highlight=False, soft_wrap=True)
+        jobs = engine.jobs_of(entries, time_limit)
+        n_workers = workers if workers is not None else engine.default_workers()
+        runner = engine.make_executor(executor.value, n_workers, address)
+        warm_up_kernels(list(PLANNERS), floating=True)
+        with batch_progress() as progress:
+            task = progress.add_task("runs", total=len(jobs), failed=0)
+
+            def advance(record: engine.BatchRecord) -> None:
+                failed = progress.tasks[task].fields["failed"] + (not record.run.success)
+                progress.update(task, advance=1, failed=failed)
+
+            outcome = engine.execute(entries, jobs, runner, out, advance)
+    if outcome.interrupted:
+        err_console.print(
+            f"interrupted: {len(outcome.records)} of {outcome.total} runs finished, "
+            f"records in {outcome.runs_path}",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(130)
+    summaries = engine.summarise(entries, outcome.records)
+    code = engine.exit_code(summaries, outcome.interrupted)
+    junit_path = junit if junit is not None else out / "junit.xml"
+    written = [outcome.runs_path, out / "summary.json", junit_path]
+    with user_errors():
+        write_json_atomic(
+            out / "summary.json",
+            {
+                "schema_version": 1,
+                "seeds_per_scenario": seeds,
+                "time_limit_s": time_limit,
+                "exit_code": code,
+                "scenarios": summaries,
+                "timing": {"wall_s": outcome.wall_s, "executor": runner.description},
+            },
+        )
+        write_text_atomic(junit_path, junit_xml(summaries, outcome.wall_s, started))
+        if ompl_log is not None:
+            written += write_ompl_logs(ompl_log, entries, outcome.records, time_limit, started)
+    title = (
+        f"{len(outcome.records)} runs ({seeds} seeds per scenario) in {outcome.wall_s:.1f} s on "
+        f"{runner.description}"
+    )
+    console.print(batch_table(summaries, title))
+    for s in summaries:
+        if s["status"] in (engine.FAILED, engine.ERROR):
+            console.print(
+                f"[red]{escape(s['name'])}[/]: {escape(s['reason'])}", highlight=False, soft_wrap=True
+            )
+    console.print("wrote " + ", ".join(str(p) for p in written), highlight=False, soft_wrap=True)
+    raise typer.Exit(code)

@@ -1,0 +1,162 @@
+"""`spacearm validate`, `show` and `plan`: one scenario, one plan."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+
+from spacearm_cli.cli.app import (
+    PLANNER_LIST,
+    PLANNERS,
+    OptionalScenarioArg,
+    ScenarioArg,
+    app,
+    choices,
+    planner_options_of,
+    user_errors,
+    warm_up_kernels,
+)
+
+
+@app.command()
+def validate(scenario: ScenarioArg) -> None:
+    """Check a scenario file and print a summary: arm, reach, obstacles, start clearance, target."""
+    from spacearm_cli.report.tables import console, scenario_summary
+    from spacearm_cli.scenario import load_scenario
+
+    with user_errors():
+        warm_up_kernels([])
+        loaded = load_scenario(scenario)
+        console.print(scenario_summary(loaded))
+
+
+@app.command()
+def show(
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help="PNG file to write.", dir_okay=False)] = Path(
+        "out/scene.png"
+    ),
+) -> None:
+    """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
+    from spacearm_cli.plotting import show_scene
+    from spacearm_cli.report.tables import console
+    from spacearm_cli.scenario import load_scenario
+
+    with user_errors():
+        warm_up_kernels([])
+        show_scene(load_scenario(scenario).to_problem(), out)
+    console.print(f"wrote {out}")
+
+
+@app.command()
+def plan(
+    scenario: OptionalScenarioArg = None,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>].", file_okay=False),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="Random seed [default: planner.seed of the scenario].", min=0)
+    ] = None,
+    goal_bias: Annotated[
+        float | None,
+        typer.Option(help="p_goal in [0, 1], overriding the scenario (0 = paper Case 1).", min=0, max=1),
+    ] = None,
+    time_limit: Annotated[
+        float | None, typer.Option(help="Wall-clock limit [s] (the output says when it fired).", min=0)
+    ] = None,
+    max_iterations: Annotated[
+        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
+    ] = None,
+    goal_connect: Annotated[
+        bool | None,
+        typer.Option(
+            "--goal-connect/--no-goal-connect",
+            help="Try a converging IK solve to the target from nodes within connect_radius (ours); "
+            "--no-goal-connect runs the paper's algorithm exactly [default: the scenario's, true].",
+            show_default=False,
+        ),
+    ] = None,
+    reaction_null_space: Annotated[
+        bool | None,
+        typer.Option(
+            "--reaction-null-space/--no-reaction-null-space",
+            help="Free-floating base: extend with steps that keep the spacecraft's attitude "
+            "[default: the scenario's planner.reaction_null_space].",
+            show_default=False,
+        ),
+    ] = None,
+    algorithm: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].",
+            show_default=False,
+        ),
+    ] = None,
+    shortcut: Annotated[
+        bool | None,
+        typer.Option(
+            "--shortcut/--no-shortcut",
+            help="Shorten the found path (every new edge certified; fixed base) [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    trajectory: Annotated[
+        str | None,
+        typer.Option(
+            help="Time parameterisation: polyline (time-optimal along the certified path, at rest at "
+            "each node), spline (TOPP-RA along a certified spline), none [default: the scenario's "
+            "trajectory.mode, polyline].",
+            show_default=False,
+        ),
+    ] = None,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Write path.json only.")] = False,
+) -> None:
+    """Plan with the paper's RRT + FABRIK (or another planner); write path.json, trajectory.csv and Figures
+    9-12 (exit 1 if no path is found).
+
+    With a free-floating base the spacecraft moves with the arm (zero momentum): every node stores the
+    base pose, collisions are checked with the arm placed by it, and base_motion.png shows it.
+    """
+    from spacearm_cli.report.tables import console, err_console, plan_progress, plan_table
+    from spacearm_cli.runner import TRAJECTORY_MODES, run_plan, write_plan
+    from spacearm_cli.scenario import load_scenario, packaged_scenario
+
+    if trajectory is not None:
+        choices(trajectory, "--trajectory", TRAJECTORY_MODES)
+    if algorithm is not None:
+        choices(algorithm, "--algorithm", tuple(PLANNERS))
+    with user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        options = planner_options_of(
+            loaded,
+            algorithm,
+            goal_bias=goal_bias,
+            time_limit=time_limit,
+            max_iterations=max_iterations,
+            goal_connect=goal_connect,
+            reaction_null_space=reaction_null_space,
+            shortcut=shortcut,
+        )
+        s = loaded.scenario
+        seed = s.planner.seed if seed is None else seed
+        out_dir = out if out is not None else Path("out") / s.name
+        warm_up_kernels([options.planner], floating=s.base.type == "free_floating")
+        with plan_progress() as progress:
+            task = progress.add_task("planning", total=options.max_iterations, nodes=1, best=float("nan"))
+
+            def update(iterations: int, nodes: int, best: float) -> None:
+                progress.update(task, completed=iterations, nodes=nodes, best=best)
+
+            run = run_plan(loaded, options, seed, trajectory, update)
+        write_plan(run, out_dir, figures=not no_plots)
+    console.print(plan_table(run.document, out_dir))
+    timed = run.document.get("trajectory")
+    if timed is not None and not timed["checks"]["passed"]:
+        err_console.print(
+            "[bold red]trajectory checks failed:[/] " + escape("; ".join(timed["checks"]["failures"]))
+        )
+    raise typer.Exit(0 if run.success else 1)

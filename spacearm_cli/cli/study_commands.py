@@ -1,0 +1,180 @@
+"""`spacearm compare` and `bench-ik`: settings over many seeds, and the IK solvers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from spacearm_cli.cli.app import (
+    PLANNER_LIST,
+    PLANNERS,
+    OptionalScenarioArg,
+    app,
+    choices,
+    floats,
+    user_errors,
+    warm_up_kernels,
+)
+
+
+@app.command()
+def compare(
+    scenario: OptionalScenarioArg = None,
+    seeds: Annotated[
+        int, typer.Option(help="Runs per setting, with seeds first-seed .. first-seed+N-1.", min=1)
+    ] = 50,
+    first_seed: Annotated[int, typer.Option(help="First seed.", min=0)] = 0,
+    goal_bias: Annotated[
+        str, typer.Option(help="Comma-separated p_goal values to compare (paper: 0 = Case 1, 0.01 = Case 2).")
+    ] = "0,0.01",
+    goal_connect: Annotated[
+        bool | None,
+        typer.Option(
+            "--goal-connect/--no-goal-connect",
+            help="With or without goal connection (--no-goal-connect: the paper's algorithm exactly) "
+            "[default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    both: Annotated[
+        bool, typer.Option("--both", help="Run every setting with and without goal connection.")
+    ] = False,
+    tolerance: Annotated[
+        float | None,
+        typer.Option(help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT).", min=0),
+    ] = None,
+    max_iterations: Annotated[
+        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
+    ] = None,
+    bases: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated bases to compare: fixed, free-floating (a free-floating scenario can run "
+            "both; its mass properties are then ignored for 'fixed') [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    rns: Annotated[
+        str | None,
+        typer.Option(
+            help="Reaction null space for free-floating settings: off, on, or off,on for both "
+            "[default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    algorithms: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Comma-separated planners: {PLANNER_LIST} (p_goal, goal connection and reaction null "
+            "space settings apply to rrt) [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    shortcut: Annotated[
+        bool | None,
+        typer.Option(
+            "--shortcut/--no-shortcut",
+            help="Shorten every found path, reporting lengths before and after [default: the scenario's].",
+            show_default=False,
+        ),
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-compare].")
+    ] = None,
+) -> None:
+    """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR]), and
+    the spacecraft's attitude change for a free-floating base."""
+    from spacearm_cli.plotting import compare_figure
+    from spacearm_cli.report.documents import compare_document, compare_summary
+    from spacearm_cli.report.files import write_json_atomic
+    from spacearm_cli.report.tables import compare_table, console, count_progress
+    from spacearm_cli.runner import compare_runs, compare_settings
+    from spacearm_cli.scenario import load_scenario, packaged_scenario
+
+    biases = floats(goal_bias, "--goal-bias")
+    base_names = choices(bases, "--bases", ("fixed", "free-floating"))
+    algorithm_names = choices(algorithms, "--algorithms", tuple(PLANNERS))
+    rns_values = [v == "on" for v in choices(rns, "--rns", ("off", "on"))] if rns is not None else None
+    with user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        settings, problem = compare_settings(
+            loaded,
+            algorithm_names,
+            base_names,
+            biases,
+            [True, False] if both else [goal_connect],
+            rns_values,
+            tolerance=tolerance,
+            max_iterations=max_iterations,
+            shortcut=shortcut,
+        )
+        s = loaded.scenario
+        out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
+        planners = list(dict.fromkeys(o.planner for _, _, o in settings))
+        warm_up_kernels(planners, floating=any(p.mass is not None for _, p, _ in settings))
+    seed_list = list(range(first_seed, first_seed + seeds))
+    with count_progress("comparing") as progress:
+        task = progress.add_task("comparing", total=len(settings) * len(seed_list))
+        records = compare_runs(settings, seed_list, lambda: progress.advance(task))
+    title = f"{s.name}: {seeds} seeds per setting, tolerance {problem.tolerance:g} m"
+    with user_errors():
+        write_json_atomic(
+            out_dir / "compare.json", compare_document(loaded, problem.tolerance, seed_list, records)
+        )
+        compare_figure(records, out_dir / "compare.png", title)
+    console.print(compare_table(compare_summary(records), title))
+    console.print(f"wrote {out_dir / 'compare.json'} and {out_dir / 'compare.png'}")
+
+
+@app.command("bench-ik")
+def bench_ik(
+    scenario: OptionalScenarioArg = None,
+    solvers: Annotated[
+        str, typer.Option(help="Comma-separated solvers: fabrik-paper, fabrik, dls, ccd, jt.")
+    ] = "fabrik-paper,fabrik,dls,ccd,jt",
+    targets: Annotated[
+        int, typer.Option(help="Random reachable targets for the statistics (M).", min=1)
+    ] = 1000,
+    tol: Annotated[float, typer.Option(help="Tolerance on |p_E - target| [m].", min=0)] = 1e-4,
+    max_iters: Annotated[int, typer.Option(help="Iteration budget per solve (K).", min=1)] = 1000,
+    seed: Annotated[int, typer.Option(help="Seed of the random targets.", min=0)] = 0,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-bench-ik]."),
+    ] = None,
+) -> None:
+    """Benchmark IK solvers: the paper's Table 3 and Table 4, then M random reachable targets."""
+    from spacearm_cli import bench
+    from spacearm_cli.core.ik.solve import SOLVERS
+    from spacearm_cli.plotting import bench_figures
+    from spacearm_cli.report.files import write_json_atomic
+    from spacearm_cli.report.tables import bench_tables, console, count_progress, err_console
+    from spacearm_cli.scenario import load_scenario, packaged_scenario
+
+    names = [s.strip() for s in solvers.split(",") if s.strip()]
+    unknown = [s for s in names if s not in SOLVERS]
+    if unknown or not names:
+        raise typer.BadParameter(
+            f"unknown solver(s) {unknown}; choose from {', '.join(SOLVERS)}", param_hint="--solvers"
+        )
+    with user_errors():
+        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        problem = loaded.to_problem()
+        out_dir = out if out is not None else Path("out") / f"{loaded.scenario.name}-bench-ik"
+        warm_up_kernels([], ik=True)
+    with err_console.status("Tables 3 and 4…"):
+        t3 = bench.table3(problem)
+        t4 = bench.table4(problem, names, max_iters, tol)
+    with count_progress("random targets") as progress:
+        task = progress.add_task("solves", total=len(names) * targets)
+        doc = bench.bench_document(
+            loaded, problem, names, targets, tol, max_iters, seed, t3, t4, lambda: progress.advance(task)
+        )
+    with user_errors():
+        write_json_atomic(out_dir / "bench_ik.json", doc)
+        figures = bench_figures(doc, out_dir)
+    for table in bench_tables(doc):
+        console.print(table)
+    console.print(f"wrote {out_dir / 'bench_ik.json'}, " + ", ".join(str(f) for f in figures))

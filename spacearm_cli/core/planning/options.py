@@ -1,0 +1,192 @@
+"""Planner options and planner declarations: what every planner takes, and how each declares its own.
+
+Each planner module declares an options class (a frozen dataclass deriving from `PlannerOptions`, with
+its own defaults) and a `PlannerSpec` (its name, options class, entry function, whether it handles a
+free-floating base, its OMPL name); `registry` lists the specs. An option's documentation, unit and
+bounds live in its field's metadata (`option`), so that the scenario schema, the command line and the
+documentation all read them from here, and the options check themselves on construction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+
+from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
+from spacearm_cli.core.planning.tree import ProgressFn
+from spacearm_cli.core.types import PlanResult, Problem
+
+
+def option(
+    default: Any,
+    doc: str,
+    unit: str = "",
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    le: float | None = None,
+    choices: tuple[str, ...] = (),
+    in_file: bool = True,
+) -> Any:
+    """A dataclass field for an option: its default, a one-line description, its unit ("m", "rad", "s",
+    "" for none) and bounds (``gt``: > bound, ``ge``: >=, ``le``: <=; ``choices`` for a string); ``in_file``
+    False for options of the Python API only."""
+    meta = {"doc": doc, "unit": unit, "gt": gt, "ge": ge, "le": le, "choices": choices, "in_file": in_file}
+    return field(default=default, metadata=meta)
+
+
+class SamplingBox(NamedTuple):
+    """An axis-aligned box [m] in the inertial frame: its `min` and `max` corners (3 each)."""
+
+    min: tuple[float, float, float]
+    max: tuple[float, float, float]
+
+
+def _check_value(planner: str, name: str, value: Any, meta: dict[str, Any]) -> None:
+    """Raise `OptionError` when `value` is outside the bounds in `meta` (None is "not set")."""
+    if value is None or isinstance(value, SamplingBox):
+        return
+    if meta["choices"]:
+        if value not in meta["choices"]:
+            raise OptionError(planner, name, f"must be one of {', '.join(meta['choices'])}, got {value!r}")
+        return
+    if isinstance(value, bool):
+        return
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise OptionError(planner, name, f"must be a finite number, got {value!r}")
+    for key, ok, text in (
+        ("gt", lambda b: value > b, "greater than"),
+        ("ge", lambda b: value >= b, "at least"),
+        ("le", lambda b: value <= b, "at most"),
+    ):
+        bound = meta[key]
+        if bound is not None and not ok(bound):
+            raise OptionError(planner, name, f"must be {text} {bound:g}, got {value!r}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlannerOptions:
+    """Options every planner takes; each planner's class adds its own (and may change a default).
+
+    The names in `COMMON` apply whichever planner runs; the others are the planner's own.
+    """
+
+    planner: ClassVar[str] = ""
+    COMMON: ClassVar[tuple[str, ...]] = (
+        "time_limit",
+        "clearance_margin",
+        "edge_max_steps",
+        "shortcut",
+        "shortcut_rounds",
+    )
+
+    max_iterations: int = option(20_000, "iteration budget (the deterministic limit)", ge=1)
+    time_limit: float | None = option(
+        None, "wall-clock limit (0: stop after the first chunk); none by default", "s", ge=0
+    )
+    clearance_margin: float = option(
+        1e-4, "an edge whose clearance falls to this or below is rejected", "m", gt=0
+    )
+    edge_max_steps: int = option(
+        100_000,
+        "conservative-advancement steps per edge before it counts as undecided (not free)",
+        ge=1,
+        in_file=False,
+    )
+    shortcut: bool = option(False, "shorten the found path (random shortcuts, then a final pass; fixed base)")
+    shortcut_rounds: int = option(200, "random shortcut tries", ge=0)
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            _check_value(self.planner, f.name, getattr(self, f.name), dict(f.metadata))
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Every option's name, in declaration order."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def own_names(cls) -> tuple[str, ...]:
+        """The names of this planner's own options (`max_iterations` and those of its class)."""
+        return tuple(n for n in cls.names() if n not in PlannerOptions.COMMON)
+
+    @classmethod
+    def build(cls, values: dict[str, Any]) -> PlannerOptions:
+        """The options from a mapping of names to values; a name the planner does not take is an
+        `OptionError` listing the ones it does."""
+        known = set(cls.names())
+        for name in values:
+            if name not in known:
+                own = ", ".join(cls.own_names())
+                raise OptionError(
+                    cls.planner,
+                    name,
+                    f"not an option of {cls.planner} (its own options: {own}; "
+                    f"and every planner's: {', '.join(PlannerOptions.COMMON)})",
+                )
+        return cls(**values)
+
+    def check_problem(self, problem: Problem) -> None:
+        """Raise `UnsupportedProblemError` if these options cannot be used on `problem` (none here)."""
+
+    def title(self) -> str:
+        """The planner and its own parameters, for figure titles (e.g. "rrt, p_goal = 0.01")."""
+        return self.planner
+
+    def settings(self, problem: Problem) -> dict[str, Any]:
+        """This planner's own settings as written in path.json's planner block (units in the keys)."""
+        return {}
+
+
+PlanFn = Callable[[Problem, Any, np.random.Generator, ProgressFn | None], PlanResult]
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One planner, declared once.
+
+    Attributes:
+        name: as in the scenario file and on the command line.
+        summary: one line for help texts.
+        options: its options class; its default `max_iterations` is the planner's default budget.
+        run: ``run(problem, options, rng, progress) -> PlanResult``, the planner itself.
+        free_floating: whether it plans with a free-floating base.
+        ompl_name: its name in OMPL benchmark logs.
+    """
+
+    name: str
+    summary: str
+    options: type[PlannerOptions]
+    run: PlanFn
+    free_floating: bool
+    ompl_name: str
+
+    @property
+    def default_max_iterations(self) -> int:
+        """The planner's default iteration budget."""
+        return int(self.options().max_iterations)
+
+    def validate(self, problem: Problem, options: PlannerOptions) -> None:
+        """Raise `UnsupportedProblemError` when this planner, or these options, cannot plan `problem`."""
+        if not isinstance(options, self.options):
+            raise TypeError(f"{self.name} takes {self.options.__name__}, got {type(options).__name__}")
+        if problem.mass is not None and not self.free_floating:
+            raise UnsupportedProblemError(
+                self.name,
+                f"{self.name} plans in joint space, which needs a fixed base: with a free-floating base "
+                "the spacecraft's pose at a goal configuration depends on the path that reaches it "
+                "(zero-momentum motion is non-holonomic); use rrt",
+            )
+        if problem.mass is not None and options.shortcut:
+            raise UnsupportedProblemError(
+                self.name,
+                "shortcutting needs a fixed base: with a free-floating base the spacecraft's pose along a "
+                "changed path changes too, so the planned base poses would no longer hold",
+                option="shortcut",
+            )
+        options.check_problem(problem)

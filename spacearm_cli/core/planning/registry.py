@@ -1,0 +1,27 @@
+"""Every planner, declared once: the scenario schema, the command line, warm-up, reports, batch and the
+OMPL logs read this registry. Adding a planner is one new module (its options class, its planning
+function and its `PlannerSpec`) and one entry here."""
+
+from __future__ import annotations
+
+from spacearm_cli.core.errors import UnknownNameError
+from spacearm_cli.core.planning import rrt, rrt_connect, rrt_star
+from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec
+
+PLANNERS: dict[str, PlannerSpec] = {spec.name: spec for spec in (rrt.SPEC, rrt_connect.SPEC, rrt_star.SPEC)}
+
+
+def planner_spec(name: str) -> PlannerSpec:
+    """The planner called `name`; an unknown name is an `UnknownNameError` listing the planners."""
+    try:
+        return PLANNERS[name]
+    except KeyError:
+        raise UnknownNameError(f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}") from None
+
+
+def spec_of(options: PlannerOptions) -> PlannerSpec:
+    """The planner whose options class `options` is an instance of."""
+    for spec in PLANNERS.values():
+        if type(options) is spec.options:
+            return spec
+    raise TypeError(f"{type(options).__name__} is not the options class of a registered planner")

@@ -1,0 +1,289 @@
+"""What spacearm prints: rich tables (validate, plan, compare, bench-ik, batch) and progress bars."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rich import box
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table
+
+from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.report.documents import COMPARED
+from spacearm_cli.scenario import LoadedScenario
+
+console = Console()
+err_console = Console(stderr=True)
+
+
+def _vec(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:.4f}" for x in v) + ") m"
+
+
+def scenario_summary(loaded: LoadedScenario) -> Table:
+    """The `validate` summary: arm, obstacles, start and target, as a two-column table."""
+    s = loaded.scenario
+    problem = loaded.to_problem()
+    chain = problem.chain
+    points = chain.joint_positions(problem.q_start)
+    c, link, obstacle = configuration_clearance(chain, problem.obstacles, problem.q_start)
+    limited = int(np.sum(np.isfinite(chain.limits).all(axis=1)))
+    target_dist = float(np.linalg.norm(problem.target - points[0]))
+    table = Table(title=f"{s.name} — {loaded.path}", show_header=False, title_justify="left")
+    table.add_column(style="bold")
+    table.add_column()
+    table.add_row("description", s.description or "—")
+    table.add_row("joints", f"{chain.n_joints} revolute ({limited} with limits)")
+    table.add_row("reach", f"{chain.reach:.3f} m (summed link lengths from joint 1)")
+    table.add_row("obstacles", f"{len(problem.obstacles)} spheres")
+    table.add_row("start end-effector", _vec(points[-1]))
+    if link >= 0 and obstacle >= 0:
+        table.add_row("start clearance", f"{c:.4f} m (link {link + 1} – obstacle {obstacle + 1})")
+    else:
+        table.add_row("start clearance", "no obstacles")
+    table.add_row("target", f"{_vec(problem.target)}, tolerance {problem.tolerance:g} m")
+    table.add_row("target from joint 1", f"{target_dist:.3f} m")
+    mass = problem.mass
+    if mass is None:
+        table.add_row("base", "fixed (the paper's simplification)")
+    else:
+        arm = float(np.sum(mass.link_masses))
+        table.add_row(
+            "base",
+            f"free-floating: spacecraft {mass.base_mass:g} kg, arm {arm:.1f} kg "
+            f"({100 * arm / mass.base_mass:.1f} % of the spacecraft)",
+        )
+    table.add_row("sha256", loaded.sha256[:16] + "…")
+    return table
+
+
+def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
+    """The summary `plan` prints, from its path.json document."""
+    st = doc["stats"]
+    table = Table(
+        title=f"{doc['scenario']['name']} — seed {doc['planner']['seed']}",
+        show_header=False,
+        title_justify="left",
+    )
+    table.add_column(style="bold")
+    table.add_column()
+    verdict = "[green]path found[/]" if doc["success"] else f"[red]no path[/]: {doc['reason']}"
+    table.add_row("result", verdict)
+    table.add_row(
+        "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
+    )
+    table.add_row("iterations", f"{st['iterations']}")
+    warm = st.get("warm_start")
+    if warm is not None:
+        length, its = warm["initial_joint_path_length_rad"], warm["rrt_connect_iterations"]
+        table.add_row(
+            "warm start",
+            f"RRT-Connect, {its} iteration{'' if its == 1 else 's'}: "
+            + ("no path (cold start)" if length is None else f"a {length:.3f} rad path"),
+        )
+    table.add_row("tree nodes", f"{st['tree_nodes']}")
+    table.add_row("planning time", f"{doc['timing']['planning_s'] * 1e3:.1f} ms")
+    if doc["success"]:
+        table.add_row("path nodes", f"{st['path_nodes']}")
+        table.add_row("end-effector path", f"{st['ee_path_length_m']:.3f} m (node to node)")
+        table.add_row("joint-space path", f"{st['joint_path_length_rad']:.3f} rad")
+        cut = st.get("shortcut")
+        if cut is not None:
+            table.add_row(
+                "shortcutting",
+                f"{cut['joint_length_before']:.3f} -> {cut['joint_length_after']:.3f} rad, "
+                f"{cut['ee_length_before']:.3f} -> {cut['ee_length_after']:.3f} m, "
+                f"{cut['nodes_before']} -> {cut['nodes_after']} nodes",
+            )
+        clearance = st["min_clearance_m"]
+        table.add_row(
+            "min clearance",
+            "no obstacles" if clearance is None else f"{clearance:.4f} m along the continuous path",
+        )
+        table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
+        base = st.get("base")
+        if base is not None:
+            rns = " (reaction null space)" if doc["planner"].get("reaction_null_space") else ""
+            turned, moved = base["attitude_change_deg"], base["displacement_m"] * 1e3
+            table.add_row("spacecraft motion", f"turned {turned:.3f}°, moved {moved:.1f} mm{rns}")
+        table.add_row(
+            "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
+        )
+        traj = doc.get("trajectory")
+        if traj is not None:
+            how = "at rest at every node" if traj["mode"] == "polyline" else "TOPP-RA along a spline"
+            extra = f" ({traj['note']})" if traj["note"] else ""
+            table.add_row("trajectory", f"{traj['duration_s']:.2f} s, {how}{extra}")
+    else:
+        table.add_row("closest approach", f"{st['best_distance_m']:.4f} m")
+    table.add_row("written to", str(out_dir))
+    return table
+
+
+def plan_progress() -> Progress:
+    """Iterations / budget, tree nodes and the best distance to the target, on stderr, while planning."""
+    return Progress(
+        TextColumn("[bold]planning"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("iterations · {task.fields[nodes]} nodes · best {task.fields[best]:.3f} m"),
+        TimeElapsedColumn(),
+        console=err_console,
+        transient=True,
+    )
+
+
+def count_progress(what: str) -> Progress:
+    """A bar of runs done / total with the time remaining, on stderr."""
+    columns = (TextColumn(f"[bold]{escape(what)}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    return Progress(*columns, console=err_console, transient=True)
+
+
+def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
+    """Medians with the interquartile range [q25–q75], over successful runs."""
+    table = Table(
+        title=escape(f"{title}\nmedian [interquartile range] over successful runs"), title_justify="left"
+    )
+    table.add_column("setting")
+    table.add_column("success", justify="right")
+    shown = [c for c in COMPARED if any(row[c[0]] is not None for row in summary)]  # no empty columns
+    for _, label, _, _ in shown:
+        table.add_column(escape(label), justify="right")
+    for row in summary:
+        cells = [row["setting"], f"{row['successes']}/{row['runs']}"]
+        for key, _, scale, fmt in shown:
+            s = row[key]
+            cells.append(
+                "—"
+                if s is None
+                else f"{fmt.format(s['median'] * scale)} [{fmt.format(s['q25'] * scale)}–"
+                f"{fmt.format(s['q75'] * scale)}]"
+            )
+        table.add_row(*(escape(c) for c in cells))
+    return table
+
+
+def _us(seconds: float) -> str:
+    return f"{seconds * 1e6:.1f} µs" if seconds < 1e-3 else f"{seconds * 1e3:.2f} ms"
+
+
+def bench_tables(doc: dict[str, Any]) -> list[Table]:
+    """Table 3, Table 4 and the random-target statistics of `bench-ik`, as rich tables."""
+    t3 = Table(
+        title="Table 3 — paper FABRIK, k operations from the start towards the paper target",
+        title_justify="left",
+    )
+    for col in ("operations", "time", "per operation", "paper (MATLAB, i7-4510U)", "ratio", "error after k"):
+        t3.add_column(col, justify="right")
+    for r in doc["table3"]:
+        t3.add_row(
+            str(r["operations"]),
+            _us(r["time_s"]),
+            _us(r["time_per_operation_s"]),
+            _us(r["paper_time_s"]) if r["paper_time_s"] else "—",
+            f"{r['paper_time_s'] / r['time_s']:.0f}× faster" if r["paper_time_s"] else "—",
+            f"{r['final_error_m']:.4f} m",
+        )
+    tol = doc["settings"]["tolerance_m"]
+    budget = doc["settings"]["max_iterations"]
+    t4_title = f"Table 4 — paper start -> paper target, tolerance {tol:g} m, at most {budget} iterations"
+    t4 = Table(title=escape(t4_title), title_justify="left")
+    for col in ("solver", "reached", "iterations", "time", "final error"):
+        t4.add_column(col, justify="right")
+    for r in doc["table4"]:
+        t4.add_row(
+            r["solver"],
+            "yes" if r["converged"] else "[red]never[/]",
+            str(r["iterations"]),
+            _us(r["time_s"]),
+            f"{r['final_error_m']:.2e} m",
+        )
+    m = doc["settings"]["targets"]
+    ts_title = (
+        f"{m} random reachable targets (seed {doc['settings']['seed']}), tolerance {tol:g} m, same start"
+    )
+    ts = Table(title=escape(ts_title), title_justify="left")
+    for col in ("solver", "success", "median time", "p95 time", "median iters", "p95 iters", "median error"):
+        ts.add_column(col, justify="right")
+    for r in doc["summary"]:
+        ts.add_row(
+            r["solver"],
+            f"{100 * r['success_rate']:.1f} %",
+            _us(r["median_time_s"]),
+            _us(r["p95_time_s"]),
+            f"{r['median_iterations']:.0f}",
+            f"{r['p95_iterations']:.0f}",
+            f"{r['median_final_error_m']:.1e} m",
+        )
+    return [t3, t4, ts]
+
+
+# ---------------------------------------------------------------------------------------------
+# batch
+
+
+def batch_progress() -> Progress:
+    """Runs done / total, failed runs and the ETA, on stderr."""
+    return Progress(
+        TextColumn("[bold]batch"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("runs · [red]{task.fields[failed]}[/] failed · ETA"),
+        TimeRemainingColumn(),
+        console=err_console,
+        transient=True,
+    )
+
+
+_VERDICT = {"passed": "[green]pass[/]", "failed": "[red]FAIL[/]", "error": "[red]error[/]", "skipped": "skip"}
+
+
+def _pair(stat: dict[str, float] | None, scale: float, fmt: str) -> str:
+    return "—" if stat is None else f"{fmt.format(stat['median'] * scale)}/{fmt.format(stat['p95'] * scale)}"
+
+
+def batch_table(summaries: Sequence[dict[str, Any]], title: str) -> Table:
+    """One row per scenario: verdict, successes, planning time (median/p95), median iterations, median
+    end-effector path length, least clearance over the verified paths. Fits 80 columns (CI logs)."""
+    table = Table(
+        title=escape(title), title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True
+    )
+    width = max([len(s["name"]) for s in summaries] + [8])
+    table.add_column("scenario", min_width=width, no_wrap=True)
+    table.add_column("result", no_wrap=True)
+    for name in ("solved", "time [ms]\np50/p95", "iters\np50", "EE path\np50 [m]", "clear.\nmin [mm]"):
+        table.add_column(
+            escape(name), justify="right", no_wrap=True, min_width=max(map(len, name.split("\n")))
+        )
+    for s in summaries:
+        st = s["stats"]
+        if st is None:
+            table.add_row(escape(s["name"]), _VERDICT[s["status"]], *["—"] * 5)
+            continue
+        it, path, clearance = st["iterations"], st["ee_path_length_m"], st["min_clearance_m"]
+        table.add_row(
+            escape(s["name"]),
+            _VERDICT[s["status"]],
+            f"{st['successes']}/{st['runs']}",
+            _pair(st["planning_s"], 1e3, "{:.1f}"),
+            "—" if it is None else f"{it['median']:.0f}",
+            "—" if path is None else f"{path['median']:.2f}",
+            "—" if clearance is None else f"{clearance['min'] * 1e3:.2f}",
+        )
+    return table
+
+
+# ---------------------------------------------------------------------------------------------
+# JUnit XML: one test case per scenario, as CI systems display them.

@@ -1,0 +1,303 @@
+"""Pydantic models of the scenario file (YAML): lengths in metres, angles in degrees, every key checked.
+
+The format is documented in docs/scenario-format.md. The `planner:` block is built from the planner
+registry (`core.planning.registry`): the keys every planner takes, the options of each planner (which
+apply to the file's own `planner.algorithm`), and one optional section per planner, named after it, with
+its options for when another planner is chosen (`--algorithm`, `compare`, `batch --algorithms`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, model_validator
+
+from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
+from spacearm_cli.core.planning.registry import PLANNERS
+
+SCHEMA_VERSION = 1
+
+# Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused.
+Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class JointRow(_Model):
+    """One modified-DH row: a_{i-1} [m], alpha_{i-1} [deg], d_i [m], constant theta offset [deg]."""
+
+    a: Num = Field(description="link length a_{i-1} [m]")
+    alpha: Num = Field(description="link twist alpha_{i-1} [deg]")
+    d: Num = Field(description="link offset d_i [m]")
+    theta: Num = Field(0.0, description="constant offset added to the joint variable [deg]")
+    limits: Annotated[list[Num], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[min, max] of the joint variable [deg]; absent = unlimited"
+    )
+
+    @model_validator(mode="after")
+    def _ordered_limits(self) -> JointRow:
+        if self.limits is not None and not self.limits[0] < self.limits[1]:
+            raise ValueError(f"limits must be [min, max] with min < max, got {self.limits}")
+        return self
+
+
+class EndEffectorRow(_Model):
+    """The fixed end-effector row (last row of Table 1)."""
+
+    a: Num = 0.0
+    alpha: Num = 0.0
+    d: Num = 0.0
+    theta: Num = 0.0
+
+
+class Arm(_Model):
+    """The manipulator: DH rows, the fixed end-effector row and the capsule radius of each link."""
+
+    joints: list[JointRow] = Field(min_length=1, description="one modified-DH row per revolute joint")
+    end_effector: EndEffectorRow = Field(default_factory=EndEffectorRow)
+    link_radius: Positive | list[Positive] = Field(
+        0.01, description="capsule radius r_Li [m]: one number for every link, or one per link"
+    )
+
+
+class Start(_Model):
+    joints: list[Num] = Field(description="start joint variables [deg], one per joint")
+
+
+class Goal(_Model):
+    position: Vec3 = Field(description="end-effector target p_Ed in the inertial frame [m]")
+    tolerance: Positive = Field(0.02, description="the paper's Step 7 'error' [m]")
+
+
+class Obstacle(_Model):
+    center: Vec3 = Field(description="sphere centre p_oj [m]")
+    radius: Positive = Field(description="sphere radius r_oj [m]")
+
+
+class SamplingBounds(_Model):
+    """Axis-aligned box the RRT draws random points from [m]."""
+
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SamplingBounds:
+        if not all(lo < hi for lo, hi in zip(self.min, self.max, strict=True)):
+            raise ValueError(
+                f"sampling bounds need min < max on every axis, got min={self.min} max={self.max}"
+            )
+        return self
+
+
+# ---------------------------------------------------------------------------------------------
+# The planner block, from the registry.
+
+# Keys of `planner:` that are not options: which planner, and its seed.
+PLANNER_KEYS = ("algorithm", "seed")
+
+
+def _file_annotation(hint: Any, meta: dict[str, Any]) -> Any:
+    """The file's type of an option declared with type `hint` and the bounds in `meta` (its metadata)."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)] if typing.get_origin(hint) else [hint]
+    base = args[0] if len(args) == 1 else hint
+    bounds = {k: meta[k] for k in ("gt", "ge", "le") if meta[k] is not None}
+    if base is bool:
+        return Annotated[bool, Field(strict=True)]
+    if base is int:
+        return Annotated[int, Field(strict=True, **bounds)]
+    if base is float:
+        return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds)]
+    if base is str and meta["choices"]:
+        return Literal[meta["choices"]]
+    if base is SamplingBox:
+        return SamplingBounds
+    raise TypeError(f"no file type for option type {hint!r}")
+
+
+def option_fields(options: type[PlannerOptions], names: tuple[str, ...]) -> dict[str, Any]:
+    """Pydantic field definitions of the options `names` of `options`: each optional (None: not set,
+    the planner's own default applies), typed and bounded as the options declare."""
+    hints = typing.get_type_hints(options)
+    fields = {f.name: f for f in dataclasses.fields(options)}
+    out: dict[str, Any] = {}
+    for name in names:
+        meta = dict(fields[name].metadata)
+        unit = f" [{meta['unit']}]" if meta["unit"] else ""
+        default = fields[name].default
+        described = f"{meta['doc']}{unit}; default {default!r}" if default is not None else meta["doc"] + unit
+        out[name] = (_file_annotation(hints[name], meta) | None, Field(None, description=described))
+    return out
+
+
+def _file_options(options: type[PlannerOptions], names: tuple[str, ...]) -> tuple[str, ...]:
+    """Those of `names` that scenario files may set (the rest belong to the Python API)."""
+    fields = {f.name: f for f in dataclasses.fields(options)}
+    return tuple(n for n in names if fields[n].metadata["in_file"])
+
+
+COMMON_OPTIONS = _file_options(PlannerOptions, PlannerOptions.COMMON)
+# Every planner's own options (`max_iterations` and those of its class) that files may set.
+OWN_OPTIONS = {name: _file_options(spec.options, spec.options.own_names()) for name, spec in PLANNERS.items()}
+
+
+def _section_model(name: str) -> type[BaseModel]:
+    """The model of the section holding planner `name`'s own options."""
+    spec = PLANNERS[name]
+    title = "".join(part.capitalize() for part in name.replace("-", "_").split("_"))
+    return create_model(f"{title}Section", __base__=_Model, **option_fields(spec.options, OWN_OPTIONS[name]))
+
+
+def _planner_model() -> type[BaseModel]:
+    """The `planner:` block's model: algorithm, seed, the common options, every planner's own options (for
+    the file's algorithm) and a section per planner."""
+    fields: dict[str, Any] = {
+        "algorithm": (
+            Literal[tuple(PLANNERS)],
+            Field("rrt", description="; ".join(f"{n}: {s.summary}" for n, s in PLANNERS.items())),
+        ),
+        "seed": (Annotated[int, Field(strict=True, ge=0)], Field(0, description="random seed")),
+    }
+    fields.update(option_fields(PlannerOptions, COMMON_OPTIONS))
+    for name, spec in PLANNERS.items():
+        fields.update(
+            {k: v for k, v in option_fields(spec.options, OWN_OPTIONS[name]).items() if k not in fields}
+        )
+    for name in PLANNERS:
+        fields[section_field(name)] = (
+            _section_model(name) | None,
+            Field(None, alias=name, description=f"{name}'s options when another planner is chosen"),
+        )
+    return create_model("Planner", __base__=_Model, **fields)
+
+
+def section_field(planner: str) -> str:
+    """The attribute holding planner `planner`'s section (its name in the file has hyphens)."""
+    return planner.replace("-", "_") + "_section"
+
+
+Planner = _planner_model()
+
+
+class FixedBase(_Model):
+    """The paper's simplification: the spacecraft does not move."""
+
+    type: Literal["fixed"] = "fixed"
+
+
+def _symmetric_positive_definite(rows: list[list[float]]) -> list[list[float]]:
+    m = np.asarray(rows, dtype=np.float64)
+    if not np.allclose(m, m.T, rtol=1e-9, atol=1e-12):
+        raise ValueError(f"inertia must be symmetric, got {rows}")
+    if np.linalg.eigvalsh(m).min() <= 0.0:
+        raise ValueError(
+            f"inertia must be positive definite, got eigenvalues {np.linalg.eigvalsh(m).round(6).tolist()}"
+        )
+    return rows
+
+
+Inertia = Annotated[
+    list[Vec3], Field(min_length=3, max_length=3), AfterValidator(_symmetric_positive_definite)
+]
+
+
+class Body(_Model):
+    """A rigid body's mass [kg], centre of mass [m] and inertia about it [kg m²], in its own frame."""
+
+    mass: Positive
+    com: Vec3 = Field(description="centre of mass [m]: spacecraft in the base frame, link i in DH frame i")
+    inertia: Inertia = Field(
+        description="3x3 inertia about the centre of mass [kg m²], symmetric positive definite"
+    )
+
+
+class SlenderLinks(_Model):
+    """Every link a uniform solid cylinder along its segment (mass = density x length, CoM mid-link)."""
+
+    model: Literal["slender"]
+    linear_density: Positive = Field(20.0, description="[kg/m]")
+    radius: Positive = Field(0.05, description="cylinder radius [m]")
+
+
+class FreeFloatingBase(_Model):
+    """Free-floating spacecraft (SPEC §5): its motion follows from zero total momentum (Eq. 5-7)."""
+
+    type: Literal["free_floating"]
+    spacecraft: Body
+    links: list[Body] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
+    rk4_steps: Annotated[int, Field(strict=True, gt=0, le=1000)] = Field(
+        8, description="RK4 steps integrating the base pose along each edge (error ~1e-11 at 8, paper arm)"
+    )
+
+
+DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
+
+
+class TrajectorySettings(_Model):
+    """Time parameterisation of a found path (spacearm_cli/core/trajectory.py)."""
+
+    mode: Literal["polyline", "spline", "none"] = Field(
+        "polyline",
+        description="polyline: time-optimal along the certified path, at rest at every node; spline: "
+        "TOPP-RA along a certified C2 spline through the nodes (fixed base; falls back to polyline); none",
+    )
+    max_velocity: DegreesPerJoint | list[DegreesPerJoint] = Field(
+        30.0, description="joint velocity limit [deg/s], one for all joints or one per joint"
+    )
+    max_acceleration: DegreesPerJoint | list[DegreesPerJoint] = Field(
+        60.0, description="joint acceleration limit [deg/s^2], one for all joints or one per joint"
+    )
+    sample_dt: Annotated[float, Field(strict=True, gt=0.0, le=1.0, allow_inf_nan=False)] = Field(
+        0.01, description="sampling interval of trajectory.csv [s]"
+    )
+
+    def limits(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity [rad/s], acceleration [rad/s²]) limits, (n,) each."""
+        v = np.radians(np.broadcast_to(np.asarray(self.max_velocity, dtype=np.float64), (n,)))
+        a = np.radians(np.broadcast_to(np.asarray(self.max_acceleration, dtype=np.float64), (n,)))
+        return v.copy(), a.copy()
+
+
+class Expect(_Model):
+    """What `spacearm batch` requires of a scenario over its N seeds (SPEC §6); absent keys are not checked.
+
+    Keep wall-clock expectations out of shipped scenarios: CI machines differ in speed.
+    """
+
+    success_rate: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] | None = Field(
+        None, description="least fraction of runs that find a verified path, in [0, 1]"
+    )
+    max_median_iterations: Annotated[int, Field(strict=True, gt=0)] | None = Field(
+        None, description="largest median of iterations over all runs (a failed run counts its whole budget)"
+    )
+    min_clearance: Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)] | None = Field(
+        None, description="least clearance [m] along every verified path (the minimum over successful runs)"
+    )
+    max_median_planning_s: Positive | None = Field(
+        None, description="largest median planning time [s] over all runs (machine-dependent)"
+    )
+
+
+class Scenario(_Model):
+    """One planning problem, as written in a scenario file (SPEC §2)."""
+
+    schema_version: Literal[1]
+    name: str = Field(min_length=1)
+    description: str = ""
+    arm: Arm
+    start: Start
+    goal: Goal
+    obstacles: list[Obstacle] = Field(default_factory=list)
+    planner: Planner = Field(default_factory=Planner)  # type: ignore[valid-type]
+    base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
+    trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)
+    expect: Expect | None = Field(None, description="expectations `spacearm batch` checks (SPEC §6)")
+
+
+# ---------------------------------------------------------------------------------------------
