@@ -26,7 +26,7 @@ plan: $(VENV)/.installed
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/mypy spacearm_cli/core
+	$(BIN)/mypy spacearm_cli
 
 test: lint
 	$(BIN)/python -m pytest

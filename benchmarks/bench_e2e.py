@@ -15,7 +15,6 @@ compiled kernels from numba's cache, planning, verification, writing path.json),
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import statistics
@@ -25,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchlib import machine_line
+from benchlib import machine_line, write_json
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -104,8 +103,7 @@ def main() -> None:
     )
     print(f"target: warm <= {TARGET_S:g} s wall -> {'met' if rec['met'] else 'NOT met'}")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(rec, indent=1) + "\n")
+        write_json(args.json, rec)
 
 
 if __name__ == "__main__":

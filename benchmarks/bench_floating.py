@@ -60,8 +60,10 @@ def main() -> None:
         "free-floating + RNS": (floating, dataclasses.replace(options, reaction_null_space=True)),
     }
     print(f"# {machine_line()}")
-    print(f"# {SCENARIO.name}, seeds 0..{args.seeds - 1}, goal_bias {options.goal_bias}, tolerance "
-          f"{floating.tolerance} m, {floating.rk4_steps} RK4 steps per edge")  # fmt: skip
+    print(
+        f"# {SCENARIO.name}, seeds 0..{args.seeds - 1}, goal_bias {options.goal_bias}, tolerance "
+        f"{floating.tolerance} m, {floating.rk4_steps} RK4 steps per edge"
+    )
 
     runs: dict[str, list[Any]] = {}
     for name, (problem, opts) in settings.items():
@@ -70,8 +72,15 @@ def main() -> None:
 
     summary = {}
     base_ms = statistics.median(r.planning_s for r in runs["fixed"] if r.status.success) * 1e3
-    header = ("setting", "success", "time [ms]", "vs fixed", "attitude [deg] med (p25-p75)",
-              "moved [mm]", "EE path vs fixed [m]")  # fmt: skip
+    header = (
+        "setting",
+        "success",
+        "time [ms]",
+        "vs fixed",
+        "attitude [deg] med (p25-p75)",
+        "moved [mm]",
+        "EE path vs fixed [m]",
+    )
     print(" | ".join(header))
     for name, results in runs.items():
         ok = [r for r in results if r.status.success]
@@ -102,8 +111,15 @@ def main() -> None:
         }
         summary[name] = row
         spread = f"{p50:.3f} ({p25:.3f}-{p75:.3f})"
-        cells = (name, f"{len(ok)}/{len(results)}", f"{ms:.2f}", f"{ms / base_ms:.2f}x", spread,
-                 f"{np.median(moved):.1f}", f"{np.median(gaps):.3f}")  # fmt: skip
+        cells = (
+            name,
+            f"{len(ok)}/{len(results)}",
+            f"{ms:.2f}",
+            f"{ms / base_ms:.2f}x",
+            spread,
+            f"{np.median(moved):.1f}",
+            f"{np.median(gaps):.3f}",
+        )
         print(" | ".join(cells))
 
     chain = floating.chain

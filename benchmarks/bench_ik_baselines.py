@@ -30,7 +30,6 @@ user calls it).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import time
@@ -38,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from benchlib import machine_line, median_time
+from benchlib import machine_line, median_time, write_json
 
 from spacearm_cli.bench import random_reachable_targets
 from spacearm_cli.core.ik.solve import solve_many, solve_with_code, solver_code
@@ -130,9 +129,14 @@ def rtb_records(
         Tep[:3, 3] = targets[max(j, 0)]
         t0 = time.perf_counter()
         sol = ets.ik_LM(
-            Tep, q0=q0, mask=[1, 1, 1, 0, 0, 0], tol=RTB_TOL, ilimit=RTB_ILIMIT, slimit=1,
+            Tep,
+            q0=q0,
+            mask=[1, 1, 1, 0, 0, 0],
+            tol=RTB_TOL,
+            ilimit=RTB_ILIMIT,
+            slimit=1,
             joint_limits=joint_limits,
-        )  # fmt: skip
+        )
         seconds = time.perf_counter() - t0
         if j >= 0:
             times.append(seconds)
@@ -238,7 +242,6 @@ def main() -> None:
             )
         )
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         doc = {
             "seed": args.seed,
             "targets": args.targets,
@@ -249,7 +252,7 @@ def main() -> None:
             "targets_met": targets_met,
             "loadavg": [load_before, load_after],
         }
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+        write_json(args.json, doc)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ inside a compiled loop (what the planner's inner loop pays).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -18,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from benchlib import machine_line, median_time, numpy_frames
+from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
 from spacearm_cli.core.collision import clearance, edge_check
@@ -156,8 +155,7 @@ def main() -> None:
         r = f"{ratio:>10.0f}x" if ratio else ""
         print(f"{name:<62} {value:>8.3f} {unit:<2} {r:>11}")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"seed": args.seed, **rec}, indent=1) + "\n")
+        write_json(args.json, {"seed": args.seed, **rec})
 
 
 if __name__ == "__main__":

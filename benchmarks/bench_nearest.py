@@ -19,11 +19,10 @@ compiled linear scan over the same points in the same run.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
-from benchlib import machine_line, median_time
+from benchlib import machine_line, median_time, write_json
 from numba import njit
 
 from spacearm_cli.core.nearest import (
@@ -89,19 +88,15 @@ def rrt_points(n: int, rng: np.random.Generator) -> np.ndarray:
 
 
 @njit(cache=True)
-def _queries(index: NearestIndex, points: np.ndarray, queries: np.ndarray) -> int:
+def queries_loop(index: NearestIndex, points: np.ndarray, queries: np.ndarray, brute_n: int) -> int:
+    """Nearest-node queries in one compiled loop: the index's, or (`brute_n` > 0) a linear scan of the
+    first `brute_n` points; returns a checksum so that nothing is optimised away."""
     acc = 0
     for k in range(queries.shape[0]):
-        i, _ = index_nearest(index, points, queries[k])
-        acc += i
-    return acc
-
-
-@njit(cache=True)
-def _brute_queries(points: np.ndarray, n: int, queries: np.ndarray) -> int:
-    acc = 0
-    for k in range(queries.shape[0]):
-        i, _ = brute_force_nearest(points, n, queries[k])
+        if brute_n > 0:
+            i, _ = brute_force_nearest(points, brute_n, queries[k])
+        else:
+            i, _ = index_nearest(index, points, queries[k])
         acc += i
     return acc
 
@@ -137,12 +132,14 @@ def measure(points: np.ndarray, rng: np.random.Generator, repeat: int) -> dict[s
         assert index_nearest(index, points, q) == brute_force_nearest(points, n, q)
     rec: dict[str, float] = {"n": n}
     rec["query_uniform_us"] = (
-        median_time(lambda: _queries(index, points, uniform), 1, repeat) / len(uniform) * 1e6
+        median_time(lambda: queries_loop(index, points, uniform, 0), 1, repeat) / len(uniform) * 1e6
     )
-    rec["query_near_us"] = median_time(lambda: _queries(index, points, near), 1, repeat) / len(near) * 1e6
+    rec["query_near_us"] = (
+        median_time(lambda: queries_loop(index, points, near, 0), 1, repeat) / len(near) * 1e6
+    )
     n_bf = int(min(len(uniform), max(200, 2e7 // n)))
     rec["brute_force_us"] = (
-        median_time(lambda: _brute_queries(points, n, uniform[:n_bf]), 1, repeat) / n_bf * 1e6
+        median_time(lambda: queries_loop(index, points, uniform[:n_bf], n), 1, repeat) / n_bf * 1e6
     )
     rec["ratio"] = rec["brute_force_us"] / rec["query_uniform_us"]
     rec["insert_us"] = median_time(lambda: _build(index, points, n), 1, repeat) / n * 1e6
@@ -185,8 +182,7 @@ def main() -> None:
             f"{r['cells']:>7} {r['used_bytes'] / 1e6:>8.3f} {r['allocated_bytes'] / 1e6:>9.3f}"
         )
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"seed": args.seed, "records": records}, indent=1) + "\n")
+        write_json(args.json, {"seed": args.seed, "records": records})
 
 
 if __name__ == "__main__":

@@ -24,7 +24,6 @@ colliding is tunnelling.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import time
@@ -32,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from benchlib import machine_line
+from benchlib import machine_line, write_json
 
 from spacearm_cli.core.ik.solve import solve_ik
 from spacearm_cli.core.kinematics import joint_positions_batch
@@ -270,7 +269,6 @@ def main() -> None:
         + ", ".join(f"{k} {'skipped' if v is None else ('met' if v else 'NOT met')}" for k, v in met.items())
     )
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         doc = {
             "scenario": str(SCENARIO.relative_to(ROOT)),
             "spacearm": sa,
@@ -280,7 +278,7 @@ def main() -> None:
             "targets_met": met,
             "loadavg": [load_before, load_after],
         }
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+        write_json(args.json, doc)
 
 
 if __name__ == "__main__":

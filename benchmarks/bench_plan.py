@@ -20,7 +20,6 @@ Everything is warm: kernels are compiled/loaded and one throw-away plan runs bef
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import statistics
@@ -29,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from benchlib import machine_line, median_time, numpy_frames
+from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
@@ -318,7 +317,6 @@ def main() -> None:
     print(f"\ntotal wall time {wall:.1f} s")
 
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         out = {
             "scenario": str(SCENARIO.relative_to(ROOT)),
             "seeds": args.seeds,
@@ -336,7 +334,7 @@ def main() -> None:
             "fabrik_operation": fab,
             "wall_s": wall,
         }
-        args.json.write_text(json.dumps(out, indent=1) + "\n")
+        write_json(args.json, out)
 
 
 if __name__ == "__main__":

@@ -32,13 +32,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from benchlib import machine_line
+from benchlib import machine_line, write_json
 
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_length
@@ -215,8 +214,7 @@ def main() -> None:
         out["scenarios"][path.name] = {"summaries": summaries, "runs": records}
     print(f"\ntotal wall time {time.perf_counter() - t_start:.1f} s")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1) + "\n")
+        write_json(args.json, out)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,6 @@ Writes `benchmarks/scaling_obstacles.png`, `scaling_joints.png`, `scaling_neares
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 from pathlib import Path
@@ -33,7 +32,7 @@ from typing import Any
 
 import numpy as np
 from bench_nearest import measure, rrt_points
-from benchlib import machine_line
+from benchlib import machine_line, write_json
 
 from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
@@ -179,8 +178,10 @@ def plot(
         x = [r[key] for r in rows]
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
         y = [r["us_per_iteration"] for r in rows]
-        err = [[r["us_per_iteration"] - r["us_per_iteration_min"] for r in rows],
-               [r["us_per_iteration_max"] - r["us_per_iteration"] for r in rows]]  # fmt: skip
+        err = [
+            [r["us_per_iteration"] - r["us_per_iteration_min"] for r in rows],
+            [r["us_per_iteration_max"] - r["us_per_iteration"] for r in rows],
+        ]
         a1.errorbar(x, y, yerr=err, marker="o", capsize=3, label="time per RRT iteration (min-max bars)")
         a1.plot(x, [y[-1] * v / x[-1] for v in x], color="0.5", ls=":", label=f"proportional to the {key}")
         log_axes(a1, x)
@@ -196,8 +197,13 @@ def plot(
         a2.set_xlabel(xlabel)
         a2.set_ylabel("edge-check steps per iteration")
         a3 = a2.twinx()
-        a3.plot(x, [100 * r["collision_rejected_fraction"] for r in rows], color="C3", marker="^",
-                label="rejected: collision [%]")  # fmt: skip
+        a3.plot(
+            x,
+            [100 * r["collision_rejected_fraction"] for r in rows],
+            color="C3",
+            marker="^",
+            label="rejected: collision [%]",
+        )
         a3.set_ylabel("iterations rejected by a collision [%]", color="C3")
         a3.set_ylim(0, 100)
         h1, l1 = a2.get_legend_handles_labels()
@@ -210,10 +216,20 @@ def plot(
         plt.close(fig)
         files.append(f)
 
-    two_panels(obst, "obstacles", "number of obstacles (spheres, r = 0.05 m)",
-               "Paper arm (7 joints): RRT iteration vs obstacles", "scaling_obstacles.png")  # fmt: skip
-    two_panels(joints, "joints", "number of joints (total reach 2.8 m, 3 spheres)",
-               "Generated arms: RRT iteration vs joints", "scaling_joints.png")  # fmt: skip
+    two_panels(
+        obst,
+        "obstacles",
+        "number of obstacles (spheres, r = 0.05 m)",
+        "Paper arm (7 joints): RRT iteration vs obstacles",
+        "scaling_obstacles.png",
+    )
+    two_panels(
+        joints,
+        "joints",
+        "number of joints (total reach 2.8 m, 3 spheres)",
+        "Generated arms: RRT iteration vs joints",
+        "scaling_joints.png",
+    )
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     x = [r["n"] for r in near]
@@ -302,7 +318,6 @@ def main() -> None:
     files = plot(obst, joints, near, args.png_dir)
     print("wrote " + ", ".join(str(f) for f in files))
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         doc = {
             "seed": args.seed,
             "budget_iterations": BUDGET,
@@ -313,7 +328,7 @@ def main() -> None:
             "loadavg": [load_before, load_after],
             "pngs": [str(f.relative_to(ROOT)) if f.is_relative_to(ROOT) else str(f) for f in files],
         }
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+        write_json(args.json, doc)
 
 
 if __name__ == "__main__":

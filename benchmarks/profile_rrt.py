@@ -25,13 +25,13 @@ core. Instead this script:
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 from pathlib import Path
 
 import numpy as np
-from benchlib import machine_line, median_time
+from bench_nearest import queries_loop
+from benchlib import machine_line, median_time, write_json
 from numba import njit
 
 from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
@@ -46,15 +46,6 @@ from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
-
-
-@njit(cache=True)
-def _nearest_loop(index, tree_ee, samples):  # type: ignore[no-untyped-def]
-    acc = 0
-    for k in range(samples.shape[0]):
-        i, _ = index_nearest(index, tree_ee, samples[k])
-        acc += i
-    return acc
 
 
 @njit(cache=True)
@@ -192,7 +183,7 @@ def main() -> None:
     if connect_nodes.size == 0:
         connect_nodes = np.array([int(np.argmin(d_goal))])
     for f in (  # compile / load
-        lambda: _nearest_loop(index, tree_ee, samples[:2]),
+        lambda: queries_loop(index, tree_ee, samples[:2], 0),
         lambda: _fabrik_loop(arm, tree_q, near[:2], req[:2]),
         lambda: _edge_loop(arm, scene, tree_q[:3], parent[:3]),
         lambda: _connect_loop(arm, tree_q, connect_nodes[:1], target),
@@ -201,7 +192,7 @@ def main() -> None:
     k_nodes = tree_ee.shape[0]
     edge_steps = _edge_loop(arm, scene, tree_q, parent)
     cost = {
-        "nearest_query": median_time(lambda: _nearest_loop(index, tree_ee, samples), 1, 7) / m,
+        "nearest_query": median_time(lambda: queries_loop(index, tree_ee, samples, 0), 1, 7) / m,
         "fabrik_operation_and_limits": median_time(lambda: _fabrik_loop(arm, tree_q, near, req), 1, 7) / m,
         "edge_check_step": median_time(lambda: _edge_loop(arm, scene, tree_q, parent), 5, 7) / edge_steps,
         "index_insert": median_time(lambda: _insert_loop(index, tree_ee), 20, 7) / k_nodes,
@@ -293,7 +284,6 @@ def main() -> None:
         f"{e['colliding_with_end_in_collision']:.0%} of those have their end configuration in collision"
     )
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         doc = {
             "extensions": extensions,
             "seeds": args.seeds,
@@ -304,7 +294,7 @@ def main() -> None:
             "measured_median_us": measured_us,
             "loadavg": [load_before, load_after],
         }
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+        write_json(args.json, doc)
 
 
 if __name__ == "__main__":

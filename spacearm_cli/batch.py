@@ -131,8 +131,13 @@ class BatchRecord:
 
     def to_json(self) -> dict[str, Any]:
         """The record as runs.jsonl holds it: scenario, file, sha256, the run's fields, then run_s."""
-        return {"scenario": self.scenario, "file": self.file, "sha256": self.sha256, **self.run.to_json(),
-                "run_s": self.run_s}  # fmt: skip
+        return {
+            "scenario": self.scenario,
+            "file": self.file,
+            "sha256": self.sha256,
+            **self.run.to_json(),
+            "run_s": self.run_s,
+        }
 
 
 def discover(paths: Sequence[Path]) -> list[Path]:

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from spacearm_cli.core.errors import InvalidInputError, UnknownNameError
 from spacearm_cli.core.floating.pose import attitude_change
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.plan import plan
@@ -134,6 +135,12 @@ def run_plan(
 ) -> Plan:
     """Plan `loaded` with `options` and `seed`, re-verify the path and time it (`trajectory_mode`
     overrides the scenario's trajectory.mode); nothing is written."""
+    if trajectory_mode is not None and trajectory_mode not in TRAJECTORY_MODES:
+        raise UnknownNameError(
+            f"unknown trajectory mode {trajectory_mode!r}; choose from {', '.join(TRAJECTORY_MODES)}"
+        )
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InvalidInputError(f"the seed must be a non-negative integer, got {seed!r}")
     problem = loaded.to_problem()
     spec_of(options).validate(problem, options)
     result = solve(problem, options, seed, progress)
@@ -292,9 +299,12 @@ def compare_settings(
         for base in bases:
             rns_list: list[bool | None] = [None]
             if rrt:
-                rns_list = list(rns or [None]) if base != "fixed" else [False]
+                rns_list = list(rns) if rns else [None]
+                if base == "fixed":
+                    rns_list = [False]
             for use_rns in rns_list:
-                for gc in connects if rrt else [None]:
+                gcs: list[bool | None] = list(connects) if rrt else [None]
+                for gc in gcs:
                     for b in biases if rrt else [None]:
                         try:
                             options = planner_options(

@@ -54,8 +54,14 @@ def test_the_shipped_suite_meets_its_expectations(suite: tuple[Any, Path]) -> No
     summary = json.loads((out / "summary.json").read_text())
     statuses = {s["name"]: s["status"] for s in summary["scenarios"]}
     assert set(statuses.values()) == {"passed"}, statuses
-    for name in ("cluttered", "narrow-passage", "behind-obstacle", "ten-joint", "xie2020-case1",
-                 "xie2020-free-floating"):  # fmt: skip
+    for name in (
+        "cluttered",
+        "narrow-passage",
+        "behind-obstacle",
+        "ten-joint",
+        "xie2020-case1",
+        "xie2020-free-floating",
+    ):
         assert name in statuses
     for s in summary["scenarios"]:
         assert s["expectations"], f"{s['name']} ships no expect: block"
@@ -199,8 +205,13 @@ def check_ompl_log(text: str) -> dict[str, Any]:
         log.take(r"\.")
         planners.append({"name": planner, "common": common, "properties": props, "runs": runs})
     assert log.i == len(log.lines), "one experiment per file, nothing after it"
-    return {"experiment": name, "seed": seed, "runs_per_planner": runs_per_planner, "enums": enums,
-            "planners": planners}  # fmt: skip
+    return {
+        "experiment": name,
+        "seed": seed,
+        "runs_per_planner": runs_per_planner,
+        "enums": enums,
+        "planners": planners,
+    }
 
 
 def test_ompl_logs_follow_the_benchmark_log_grammar(suite: tuple[Any, Path]) -> None:
@@ -269,8 +280,13 @@ def test_an_unreachable_expectation_exits_1_and_the_junit_report_names_it(tmp_pa
     folder = tmp_path / "scenarios"
     folder.mkdir()
     shutil.copy(CASE2, folder / "a_case2.yaml")
-    _scenario(folder, "b_unreachable", CASE2, ("name: xie2020-case2", "name: unreachable"),
-              ("max_iterations: 20000", "max_iterations: 1"))  # fmt: skip
+    _scenario(
+        folder,
+        "b_unreachable",
+        CASE2,
+        ("name: xie2020-case2", "name: unreachable"),
+        ("max_iterations: 20000", "max_iterations: 1"),
+    )
     out = tmp_path / "out"
     result = runner.invoke(app, ["batch", str(folder), "--seeds", "3", "--workers", "1", "--out", str(out)])
     assert result.exit_code == 1, result.output
@@ -297,6 +313,13 @@ def test_a_bad_file_is_reported_the_others_run_and_the_exit_code_is_2(tmp_path: 
     error = cases["bad"].find("error")
     assert error is not None and "planner.step" in error.get("message", "")
     assert cases["xie2020-case1"].find("failure") is None and cases["xie2020-case1"].find("error") is None
+
+
+def test_without_workers_the_default_pool_runs_every_job(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["batch", str(CASE1), "--seeds", "2", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert len(_records(out / "runs.jsonl")) == 2
 
 
 def test_missing_paths_and_empty_folders_are_bad_input(tmp_path: Path) -> None:
@@ -332,9 +355,11 @@ def test_expectations_measured_against_required() -> None:
         stats,
     )
     assert [(c["expectation"], c["met"]) for c in checks] == [
-        ("success_rate", False), ("max_median_iterations", True), ("min_clearance", False),
+        ("success_rate", False),
+        ("max_median_iterations", True),
+        ("min_clearance", False),
         ("max_median_planning_s", True),
-    ]  # fmt: skip
+    ]
     no_obstacles = engine.check_expectations(Expect(min_clearance=1.0), {**stats, "min_clearance_m": None})
     assert no_obstacles[0]["met"] and "no obstacles" in no_obstacles[0]["text"]
     assert engine.check_expectations(None, stats) == []
@@ -479,21 +504,39 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
 def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp_path: Path) -> None:
     out = tmp_path / "alg"
     floating = SCENARIOS / "xie2020_free_floating.yaml"
-    args = ["batch", str(CASE2), str(floating), "--seeds", "3", "--workers", "1", "--out", str(out),
-            "--algorithms", "rrt,rrt-connect,rrt-star", "--ompl-log", str(out / "ompl.log")]  # fmt: skip
+    args = [
+        "batch",
+        str(CASE2),
+        str(floating),
+        "--seeds",
+        "3",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--algorithms",
+        "rrt,rrt-connect,rrt-star",
+        "--ompl-log",
+        str(out / "ompl.log"),
+    ]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
     statuses = {s["name"]: s["status"] for s in summary["scenarios"]}
     assert statuses == {
-        "xie2020-case2 [rrt]": "passed", "xie2020-case2 [rrt-connect]": "passed",
-        "xie2020-case2 [rrt-star]": "passed", "xie2020-free-floating [rrt]": "passed",
-        "xie2020-free-floating [rrt-connect]": "skipped", "xie2020-free-floating [rrt-star]": "skipped",
-    }  # fmt: skip
+        "xie2020-case2 [rrt]": "passed",
+        "xie2020-case2 [rrt-connect]": "passed",
+        "xie2020-case2 [rrt-star]": "passed",
+        "xie2020-free-floating [rrt]": "passed",
+        "xie2020-free-floating [rrt-connect]": "skipped",
+        "xie2020-free-floating [rrt-star]": "skipped",
+    }
     records = _records(out / "runs.jsonl")
     assert sorted({r["algorithm"] for r in records if r["file"] == CASE2.as_posix()}) == [
-        "rrt", "rrt-connect", "rrt-star",
-    ]  # fmt: skip
+        "rrt",
+        "rrt-connect",
+        "rrt-star",
+    ]
     parsed = check_ompl_log((out / "ompl.xie2020-case2.log").read_text())
     names = [p["name"] for p in parsed["planners"]]
     assert names == ["geometric_spacearm_RRT", "geometric_spacearm_RRTConnect", "geometric_spacearm_RRTstar"]

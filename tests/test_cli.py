@@ -84,9 +84,14 @@ def test_plan_writes_path_json_and_the_four_figures(tmp_path: Path) -> None:
         np.testing.assert_allclose(ref_points(PAPER_DH, PAPER_EE, q), node["joint_positions"], atol=1e-12)
     assert len(doc["tree"]["end_effector"]) == len(doc["tree"]["parent"]) == doc["stats"]["tree_nodes"]
     assert sorted(p.name for p in out.iterdir()) == [
-        "arm_path.png", "joint_angles.png", "joint_positions.png", "path.json", "trajectory.csv",
-        "trajectory.png", "tree.png",
-    ]  # fmt: skip
+        "arm_path.png",
+        "joint_angles.png",
+        "joint_positions.png",
+        "path.json",
+        "trajectory.csv",
+        "trajectory.png",
+        "tree.png",
+    ]
 
 
 def test_plan_same_seed_same_bytes_except_timing(tmp_path: Path) -> None:
@@ -265,8 +270,9 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
         quat, r_b = np.array(node["base"]["quat_wxyz"]), np.array(node["base"]["position_m"])
         assert abs(np.linalg.norm(quat) - 1.0) < 1e-14
         P_b = ref_points(PAPER_DH, PAPER_EE, np.radians(node["joints_deg"]))
-        np.testing.assert_allclose(place_np(P_b[None], quat[None], r_b[None])[0], node["joint_positions"],
-                                   atol=1e-12)  # fmt: skip
+        np.testing.assert_allclose(
+            place_np(P_b[None], quat[None], r_b[None])[0], node["joint_positions"], atol=1e-12
+        )
     final = np.array(doc["path"][-1]["base"]["quat_wxyz"])
     angle = np.degrees(2 * np.arctan2(np.linalg.norm(final[1:]), final[0]))
     assert abs(angle - base["attitude_change_deg"]) < 1e-9
@@ -275,8 +281,20 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
 
 def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
-    args = ["compare", str(FREE_FLOATING), "--seeds", "2", "--goal-bias", "0.01", "--bases",
-            "fixed,free-floating", "--rns", "off,on", "--out", str(out)]  # fmt: skip
+    args = [
+        "compare",
+        str(FREE_FLOATING),
+        "--seeds",
+        "2",
+        "--goal-bias",
+        "0.01",
+        "--bases",
+        "fixed,free-floating",
+        "--rns",
+        "off,on",
+        "--out",
+        str(out),
+    ]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())

@@ -308,20 +308,44 @@ def test_free_floating_scenario_holds_the_documented_mass_properties() -> None:
 FF_BASE = FREE_FLOATING.read_text()
 FF_BAD: list[tuple[str, str, str, str, str]] = [
     ("negative-mass", "    mass: 1000.0 ", "    mass: -5 ", "base.spacecraft.mass", "greater than 0"),
-    ("asymmetric", "[[666.667, 0, 0], [0, 666.667, 0]", "[[666.667, 1, 0], [0, 666.667, 0]",
-     "base.spacecraft.inertia", "must be symmetric"),
-    ("not-pd", "[[666.667, 0, 0], [0, 666.667, 0], [0, 0, 666.667]]", "[[1, 0, 0], [0, 1, 0], [0, 0, -1]]",
-     "base.spacecraft.inertia", "positive definite"),
+    (
+        "asymmetric",
+        "[[666.667, 0, 0], [0, 666.667, 0]",
+        "[[666.667, 1, 0], [0, 666.667, 0]",
+        "base.spacecraft.inertia",
+        "must be symmetric",
+    ),
+    (
+        "not-pd",
+        "[[666.667, 0, 0], [0, 666.667, 0], [0, 0, 666.667]]",
+        "[[1, 0, 0], [0, 1, 0], [0, 0, -1]]",
+        "base.spacecraft.inertia",
+        "positive definite",
+    ),
     ("unknown-type", "  type: free_floating", "  type: wobbly", "base.type", "unknown type 'wobbly'"),
-    ("link-count", "  links: {model: slender, linear_density: 20.0, radius: 0.05}",
-     "  links: [{mass: 1, com: [0, 0, 0], inertia: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}]",
-     "base.links", "expected 7 link bodies (one per joint), got 1"),
-    ("unknown-link-field", "linear_density: 20.0, radius", "density: 3, radius", "base.links.density",
-     "unknown field"),
+    (
+        "link-count",
+        "  links: {model: slender, linear_density: 20.0, radius: 0.05}",
+        "  links: [{mass: 1, com: [0, 0, 0], inertia: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}]",
+        "base.links",
+        "expected 7 link bodies (one per joint), got 1",
+    ),
+    (
+        "unknown-link-field",
+        "linear_density: 20.0, radius",
+        "density: 3, radius",
+        "base.links.density",
+        "unknown field",
+    ),
     ("rk4-steps", "  rk4_steps: 8", "  rk4_steps: 0", "base.rk4_steps", "greater than 0"),
-    ("rns-not-bool", "  reaction_null_space: false", "  reaction_null_space: 1",
-     "planner.reaction_null_space", "boolean"),
-]  # fmt: skip
+    (
+        "rns-not-bool",
+        "  reaction_null_space: false",
+        "  reaction_null_space: 1",
+        "planner.reaction_null_space",
+        "boolean",
+    ),
+]
 
 
 @pytest.mark.parametrize(("case", "old", "new", "field", "fragment"), FF_BAD, ids=[b[0] for b in FF_BAD])

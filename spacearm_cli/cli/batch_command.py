@@ -9,14 +9,7 @@ from typing import Annotated
 import typer
 from rich.markup import escape
 
-from spacearm_cli.cli.app import (
-    PLANNER_LIST,
-    PLANNERS,
-    app,
-    choices,
-    user_errors,
-    warm_up_kernels,
-)
+from spacearm_cli.cli.app import PLANNER_LIST, PLANNERS, app, choices, user_errors, warm_up_kernels
 
 
 class ExecutorName(StrEnum):
@@ -88,6 +81,7 @@ def batch(
     import datetime as dt
 
     from spacearm_cli import batch as engine
+    from spacearm_cli.executors import default_workers
     from spacearm_cli.report.files import write_json_atomic, write_text_atomic
     from spacearm_cli.report.junit import junit_xml
     from spacearm_cli.report.ompl_log import write_ompl_logs
@@ -103,7 +97,7 @@ def batch(
             elif e.skipped is not None:
                 err_console.print(f"{escape(e.file)}: {escape(e.skipped)}", highlight=False, soft_wrap=True)
         jobs = engine.jobs_of(entries, time_limit)
-        n_workers = workers if workers is not None else engine.default_workers()
+        n_workers = workers if workers is not None else default_workers()
         runner = engine.make_executor(executor.value, n_workers, address)
         warm_up_kernels(list(PLANNERS), floating=True)
         with batch_progress() as progress:

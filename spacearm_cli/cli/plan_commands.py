@@ -92,8 +92,7 @@ def plan(
     algorithm: Annotated[
         str | None,
         typer.Option(
-            help=f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].",
-            show_default=False,
+            help=f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].", show_default=False
         ),
     ] = None,
     shortcut: Annotated[

@@ -209,32 +209,27 @@ def _grow_box(bbox: FloatArray, c: int, x: float, y: float, z: float) -> None:
         bbox[c, 5] = z
 
 
+@njit(cache=True, inline="always")
+def _gap2(lo: float, hi: float, v: float) -> float:
+    """Squared distance [m²] from `v` to the interval [lo, hi] on one axis (0 inside it)."""
+    below = lo - v
+    above = v - hi
+    if below > 0.0:
+        return below * below
+    if above > 0.0:
+        return above * above
+    return 0.0
+
+
 @njit(cache=True)
 def _box_d2(bbox: FloatArray, c: int, x: float, y: float, z: float) -> float:
     """Squared distance [m²] from (x, y, z) to cell `c`'s bounding box (0 inside; inf if empty).
 
     Never above the computed squared distance of a point in the box: rounding is monotone.
     """
-    d = 0.0
-    lo = bbox[c, 0] - x
-    hi = x - bbox[c, 3]
-    if lo > 0.0:
-        d += lo * lo
-    elif hi > 0.0:
-        d += hi * hi
-    lo = bbox[c, 1] - y
-    hi = y - bbox[c, 4]
-    if lo > 0.0:
-        d += lo * lo
-    elif hi > 0.0:
-        d += hi * hi
-    lo = bbox[c, 2] - z
-    hi = z - bbox[c, 5]
-    if lo > 0.0:
-        d += lo * lo
-    elif hi > 0.0:
-        d += hi * hi
-    return d
+    return (
+        _gap2(bbox[c, 0], bbox[c, 3], x) + _gap2(bbox[c, 1], bbox[c, 4], y) + _gap2(bbox[c, 2], bbox[c, 5], z)
+    )
 
 
 @njit(cache=True)

@@ -25,6 +25,7 @@ at every sample, so that the written samples meet the limits exactly.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -213,6 +214,13 @@ def spline_certified(
     return True, ""
 
 
+def _polyline_instead(
+    Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float, note: str
+) -> Trajectory:
+    """The polyline timing of Q, with the `note` that says why it stands in for the spline."""
+    return dataclasses.replace(polyline_trajectory(Q, v_max, a_max, dt), note=note)
+
+
 def spline_trajectory(
     chain: Chain,
     obstacles: FloatArray,
@@ -229,16 +237,8 @@ def spline_trajectory(
     _check_limits(Q, v_max, a_max)
     Qd, index = _dedupe(Q)
     if Qd.shape[0] < 3:  # one straight edge: the spline is the edge, and TOPP-RA gives the trapezoid
-        line = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory(
-            "polyline",
-            line.t,
-            line.q,
-            line.qd,
-            line.qdd,
-            line.node_times,
-            line.duration,
-            "a straight path: the polyline timing is the time-optimal one",
+        return _polyline_instead(
+            Q, v_max, a_max, dt, "a straight path: the polyline timing is the time-optimal one"
         )
     import toppra
     from toppra import algorithm, constraint
@@ -249,17 +249,7 @@ def spline_trajectory(
     path = toppra.SplineInterpolator(knots, Qd, bc_type="not-a-knot")
     ok, reason = spline_certified(chain, obstacles, path.cspl.c, knots, margin)
     if not ok:
-        fallback = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory(
-            "polyline",
-            fallback.t,
-            fallback.q,
-            fallback.qd,
-            fallback.qdd,
-            fallback.node_times,
-            fallback.duration,
-            f"spline refused: {reason}",
-        )
+        return _polyline_instead(Q, v_max, a_max, dt, f"spline refused: {reason}")
     # TOPP-RA holds the limits at its gridpoints; between them q̈ can rise a little (the path's curvature
     # varies), so it is asked for 97 % of them, and the samples are then checked against the full limits.
     limits = [
@@ -269,17 +259,7 @@ def spline_trajectory(
     gridpoints = np.unique(np.concatenate([knots, np.linspace(0.0, 1.0, 200 + 20 * Qd.shape[0] + 1)]))
     timed = algorithm.TOPPRA(limits, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
     if timed.compute_trajectory(0.0, 0.0) is None:
-        fallback = polyline_trajectory(Q, v_max, a_max, dt)
-        return Trajectory(
-            "polyline",
-            fallback.t,
-            fallback.q,
-            fallback.qd,
-            fallback.qdd,
-            fallback.node_times,
-            fallback.duration,
-            "spline refused: TOPP-RA found no feasible timing",
-        )
+        return _polyline_instead(Q, v_max, a_max, dt, "spline refused: TOPP-RA found no feasible timing")
     grid = np.asarray(timed.problem_data.gridpoints)
     sd = np.asarray(timed.problem_data.sd_vec)
     grid_times, _ = _const_accel(grid, sd)

@@ -115,7 +115,7 @@ def _data_loc(data: Any, loc: Loc, kind: str) -> Loc:
             isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur)
         ):
             out.append(part)
-            cur = cur[part]
+            cur = cur[part]  # type: ignore[index]  # a dict key or, checked above, a list index
         elif kind == "missing" and i == len(loc) - 1:
             out.append(part)
     return tuple(out)

@@ -52,7 +52,7 @@ def planner_options(s: Scenario, algorithm: str | None = None, **overrides: Any)
     values.update({k: v for k, v in overrides.items() if v is not None})
     if isinstance(values.get("sampling"), SamplingBounds):
         box = values["sampling"]
-        values["sampling"] = SamplingBox(tuple(box.min), tuple(box.max))  # type: ignore[arg-type]
+        values["sampling"] = SamplingBox(tuple(box.min), tuple(box.max))
     return spec.options.build(values)
 
 

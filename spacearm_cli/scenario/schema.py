@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import typing
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, model_validator
@@ -154,7 +154,14 @@ def _section_model(name: str) -> type[BaseModel]:
     return create_model(f"{title}Section", __base__=_Model, **option_fields(spec.options, OWN_OPTIONS[name]))
 
 
-def _planner_model() -> type[BaseModel]:
+class PlannerBlock(_Model):
+    """What every `planner:` block has; the model built from the registry adds the options and sections."""
+
+    algorithm: str = "rrt"
+    seed: int = 0
+
+
+def _planner_model() -> type[PlannerBlock]:
     """The `planner:` block's model: algorithm, seed, the common options, every planner's own options (for
     the file's algorithm) and a section per planner."""
     fields: dict[str, Any] = {
@@ -174,7 +181,7 @@ def _planner_model() -> type[BaseModel]:
             _section_model(name) | None,
             Field(None, alias=name, description=f"{name}'s options when another planner is chosen"),
         )
-    return create_model("Planner", __base__=_Model, **fields)
+    return create_model("Planner", __base__=PlannerBlock, **fields)
 
 
 def section_field(planner: str) -> str:
@@ -182,7 +189,10 @@ def section_field(planner: str) -> str:
     return planner.replace("-", "_") + "_section"
 
 
-Planner = _planner_model()
+if TYPE_CHECKING:  # the checker sees the static part; the options are read by name (`getattr`)
+    Planner = PlannerBlock
+else:
+    Planner = _planner_model()
 
 
 class FixedBase(_Model):
@@ -294,7 +304,7 @@ class Scenario(_Model):
     start: Start
     goal: Goal
     obstacles: list[Obstacle] = Field(default_factory=list)
-    planner: Planner = Field(default_factory=Planner)  # type: ignore[valid-type]
+    planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
     trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)
     expect: Expect | None = Field(None, description="expectations `spacearm batch` checks (SPEC §6)")

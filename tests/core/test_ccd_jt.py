@@ -33,11 +33,7 @@ ARM = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([LO, HI]))
 
 
 def _ccd(
-    arm: ArmArrays,
-    q0: np.ndarray,
-    target: np.ndarray,
-    iters: int,
-    tol: float,
+    arm: ArmArrays, q0: np.ndarray, target: np.ndarray, iters: int, tol: float
 ) -> tuple[np.ndarray, int, float, np.ndarray]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(iters, 1), np.nan)
@@ -46,11 +42,7 @@ def _ccd(
 
 
 def _jt(
-    arm: ArmArrays,
-    q0: np.ndarray,
-    target: np.ndarray,
-    iters: int,
-    tol: float,
+    arm: ArmArrays, q0: np.ndarray, target: np.ndarray, iters: int, tol: float
 ) -> tuple[np.ndarray, int, float, np.ndarray]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(iters, 1), np.nan)
@@ -195,10 +187,7 @@ def test_constrained_angle_wraps_round_a_limit() -> None:
 
 @settings(max_examples=300, deadline=None)
 @given(
-    st.floats(-np.pi, np.pi),
-    st.floats(-np.pi, np.pi),
-    st.floats(1e-6, 2 * np.pi),
-    st.floats(1e-6, 2 * np.pi),
+    st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi), st.floats(1e-6, 2 * np.pi), st.floats(1e-6, 2 * np.pi)
 )
 def test_constrained_angle_never_worse_than_staying(
     q: float, delta: float, below: float, above: float

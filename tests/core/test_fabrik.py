@@ -42,11 +42,7 @@ def _ee(arm: ArmArrays, q: np.ndarray) -> np.ndarray:
 
 
 def _solve(
-    arm: ArmArrays,
-    q0: np.ndarray,
-    target: np.ndarray,
-    max_iters: int = BUDGET,
-    tol: float = TOL,
+    arm: ArmArrays, q0: np.ndarray, target: np.ndarray, max_iters: int = BUDGET, tol: float = TOL
 ) -> tuple[np.ndarray, np.ndarray, int, float]:
     q = np.array(q0, dtype=np.float64)
     errors = np.full(max(max_iters, 1), np.nan)

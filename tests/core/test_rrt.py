@@ -48,9 +48,7 @@ def test_case2_path_invariants(seed: int) -> None:
         result.tree_parent[1:] < np.arange(1, len(result.tree_parent))
     )
     np.testing.assert_allclose(
-        joint_positions_batch(paper_chain().arrays, result.tree_q)[:, -1],
-        result.tree_ee,
-        atol=1e-12,
+        joint_positions_batch(paper_chain().arrays, result.tree_q)[:, -1], result.tree_ee, atol=1e-12
     )
     for q, p in zip(Q, P, strict=True):  # FK (independent numpy) reproduces the stored positions
         np.testing.assert_allclose(ref_points(paper_chain().dh, paper_chain().ee, q), p, atol=1e-12)

@@ -65,8 +65,12 @@ def test_iteration_budget_is_exact_and_time_limit_fires() -> None:
     result = rrt_connect.plan_rrt_connect(problem, options, np.random.default_rng(0), goals=goals)
     assert result.status is Status.ITERATION_LIMIT and result.iterations == 700 and len(result.path) == 0
     assert result.tree_q.shape[0] > 1 and not result.time_limit_fired
-    timed = rrt_connect.plan_rrt_connect(problem, dataclasses.replace(options, max_iterations=10**6,
-                                         time_limit=0.0), np.random.default_rng(0), goals=goals)  # fmt: skip
+    timed = rrt_connect.plan_rrt_connect(
+        problem,
+        dataclasses.replace(options, max_iterations=10**6, time_limit=0.0),
+        np.random.default_rng(0),
+        goals=goals,
+    )
     assert timed.status is Status.TIME_LIMIT and timed.time_limit_fired
     assert timed.iterations == rrt_connect.CHUNK
 

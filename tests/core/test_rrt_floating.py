@@ -27,7 +27,7 @@ from spacearm_cli.core.types import Chain, Problem, Status
 from spacearm_cli.core.verify.geometry import certify_floating_edge_np
 from spacearm_cli.core.verify.momentum import quat_to_matrix
 from spacearm_cli.core.verify.path import verify_path
-from tests.core.test_floating_base import check_edge_conserves_momentum, mass_properties
+from tests.core.test_floating_base import check_edge_conserves_momentum, heavier, mass_properties
 from tests.floating_reference import generalized_jacobian, system_com
 from tests.reference import (
     PAPER_DH,
@@ -50,12 +50,6 @@ def floating_problem(mass: MassProperties = PAPER_MASS, chain: Chain | None = No
 def options_for(problem: Problem, **kw) -> RRTOptions:
     """The paper's settings: u = 0.2 m, sampling in the default box, a 0.3 m goal-connection radius."""
     return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, connect_radius=0.3, **kw)
-
-
-def scaled(mass: MassProperties, factor: float) -> MassProperties:
-    """The same arm on a spacecraft `factor` times heavier (mass and inertia)."""
-    return MassProperties(mass.base_mass * factor, mass.base_com, mass.base_inertia * factor,
-                            mass.link_masses, mass.link_coms, mass.link_inertias)  # fmt: skip
 
 
 def path_arrays(problem: Problem, result):
@@ -112,7 +106,7 @@ def test_same_seed_same_tree() -> None:
 
 def test_heavy_spacecraft_plans_like_a_fixed_base() -> None:
     fixed = dataclasses.replace(floating_problem(), mass=None)
-    heavy = floating_problem(scaled(PAPER_MASS, 1e9))
+    heavy = floating_problem(heavier(PAPER_MASS, 1e9))
     for seed in range(3):
         a = plan_rrt(fixed, options_for(fixed), np.random.default_rng(seed))
         b = plan_rrt(heavy, options_for(heavy), np.random.default_rng(seed))
@@ -125,7 +119,7 @@ def test_heavy_spacecraft_plans_like_a_fixed_base() -> None:
 def _base_pushed_collision():
     """A light spacecraft and an obstacle where the moving base carries the end-effector at mid-edge."""
     chain = paper_chain()
-    light = scaled(PAPER_MASS, 0.02)  # a 20 kg spacecraft: the base moves a lot
+    light = heavier(PAPER_MASS, 0.02)  # a 20 kg spacecraft: the base moves a lot
     q0 = PAPER_Q_START
     q1 = q0 + 0.3
     quats, pos = integrate_edge(chain, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 32)
@@ -167,8 +161,9 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
     mass = data.draw(mass_properties(n))
     q0 = data.draw(configurations(n))
     q1 = q0 + data.draw(st.floats(0.02, 0.4)) * np.sign(data.draw(configurations(n)))
-    obstacles = np.array(data.draw(st.lists(st.tuples(*[st.floats(-2, 2)] * 3, st.floats(0.05, 0.3)),
-                                            min_size=1, max_size=4)))  # fmt: skip
+    obstacles = np.array(
+        data.draw(st.lists(st.tuples(*[st.floats(-2, 2)] * 3, st.floats(0.05, 0.3)), min_size=1, max_size=4))
+    )
     quats = np.empty((9, 4))
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
@@ -282,8 +277,9 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
 def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
     """Connections add chains of nodes; with an unreachable tolerance they fill the arrays, and stop."""
     problem = dataclasses.replace(floating_problem(), tolerance=1e-12)
-    options = dataclasses.replace(options_for(problem, reaction_null_space=True), max_iterations=5,
-                                  goal_bias=0.0, connect_radius=10.0)  # fmt: skip
+    options = dataclasses.replace(
+        options_for(problem, reaction_null_space=True), max_iterations=5, goal_bias=0.0, connect_radius=10.0
+    )
     result = plan_rrt(problem, options, np.random.default_rng(0))
     assert result.status is Status.ITERATION_LIMIT
     capacity = 4 * options.max_iterations + 2
@@ -292,7 +288,7 @@ def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
 
 
 def test_verifier_asks_for_more_rk4_steps_when_the_base_is_too_light_for_them() -> None:
-    light = scaled(PAPER_MASS, 0.05)  # a 50 kg spacecraft under a 56 kg arm, one RK4 step per edge
+    light = heavier(PAPER_MASS, 0.05)  # a 50 kg spacecraft under a 56 kg arm, one RK4 step per edge
     problem = dataclasses.replace(floating_problem(light), rk4_steps=1)
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     assert result.status is Status.EXACT_SOLUTION

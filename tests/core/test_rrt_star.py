@@ -66,8 +66,11 @@ def test_more_iterations_never_lengthen_the_path() -> None:
     for seed in range(3):
         lengths = []
         for iterations in (150, 300, 600, 1200):
-            result = plan(problem, options_for(problem, "rrt-star", max_iterations=iterations),
-                          np.random.default_rng(seed))  # fmt: skip
+            result = plan(
+                problem,
+                options_for(problem, "rrt-star", max_iterations=iterations),
+                np.random.default_rng(seed),
+            )
             if result.status.success:
                 lengths.append(joint_path_length(path_q(result)))
             else:
@@ -192,14 +195,25 @@ def test_initial_path_must_run_from_start_to_a_goal() -> None:
     options = options_for(problem, "rrt-star", max_iterations=10)
     goals = np.array([problem.q_start + 0.3])
     with pytest.raises(ValueError, match="goal configurations"):
-        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
-                               initial_path=np.stack([problem.q_start, problem.q_start + 0.1]))  # fmt: skip
+        rrt_star.plan_rrt_star(
+            problem,
+            options,
+            np.random.default_rng(0),
+            goals=goals,
+            initial_path=np.stack([problem.q_start, problem.q_start + 0.1]),
+        )
     with pytest.raises(ValueError, match="P >= 2"):
-        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
-                               initial_path=goals[:1])  # fmt: skip
+        rrt_star.plan_rrt_star(
+            problem, options, np.random.default_rng(0), goals=goals, initial_path=goals[:1]
+        )
     with pytest.raises(ValueError, match="start configuration"):
-        rrt_star.plan_rrt_star(problem, options, np.random.default_rng(0), goals=goals,
-                               initial_path=np.stack([problem.q_start + 0.1, goals[0]]))  # fmt: skip
+        rrt_star.plan_rrt_star(
+            problem,
+            options,
+            np.random.default_rng(0),
+            goals=goals,
+            initial_path=np.stack([problem.q_start + 0.1, goals[0]]),
+        )
 
 
 def test_gamma_is_karaman_frazzolis_bound() -> None:

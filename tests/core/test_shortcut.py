@@ -64,8 +64,9 @@ def test_plan_applies_it_and_records_lengths() -> None:
     problem = paper_problem()
     for algorithm in ("rrt", "rrt-connect", "rrt-star"):
         # RRT* cold: a warm start shortens RRT-Connect's path before RRT* runs, changing its tree.
-        options = options_for(problem, algorithm, max_iterations=20000 if algorithm != "rrt-star" else 600,
-                              warm_start=False)  # fmt: skip
+        options = options_for(
+            problem, algorithm, max_iterations=20000 if algorithm != "rrt-star" else 600, warm_start=False
+        )
         plain = plan(problem, options, np.random.default_rng(2))
         short = plan(problem, dataclasses.replace(options, shortcut=True), np.random.default_rng(2))
         assert plain.shortcut is None and short.shortcut is not None
@@ -90,8 +91,11 @@ def test_free_floating_base_is_refused() -> None:
 @settings(max_examples=20, deadline=None)
 @given(random_scenes(), st.sampled_from(["rrt", "rrt-connect"]), st.integers(0, 9))
 def test_random_arms_and_scenes_shortcuts_verify(problem: Problem, algorithm: str, seed: int) -> None:
-    result = plan(problem, options_for(problem, algorithm, goal_bias=0.05, max_iterations=1000),
-                  np.random.default_rng(seed))  # fmt: skip
+    result = plan(
+        problem,
+        options_for(problem, algorithm, goal_bias=0.05, max_iterations=1000),
+        np.random.default_rng(seed),
+    )
     event(f"{algorithm} {result.status.name}")
     if result.status.success:
         check_shortcut(problem, path_q(result), seed, rounds=50)

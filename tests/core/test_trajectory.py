@@ -19,8 +19,9 @@ DT = 0.01
 
 
 def check(traj, Q, v, a) -> list[str]:
-    return check_trajectory_np(traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v, a,
-                               traj.mode == "polyline")  # fmt: skip
+    return check_trajectory_np(
+        traj.t, traj.q, traj.qd, traj.qdd, traj.node_times, Q, v, a, traj.mode == "polyline"
+    )
 
 
 def test_the_checks_catch_wrong_trajectories() -> None:
@@ -77,8 +78,9 @@ def test_toppra_on_a_straight_edge_matches_the_closed_form() -> None:
 
     Q = np.array([[0.0, 0.0, 0.0], [0.6, -0.3, 0.2], [1.2, -0.6, 0.4]])  # three collinear nodes
     v, a = np.array([0.5, 0.5, 0.5]), np.array([1.0, 1.0, 1.0])
-    chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.3, 0.0, 0.0, 0.0], [0.3, 0.0, 0.0, 0.0]],
-                            [0.2, 0.0, 0.0, 0.0])  # fmt: skip
+    chain = Chain.unlimited(
+        [[0.0, 0.0, 0.1, 0.0], [0.3, 0.0, 0.0, 0.0], [0.3, 0.0, 0.0, 0.0]], [0.2, 0.0, 0.0, 0.0]
+    )
     spline = spline_trajectory(chain, np.empty((0, 4)), Q, v, a, DT, 1e-4)
     assert spline.mode == "spline" and _knots(Q)[1] == pytest.approx(0.5)
     straight = polyline_trajectory(Q[[0, 2]], v, a, DT)

@@ -103,12 +103,7 @@ def _end_effector_into(arm: ArmArrays, q: FloatArray, R: FloatArray, o: FloatArr
 
 @njit(cache=True)
 def ccd_solve_into(
-    arm: ArmArrays,
-    q: FloatArray,
-    target: FloatArray,
-    max_iters: int,
-    tol: float,
-    errors_out: FloatArray,
+    arm: ArmArrays, q: FloatArray, target: FloatArray, max_iters: int, tol: float, errors_out: FloatArray
 ) -> tuple[int, float]:
     """Iterate CCD sweeps in place on `q` (N,) [rad] until ``|p_E − target| <= tol`` [m] or `max_iters`.
 

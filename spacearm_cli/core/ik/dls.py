@@ -43,6 +43,12 @@ def _solve_sym3(A: FloatArray, b: FloatArray, x: FloatArray) -> None:
 
 
 @njit(cache=True)
+def jacobian_scratch(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Scratch of a Jacobian method on N joints: axes (N, 3), positions (N+1, 3), J (3, N), J Jᵀ (3, 3)."""
+    return np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, n)), np.empty((3, 3))
+
+
+@njit(cache=True)
 def dls_solve_into(
     arm: ArmArrays,
     q: FloatArray,
@@ -60,10 +66,7 @@ def dls_solve_into(
     """
     lo, hi = arm.lo, arm.hi
     n = arm.dh.shape[0]
-    z = np.empty((n, 3))
-    p = np.empty((n + 1, 3))
-    J = np.empty((3, n))
-    A = np.empty((3, 3))
+    z, p, J, A = jacobian_scratch(n)
     e = np.empty(3)
     y = np.empty(3)
     position_jacobian_into(arm, q, z, p, J)
@@ -125,10 +128,7 @@ def dls_nearest_into(
     lo, hi = arm.lo, arm.hi
     damping, gain, max_step, step_tol = walk.damping, walk.gain, walk.max_step, walk.step_tol
     n = arm.dh.shape[0]
-    z = np.empty((n, 3))
-    p = np.empty((n + 1, 3))
-    J = np.empty((3, n))
-    A = np.empty((3, 3))
+    z, p, J, A = jacobian_scratch(n)
     r = np.empty(3)
     y = np.empty(3)
     v = np.empty(n)

@@ -344,12 +344,7 @@ def fabrik_solve_tuned_into(
 
 @njit(cache=True)
 def fabrik_solve_into(
-    arm: ArmArrays,
-    q: FloatArray,
-    target: FloatArray,
-    max_iters: int,
-    tol: float,
-    errors_out: FloatArray,
+    arm: ArmArrays, q: FloatArray, target: FloatArray, max_iters: int, tol: float, errors_out: FloatArray
 ) -> tuple[int, float]:
     """Iterate in place on `q` (N,) [rad] until ``|p_E − target| <= tol`` [m] or `max_iters` iterations.
 

@@ -234,12 +234,7 @@ def fabrik_paper_operation(arm: ArmArrays, q: FloatArray, target: FloatArray) ->
 
 @njit(cache=True)
 def fabrik_paper_solve(
-    arm: ArmArrays,
-    q0: FloatArray,
-    target: FloatArray,
-    max_ops: int,
-    tol: float,
-    errors_out: FloatArray,
+    arm: ArmArrays, q0: FloatArray, target: FloatArray, max_ops: int, tol: float, errors_out: FloatArray
 ) -> tuple[FloatArray, int, float]:
     """Repeat paper-FABRIK operations from `q0` until ``|p_E - target| <= tol`` [m] or `max_ops` ran.
 

@@ -22,9 +22,10 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
+from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
-from spacearm_cli.core.types import Problem
+from spacearm_cli.core.types import PlanResult, Problem, Status
 
 
 def sampling_box(problem: Problem) -> tuple[FloatArray, FloatArray]:
@@ -137,3 +138,46 @@ def ee_path_length(problem: Problem, Q: FloatArray) -> float:
         return 0.0
     P = joint_positions_batch(problem.chain.arrays, np.ascontiguousarray(Q))[:, -1]
     return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+
+
+def joint_plan_result(
+    problem: Problem,
+    *,
+    algorithm: str,
+    status: Status,
+    tree_q: FloatArray,
+    tree_parent: np.ndarray,
+    path: np.ndarray,
+    goals: FloatArray,
+    iterations: int,
+    collisions: int,
+    edge_check_steps: int,
+    planning_s: float,
+    first_solution_iteration: int | None,
+    time_limit_fired: bool,
+    nearest_among: int | None = None,
+) -> PlanResult:
+    """A joint-space planner's result: the tree's end-effectors by FK (fixed base: identity base poses)
+    and the best distance to the target, that of the path's last node, else the least over the first
+    `nearest_among` nodes (all by default)."""
+    tree_ee = joint_positions_batch(problem.chain.arrays, tree_q)[:, -1].copy()
+    d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
+    best = float(d_ee[path[-1]]) if len(path) else float(np.min(d_ee[:nearest_among]))
+    return PlanResult(
+        status=status,
+        iterations=iterations,
+        tree_ee=tree_ee,
+        tree_q=tree_q,
+        tree_base=np.tile(IDENTITY_POSE, (tree_q.shape[0], 1)),
+        tree_parent=tree_parent.astype(np.int64),
+        path=path,
+        best_distance=best,
+        rejected={"collision": collisions, "joint_limits": 0, "no_progress": 0},
+        edge_check_steps=edge_check_steps,
+        goal_connection_attempts=0,
+        planning_s=planning_s,
+        algorithm=algorithm,
+        goal_configurations=goals.copy(),
+        first_solution_iteration=first_solution_iteration,
+        time_limit_fired=time_limit_fired,
+    )

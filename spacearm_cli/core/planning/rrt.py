@@ -370,10 +370,7 @@ def default_sampling_box(problem: Problem) -> SamplingBox:
 
 
 def plan_rrt(
-    problem: Problem,
-    options: RRTOptions,
-    rng: np.random.Generator,
-    progress: ProgressFn | None = None,
+    problem: Problem, options: RRTOptions, rng: np.random.Generator, progress: ProgressFn | None = None
 ) -> PlanResult:
     """Grow the paper's RRT until a node is within tolerance of the target or a budget runs out.
 

@@ -35,10 +35,15 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.goals import planner_goals
-from spacearm_cli.core.planning.joint_space import edge_free, nearest_q, sampling_box, steer_into
+from spacearm_cli.core.planning.joint_space import (
+    edge_free,
+    joint_plan_result,
+    nearest_q,
+    sampling_box,
+    steer_into,
+)
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
@@ -230,7 +235,6 @@ def plan_rrt_connect(
     tree_parent = np.concatenate(
         [start_parent[:ns], np.where(goal_parent[:ng] >= 0, goal_parent[:ng] + ns, -1)]
     )
-    tree_ee = joint_positions_batch(arm, tree_q)[:, -1].copy()
     path = np.empty(0, dtype=np.int64)
     if reached:
         status = Status.EXACT_SOLUTION
@@ -241,25 +245,21 @@ def plan_rrt_connect(
             # The goal-tree meeting node repeats the start-tree one: continue from its parent.
             down = chain_to_root(goal_parent, int(counters[CONN_GOAL]))[1:]
             path = np.array(up + [ns + g for g in down], dtype=np.int64)
-    d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
-    best = float(d_ee[path[-1]]) if len(path) else float(np.min(d_ee[:ns]))
-    return PlanResult(
-        status=status,
-        iterations=int(counters[ITERATIONS]),
-        tree_ee=tree_ee,
-        tree_q=tree_q,
-        tree_base=np.tile(IDENTITY_POSE, (tree_q.shape[0], 1)),
-        tree_parent=tree_parent.astype(np.int64),
-        path=path,
-        best_distance=best,
-        rejected={"collision": int(counters[REJ_COLLISION]), "joint_limits": 0, "no_progress": 0},
-        edge_check_steps=int(counters[EDGE_STEPS]),
-        goal_connection_attempts=0,
-        planning_s=planning_s,
+    return joint_plan_result(
+        problem,
         algorithm="rrt-connect",
-        goal_configurations=goals.copy(),
+        status=status,
+        tree_q=tree_q,
+        tree_parent=tree_parent,
+        path=path,
+        goals=goals,
+        iterations=int(counters[ITERATIONS]),
+        collisions=int(counters[REJ_COLLISION]),
+        edge_check_steps=int(counters[EDGE_STEPS]),
+        planning_s=planning_s,
         first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
         time_limit_fired=time_fired,
+        nearest_among=ns,
     )
 
 

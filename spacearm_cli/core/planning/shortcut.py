@@ -30,12 +30,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import UnsupportedProblemError
-from spacearm_cli.core.planning.joint_space import (
-    distance_q,
-    edge_free,
-    ee_path_length,
-    joint_path_length,
-)
+from spacearm_cli.core.planning.joint_space import distance_q, edge_free, ee_path_length, joint_path_length
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
 from spacearm_cli.core.types import Problem, ShortcutStats
 

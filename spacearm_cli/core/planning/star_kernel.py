@@ -1,0 +1,223 @@
+"""RRT*'s compiled loop: one chunk of iterations over the tree (the algorithm is in `rrt_star`'s
+docstring), the near-radius constant, and certifying an edge with its counters."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.planning.informed import StarGoals, informed_sample
+from spacearm_cli.core.planning.joint_space import distance_q, edge_free, nearest_q, steer_into
+from spacearm_cli.core.planning.star_tree import (
+    BEST_NODE,
+    EDGE_CHECKS,
+    EDGE_STEPS,
+    FIRST_SOLUTION,
+    ITERATIONS,
+    N_NODES,
+    REJ_COLLISION,
+    REWIRES,
+    StarTree,
+    attach,
+    detach,
+    lower_subtree,
+)
+from spacearm_cli.core.records import ArmArrays, SceneArrays
+
+_COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
+
+
+class StarParams(NamedTuple):
+    """RRT*'s settings in its compiled loop: the step η [rad], the radius constant γ and cap [rad], the
+    probability of drawing a missing goal, the sampling box (N,) [rad], and informed sampling on/off."""
+
+    step: float
+    gamma: float
+    radius_cap: float
+    goal_bias: float
+    box_lo: FloatArray
+    box_hi: FloatArray
+    informed: bool
+
+
+def rrt_star_gamma(box_lo: FloatArray, box_hi: FloatArray) -> float:
+    """Karaman & Frazzoli's radius constant ``2 (1 + 1/d)^{1/d} (μ / ζ_d)^{1/d}`` for the box [rad]."""
+    d = box_lo.shape[0]
+    log_mu = float(np.sum(np.log(box_hi - box_lo)))
+    log_zeta = 0.5 * d * math.log(math.pi) - math.lgamma(0.5 * d + 1.0)
+    return 2.0 * (1.0 + 1.0 / d) ** (1.0 / d) * math.exp((log_mu - log_zeta) / d)
+
+
+@njit(cache=True)
+def _certify(
+    arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray, counters: np.ndarray
+) -> bool:
+    """`joint_space.edge_free`, counting the check and the configurations it evaluated."""
+    free, steps = edge_free(arm, scene, q0, q1)
+    counters[EDGE_STEPS] += steps
+    counters[EDGE_CHECKS] += 1
+    return free
+
+
+@njit(cache=True)
+def star_chunk(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    params: StarParams,
+    star_goals: StarGoals,
+    rng: np.random.Generator,
+    tree: StarTree,
+    stop_at: int,
+) -> None:
+    """Run RRT* iterations until `stop_at` iterations in total (see the module docstring).
+
+    Tree state in `tree` (capacity rows); `star_goals.node[g]` is goal g's node (-1: not in the tree);
+    `tree.best_cost[0]` is the best goal node's cost (inf: none), its node in counters[BEST_NODE].
+    """
+    step, gamma, radius_cap, goal_bias = params.step, params.gamma, params.radius_cap, params.goal_bias
+    box_lo, box_hi, informed = params.box_lo, params.box_hi, params.informed
+    goals, goal_node = star_goals.q, star_goals.node
+    tree_q, parent, cost, first_child, next_sibling = (
+        tree.q,
+        tree.parent,
+        tree.cost,
+        tree.first_child,
+        tree.next_sibling,
+    )
+    near_idx, near_sum, stack, best_cost, counters = (
+        tree.near_idx,
+        tree.near_sum,
+        tree.stack,
+        tree.best_cost,
+        tree.counters,
+    )
+    n = arm.dh.shape[0]
+    k_goals = goals.shape[0]
+    q_rand = np.empty(n)
+    q_new = np.empty(n)
+    weights = np.empty(k_goals)
+    ball = np.empty(n)
+    inv_d = 1.0 / n
+    while counters[ITERATIONS] < stop_at:
+        if counters[N_NODES] + 1 + k_goals > tree_q.shape[0]:
+            return  # an iteration adds at most 1 + K nodes: the caller grows the arrays and resumes
+        counters[ITERATIONS] += 1
+        # 1. sample: a missing goal with probability goal_bias, else uniform in the box.
+        sampled_goal = -1
+        missing = 0
+        for g in range(k_goals):
+            if goal_node[g] < 0:
+                missing += 1
+        u = rng.random()
+        if missing > 0 and u < goal_bias:
+            pick = min(int(rng.random() * missing), missing - 1)
+            for g in range(k_goals):
+                if goal_node[g] < 0:
+                    if pick == 0:
+                        sampled_goal = g
+                        break
+                    pick -= 1
+            q_rand[:] = goals[sampled_goal]
+        elif not (
+            informed
+            and best_cost[0] < np.inf
+            and informed_sample(
+                rng, tree_q[0], star_goals, best_cost[0], box_lo, box_hi, weights, ball, q_rand
+            )
+        ):
+            for k in range(n):
+                q_rand[k] = box_lo[k] + rng.random() * (box_hi[k] - box_lo[k])
+        # 2. steer from the nearest node and certify.
+        m = counters[N_NODES]
+        near, dist = nearest_q(tree_q, m, q_rand)
+        if dist <= 0.0:
+            continue
+        landed = steer_into(tree_q[near], q_rand, dist, step, q_new)
+        if not _certify(arm, scene, tree_q[near], q_new, counters):
+            counters[REJ_COLLISION] += 1
+            continue
+        d_near = distance_q(tree_q[near], q_new)
+        # 3. near set within the shrinking radius.
+        r = radius_cap
+        if m > 1:
+            r = min(r, gamma * (np.log(m) / m) ** inv_d)
+        r = max(r, d_near)  # the nearest node always belongs to it
+        count = 0
+        for i in range(m):
+            acc = 0.0
+            for k in range(n):
+                dk = tree_q[i, k] - q_new[k]
+                acc += dk * dk
+            if acc <= r * r:
+                near_idx[count] = i
+                near_sum[count] = cost[i] + np.sqrt(acc)
+                count += 1
+        # 4. choose the parent: cheapest certified candidate; the nearest one's edge is known free.
+        p = near
+        c_best = cost[near] + d_near
+        # Candidates in increasing cost + distance, found one at a time (the first usually certifies).
+        while True:
+            a_min = -1
+            s_min = c_best
+            for a in range(count):
+                if near_sum[a] < s_min and near_idx[a] != near:
+                    s_min = near_sum[a]
+                    a_min = a
+            if a_min < 0:
+                break
+            x = near_idx[a_min]
+            if _certify(arm, scene, tree_q[x], q_new, counters):
+                p = x
+                c_best = s_min
+                break
+            near_sum[a_min] = np.inf  # tried
+        new = m
+        tree_q[new, :] = q_new
+        cost[new] = c_best
+        first_child[new] = -1
+        next_sibling[new] = -1
+        attach(parent, first_child, next_sibling, new, p)
+        counters[N_NODES] = m + 1
+        # 5. rewire the near set through the new node.
+        for a in range(count):
+            x = near_idx[a]
+            if x == p:
+                continue
+            c_via = c_best + distance_q(q_new, tree_q[x])  # cost[x] may have fallen in this loop
+            if c_via < cost[x] - _COST_EPS and _certify(arm, scene, q_new, tree_q[x], counters):
+                delta = cost[x] - c_via
+                detach(parent, first_child, next_sibling, x)
+                attach(parent, first_child, next_sibling, x, new)
+                cost[x] = c_via
+                lower_subtree(cost, first_child, next_sibling, x, delta, stack)
+                counters[REWIRES] += 1
+        # 6. goals.
+        if landed and sampled_goal >= 0:
+            goal_node[sampled_goal] = new
+        for g in range(k_goals):
+            if goal_node[g] >= 0 or counters[N_NODES] >= tree_q.shape[0]:
+                continue
+            dg = distance_q(q_new, goals[g])
+            # Only a goal within the near radius, and only if it would beat the best path so far.
+            if dg > r or not c_best + dg < best_cost[0]:
+                continue
+            if _certify(arm, scene, q_new, goals[g], counters):
+                j = counters[N_NODES]
+                tree_q[j, :] = goals[g]
+                cost[j] = c_best + dg
+                first_child[j] = -1
+                next_sibling[j] = -1
+                attach(parent, first_child, next_sibling, j, new)
+                counters[N_NODES] = j + 1
+                goal_node[g] = j
+        for g in range(k_goals):
+            j = goal_node[g]
+            if j >= 0 and cost[j] < best_cost[0]:
+                best_cost[0] = cost[j]
+                counters[BEST_NODE] = j
+                if counters[FIRST_SOLUTION] < 0:
+                    counters[FIRST_SOLUTION] = counters[ITERATIONS]
