@@ -2,7 +2,68 @@
 
 Implements Xie et al., "Obstacle Avoidance and Path Planning for Multi-Joint Manipulator in a Space
 Robot" (IEEE Access 2020): an RRT over end-effector positions with FABRIK inverse kinematics, a
-capsule-sphere collision model and a free-floating base, plus an IK solver benchmark.
+capsule-sphere collision model and a free-floating base, plus joint-space planners and an IK benchmark.
+
+The names below are the Python API (docs/api.md)::
+
+    import spacearm_cli as sa
+
+    run = sa.plan("scenarios/xie2020_case2.yaml", seed=1)
+    run.status, run.path.q, run.result.iterations, run.verification
+    sa.write_outputs(run, "out/case2")
 """
 
-__version__ = "0.1.0"
+from spacearm_cli.api import plan, write_outputs
+from spacearm_cli.core.ik.solve import SOLVERS, IKResult, solve_ik
+from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
+from spacearm_cli.core.planning.registry import PLANNERS
+from spacearm_cli.core.planning.rrt import RRTOptions
+from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
+from spacearm_cli.core.planning.rrt_star import RRTStarOptions
+from spacearm_cli.core.types import Chain, FoundPath, PlanResult, Problem, Status
+from spacearm_cli.core.verify import Verification
+from spacearm_cli.errors import (
+    InvalidInputError,
+    OptionError,
+    OutputError,
+    ScenarioError,
+    SpacearmError,
+    UnknownNameError,
+    UnsupportedProblemError,
+)
+from spacearm_cli.runner import Plan
+from spacearm_cli.scenario import LoadedScenario, Scenario, load_scenario, scenario_from_dict
+from spacearm_cli.version import __version__
+
+__all__ = [
+    "PLANNERS",
+    "SOLVERS",
+    "Chain",
+    "FoundPath",
+    "IKResult",
+    "InvalidInputError",
+    "LoadedScenario",
+    "OptionError",
+    "OutputError",
+    "Plan",
+    "PlanResult",
+    "PlannerOptions",
+    "Problem",
+    "RRTConnectOptions",
+    "RRTOptions",
+    "RRTStarOptions",
+    "SamplingBox",
+    "Scenario",
+    "ScenarioError",
+    "SpacearmError",
+    "Status",
+    "UnknownNameError",
+    "UnsupportedProblemError",
+    "Verification",
+    "__version__",
+    "load_scenario",
+    "plan",
+    "scenario_from_dict",
+    "solve_ik",
+    "write_outputs",
+]

@@ -33,7 +33,8 @@ def plan(
     """
     loaded = scenario if isinstance(scenario, LoadedScenario) else load_scenario(scenario)
     chosen = planner_options(loaded.scenario, algorithm, **options)
-    return run_plan(loaded, chosen, loaded.scenario.planner.seed if seed is None else seed, trajectory, progress)
+    seed = loaded.scenario.planner.seed if seed is None else seed
+    return run_plan(loaded, chosen, seed, trajectory, progress)
 
 
 def write_outputs(run: Plan, out_dir: str | Path, figures: bool = True) -> list[Path]:

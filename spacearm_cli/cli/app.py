@@ -11,9 +11,9 @@ from typing import Annotated, Any
 import typer
 from rich.markup import escape
 
-from spacearm_cli import __version__
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.errors import OptionError, ScenarioError, SpacearmError, UnsupportedProblemError
+from spacearm_cli.version import __version__
 
 PLANNER_LIST = ", ".join(PLANNERS)
 
@@ -27,6 +27,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_show_locals=False,
+    rich_markup_mode=None,  # help texts are plain: "[s]" and "[default: ...]" print as written
 )
 
 ScenarioArg = Annotated[

@@ -37,13 +37,13 @@ def batch(
     ] = 20,
     workers: Annotated[
         int | None,
-        typer.Option(help=r"Worker processes \[default: the CPU count]; 1 runs in this process.", min=1),
+        typer.Option(help="Worker processes [default: the CPU count]; 1 runs in this process.", min=1),
     ] = None,
     out: Annotated[
         Path, typer.Option("--out", "-o", help="Folder for runs.jsonl and summary.json.", file_okay=False)
     ] = Path("out/batch"),
     junit: Annotated[
-        Path | None, typer.Option(help=r"JUnit XML report \[default: OUT/junit.xml].", dir_okay=False)
+        Path | None, typer.Option(help="JUnit XML report [default: OUT/junit.xml].", dir_okay=False)
     ] = None,
     ompl_log: Annotated[
         Path | None,
@@ -55,13 +55,13 @@ def batch(
     ] = None,
     time_limit: Annotated[
         float | None,
-        typer.Option(help=r"Wall-clock limit per run \[s] (records then depend on machine speed).", min=0),
+        typer.Option(help="Wall-clock limit per run [s] (records then depend on machine speed).", min=0),
     ] = None,
     algorithms: Annotated[
         str | None,
         typer.Option(
             help=f"Comma-separated planners to run every scenario with ({PLANNER_LIST}; one entry each, "
-            "'name \\[planner]'; the OMPL log puts them side by side) \\[default: each scenario's "
+            "'name [planner]'; the OMPL log puts them side by side) [default: each scenario's "
             "planner.algorithm].",
             show_default=False,
         ),
@@ -72,7 +72,7 @@ def batch(
     address: Annotated[
         str | None,
         typer.Option(
-            help=r"Dask scheduler, e.g. tcp://HOST:8786 \[default: start a local cluster on loopback]."
+            help="Dask scheduler, e.g. tcp://HOST:8786 [default: start a local cluster on loopback]."
         ),
     ] = None,
 ) -> None:

@@ -20,11 +20,11 @@ import socket
 from collections.abc import Sequence
 from pathlib import Path
 
-from spacearm_cli import __version__
 from spacearm_cli.batch import BatchRecord, Entry
 from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.report.files import write_text_atomic
 from spacearm_cli.runner import RunRecord
+from spacearm_cli.version import __version__
 
 # ompl::base::PlannerStatus, in OMPL's order (the enum's values are these indices).
 OMPL_STATUS = (

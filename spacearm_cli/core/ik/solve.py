@@ -8,13 +8,14 @@ Jacobian update. Every solver clamps each joint to its limits whenever it moves 
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.errors import UnknownNameError
+from spacearm_cli.core.errors import InvalidInputError, UnknownNameError
 from spacearm_cli.core.ik.ccd import ccd_solve_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
@@ -100,12 +101,31 @@ def solver_code(name: str) -> int:
 
 
 def solve_ik(
-    chain: Chain, q0: FloatArray, target: FloatArray, solver: str, max_iters: int, tol: float
+    chain: Chain,
+    q0: FloatArray,
+    target: FloatArray,
+    solver: str = "dls",
+    max_iters: int = 100,
+    tol: float = 1e-5,
 ) -> IKResult:
-    """Run `solver` from `q0` (N,) [rad] towards `target` (3,) [m] for at most `max_iters` iterations."""
+    """Run `solver` (one of `SOLVERS`, docs/ik.md) from `q0` (N,) [rad] towards the end-effector position
+    `target` (3,) [m] in the chain's base frame: at most `max_iters` iterations, success within `tol` [m]."""
     code = solver_code(solver)
     q = np.array(q0, dtype=np.float64)
-    errors = np.empty(max(max_iters, 1))
-    target = np.asarray(target, dtype=np.float64)
-    iterations, error = solve_with_code(code, chain.arrays, q, target, max_iters, tol, errors)
+    target = np.array(target, dtype=np.float64)
+    if q.shape != (chain.n_joints,) or target.shape != (3,):
+        raise InvalidInputError(
+            f"q0 must have shape ({chain.n_joints},) and target (3,); got {q.shape}, {target.shape}"
+        )
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(target))):
+        raise InvalidInputError("q0 and target must be finite")
+    if (
+        isinstance(max_iters, bool)
+        or not isinstance(max_iters, numbers.Integral)
+        or max_iters < 1
+        or not tol >= 0
+    ):
+        raise InvalidInputError(f"max_iters must be an integer >= 1 and tol >= 0; got {max_iters!r}, {tol!r}")
+    errors = np.empty(int(max_iters))
+    iterations, error = solve_with_code(code, chain.arrays, q, target, int(max_iters), float(tol), errors)
     return IKResult(q, int(iterations), float(error), bool(error <= tol), errors[:iterations].copy())

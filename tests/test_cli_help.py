@@ -1,0 +1,35 @@
+"""Every command's --help shows each option's help text as written (brackets such as "[s]" and
+"[default: ...]" included), so no text is lost to terminal markup."""
+
+from __future__ import annotations
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from spacearm_cli.cli import app
+
+COMMAND = typer.main.get_command(app)
+COMMANDS = getattr(COMMAND, "commands", {})
+
+
+def _words(text: str) -> str:
+    return "".join(text.split())  # the terminal wraps lines, also at hyphens
+
+
+def test_there_are_commands() -> None:
+    assert {"plan", "validate", "compare", "batch", "bench-ik"} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_help_shows_every_option_text_in_full(name: str) -> None:
+    result = CliRunner().invoke(app, [name, "--help"], env={"COLUMNS": "100"})
+    assert result.exit_code == 0, result.output
+    shown = _words(result.output)
+    command = COMMANDS[name]
+    assert _words((command.help or "").split(". ")[0]) in shown
+    for param in command.params:
+        text = getattr(param, "help", None)
+        if text:
+            assert _words(text) in shown, f"{name}: {param.name}: help text not shown as written"
+    assert "\\[" not in shown
