@@ -1,4 +1,4 @@
-# Every target creates .venv itself on a fresh machine. `make plan` then `make test` is the README's start.
+# Every target creates .venv itself on a fresh machine. `make plan` then `make test` is how to start.
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin

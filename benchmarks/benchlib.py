@@ -5,25 +5,18 @@ from __future__ import annotations
 import json
 import os
 import platform
-import statistics
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from spacearm_cli import bench
+
 
 def median_time(fn: Callable[[], object], number: int = 1, repeat: int = 15) -> float:
     """Median over `repeat` runs of the mean time of `number` calls of `fn` [s], after one warm call."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times)
+    return bench.median_time(fn, number, repeat)
 
 
 def dh_matrix(a: float, alpha: float, d: float, theta: float) -> np.ndarray:

@@ -31,7 +31,7 @@ from benchlib import machine_line
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-# Issue 7's comparison runs on the paper's scenarios and the shipped suite (fixed base: the joint-space
+# The planners' comparison runs on the paper's scenarios and the shipped suite (fixed base: the joint-space
 # planners' domain); `--quick` keeps bench_planners' default, Case 2.
 PLANNER_SCENES = [
     str(ROOT / "scenarios" / f"{name}.yaml")
@@ -244,7 +244,7 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def _planner_targets(scene: str, summaries: dict[str, Any]) -> list[dict[str, Any]]:
-    """Issue 7's criteria on one scene: RRT-Connect vs the paper's RRT, RRT* vs RRT-Connect (at the
+    """The planners' targets on one scene: RRT-Connect vs the paper's RRT, RRT* vs RRT-Connect (at the
     iteration budget and at the paper RRT's median time), shortcutting never longer."""
     rrt, connect = summaries["rrt"], summaries["rrt-connect"]
     rows = [

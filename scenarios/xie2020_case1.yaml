@@ -1,11 +1,11 @@
 # The paper's simulation (Xie et al., IEEE Access 2020, Section IV.A) with Table 1 reconstructed as in
-# SPEC §1: every empty cell of the seed's Table 1 (each missing a, and theta_1) is 0; forward kinematics
-# of the start angles then gives the paper's start point p_Es = (-0.86, 1.81, 0.83) m exactly.
+# docs/paper.md: every empty cell of the paper's Table 1 (each missing a, and theta_1) is 0; forward
+# kinematics of the start angles then gives the paper's start point p_Es = (-0.86, 1.81, 0.83) m exactly.
 #
 # Choices for what the paper leaves out (documented defaults, not the paper's numbers):
 #   - goal.tolerance 0.02 m: the paper's Step 7 "error" is not given.
-#   - joint limits: the paper gives none; only joint 7 carries [-180, 180] deg (as in SPEC §2), the
-#     others are unlimited.
+#   - joint limits: the paper gives none; only joint 7 carries [-180, 180] deg (an example of the
+#     optional per-joint limits), the others are unlimited.
 #   - sampling region: the paper draws from "the whole space"; planner.sampling is left out, so the
 #     default applies: a cube of half-width equal to the arm's reach (2.80 m) centred on joint 1.
 #   - the base is fixed: the paper folds the spacecraft's motion into the obstacles (Eq. 13-14) and

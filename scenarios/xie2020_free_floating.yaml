@@ -1,6 +1,6 @@
-# The paper's Case 2 with a free-floating spacecraft (SPEC §5, Eq. 5-7 and 13-14). The paper's Table 2
-# (dynamics parameters) is missing from the seed; these are documented, plausible values, the same as
-# spacearm_cli.core.floating_base.plausible_paper_mass_properties():
+# The paper's Case 2 with a free-floating spacecraft (Eq. 5-7 and 13-14; docs/free-floating.md). The
+# paper's Table 2 (dynamics parameters) is missing from its text; these are documented, plausible values,
+# the same as spacearm_cli.core.floating.mass.plausible_paper_mass_properties():
 #   - spacecraft: 1000 kg (a small servicing spacecraft) modelled as a uniform 2 m cube, so
 #     I = m (2^2 + 2^2) / 12 = 666.7 kg m^2 about each axis; its centre of mass at the DH base frame's
 #     origin, because the paper's inertial frame is at the spacecraft's centre of mass (the first row's
@@ -8,7 +8,8 @@
 #   - links: uniform solid cylinders of radius 0.05 m at 20 kg/m along each link (a light boom with its
 #     actuators): 8.6, 8.6, 7.6, 8.6, 8.6, 8.0, 6.0 kg, 56 kg in all (5.6 % of the spacecraft), centre of
 #     mass mid-link.
-# `spacearm plan` moves the spacecraft with the arm: over a Case 2 path it turns ~2.8 deg (README).
+# `spacearm plan` moves the spacecraft with the arm: over a Case 2 path it turns ~2.8 deg
+# (docs/free-floating.md).
 schema_version: 1
 name: xie2020-free-floating
 description: Xie et al. 2020 Case 2 with a free-floating spacecraft (plausible mass properties)

@@ -21,15 +21,19 @@ from spacearm_cli.scenario import LoadedScenario
 PAPER_TABLE3_S = {1: 0.00047, 10: 0.0045, 100: 0.048}
 
 
-def _median_call_s(fn: Callable[[], object], min_total_s: float = 0.05, repeats: int = 7) -> float:
-    """Median over `repeats` batches of the mean time of one call [s] (all batches take ~min_total_s)."""
+def median_time(
+    fn: Callable[[], object], number: int | None = None, repeat: int = 7, min_total_s: float = 0.05
+) -> float:
+    """Median over `repeat` batches of the mean time of one call of `fn` [s], after a warm call; a batch
+    is `number` calls (None: as many as take about `min_total_s` over all batches)."""
     fn()
-    t0 = time.perf_counter()
-    fn()
-    one = max(time.perf_counter() - t0, 1e-7)
-    number = max(1, int(min_total_s / repeats / one))
+    if number is None:
+        t0 = time.perf_counter()
+        fn()
+        one = max(time.perf_counter() - t0, 1e-7)
+        number = max(1, int(min_total_s / repeat / one))
     times = []
-    for _ in range(repeats):
+    for _ in range(repeat):
         t0 = time.perf_counter()
         for _ in range(number):
             fn()
@@ -47,7 +51,7 @@ def table3(problem: Problem, operations: tuple[int, ...] = (1, 10, 100)) -> list
         def run(k: int = k, errors: FloatArray = errors) -> object:
             return fabrik_paper_solve(arm, problem.q_start, problem.target, k, 0.0, errors)
 
-        seconds = _median_call_s(run)
+        seconds = median_time(run)
         rows.append(
             {
                 "operations": k,
@@ -80,7 +84,7 @@ def table4(problem: Problem, solvers: list[str], max_iters: int, tol: float) -> 
                 "solver": name,
                 "converged": result.converged,
                 "iterations": result.iterations,
-                "time_s": _median_call_s(run),
+                "time_s": median_time(run),
                 "final_error_m": result.error,
                 "errors_m": result.errors.tolist(),
             }
@@ -107,7 +111,7 @@ def random_targets_stats(
     """Every solver from the same start towards every target: one record per (solver, target).
 
     Each solve is timed from Python around the compiled call, so the time includes numba's dispatch
-    (about 1.5 µs for the arm record).
+    (docs/performance.md).
     """
     chain = problem.chain
     arm = chain.arrays

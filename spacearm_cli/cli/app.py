@@ -38,6 +38,30 @@ ScenarioArg = Annotated[
 ]
 
 
+# Options several commands take, declared once.
+MaxIterationsOption = Annotated[
+    int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1, show_default=False)
+]
+TimeLimitOption = Annotated[
+    float | None,
+    typer.Option(
+        help="Wall-clock limit per run [s] (the output says when it fired; results then depend on the "
+        "machine's speed).",
+        min=0,
+        show_default=False,
+    ),
+]
+GoalConnectOption = Annotated[
+    bool | None,
+    typer.Option(
+        "--goal-connect/--no-goal-connect",
+        help="rrt: try a converging IK solve to the target from nodes within connect_radius (ours); "
+        "--no-goal-connect runs the paper's algorithm exactly [default: the scenario's, true].",
+        show_default=False,
+    ),
+]
+
+
 @contextmanager
 def user_errors() -> Iterator[None]:
     """Turn a `SpacearmError` into one line on stderr and exit code 2 (no traceback)."""

@@ -9,7 +9,15 @@ from typing import Annotated
 import typer
 from rich.markup import escape
 
-from spacearm_cli.cli.app import PLANNER_LIST, PLANNERS, app, choices, user_errors, warm_up_kernels
+from spacearm_cli.cli.app import (
+    PLANNER_LIST,
+    PLANNERS,
+    TimeLimitOption,
+    app,
+    choices,
+    user_errors,
+    warm_up_kernels,
+)
 
 
 class ExecutorName(StrEnum):
@@ -53,10 +61,7 @@ def batch(
             dir_okay=False,
         ),
     ] = None,
-    time_limit: Annotated[
-        float | None,
-        typer.Option(help="Wall-clock limit per run [s] (records then depend on machine speed).", min=0),
-    ] = None,
+    time_limit: TimeLimitOption = None,
     algorithms: Annotated[
         str | None,
         typer.Option(

@@ -11,8 +11,11 @@ from rich.markup import escape
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
+    GoalConnectOption,
+    MaxIterationsOption,
     OptionalScenarioArg,
     ScenarioArg,
+    TimeLimitOption,
     app,
     choices,
     planner_options_of,
@@ -63,23 +66,15 @@ def plan(
     ] = None,
     goal_bias: Annotated[
         float | None,
-        typer.Option(help="p_goal in [0, 1], overriding the scenario (0 = paper Case 1).", min=0, max=1),
-    ] = None,
-    time_limit: Annotated[
-        float | None, typer.Option(help="Wall-clock limit [s] (the output says when it fired).", min=0)
-    ] = None,
-    max_iterations: Annotated[
-        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
-    ] = None,
-    goal_connect: Annotated[
-        bool | None,
         typer.Option(
-            "--goal-connect/--no-goal-connect",
-            help="Try a converging IK solve to the target from nodes within connect_radius (ours); "
-            "--no-goal-connect runs the paper's algorithm exactly [default: the scenario's, true].",
-            show_default=False,
+            help="p_goal in [0, 1] of rrt and rrt-star, overriding the scenario (0 = the paper's Case 1).",
+            min=0,
+            max=1,
         ),
     ] = None,
+    time_limit: TimeLimitOption = None,
+    max_iterations: MaxIterationsOption = None,
+    goal_connect: GoalConnectOption = None,
     reaction_null_space: Annotated[
         bool | None,
         typer.Option(

@@ -10,6 +10,8 @@ import typer
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
+    GoalConnectOption,
+    MaxIterationsOption,
     OptionalScenarioArg,
     app,
     choices,
@@ -29,15 +31,7 @@ def compare(
     goal_bias: Annotated[
         str, typer.Option(help="Comma-separated p_goal values to compare (paper: 0 = Case 1, 0.01 = Case 2).")
     ] = "0,0.01",
-    goal_connect: Annotated[
-        bool | None,
-        typer.Option(
-            "--goal-connect/--no-goal-connect",
-            help="With or without goal connection (--no-goal-connect: the paper's algorithm exactly) "
-            "[default: the scenario's].",
-            show_default=False,
-        ),
-    ] = None,
+    goal_connect: GoalConnectOption = None,
     both: Annotated[
         bool, typer.Option("--both", help="Run every setting with and without goal connection.")
     ] = False,
@@ -45,9 +39,7 @@ def compare(
         float | None,
         typer.Option(help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT).", min=0),
     ] = None,
-    max_iterations: Annotated[
-        int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1)
-    ] = None,
+    max_iterations: MaxIterationsOption = None,
     bases: Annotated[
         str | None,
         typer.Option(

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.kinematics import joint_positions_into
+from spacearm_cli.core.kinematics import joint_positions_into, sub3
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
 from spacearm_cli.core.types import Chain
 
@@ -32,12 +32,8 @@ class EdgeStatus(IntEnum):
 @njit(cache=True)
 def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float:
     """Euclidean distance [m] from point `c` (3,) to the segment `a`-`b` (3,) (Eq. 10-11)."""
-    abx = b[0] - a[0]
-    aby = b[1] - a[1]
-    abz = b[2] - a[2]
-    acx = c[0] - a[0]
-    acy = c[1] - a[1]
-    acz = c[2] - a[2]
+    abx, aby, abz = sub3(b, a)
+    acx, acy, acz = sub3(c, a)
     ab2 = abx * abx + aby * aby + abz * abz
     t = 0.0
     if ab2 > 0.0:

@@ -48,6 +48,12 @@ def _step_frame(R: FloatArray, p: FloatArray, a: float, alpha: float, d: float, 
     step_frame_cs(R, p, a, np.cos(alpha), np.sin(alpha), d, theta)
 
 
+@njit(cache=True, inline="always")
+def sub3(a: FloatArray, b: FloatArray) -> tuple[float, float, float]:
+    """The components of a − b for 3-vectors, as scalars (no array allocated in a hot loop)."""
+    return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
 @njit(cache=True)
 def distance3(a: FloatArray, b: FloatArray) -> float:
     """Euclidean distance [m] between 3-vectors `a` and `b` (e.g. an end-effector and its target)."""

@@ -210,6 +210,15 @@ def _grow_box(bbox: FloatArray, c: int, x: float, y: float, z: float) -> None:
 
 
 @njit(cache=True, inline="always")
+def _point_d2(points: FloatArray, p: int, x: float, y: float, z: float) -> float:
+    """Squared distance [m²] from point `p` of `points` to (x, y, z)."""
+    dx = points[p, 0] - x
+    dy = points[p, 1] - y
+    dz = points[p, 2] - z
+    return dx * dx + dy * dy + dz * dz
+
+
+@njit(cache=True, inline="always")
 def _gap2(lo: float, hi: float, v: float) -> float:
     """Squared distance [m²] from `v` to the interval [lo, hi] on one axis (0 inside it)."""
     below = lo - v
@@ -398,10 +407,7 @@ def index_nearest(index: NearestIndex, points: FloatArray, query: FloatArray) ->
         if leaf_n[c] >= 0:
             p = head[c]
             while p >= 0:
-                dx = points[p, 0] - qx
-                dy = points[p, 1] - qy
-                dz = points[p, 2] - qz
-                d2 = dx * dx + dy * dy + dz * dz
+                d2 = _point_d2(points, p, qx, qy, qz)
                 if d2 < best_d2:
                     best_d2 = d2
                     best = p
@@ -434,10 +440,7 @@ def brute_force_nearest(points: FloatArray, n: int, query: FloatArray) -> tuple[
     best = -1
     best_d2 = np.inf
     for p in range(n):
-        dx = points[p, 0] - qx
-        dy = points[p, 1] - qy
-        dz = points[p, 2] - qz
-        d2 = dx * dx + dy * dy + dz * dz
+        d2 = _point_d2(points, p, qx, qy, qz)
         if d2 < best_d2:
             best_d2 = d2
             best = p

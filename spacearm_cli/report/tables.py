@@ -14,6 +14,7 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
     TextColumn,
     TimeElapsedColumn,
     TimeRemainingColumn,
@@ -132,23 +133,26 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
     return table
 
 
+def _progress(label: str, counts: str, clock: ProgressColumn) -> Progress:
+    """A transient bar on stderr: `label`, the bar, done / total, then `counts` (if any) and `clock`."""
+    columns: list[ProgressColumn] = [TextColumn(f"[bold]{label}"), BarColumn(), MofNCompleteColumn()]
+    if counts:
+        columns.append(TextColumn(counts))
+    return Progress(*columns, clock, console=err_console, transient=True)
+
+
 def plan_progress() -> Progress:
     """Iterations / budget, tree nodes and the best distance to the target, on stderr, while planning."""
-    return Progress(
-        TextColumn("[bold]planning"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("iterations · {task.fields[nodes]} nodes · best {task.fields[best]:.3f} m"),
+    return _progress(
+        "planning",
+        "iterations · {task.fields[nodes]} nodes · best {task.fields[best]:.3f} m",
         TimeElapsedColumn(),
-        console=err_console,
-        transient=True,
     )
 
 
 def count_progress(what: str) -> Progress:
     """A bar of runs done / total with the time remaining, on stderr."""
-    columns = (TextColumn(f"[bold]{escape(what)}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
-    return Progress(*columns, console=err_console, transient=True)
+    return _progress(escape(what), "", TimeRemainingColumn())
 
 
 def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
@@ -236,15 +240,7 @@ def bench_tables(doc: dict[str, Any]) -> list[Table]:
 
 def batch_progress() -> Progress:
     """Runs done / total, failed runs and the ETA, on stderr."""
-    return Progress(
-        TextColumn("[bold]batch"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("runs · [red]{task.fields[failed]}[/] failed · ETA"),
-        TimeRemainingColumn(),
-        console=err_console,
-        transient=True,
-    )
+    return _progress("batch", "runs · [red]{task.fields[failed]}[/] failed · ETA", TimeRemainingColumn())
 
 
 _VERDICT = {"passed": "[green]pass[/]", "failed": "[red]FAIL[/]", "error": "[red]error[/]", "skipped": "skip"}

@@ -236,7 +236,7 @@ class SlenderLinks(_Model):
 
 
 class FreeFloatingBase(_Model):
-    """Free-floating spacecraft (SPEC §5): its motion follows from zero total momentum (Eq. 5-7)."""
+    """Free-floating spacecraft: its motion follows from zero momentum (Eq. 5-7; docs/free-floating.md)."""
 
     type: Literal["free_floating"]
     spacecraft: Body
@@ -275,7 +275,8 @@ class TrajectorySettings(_Model):
 
 
 class Expect(_Model):
-    """What `spacearm batch` requires of a scenario over its N seeds (SPEC §6); absent keys are not checked.
+    """What `spacearm batch` requires of a scenario over its N seeds; absent keys are not checked
+    (docs/batch-and-ci.md).
 
     Keep wall-clock expectations out of shipped scenarios: CI machines differ in speed.
     """
@@ -295,7 +296,7 @@ class Expect(_Model):
 
 
 class Scenario(_Model):
-    """One planning problem, as written in a scenario file (SPEC §2)."""
+    """One planning problem, as written in a scenario file (docs/scenario-format.md)."""
 
     schema_version: Literal[1]
     name: str = Field(min_length=1)
@@ -307,7 +308,7 @@ class Scenario(_Model):
     planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
     trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)
-    expect: Expect | None = Field(None, description="expectations `spacearm batch` checks (SPEC §6)")
+    expect: Expect | None = Field(None, description="what `spacearm batch` checks (docs/batch-and-ci.md)")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -10,13 +10,8 @@ rotations of joint i alone (the distance² is ``const − 2 |u⊥| |v⊥| cos(θ
 increases the error, and clamping to the joint limits keeps that property (see `_constrained_angle`).
 
 One iteration is one sweep over all joints, from the first joint (at the base) to the last. Wang & Chen
-sweep the other way (distal first); on the paper's arm base-first is measured to be far more robust:
-from the paper's start towards 1000 random reachable targets (seeded), 99.7 % reach 1e-4 m within 200
-sweeps (median 5, p95 11) against 98.6 % (median 6, p95 82) distal-first, whose failures are slow
-zig-zags (200-460 sweeps) rather than local minima. A plausible reading: the proximal joints, with the
-long lever arms, take the gross motion first, and the distal ones then correct what is left with the
-rest of the arm already placed; distal-first spends its early turns aiming a hand whose base is about
-to move. (On the single paper target distal-first is faster, 4 against 8 sweeps to 1e-4 m.)
+sweep the other way (distal first); on the paper's arm base-first is far more robust (measured in
+docs/ik.md): the proximal joints, with the long lever arms, take the gross motion first.
 
 A base-first sweep is still O(N): the frame of joint i is carried outwards from the already final frame
 of joint i−1 (one `_step_frame`; the origin and axis z_i of frame i do not depend on q_i), and after a
@@ -36,7 +31,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import _in_plane_norm, _rotate_points_about_axis, in_plane_signed_angle
-from spacearm_cli.core.kinematics import _step_frame, distance3
+from spacearm_cli.core.kinematics import _step_frame, distance3, sub3
 from spacearm_cli.core.records import ArmArrays
 
 # A joint is skipped in a sweep when the in-plane (perpendicular to z_i) component of p_E − p_i or of
@@ -142,12 +137,8 @@ def ccd_solve_into(
             z[0] = R[0, 2]
             z[1] = R[1, 2]
             z[2] = R[2, 2]
-            u0 = p_e[0] - o[0]
-            u1 = p_e[1] - o[1]
-            u2 = p_e[2] - o[2]
-            v0 = target[0] - o[0]
-            v1 = target[1] - o[1]
-            v2 = target[2] - o[2]
+            u0, u1, u2 = sub3(p_e, o)
+            v0, v1, v2 = sub3(target, o)
             if _in_plane_norm(z, u0, u1, u2) <= eps or _in_plane_norm(z, v0, v1, v2) <= eps:
                 continue
             delta = in_plane_signed_angle(z[0], z[1], z[2], u0, u1, u2, v0, v1, v2)

@@ -42,6 +42,17 @@ def _solve_sym3(A: FloatArray, b: FloatArray, x: FloatArray) -> None:
     x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
 
 
+@njit(cache=True, inline="always")
+def _damped_gram(J: FloatArray, n: int, lam2: float, A: FloatArray) -> None:
+    """``A <- J Jᵀ + λ² I`` (3 x 3) for the position Jacobian `J` (3, N) of `n` joints."""
+    for r in range(3):
+        for c in range(3):
+            acc = 0.0
+            for k in range(n):
+                acc += J[r, k] * J[c, k]
+            A[r, c] = acc + (lam2 if r == c else 0.0)
+
+
 @njit(cache=True)
 def jacobian_scratch(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Scratch of a Jacobian method on N joints: axes (N, 3), positions (N+1, 3), J (3, N), J Jᵀ (3, 3)."""
@@ -77,12 +88,7 @@ def dls_solve_into(
         scale = 1.0 if err <= max_error_step else max_error_step / err
         for r in range(3):
             e[r] = (target[r] - p[n, r]) * scale
-        for r in range(3):
-            for c in range(3):
-                acc = 0.0
-                for k in range(n):
-                    acc += J[r, k] * J[c, k]
-                A[r, c] = acc + (lam2 if r == c else 0.0)
+        _damped_gram(J, n, lam2, A)
         _solve_sym3(A, e, y)
         for k in range(n):
             dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
@@ -145,11 +151,7 @@ def dls_nearest_into(
             for k in range(n):
                 acc -= J[row, k] * v[k]
             r[row] = acc
-            for c in range(3):
-                a = 0.0
-                for k in range(n):
-                    a += J[row, k] * J[c, k]
-                A[row, c] = a + (lam2 if row == c else 0.0)
+        _damped_gram(J, n, lam2, A)
         _solve_sym3(A, r, y)
         norm = 0.0
         for k in range(n):

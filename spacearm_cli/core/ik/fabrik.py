@@ -38,27 +38,8 @@ least-squares backward stage without it (weight 0, no final approach) stalls at 
 target; with it (weight 10, no final approach) the operation alone reaches 1e-4 m in 23 operations.
 The final approach then finishes in few iterations what the operation starts.
 
-Measured on the paper arm (joint 7 in [-pi, pi], the others free), start = the paper's start, targets =
-FK of 1000 uniform random configurations in [-pi, pi]^7 (numpy seed 0), tol = 1e-4 m, budget 200
-iterations (success; median / p95 iterations):
-
-* this solver: 99.8 % (99.95 % over 10 such sets, 10 000 targets); 2 / 5; 4.5 µs median per solve
-  (compiled, warm; p95 12 µs): 0.4 µs set-up, then per iteration 1.0 µs for the operation and
-  its FK and 0.5 µs per sweep. Paper target: 3 iterations, 1.6e-5 m, 6.8 µs.
-* the paper's operation alone: 0 %, it stalls (4.5 cm on the paper target).
-* the paper's operation + one CCD sweep tip to root: 98.3 %; 13 / 111 (this and the next two items:
-  scratch implementations, medians over the successes);
-  + one sweep root to tip: 97.9 %; 12 / 85; + two sweeps tip to root: 99.4 %; 7 / 70: no better than
-  the sweeps alone (see below), so the paper's backward stage is replaced, not just supplemented.
-* CCD alone (no forward/backward stage), one sweep per iteration: tip to root 99.2 %; 7 / 89, root to
-  tip 99.3 %; 5 / 11.
-* the least-squares operation alone: weight 10: 99.3 %; 8 / 27; weight 1: 98.8 %; 22 / 69; weight 0:
-  0 %. Weight 0 with two final-approach sweeps: 99.8 %; 3 / 11. Weight 10 with one sweep: 99.7 %; 3 / 8,
-  with three: 99.9 %; 2 / 4 (slower per solve than two).
-
-The remaining misses are targets at the edge of the workspace (1.993-2.013 m from joint 1; the largest
-distance over 2e5 random configurations is 2.016 m), where the error falls sublinearly; they reach
-1e-4 m after 229-1117 iterations (damped least squares needs 38-49 iterations on three of them).
+The design study behind `EE_WEIGHT` and `APPROACH_SWEEPS` (success rates, iterations and times of
+the variants on 1000 random targets) is in docs/ik.md.
 """
 
 from __future__ import annotations
@@ -70,7 +51,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
-from spacearm_cli.core.kinematics import distance3, step_frame_cs
+from spacearm_cli.core.kinematics import distance3, step_frame_cs, sub3
 from spacearm_cli.core.records import ArmArrays
 
 # Weight of the end-effector (aimed at the target) against 1 for each joint origin in the backward stage.
@@ -182,12 +163,8 @@ def _accumulate_fit(
     A pair is skipped when either projection is within sqrt(eps2) [m] of the axis (its direction would
     be rounding noise).
     """
-    u0 = p[0] - o[0]
-    u1 = p[1] - o[1]
-    u2 = p[2] - o[2]
-    v0 = t[0] - o[0]
-    v1 = t[1] - o[1]
-    v2 = t[2] - o[2]
+    u0, u1, u2 = sub3(p, o)
+    v0, v1, v2 = sub3(t, o)
     uz = u0 * z[0] + u1 * z[1] + u2 * z[2]
     vz = v0 * z[0] + v1 * z[1] + v2 * z[2]
     a0 = u0 - uz * z[0]

@@ -6,10 +6,8 @@ a joint-space planner needs a few of them as goals. `goal_configurations` runs t
 tends to give the solution nearest the start, hence short paths), the others uniform in the planners'
 sampling box (`joint_space.sampling_box`). FABRIK brings the end-effector within `HANDOFF` (1 cm) of the
 target, and damped least squares, which converges much faster near a solution, finishes to the aim:
-FABRIK's convergence is linear, and slow on some targets (the narrow passage's: the error shrinks by
-about 0.83 per iteration, a median 43 iterations to 1e-5 m from random seeds), so the handoff cut the
-median time for 4 goals there from 1.03 to 0.41 ms (30 seeds; 1 cm keeps the number of attempts; 5 cm
-needs more of them, as DLS then lands in other solutions). Where FABRIK does not get within the handoff
+FABRIK's convergence is linear, and slow on some targets, so the handoff saves most of the time
+there (measured in docs/performance.md). Where FABRIK does not get within the handoff
 in its budget (targets at the edge of the workspace), DLS continues from where it stopped.
 
 The start-seeded solution is then moved along the solutions of the target to one locally nearest the
@@ -153,12 +151,8 @@ def _goals_kernel(
 ) -> int:
     """Fill ``out[:k]`` (count, N) with goal configurations (see the module docstring); returns k."""
     lo, hi = arm.lo, arm.hi
-    aim, accept, min_separation, iterations = (
-        search.aim,
-        search.accept,
-        search.min_separation,
-        search.iterations,
-    )
+    aim, accept, min_separation = search.aim, search.accept, search.min_separation
+    iterations = search.iterations
     walk = NullSpaceWalk(NEAREST_DAMPING, NEAREST_GAIN, NEAREST_MAX_STEP, NEAREST_STEP_TOL)
     n = arm.dh.shape[0]
     q = np.empty(n)

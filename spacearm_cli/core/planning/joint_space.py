@@ -9,10 +9,8 @@ every 2π). The box is convex and inside the limits, so a straight edge between 
 the limits all along (Eq. 17). Goal configurations are moved by multiples of 2π into it
 (`planning.goals`).
 
-Nearest node: brute force over the tree in one compiled loop, with a partial-distance cut-off. Measured
-on 7 joints, uniform random nodes and query: 3.5 µs per query at 2 000 nodes, 58 µs at 10 000 (the
-tree no longer fits in L2); RRT-Connect's trees on the shipped scenarios have about a dozen nodes,
-RRT*'s one per accepted iteration.
+Nearest node: brute force over the tree in one compiled loop, with a partial-distance cut-off (fast
+enough for the trees these planners grow: docs/performance.md).
 """
 
 from __future__ import annotations
@@ -123,6 +121,24 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
                 return False, probes
     status, _, _, steps = edge_check(arm, scene, q0, q1)
     return status == EdgeStatus.FREE, probes + steps
+
+
+@njit(cache=True)
+def counted_edge_free(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    q0: FloatArray,
+    q1: FloatArray,
+    counters: np.ndarray,
+    checks_slot: int,
+    steps_slot: int,
+) -> bool:
+    """`edge_free`, adding one check to ``counters[checks_slot]`` and the configurations it evaluated to
+    ``counters[steps_slot]``."""
+    free, steps = edge_free(arm, scene, q0, q1)
+    counters[checks_slot] += 1
+    counters[steps_slot] += steps
+    return free
 
 
 def joint_path_length(Q: FloatArray) -> float:

@@ -234,18 +234,17 @@ def run_rrt_star(
 ) -> PlanResult:
     """RRT* as the registry runs it: warm-started from RRT-Connect's path when `options.warm_start`.
 
-    The warm start runs RRT-Connect first, with its own default step, RRT*'s common options and goal
-    count, at least `WARM_START_ITERATIONS` iterations and the same generator, so it finds exactly the
-    path a plain ``rrt-connect`` run with that seed finds (shortened the same way when
-    `options.shortcut`); RRT* starts from that path, informed from its first iteration (Gammell et al.
-    2014 take their initial solution from any planner). RRT*'s best cost never rises, so its path is
-    never longer than RRT-Connect's for the same seed and budget, and it is found whenever RRT-Connect
-    finds one. A problem without a solution costs up to that many RRT-Connect iterations first (on a
-    trapped start, 0.4 s instead of 2 ms). The time limit covers both planners: RRT-Connect stops at
-    it, the shortening of its path is skipped and RRT* runs no iteration once it has passed; so under a
-    time limit the guarantee holds when RRT-Connect (and its shortening) finish within it. At fixed
-    iteration budgets it is exact (up to rounding: the lengths are sums of the same edge lengths in
-    another order, equal to ~1e-15 relative). Without a first path RRT* runs cold.
+    The warm start runs RRT-Connect first, with its own default step, RRT*'s common options and goal count,
+    at least `WARM_START_ITERATIONS` iterations and the same generator, so it finds exactly the path a plain
+    ``rrt-connect`` run with that seed finds (shortened the same way when `options.shortcut`); RRT* starts
+    from that path, informed from its first iteration (Gammell et al. 2014 take their initial solution from
+    any planner). RRT*'s best cost never rises, so its path is never longer than RRT-Connect's for the same
+    seed and budget, and it is found whenever RRT-Connect finds one. A problem without a solution costs up
+    to that many RRT-Connect iterations first. The time limit covers both planners: RRT-Connect stops at it,
+    the shortening of its path is skipped and RRT* runs no iteration once it has passed; so under a time
+    limit the guarantee holds when RRT-Connect (and its shortening) finish within it. At fixed iteration
+    budgets it is exact (up to rounding: the lengths are sums of the same edge lengths in another order,
+    equal to ~1e-15 relative). Without a first path RRT* runs cold.
     """
     SPEC.validate(problem, options)
     if not options.warm_start:

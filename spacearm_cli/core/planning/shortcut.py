@@ -30,7 +30,12 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import UnsupportedProblemError
-from spacearm_cli.core.planning.joint_space import distance_q, edge_free, ee_path_length, joint_path_length
+from spacearm_cli.core.planning.joint_space import (
+    counted_edge_free,
+    distance_q,
+    ee_path_length,
+    joint_path_length,
+)
 from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
 from spacearm_cli.core.types import Problem, ShortcutStats
 
@@ -38,15 +43,6 @@ _GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
 
 # stats[] slots of the kernel.
 SHORTCUTS, REMOVED, EDGE_CHECKS, EDGE_STEPS = range(4)
-
-
-@njit(cache=True)
-def _check(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray, stats: np.ndarray) -> bool:
-    """`joint_space.edge_free`, counting the check and the configurations it evaluated in `stats`."""
-    free, steps = edge_free(arm, scene, q0, q1)
-    stats[EDGE_CHECKS] += 1
-    stats[EDGE_STEPS] += steps
-    return free
 
 
 @njit(cache=True)
@@ -105,9 +101,9 @@ def _shortcut_kernel(
         if not distance_q(a, b) < old - _GAIN:
             continue
         if not (
-            _check(arm, scene, a, b, stats)
-            and _check(arm, scene, buf[i], a, stats)
-            and _check(arm, scene, b, buf[j + 1], stats)
+            counted_edge_free(arm, scene, a, b, stats, EDGE_CHECKS, EDGE_STEPS)
+            and counted_edge_free(arm, scene, buf[i], a, stats, EDGE_CHECKS, EDGE_STEPS)
+            and counted_edge_free(arm, scene, b, buf[j + 1], stats, EDGE_CHECKS, EDGE_STEPS)
         ):
             continue
         # Splice: rows 0..i, a, b, rows j+1..m-1.
@@ -128,7 +124,9 @@ def _shortcut_kernel(
     while k < m - 1:
         direct = distance_q(buf[k - 1], buf[k + 1])
         via = distance_q(buf[k - 1], buf[k]) + distance_q(buf[k], buf[k + 1])
-        if direct <= via and _check(arm, scene, buf[k - 1], buf[k + 1], stats):
+        if direct <= via and counted_edge_free(
+            arm, scene, buf[k - 1], buf[k + 1], stats, EDGE_CHECKS, EDGE_STEPS
+        ):
             for r in range(k, m - 1):
                 buf[r, :] = buf[r + 1]
             m -= 1

@@ -1,5 +1,5 @@
 """RRT*'s compiled loop: one chunk of iterations over the tree (the algorithm is in `rrt_star`'s
-docstring), the near-radius constant, and certifying an edge with its counters."""
+docstring, the design in docs/planners.md), and the near-radius constant."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.planning.informed import StarGoals, informed_sample
-from spacearm_cli.core.planning.joint_space import distance_q, edge_free, nearest_q, steer_into
+from spacearm_cli.core.planning.joint_space import counted_edge_free, distance_q, nearest_q, steer_into
 from spacearm_cli.core.planning.star_tree import (
     BEST_NODE,
     EDGE_CHECKS,
@@ -53,17 +53,6 @@ def rrt_star_gamma(box_lo: FloatArray, box_hi: FloatArray) -> float:
 
 
 @njit(cache=True)
-def _certify(
-    arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray, counters: np.ndarray
-) -> bool:
-    """`joint_space.edge_free`, counting the check and the configurations it evaluated."""
-    free, steps = edge_free(arm, scene, q0, q1)
-    counters[EDGE_STEPS] += steps
-    counters[EDGE_CHECKS] += 1
-    return free
-
-
-@njit(cache=True)
 def star_chunk(
     arm: ArmArrays,
     scene: SceneArrays,
@@ -81,20 +70,10 @@ def star_chunk(
     step, gamma, radius_cap, goal_bias = params.step, params.gamma, params.radius_cap, params.goal_bias
     box_lo, box_hi, informed = params.box_lo, params.box_hi, params.informed
     goals, goal_node = star_goals.q, star_goals.node
-    tree_q, parent, cost, first_child, next_sibling = (
-        tree.q,
-        tree.parent,
-        tree.cost,
-        tree.first_child,
-        tree.next_sibling,
-    )
-    near_idx, near_sum, stack, best_cost, counters = (
-        tree.near_idx,
-        tree.near_sum,
-        tree.stack,
-        tree.best_cost,
-        tree.counters,
-    )
+    tree_q, parent, cost = tree.q, tree.parent, tree.cost
+    first_child, next_sibling = tree.first_child, tree.next_sibling
+    near_idx, near_sum, stack = tree.near_idx, tree.near_sum, tree.stack
+    best_cost, counters = tree.best_cost, tree.counters
     n = arm.dh.shape[0]
     k_goals = goals.shape[0]
     q_rand = np.empty(n)
@@ -137,7 +116,7 @@ def star_chunk(
         if dist <= 0.0:
             continue
         landed = steer_into(tree_q[near], q_rand, dist, step, q_new)
-        if not _certify(arm, scene, tree_q[near], q_new, counters):
+        if not counted_edge_free(arm, scene, tree_q[near], q_new, counters, EDGE_CHECKS, EDGE_STEPS):
             counters[REJ_COLLISION] += 1
             continue
         d_near = distance_q(tree_q[near], q_new)
@@ -170,7 +149,7 @@ def star_chunk(
             if a_min < 0:
                 break
             x = near_idx[a_min]
-            if _certify(arm, scene, tree_q[x], q_new, counters):
+            if counted_edge_free(arm, scene, tree_q[x], q_new, counters, EDGE_CHECKS, EDGE_STEPS):
                 p = x
                 c_best = s_min
                 break
@@ -188,7 +167,9 @@ def star_chunk(
             if x == p:
                 continue
             c_via = c_best + distance_q(q_new, tree_q[x])  # cost[x] may have fallen in this loop
-            if c_via < cost[x] - _COST_EPS and _certify(arm, scene, q_new, tree_q[x], counters):
+            if c_via < cost[x] - _COST_EPS and counted_edge_free(
+                arm, scene, q_new, tree_q[x], counters, EDGE_CHECKS, EDGE_STEPS
+            ):
                 delta = cost[x] - c_via
                 detach(parent, first_child, next_sibling, x)
                 attach(parent, first_child, next_sibling, x, new)
@@ -205,7 +186,7 @@ def star_chunk(
             # Only a goal within the near radius, and only if it would beat the best path so far.
             if dg > r or not c_best + dg < best_cost[0]:
                 continue
-            if _certify(arm, scene, q_new, goals[g], counters):
+            if counted_edge_free(arm, scene, q_new, goals[g], counters, EDGE_CHECKS, EDGE_STEPS):
                 j = counters[N_NODES]
                 tree_q[j, :] = goals[g]
                 cost[j] = c_best + dg

@@ -86,13 +86,8 @@ def lower_subtree(
 def seed_tree(q_start: FloatArray, star_goals: StarGoals, path: FloatArray, tree: StarTree) -> None:
     """Put `path` (P, N), start to a goal row, in the empty tree as a chain; it becomes the best path."""
     goals, goal_node = star_goals.q, star_goals.node
-    tree_q, parent, cost, first_child, counters = (
-        tree.q,
-        tree.parent,
-        tree.cost,
-        tree.first_child,
-        tree.counters,
-    )
+    tree_q, parent, cost = tree.q, tree.parent, tree.cost
+    first_child, counters = tree.first_child, tree.counters
     if not np.array_equal(path[0], q_start):
         raise ValueError("the initial path must start at the start configuration")
     hits = np.flatnonzero(np.all(goals == path[-1], axis=1))
