@@ -65,13 +65,18 @@ GoalConnectOption = Annotated[
 @contextmanager
 def user_errors() -> Iterator[None]:
     """Turn a `SpacearmError` into one line on stderr and exit code 2 (no traceback)."""
-    from spacearm_cli.report.tables import err_console
-
     try:
         yield
     except SpacearmError as exc:
-        err_console.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
+        print_error(str(exc))
         raise typer.Exit(2) from None
+
+
+def print_error(message: str) -> None:
+    """One line "error: ..." on stderr, the message as written (no markup, not wrapped)."""
+    from spacearm_cli.report.tables import err_console
+
+    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
 
 
 def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = False) -> None:

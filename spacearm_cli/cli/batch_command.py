@@ -15,6 +15,7 @@ from spacearm_cli.cli.app import (
     TimeLimitOption,
     app,
     choices,
+    print_error,
     user_errors,
     warm_up_kernels,
 )
@@ -98,7 +99,7 @@ def batch(
         entries = engine.prepare(paths, seeds, planners)
         for e in entries:
             if e.error is not None:
-                err_console.print(f"[bold red]error:[/] {escape(e.error)}", highlight=False, soft_wrap=True)
+                print_error(e.error)
             elif e.skipped is not None:
                 err_console.print(f"{escape(e.file)}: {escape(e.skipped)}", highlight=False, soft_wrap=True)
         jobs = engine.jobs_of(entries, time_limit)

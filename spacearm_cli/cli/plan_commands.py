@@ -19,21 +19,38 @@ from spacearm_cli.cli.app import (
     app,
     choices,
     planner_options_of,
+    print_error,
     user_errors,
     warm_up_kernels,
 )
+from spacearm_cli.errors import SpacearmError
 
 
 @app.command()
-def validate(scenario: ScenarioArg) -> None:
-    """Check a scenario file and print a summary: arm, reach, obstacles, start clearance, target."""
+def validate(
+    scenarios: Annotated[
+        list[Path],
+        typer.Argument(
+            help="Scenario YAML files.", exists=True, dir_okay=False, readable=True, show_default=False
+        ),
+    ],
+) -> None:
+    """Check scenario files and print a summary of each: arm, reach, obstacles, start clearance, target
+    (exit 2 if any is bad; the others are still checked)."""
     from spacearm_cli.report.tables import console, scenario_summary
     from spacearm_cli.scenario import load_scenario
 
     with user_errors():
         warm_up_kernels([])
-        loaded = load_scenario(scenario)
-        console.print(scenario_summary(loaded))
+    bad = 0
+    for path in scenarios:
+        try:
+            console.print(scenario_summary(load_scenario(path)))
+        except SpacearmError as exc:
+            print_error(str(exc))
+            bad += 1
+    if bad:
+        raise typer.Exit(2)
 
 
 @app.command()

@@ -136,6 +136,11 @@ def option_fields(options: type[PlannerOptions], names: tuple[str, ...]) -> dict
     return out
 
 
+def _default(options: type[PlannerOptions], name: str) -> Any:
+    """The default of option `name` of `options`."""
+    return next(f.default for f in dataclasses.fields(options) if f.name == name)
+
+
 def _file_options(options: type[PlannerOptions], names: tuple[str, ...]) -> tuple[str, ...]:
     """Those of `names` that scenario files may set (the rest belong to the Python API)."""
     fields = {f.name: f for f in dataclasses.fields(options)}
@@ -176,6 +181,13 @@ def _planner_model() -> type[PlannerBlock]:
         fields.update(
             {k: v for k, v in option_fields(spec.options, OWN_OPTIONS[name]).items() if k not in fields}
         )
+    for key in {k for names in OWN_OPTIONS.values() for k in names}:
+        owners = [n for n in PLANNERS if key in OWN_OPTIONS[n]]
+        if len(owners) > 1:  # one flat key, several planners: each planner's default
+            annotation, info = fields[key]
+            defaults = ", ".join(f"{n} {_default(PLANNERS[n].options, key)!r}" for n in owners)
+            doc = (info.description or "").split("; default ")[0]
+            fields[key] = (annotation, Field(None, description=f"{doc}; default: {defaults}"))
     for name in PLANNERS:
         fields[section_field(name)] = (
             _section_model(name) | None,
