@@ -160,11 +160,11 @@ def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
     table = Table(
         title=escape(f"{title}\nmedian [interquartile range] over successful runs"), title_justify="left"
     )
-    table.add_column("setting")
+    table.add_column("setting", overflow="fold")  # narrow terminals wrap the cells, never cut them
     table.add_column("success", justify="right")
     shown = [c for c in COMPARED if any(row[c[0]] is not None for row in summary)]  # no empty columns
     for _, label, _, _ in shown:
-        table.add_column(escape(label), justify="right")
+        table.add_column(escape(label), justify="right", overflow="fold")
     for row in summary:
         cells = [row["setting"], f"{row['successes']}/{row['runs']}"]
         for key, _, scale, fmt in shown:

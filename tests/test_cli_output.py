@@ -1,5 +1,5 @@
-"""`spacearm validate` takes several files: each good one is summarised, each bad one is one error line,
-and the exit code is 2 if any is bad."""
+"""What the commands print: `validate` over several files (each bad one an error line, exit 2 if any),
+and tables that wrap on a narrow terminal instead of cutting their cells."""
 
 from __future__ import annotations
 
@@ -29,3 +29,11 @@ def test_a_bad_file_among_good_ones_is_one_line_and_exit_2(tmp_path: Path) -> No
     errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and "bad.yaml:" in errors[0] and "planner.step" in errors[0]
     assert "xie2020_case1.yaml" in result.stdout
+
+
+def test_the_compare_table_is_whole_on_an_80_column_terminal(tmp_path: Path) -> None:
+    args = ["compare", str(SCENARIOS / "xie2020_case2.yaml"), "--seeds", "2", "--out", str(tmp_path)]
+    result = CliRunner().invoke(app, args, env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    assert "…" not in result.stdout
+    assert "p_goal=" in result.stdout and max(len(line) for line in result.stdout.splitlines()) <= 80
