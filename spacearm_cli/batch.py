@@ -33,7 +33,8 @@ from spacearm_cli.errors import BatchInputError, OutputError, ScenarioError, Spa
 from spacearm_cli.executors import DaskExecutor, Executor, InlineExecutor, ProcessExecutor
 from spacearm_cli.executors import make_executor as _make_executor
 from spacearm_cli.report.files import write_jsonl_atomic
-from spacearm_cli.runner import RunRecord, run_record
+from spacearm_cli.report.records import RunRecord
+from spacearm_cli.runner import run_record
 from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, planner_options, to_problem
 
 __all__ = ["BatchInputError", "DaskExecutor", "Executor", "InlineExecutor", "ProcessExecutor"]

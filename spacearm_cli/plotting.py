@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from spacearm_cli.runner import RunRecord
+    from spacearm_cli.report.records import RunRecord
 
 
 def _pyplot() -> ModuleType:

@@ -26,6 +26,7 @@ from spacearm_cli.core.trajectory import Trajectory, trajectory
 from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
 from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
 from spacearm_cli.report.documents import finite_or_none, path_document
+from spacearm_cli.report.records import RunRecord
 from spacearm_cli.scenario import LoadedScenario
 
 TRAJECTORY_MODES = ("polyline", "spline", "none")
@@ -172,41 +173,6 @@ def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
             written.append(out_dir / "trajectory.png")
             trajectory_figure(run.trajectory, limits, written[-1], run.label)
     return written
-
-
-@dataclass(frozen=True, slots=True)
-class RunRecord:
-    """One plan reduced to the numbers `compare` and `batch` report, in JSON's units.
-
-    `success` is a path found *and* independently re-verified; the path figures are None without one.
-    `goal_bias`, `goal_connect` and `reaction_null_space` are None for a planner without that option.
-    """
-
-    algorithm: str
-    shortcut: bool
-    goal_bias: float | None
-    goal_connect: bool | None
-    base: str
-    reaction_null_space: bool | None
-    seed: int
-    success: bool
-    status: str
-    iterations: int
-    tree_nodes: int
-    path_nodes: int | None
-    planning_s: float
-    ee_path_length_m: float | None
-    min_clearance_m: float | None
-    best_distance_m: float
-    joint_path_length_rad: float | None
-    joint_path_length_before_shortcut_rad: float | None
-    ee_path_length_before_shortcut_m: float | None
-    attitude_change_deg: float | None
-    base_displacement_m: float | None
-
-    def to_json(self) -> dict[str, Any]:
-        """The record as written (field names as keys, in order)."""
-        return dataclasses.asdict(self)
 
 
 def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecord:

@@ -226,7 +226,7 @@ BAD: list[tuple[str, Callable[[str], str], str, str, int | None]] = [
 ]
 
 
-def _line_of(text: str, needle: str) -> int:
+def line_of(text: str, needle: str) -> int:
     for i, line in enumerate(text.splitlines(), start=1):
         if needle in line:
             return i
@@ -274,14 +274,14 @@ def test_error_names_the_yaml_line_of_the_field(tmp_path: Path) -> None:
     path.write_text(text)
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
-    assert info.value.line == _line_of(text, "step: -1")
+    assert info.value.line == line_of(text, "step: -1")
     assert info.value.field == "planner.step"
     # A joint-row error points at that row's line.
     text = _edit(BASE, "limits: [-180, 180]", "limits: [180, -180]")
     path.write_text(text)
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
-    assert info.value.line == _line_of(text, "limits: [180, -180]")
+    assert info.value.line == line_of(text, "limits: [180, -180]")
 
 
 def test_missing_file_exits_2(tmp_path: Path) -> None:

@@ -14,7 +14,7 @@ from spacearm_cli.core.verify import Verification
 from spacearm_cli.scenario import LoadedScenario
 
 if TYPE_CHECKING:
-    from spacearm_cli.runner import RunRecord
+    from spacearm_cli.report.records import RunRecord
 
 
 def finite_or_none(x: float | None) -> float | None:

@@ -23,7 +23,7 @@ from pathlib import Path
 from spacearm_cli.batch import BatchRecord, Entry
 from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.report.files import write_text_atomic
-from spacearm_cli.runner import RunRecord
+from spacearm_cli.report.records import RunRecord
 from spacearm_cli.version import __version__
 
 # ompl::base::PlannerStatus, in OMPL's order (the enum's values are these indices).

@@ -8,7 +8,6 @@ parser knows it, the YAML line; the checks that need several fields, or the core
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, get_args
@@ -16,27 +15,10 @@ from typing import Any, get_args
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from spacearm_cli.core.types import Problem
 from spacearm_cli.errors import ScenarioError
+from spacearm_cli.scenario.located import LoadedScenario, Loc, dotted, line_of
 from spacearm_cli.scenario.schema import SCHEMA_VERSION, Scenario
-
-Loc = tuple[str | int, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class LoadedScenario:
-    """A validated scenario, the file it came from (or a name for one built from a dict), the SHA-256 of
-    that file's bytes and the YAML line of each field."""
-
-    scenario: Scenario
-    path: Path
-    sha256: str
-    lines: dict[Loc, int]
-
-    def to_problem(self) -> Problem:
-        from spacearm_cli.scenario.problem import to_problem
-
-        return to_problem(self.scenario)
+from spacearm_cli.scenario.semantics import check_semantics
 
 
 def _line_map(node: yaml.Node, loc: Loc, out: dict[Loc, int], path: Path) -> None:
@@ -47,29 +29,13 @@ def _line_map(node: yaml.Node, loc: Loc, out: dict[Loc, int], path: Path) -> Non
         for key_node, value_node in node.value:
             key = key_node.value
             if key in seen:
-                raise ScenarioError(path, "duplicate key", _dotted((*loc, key)), key_node.start_mark.line + 1)
+                raise ScenarioError(path, "duplicate key", dotted((*loc, key)), key_node.start_mark.line + 1)
             seen.add(key)
             _line_map(value_node, (*loc, key), out, path)
             out[(*loc, key)] = key_node.start_mark.line + 1
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
             _line_map(item, (*loc, i), out, path)
-
-
-def _dotted(loc: Loc) -> str:
-    """``('arm', 'joints', 2, 'd')`` -> ``arm.joints[2].d``."""
-    text = ""
-    for part in loc:
-        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
-    return text
-
-
-def _line_of(lines: dict[Loc, int], loc: Loc) -> int | None:
-    """Line of `loc`, or of its nearest ancestor that the file has."""
-    for k in range(len(loc), -1, -1):
-        if loc[:k] in lines:
-            return lines[loc[:k]]
-    return None
 
 
 def _submodel(annotation: Any) -> type[BaseModel] | None:
@@ -197,8 +163,6 @@ def scenario_from_dict(data: dict[str, Any], name: str = "<dict>") -> LoadedScen
 
 def _validated(path: Path, data: dict[str, Any], sha256: str, lines: dict[Loc, int]) -> LoadedScenario:
     """The scenario of `data` (read from `path`), validated field by field and then as a whole."""
-    from spacearm_cli.scenario.problem import check_semantics
-
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
@@ -206,15 +170,10 @@ def _validated(path: Path, data: dict[str, Any], sha256: str, lines: dict[Loc, i
         located = [(_data_loc(data, tuple(e["loc"]), e["type"]), e) for e in exc.errors()]
         best = max(located, key=lambda pair: len(pair[0]))
         loc, message = _describe(best[1], best[0])
-        raise ScenarioError(path, message, _dotted(loc), _line_of(lines, loc)) from None
+        raise ScenarioError(path, message, dotted(loc), line_of(lines, loc)) from None
     loaded = LoadedScenario(scenario, path, sha256, lines)
     check_semantics(loaded)
     return loaded
-
-
-def fail(loaded: LoadedScenario, loc: Loc, message: str) -> ScenarioError:
-    """The `ScenarioError` of `message` at `loc` of the scenario (with its YAML line where known)."""
-    return ScenarioError(loaded.path, message, _dotted(loc), _line_of(loaded.lines, loc))
 
 
 def packaged_scenario(name: str = "xie2020_case2.yaml") -> Path:
