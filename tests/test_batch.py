@@ -10,7 +10,7 @@ import re
 import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pytest
@@ -35,21 +35,48 @@ def _records(path: Path) -> list[dict[str, Any]]:
 
 
 # ---------------------------------------------------------------------------------------------
-# The shipped suite, as `make batch` runs it (20 seeds), once for the tests that read its outputs.
+# The shipped suite, as `make batch` runs it (20 seeds), once for the tests that read its outputs; the
+# report tests also read a two-seed batch of the paper's cases, so that the fast subset checks them too.
+
+
+class BatchRun(NamedTuple):
+    """A finished `spacearm batch` run: its CliRunner result, output folder, seeds per scenario and one
+    (scenario name, seed) whose record the tests re-plan."""
+
+    result: Any
+    out: Path
+    seeds: int
+    probe: tuple[str, int]
+
+
+def _run_batch(out: Path, seeds: int, workers: int, *paths: Path) -> Any:
+    args = [*map(str, paths), "--seeds", str(seeds), "--workers", str(workers), "--out", str(out)]
+    return runner.invoke(
+        app, ["batch", *args, "--junit", str(out / "junit.xml"), "--ompl-log", str(out / "ompl.log")]
+    )
 
 
 @pytest.fixture(scope="module")
-def suite(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path]:
+def suite(tmp_path_factory: pytest.TempPathFactory) -> BatchRun:
     out = tmp_path_factory.mktemp("suite")
-    args = ["batch", str(SCENARIOS), "--seeds", "20", "--workers", "2", "--out", str(out)]
-    result = runner.invoke(
-        app, [*args, "--junit", str(out / "junit.xml"), "--ompl-log", str(out / "ompl.log")]
-    )
-    return result, out
+    return BatchRun(_run_batch(out, 20, 2, SCENARIOS), out, 20, ("cluttered", 7))
 
 
-def test_the_shipped_suite_meets_its_expectations(suite: tuple[Any, Path]) -> None:
-    result, out = suite
+@pytest.fixture(scope="module")
+def paper_batch(tmp_path_factory: pytest.TempPathFactory) -> BatchRun:
+    out = tmp_path_factory.mktemp("paper")
+    return BatchRun(_run_batch(out, 2, 1, CASE1, CASE2), out, 2, ("xie2020-case2", 2))
+
+
+@pytest.fixture(params=["paper_batch", pytest.param("suite", marks=pytest.mark.slow)])
+def batch_run(request: pytest.FixtureRequest) -> BatchRun:
+    """Each report test on the paper's two cases, and (slow) on the shipped suite."""
+    return request.getfixturevalue(request.param)
+
+
+@pytest.mark.slow
+def test_the_shipped_suite_meets_its_expectations(suite: BatchRun) -> None:
+    result, out = suite.result, suite.out
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
     statuses = {s["name"]: s["status"] for s in summary["scenarios"]}
@@ -78,8 +105,9 @@ def test_the_shipped_suite_meets_its_expectations(suite: tuple[Any, Path]) -> No
     )
 
 
-def test_junit_report_is_well_formed_and_counts_add_up(suite: tuple[Any, Path]) -> None:
-    _, out = suite
+def test_junit_report_is_well_formed_and_counts_add_up(batch_run: BatchRun) -> None:
+    assert batch_run.result.exit_code == 0, batch_run.result.output
+    out = batch_run.out
     root = ET.parse(out / "junit.xml").getroot()
     assert root.tag == "testsuites"
     (testsuite,) = root.findall("testsuite")
@@ -97,13 +125,14 @@ def test_junit_report_is_well_formed_and_counts_add_up(suite: tuple[Any, Path]) 
         assert "success" in (case.findtext("system-out") or "")
 
 
-def test_records_match_plan_for_the_same_seed(suite: tuple[Any, Path]) -> None:
+def test_records_match_plan_for_the_same_seed(batch_run: BatchRun) -> None:
     """A batch record is the run `spacearm plan FILE --seed S` makes (same iterations, same path)."""
-    _, out = suite
-    record = next(r for r in _records(out / "runs.jsonl") if r["scenario"] == "cluttered" and r["seed"] == 7)
-    loaded = load_scenario(SCENARIOS / "cluttered.yaml")
+    name, seed = batch_run.probe
+    records = _records(batch_run.out / "runs.jsonl")
+    record = next(r for r in records if r["scenario"] == name and r["seed"] == seed)
+    loaded = load_scenario(Path(record["file"]))
     problem = loaded.to_problem()
-    result = solve(problem, planner_options(loaded.scenario), 7)
+    result = solve(problem, planner_options(loaded.scenario), seed)
     assert result.iterations == record["iterations"]
     assert len(result.path) == record["path_nodes"]
 
@@ -214,8 +243,8 @@ def check_ompl_log(text: str) -> dict[str, Any]:
     }
 
 
-def test_ompl_logs_follow_the_benchmark_log_grammar(suite: tuple[Any, Path]) -> None:
-    _, out = suite
+def test_ompl_logs_follow_the_benchmark_log_grammar(batch_run: BatchRun) -> None:
+    out = batch_run.out
     summary = json.loads((out / "summary.json").read_text())
     ran = [s for s in summary["scenarios"] if s["status"] != "skipped"]
     logs = sorted(out.glob("ompl.*.log"))
@@ -224,7 +253,8 @@ def test_ompl_logs_follow_the_benchmark_log_grammar(suite: tuple[Any, Path]) -> 
     for s in ran:
         parsed = check_ompl_log((out / f"ompl.{s['name']}.log").read_text())
         assert parsed["experiment"] == s["name"] and parsed["seed"] == s["seeds"][0]
-        assert parsed["runs_per_planner"] == 20 and parsed["enums"]["status"] == list(OMPL_STATUS)
+        assert parsed["runs_per_planner"] == batch_run.seeds
+        assert parsed["enums"]["status"] == list(OMPL_STATUS)
         (planner,) = parsed["planners"]
         assert planner["name"] == "geometric_spacearm_RRT"
         assert [f"{n} {t}" for n, t in planner["properties"]] == list(RUN_PROPERTIES)
@@ -242,9 +272,8 @@ def test_ompl_logs_follow_the_benchmark_log_grammar(suite: tuple[Any, Path]) -> 
                 assert run["solution length"] is None
 
 
-def test_ompl_log_checker_rejects_broken_logs(suite: tuple[Any, Path]) -> None:
-    _, out = suite
-    good = (out / "ompl.xie2020-case2.log").read_text()
+def test_ompl_log_checker_rejects_broken_logs(paper_batch: BatchRun) -> None:
+    good = (paper_batch.out / "ompl.xie2020-case2.log").read_text()
     broken = [
         good.replace("Experiment xie2020-case2", "Experiment xie 2020"),  # a name with a space
         good.replace(" is the random seed", " random seed"),
@@ -385,6 +414,7 @@ def test_discovery_sorts_folders_and_keeps_each_file_once(tmp_path: Path) -> Non
 # Determinism across executors, and Ctrl-C.
 
 
+@pytest.mark.slow
 def test_records_are_equal_for_one_worker_two_workers_and_dask(tmp_path: Path) -> None:
     entries = engine.prepare([CASE1, CASE2], 4)
     jobs = engine.jobs_of(entries)
@@ -501,6 +531,7 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
         assert np.linalg.norm(crossing - window) < nearest, "went round the wall, not through the window"
 
 
+@pytest.mark.slow
 def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp_path: Path) -> None:
     out = tmp_path / "alg"
     floating = SCENARIOS / "xie2020_free_floating.yaml"

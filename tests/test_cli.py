@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
@@ -279,6 +280,7 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
     assert (out / "base_motion.png").read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
     args = [

@@ -97,6 +97,7 @@ def test_jt_reaches_paper_target() -> None:
 # --- random reachable targets of the paper arm -----------------------------------------------------
 
 
+@pytest.mark.slow
 def test_ccd_random_reachable_targets() -> None:
     targets = _random_targets(0, 200)
     reached = 0
@@ -110,6 +111,7 @@ def test_ccd_random_reachable_targets() -> None:
     assert reached >= 198, f"{reached}/200 within 200 sweeps"
 
 
+@pytest.mark.slow
 def test_jt_random_reachable_targets() -> None:
     targets = _random_targets(1, 50)
     start = joint_positions(PAPER_ARM, PAPER_Q_START)[-1]

@@ -4,6 +4,7 @@ against dense sampling of the continuous motion."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -135,6 +136,7 @@ def near_miss_edges(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, np.
     return chain, np.array(obstacles), q0, q1
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(near_miss_edges())
 def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(case) -> None:

@@ -89,6 +89,7 @@ def test_end_effector_term_is_what_converges() -> None:
 # --- random reachable targets of the paper arm -------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_random_reachable_targets_converge() -> None:
     targets = _random_targets(200, seed=2020)
     iterations = np.empty(200, dtype=np.int64)

@@ -59,7 +59,7 @@ def path_arrays(problem: Problem, result):
 
 
 @pytest.mark.parametrize("rns", [False, True])
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
 def test_floating_path_invariants(seed: int, rns: bool) -> None:
     problem = floating_problem()
     result = plan_rrt(problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed))
@@ -176,6 +176,7 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
         assert np.all(np.linalg.norm(seen - grown[:, :3], axis=1) + obstacles[:, 3] <= grown[:, 3] + 1e-12)
 
 
+@pytest.mark.slow
 def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector() -> None:
     chain = paper_chain()
     base = base_arrays(PAPER_MASS, 7, 16)
@@ -202,6 +203,7 @@ def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector(
     assert np.median(misses) < 0.15 and np.percentile(misses, 90) < 0.5  # measured: median 10 %, max 71 %
 
 
+@pytest.mark.slow
 def test_reaction_null_space_lowers_the_planned_attitude_change() -> None:
     problem = floating_problem()
     change = {}
@@ -244,6 +246,7 @@ def test_verifier_rejects_tampered_base_poses() -> None:
     ]
 
 
+@pytest.mark.slow
 @settings(max_examples=10, deadline=None)
 @given(st.data())
 def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:

@@ -78,6 +78,7 @@ def test_more_iterations_never_lengthen_the_path() -> None:
         assert lengths and all(b <= a + 1e-9 for a, b in itertools.pairwise(lengths))
 
 
+@pytest.mark.slow
 def test_cold_start_is_shorter_than_rrt_connect_on_the_paper_scenario() -> None:
     # Without the warm start RRT* finds its own first path; after 500 iterations (~10 ms here) it is
     # still shorter than RRT-Connect's for the same seed (the optimisation itself, not the construction).
@@ -138,6 +139,7 @@ def _assert_tree(parent: np.ndarray) -> None:
             assert hops <= len(parent)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shortcut", [False, True])
 def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
     problem = paper_problem()
@@ -149,6 +151,7 @@ def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
         assert sum(s < c - 1e-6 for s, c in pairs) >= 5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shortcut", [False, True])
 def test_warm_start_in_the_narrow_passage(shortcut: bool) -> None:
     # A scene where RRT-Connect's first path is long (median ~10 rad) and the straight start-goal edge
