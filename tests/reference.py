@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.geometry import clearance_np, frames_np, points_np, segment_distance_np
@@ -45,6 +46,16 @@ def arm_of(
 
 
 PAPER_ARM = arm_of(PAPER_DH, PAPER_EE)
+# The IK benchmark's paper arm: joint 7 within [-pi, pi], the others free (as in the scenario files).
+BENCH_LIMITS = np.array([[-np.inf, np.inf]] * 6 + [[-np.pi, np.pi]])
+BENCH_ARM = arm_of(PAPER_DH, PAPER_EE, limits=BENCH_LIMITS)
+
+
+def random_reachable_targets(m: int, seed: int) -> np.ndarray:
+    """(m, 3) end-effectors of seeded uniform random configurations in [-pi, pi]^7 of the paper arm,
+    so every one is reachable."""
+    qs = np.random.default_rng(seed).uniform(-np.pi, np.pi, (m, 7))
+    return np.ascontiguousarray(joint_positions_batch(PAPER_ARM, qs)[:, -1])
 
 
 def paper_problem(tolerance: float = 0.02) -> Problem:
@@ -103,3 +114,39 @@ def chains(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 8) -> Chain:
 
 def configurations(n: int) -> st.SearchStrategy[np.ndarray]:
     return hnp.arrays(np.float64, n, elements=angles)
+
+
+# How far a random joint limit lies from a configuration, each way: none (unlimited), or 1 mrad to pi.
+limit_widths = st.one_of(st.just(np.inf), st.floats(1e-3, np.pi))
+
+
+@st.composite
+def limits_around(draw: st.DrawFn, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Random joint limits (lo, hi) [rad] that hold the configuration `q`."""
+    n = q.shape[0]
+    lo = q - np.array([draw(limit_widths) for _ in range(n)])
+    hi = q + np.array([draw(limit_widths) for _ in range(n)])
+    return lo, hi
+
+
+@st.composite
+def limited_problems(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """IK problems (chain, q0, lo, hi, target): a random chain, a start q0 within random limits [lo, hi],
+    and a target that is FK of another configuration (maybe outside the limits) or any point in
+    [-3, 3]^3 [m]."""
+    chain = draw(chains())
+    n = chain.n_joints
+    q0 = draw(configurations(n))
+    lo, hi = draw(limits_around(q0))
+    if draw(st.booleans()):
+        target = ref_points(chain.dh, chain.ee, draw(configurations(n)))[-1]
+    else:
+        target = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(3)])
+    return chain, q0, lo, hi, target
+
+
+@st.composite
+def posed_chains(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 8) -> tuple[Chain, np.ndarray]:
+    """A random chain (`chains`) and a configuration of it."""
+    chain = draw(chains(min_joints, max_joints))
+    return chain, draw(configurations(chain.n_joints))

@@ -10,26 +10,23 @@ from hypothesis import strategies as st
 from spacearm_cli.core.ik.ccd import _constrained_angle, ccd_solve_into
 from spacearm_cli.core.ik.dls import DEFAULT_MAX_ERROR_STEP
 from spacearm_cli.core.ik.jt import jt_solve_into
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain
 from tests.reference import (
+    BENCH_ARM,
+    BENCH_LIMITS,
     PAPER_ARM,
     PAPER_DH,
     PAPER_EE,
     PAPER_Q_START,
     PAPER_TARGET,
     arm_of,
-    chains,
-    configurations,
+    limited_problems,
+    posed_chains,
+    random_reachable_targets,
     ref_points,
 )
-
-# The benchmark's paper arm: no limits except joint 7 in [-pi, pi].
-LO = np.full(7, -np.inf)
-HI = np.full(7, np.inf)
-LO[6], HI[6] = -np.pi, np.pi
-ARM = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([LO, HI]))
 
 
 def _ccd(
@@ -57,13 +54,6 @@ def _ee_error(dh: np.ndarray, ee: np.ndarray, q: np.ndarray, target: np.ndarray)
     return float(np.linalg.norm(ref_points(dh, ee, q)[-1] - target))
 
 
-def _random_targets(seed: int, m: int) -> np.ndarray:
-    """FK of seeded uniform random configurations in [-pi, pi]^7 of the paper arm: reachable targets."""
-    rng = np.random.default_rng(seed)
-    configs = rng.uniform(-np.pi, np.pi, (m, 7))
-    return np.ascontiguousarray(joint_positions_batch(PAPER_ARM, configs)[:, -1])
-
-
 START_ERROR = float(np.linalg.norm(joint_positions(PAPER_ARM, PAPER_Q_START)[-1] - PAPER_TARGET))
 
 
@@ -72,7 +62,7 @@ START_ERROR = float(np.linalg.norm(joint_positions(PAPER_ARM, PAPER_Q_START)[-1]
 
 @pytest.mark.parametrize("name", ["ccd", "jt"])
 def test_error_drops_on_paper_target(name: str) -> None:
-    q, it, err, errors = SOLVERS[name](ARM, PAPER_Q_START, PAPER_TARGET, 5, 0.0)
+    q, it, err, errors = SOLVERS[name](BENCH_ARM, PAPER_Q_START, PAPER_TARGET, 5, 0.0)
     assert it == 5
     assert errors[0] < START_ERROR and err < errors[0]
     assert np.all(np.diff(errors) <= 1e-12), errors
@@ -81,15 +71,15 @@ def test_error_drops_on_paper_target(name: str) -> None:
 
 def test_ccd_reaches_paper_target() -> None:
     # Measured: 8 sweeps to 1e-4 m (7.8e-5 m), 11 to 1e-5 m, 20 to 1e-8 m.
-    _, it, err, _ = _ccd(ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-4)
+    _, it, err, _ = _ccd(BENCH_ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-4)
     assert err <= 1e-4 and it <= 20, (it, err)
-    _, it5, err5, _ = _ccd(ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-5)
+    _, it5, err5, _ = _ccd(BENCH_ARM, PAPER_Q_START, PAPER_TARGET, 200, 1e-5)
     assert err5 <= 1e-5 and it5 <= 30, (it5, err5)
 
 
 def test_jt_reaches_paper_target() -> None:
     # Measured with the 0.5 m error clamp: 21 iterations to 1e-4 m, 24 to 1e-5 m.
-    _, it, err, errors = _jt(ARM, PAPER_Q_START, PAPER_TARGET, 2000, 1e-5)
+    _, it, err, errors = _jt(BENCH_ARM, PAPER_Q_START, PAPER_TARGET, 2000, 1e-5)
     assert err <= 1e-5 and it <= 200, (it, err)
     assert np.all(np.diff(errors) < 0.0)
 
@@ -99,12 +89,12 @@ def test_jt_reaches_paper_target() -> None:
 
 @pytest.mark.slow
 def test_ccd_random_reachable_targets() -> None:
-    targets = _random_targets(0, 200)
+    targets = random_reachable_targets(200, seed=0)
     reached = 0
     for target in targets:
-        q, _, err, errors = _ccd(ARM, PAPER_Q_START, target, 200, 1e-4)
+        q, _, err, errors = _ccd(BENCH_ARM, PAPER_Q_START, target, 200, 1e-4)
         reached += err <= 1e-4
-        assert LO[6] <= q[6] <= HI[6]
+        assert BENCH_LIMITS[6, 0] <= q[6] <= BENCH_LIMITS[6, 1]
         assert np.all(np.diff(errors) <= 1e-12)
     # Measured: 199/200 (99.5 %) with this seed; 99.0-100 % over seeds 0-3, 7, 42, 2020; 99.7 % over
     # 1000 targets (median 5 sweeps, p95 11). The failures are slow, not stuck (all done by 460 sweeps).
@@ -113,11 +103,11 @@ def test_ccd_random_reachable_targets() -> None:
 
 @pytest.mark.slow
 def test_jt_random_reachable_targets() -> None:
-    targets = _random_targets(1, 50)
+    targets = random_reachable_targets(50, seed=1)
     start = joint_positions(PAPER_ARM, PAPER_Q_START)[-1]
     reached = 0
     for target in targets:
-        _, _, err, errors = _jt(ARM, PAPER_Q_START, target, 200, 1e-3)
+        _, _, err, errors = _jt(BENCH_ARM, PAPER_Q_START, target, 200, 1e-3)
         assert err < float(np.linalg.norm(start - target))
         assert np.all(np.diff(errors) < 0.0)  # backtracking: every accepted step lowers the error
         reached += err <= 1e-3
@@ -128,28 +118,13 @@ def test_jt_random_reachable_targets() -> None:
 
 # --- random arms with random limits ----------------------------------------------------------------
 
-_width = st.one_of(st.just(np.inf), st.floats(1e-3, np.pi))
-
-
-@st.composite
-def _limited_problems(draw: st.DrawFn) -> tuple[np.ndarray, ...]:
-    chain: Chain = draw(chains())
-    n = chain.n_joints
-    q0 = draw(configurations(n))
-    lo = q0 - np.array([draw(_width) for _ in range(n)])
-    hi = q0 + np.array([draw(_width) for _ in range(n)])
-    if draw(st.booleans()):
-        target = ref_points(chain.dh, chain.ee, draw(configurations(n)))[-1]
-    else:
-        target = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(3)])
-    return np.array(chain.dh), np.array(chain.ee), lo, hi, q0, target
-
 
 @pytest.mark.parametrize("name", ["ccd", "jt"])
 @settings(max_examples=150, deadline=None)
-@given(problem=_limited_problems())
-def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[np.ndarray, ...]) -> None:
-    dh, ee, lo, hi, q0, target = problem
+@given(problem=limited_problems())
+def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[Chain, np.ndarray, ...]) -> None:
+    chain, q0, lo, hi, target = problem
+    dh, ee = chain.dh, chain.ee
     start_err = _ee_error(dh, ee, q0, target)
     arm = arm_of(dh, ee, limits=np.column_stack([lo, hi]))
     q, it, err, errors = SOLVERS[name](arm, q0, target, 30, 1e-6)
@@ -165,10 +140,9 @@ def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[np.
 
 @pytest.mark.parametrize("name", ["ccd", "jt"])
 @settings(max_examples=100, deadline=None)
-@given(chain=chains(), data=st.data())
-def test_target_at_end_effector_needs_no_iteration(name: str, chain: Chain, data: st.DataObject) -> None:
-    n = chain.n_joints
-    q0 = data.draw(configurations(n))
+@given(posed=posed_chains())
+def test_target_at_end_effector_needs_no_iteration(name: str, posed: tuple[Chain, np.ndarray]) -> None:
+    chain, q0 = posed
     target = joint_positions(chain.arrays, q0)[-1].copy()
     for tol in (0.0, 1e-9):
         q, it, err, _ = SOLVERS[name](chain.arrays, q0, target, 10, tol)
@@ -222,9 +196,9 @@ def test_jt_stops_early_at_a_stationary_point() -> None:
     # A target out of reach: JT converges to the closest approach, where no step lowers the error, and
     # stops there. Measured: 216 iterations, 3.02635 m, the same closest approach CCD settles on.
     target = np.array([5.0, 0.0, 0.0])
-    q, it, err, errors = _jt(ARM, PAPER_Q_START, target, 100000, 1e-6)
+    q, it, err, errors = _jt(BENCH_ARM, PAPER_Q_START, target, 100000, 1e-6)
     assert it < 2000
     assert np.all(np.diff(errors) < 0.0)
     assert err == pytest.approx(_ee_error(PAPER_DH, PAPER_EE, q, target), abs=1e-12)
-    _, _, err_ccd, _ = _ccd(ARM, PAPER_Q_START, target, 1000, 1e-6)
+    _, _, err_ccd, _ = _ccd(BENCH_ARM, PAPER_Q_START, target, 1000, 1e-6)
     assert err == pytest.approx(err_ccd, abs=1e-6)

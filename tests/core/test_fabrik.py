@@ -15,26 +15,23 @@ from spacearm_cli.core.ik.fabrik import (
     new_work,
 )
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
-from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain
 from tests.reference import (
-    PAPER_ARM,
+    BENCH_ARM,
     PAPER_DH,
     PAPER_EE,
     PAPER_Q_START,
     PAPER_TARGET,
     arm_of,
-    chains,
-    configurations,
+    limited_problems,
+    posed_chains,
+    random_reachable_targets,
 )
 
 TOL = 1e-4
 BUDGET = 200
-# The benchmark's limits for the paper arm: joint 7 in [-pi, pi], the others free.
-PAPER_LO = np.array([-np.inf] * 6 + [-np.pi])
-PAPER_HI = np.array([np.inf] * 6 + [np.pi])
-ARM = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([PAPER_LO, PAPER_HI]))
 
 
 def _ee(arm: ArmArrays, q: np.ndarray) -> np.ndarray:
@@ -50,24 +47,18 @@ def _solve(
     return q, errors, it, err
 
 
-def _random_targets(m: int, seed: int) -> np.ndarray:
-    """FK of m uniform random configurations of the paper arm in [-pi, pi]^7 (all reachable)."""
-    qs = np.random.default_rng(seed).uniform(-np.pi, np.pi, (m, 7))
-    return joint_positions_batch(PAPER_ARM, qs)[:, -1]
-
-
 # --- the paper's target ---------------------------------------------------------------------------
 
 
 def test_paper_target_from_paper_start_converges() -> None:
-    q, errors, it, err = _solve(ARM, PAPER_Q_START, PAPER_TARGET)
+    q, errors, it, err = _solve(BENCH_ARM, PAPER_Q_START, PAPER_TARGET)
     # Measured: 3 iterations, 1.6e-5 m (the paper's FABRIK stalls 4.5 cm away).
     assert err <= TOL, f"error {err} after {it} iterations"
     assert 1 <= it <= 10
     assert errors[it - 1] == err <= TOL
     assert np.all(errors[: it - 1] > TOL)
     assert np.all(np.isnan(errors[it:]))
-    assert float(np.linalg.norm(_ee(ARM, q) - PAPER_TARGET)) == pytest.approx(err, abs=1e-15)
+    assert float(np.linalg.norm(_ee(BENCH_ARM, q) - PAPER_TARGET)) == pytest.approx(err, abs=1e-15)
 
 
 def test_end_effector_term_is_what_converges() -> None:
@@ -77,12 +68,12 @@ def test_end_effector_term_is_what_converges() -> None:
     for weight in (0.0, EE_WEIGHT):
         q = PAPER_Q_START.copy()
         errors = np.empty(1000)
-        results[weight] = fabrik_solve_tuned_into(ARM, q, PAPER_TARGET, 1000, TOL, errors, weight, 0)
+        results[weight] = fabrik_solve_tuned_into(BENCH_ARM, q, PAPER_TARGET, 1000, TOL, errors, weight, 0)
     # Measured: weight 10 reaches 1e-4 m in 23 operations; weight 0 stalls at 0.369 m.
     it, err = results[EE_WEIGHT]
     assert err <= TOL and it <= 50, results
     assert results[0.0][1] > 0.1, results
-    _, ops, paper_err = fabrik_paper_solve(ARM, PAPER_Q_START, PAPER_TARGET, 1000, TOL, np.empty(1000))
+    _, ops, paper_err = fabrik_paper_solve(BENCH_ARM, PAPER_Q_START, PAPER_TARGET, 1000, TOL, np.empty(1000))
     assert ops == 1000 and paper_err > 0.02
 
 
@@ -91,11 +82,11 @@ def test_end_effector_term_is_what_converges() -> None:
 
 @pytest.mark.slow
 def test_random_reachable_targets_converge() -> None:
-    targets = _random_targets(200, seed=2020)
+    targets = random_reachable_targets(200, seed=2020)
     iterations = np.empty(200, dtype=np.int64)
     errors = np.empty(200)
     for k, target in enumerate(targets):
-        _, _, iterations[k], errors[k] = _solve(ARM, PAPER_Q_START, target)
+        _, _, iterations[k], errors[k] = _solve(BENCH_ARM, PAPER_Q_START, target)
     ok = errors <= TOL
     # Measured on these 200: all converge, median 2 iterations (99.8 % of 1000 targets with seed 0).
     assert ok.mean() >= 0.99, f"{ok.sum()}/200 converged; misses at {np.flatnonzero(~ok)}"
@@ -108,7 +99,7 @@ def test_iterations_are_resumable_and_limits_hold_on_every_iteration() -> None:
     lo = PAPER_Q_START - np.array([0.3, 0.5, 0.2, 1.0, 0.4, 0.6, 0.1])
     hi = PAPER_Q_START + np.array([0.4, 0.2, 0.6, 0.3, 0.5, 0.1, 0.7])
     arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
-    target = _random_targets(1, seed=7)[0]
+    target = random_reachable_targets(1, seed=7)[0]
     q_step = PAPER_Q_START.copy()
     errors_step = []
     for _ in range(30):
@@ -126,7 +117,9 @@ def test_iterations_are_resumable_and_limits_hold_on_every_iteration() -> None:
 def test_approach_sweep_never_increases_the_error() -> None:
     n = 7
     rng = np.random.default_rng(3)
-    for target, q in zip(_random_targets(50, seed=5), rng.uniform(-np.pi, np.pi, (50, n)), strict=True):
+    for target, q in zip(
+        random_reachable_targets(50, seed=5), rng.uniform(-np.pi, np.pi, (50, n)), strict=True
+    ):
         lo, hi = q - rng.uniform(0.0, 1.0, n), q + rng.uniform(0.0, 1.0, n)
         arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
         work = new_work(arm)
@@ -142,25 +135,9 @@ def test_approach_sweep_never_increases_the_error() -> None:
 
 # --- random arms ----------------------------------------------------------------------------------
 
-_width = st.one_of(st.just(np.inf), st.floats(1e-3, np.pi))
-
-
-@st.composite
-def _limited_problems(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    chain = draw(chains(min_joints=1, max_joints=8))
-    n = chain.n_joints
-    q0 = draw(configurations(n))
-    lo = q0 - np.array([draw(_width) for _ in range(n)])
-    hi = q0 + np.array([draw(_width) for _ in range(n)])
-    if draw(st.booleans()):  # reachable: FK of another configuration (maybe outside the limits)
-        target = _ee(chain.arrays, draw(configurations(n)))
-    else:
-        target = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(3)])
-    return chain, q0, lo, hi, target
-
 
 @settings(max_examples=300, deadline=None)
-@given(_limited_problems(), st.integers(0, 40))
+@given(limited_problems(), st.integers(0, 40))
 def test_random_arms_limits_finite_and_reported_error(
     problem: tuple[Chain, np.ndarray, np.ndarray, np.ndarray, np.ndarray], max_iters: int
 ) -> None:
@@ -178,9 +155,9 @@ def test_random_arms_limits_finite_and_reported_error(
 
 
 @settings(max_examples=200, deadline=None)
-@given(chains(min_joints=1, max_joints=8), st.data())
-def test_target_at_end_effector_takes_no_iteration(chain: Chain, data: st.DataObject) -> None:
-    q0 = data.draw(configurations(chain.n_joints))
+@given(posed_chains(min_joints=1, max_joints=8))
+def test_target_at_end_effector_takes_no_iteration(posed: tuple[Chain, np.ndarray]) -> None:
+    chain, q0 = posed
     q, errors, it, err = _solve(chain.arrays, q0, _ee(chain.arrays, q0), 50, 0.0)
     assert it == 0
     assert err == 0.0

@@ -16,7 +16,7 @@ from spacearm_cli.core.ik.fabrik_paper import (
 )
 from spacearm_cli.core.kinematics import fk_frames, joint_positions
 from spacearm_cli.core.records import ArmArrays
-from tests.reference import DEG, PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of
+from tests.reference import DEG, PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of, limits_around
 
 PAPER_Q0 = PAPER_Q_START
 
@@ -178,7 +178,6 @@ _row = st.tuples(_length, _alpha, _length, _angle)
 # conditioned: rounding in the aim of a joint is amplified by lever ratios of up to ~1e6, twice over).
 _physical_length = st.one_of(st.just(0.0), st.floats(1e-3, 0.5))
 _physical_row = st.tuples(_physical_length, _alpha, _physical_length, _angle)
-_width = st.one_of(st.just(np.inf), st.floats(1e-3, np.pi))
 
 
 @st.composite
@@ -196,8 +195,7 @@ def _problems(draw: st.DrawFn, row: st.SearchStrategy = _row) -> tuple[np.ndarra
     dh, ee = draw(_chains(row=row))
     n = dh.shape[0]
     q = np.array([draw(_angle) for _ in range(n)])
-    lo = q - np.array([draw(_width) for _ in range(n)])
-    hi = q + np.array([draw(_width) for _ in range(n)])
+    lo, hi = draw(limits_around(q))
     target = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(3)])
     return dh, ee, q, lo, hi, target
 

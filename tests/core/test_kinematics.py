@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from spacearm_cli.core import kinematics as K
+from spacearm_cli.core.types import Chain
 from tests.reference import (
     PAPER_ARM,
     PAPER_DH,
@@ -17,6 +18,7 @@ from tests.reference import (
     chains,
     configurations,
     paper_chain,
+    posed_chains,
     ref_frames,
     ref_points,
 )
@@ -41,10 +43,9 @@ def test_paper_link_lengths() -> None:
 
 
 @SETTINGS
-@given(st.data())
-def test_frames_match_the_papers_matrix_product(data: st.DataObject) -> None:
-    chain = data.draw(chains())
-    q = data.draw(configurations(chain.n_joints))
+@given(posed_chains())
+def test_frames_match_the_papers_matrix_product(posed: tuple[Chain, np.ndarray]) -> None:
+    chain, q = posed
     frames = K.fk_frames(chain.arrays, q)
     np.testing.assert_allclose(frames, ref_frames(chain.dh, chain.ee, q), atol=1e-12)
     R = frames[:, :3, :3]
@@ -53,10 +54,9 @@ def test_frames_match_the_papers_matrix_product(data: st.DataObject) -> None:
 
 
 @SETTINGS
-@given(st.data())
-def test_points_axes_and_link_lengths_agree(data: st.DataObject) -> None:
-    chain = data.draw(chains())
-    q = data.draw(configurations(chain.n_joints))
+@given(posed_chains())
+def test_points_axes_and_link_lengths_agree(posed: tuple[Chain, np.ndarray]) -> None:
+    chain, q = posed
     n = chain.n_joints
     p = K.joint_positions(chain.arrays, q)
     np.testing.assert_allclose(p, ref_points(chain.dh, chain.ee, q), atol=1e-12)
@@ -71,10 +71,9 @@ def test_points_axes_and_link_lengths_agree(data: st.DataObject) -> None:
 
 
 @SETTINGS
-@given(st.data())
-def test_jacobian_matches_central_differences(data: st.DataObject) -> None:
-    chain = data.draw(chains())
-    q = data.draw(configurations(chain.n_joints))
+@given(posed_chains())
+def test_jacobian_matches_central_differences(posed: tuple[Chain, np.ndarray]) -> None:
+    chain, q = posed
     J = K.position_jacobian(chain.arrays, q)
     h = 1e-6
     fd = np.empty_like(J)
