@@ -535,22 +535,9 @@ def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
 def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp_path: Path) -> None:
     out = tmp_path / "alg"
     floating = SCENARIOS / "xie2020_free_floating.yaml"
-    args = [
-        "batch",
-        str(CASE2),
-        str(floating),
-        "--seeds",
-        "3",
-        "--workers",
-        "1",
-        "--out",
-        str(out),
-        "--algorithms",
-        "rrt,rrt-connect,rrt-star",
-        "--ompl-log",
-        str(out / "ompl.log"),
-    ]
-    result = runner.invoke(app, args)
+    runs = ["--seeds", "3", "--workers", "1", "--algorithms", "rrt,rrt-connect,rrt-star"]
+    outputs = ["--out", str(out), "--ompl-log", str(out / "ompl.log")]
+    result = runner.invoke(app, ["batch", str(CASE2), str(floating), *runs, *outputs])
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
     statuses = {s["name"]: s["status"] for s in summary["scenarios"]}

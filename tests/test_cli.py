@@ -234,18 +234,8 @@ def test_plan_and_compare_without_obstacles(tmp_path: Path) -> None:
 
 def test_compare_when_every_run_fails(tmp_path: Path) -> None:
     out = tmp_path / "c"
-    args = [
-        "compare",
-        str(CASE2),
-        "--seeds",
-        "2",
-        "--max-iterations",
-        "20",
-        "--no-goal-connect",
-        "--out",
-        str(out),
-    ]
-    result = runner.invoke(app, args)
+    args = ["--seeds", "2", "--max-iterations", "20", "--no-goal-connect", "--out", str(out)]
+    result = runner.invoke(app, ["compare", str(CASE2), *args])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
     assert all(row["successes"] == 0 and row["tree_nodes"] is None for row in doc["summary"])
@@ -292,21 +282,8 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
 @pytest.mark.slow
 def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
-    args = [
-        "compare",
-        str(FREE_FLOATING),
-        "--seeds",
-        "2",
-        "--goal-bias",
-        "0.01",
-        "--bases",
-        "fixed,free-floating",
-        "--rns",
-        "off,on",
-        "--out",
-        str(out),
-    ]
-    result = runner.invoke(app, args)
+    settings = ["--goal-bias", "0.01", "--bases", "fixed,free-floating", "--rns", "off,on"]
+    result = runner.invoke(app, ["compare", str(FREE_FLOATING), "--seeds", "2", *settings, "--out", str(out)])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
     settings = [row["setting"] for row in doc["summary"]]

@@ -66,6 +66,11 @@ def _planned(scenario: Path, out: Path, *args: str) -> dict[str, Any]:
     return json.loads((out / "path.json").read_text())
 
 
+def _has(block: dict[str, Any], **expected: Any) -> None:
+    """Assert that path.json's `block` holds `expected` (keys as in path.json)."""
+    assert {key: block[key] for key in expected} == expected
+
+
 # ---------------------------------------------------------------------------------------------
 # A key of another planner, a bad section, a flag the planner does not take: one line, exit 2.
 
@@ -144,46 +149,32 @@ def test_algorithm_takes_its_section_and_not_the_files_planner_keys(tmp_path: Pa
     section = {"goal_bias": 0.3, "joint_step": 0.4, "max_iterations": 150}
     path = _scenario(tmp_path, {**CASE2_PLANNER, "shortcut": True, "rrt-star": section})
     star = _planned(path, tmp_path / "star", "--algorithm", "rrt-star")["planner"]
-    assert star["algorithm"] == "rrt-star"
-    assert (star["goal_bias"], star["joint_step_rad"], star["max_iterations"]) == (0.3, 0.4, 150)
-    assert star["step"] is None and star["shortcut"] is True  # rrt's step stays rrt's; shortcut is common
+    # rrt's step stays rrt's; shortcut is common to every planner.
+    _has(star, algorithm="rrt-star", goal_bias=0.3, joint_step_rad=0.4, max_iterations=150)
+    _has(star, step=None, shortcut=True)
     # A flag overrides the section.
     capped = _planned(path, tmp_path / "capped", "--algorithm", "rrt-star", "--max-iterations", "120")
-    assert capped["planner"]["max_iterations"] == capped["stats"]["iterations"] == 120
-    assert capped["planner"]["goal_bias"] == 0.3
+    _has(capped["planner"], max_iterations=120, goal_bias=0.3)
+    assert capped["stats"]["iterations"] == 120
     # A planner without a section runs with its own defaults, not the file's rrt values.
     connect = _planned(path, tmp_path / "connect", "--algorithm", "rrt-connect")["planner"]
     defaults = RRTConnectOptions()
-    assert connect["joint_step_rad"] == defaults.joint_step == 1.0  # not rrt-star's section value
-    assert connect["max_iterations"] == defaults.max_iterations
-    assert connect["goal_bias"] is None and connect["step"] is None and connect["shortcut"] is True
+    assert defaults.joint_step == 1.0  # not rrt-star's section value
+    _has(connect, joint_step_rad=defaults.joint_step, max_iterations=defaults.max_iterations)
+    _has(connect, goal_bias=None, step=None, shortcut=True)
     # Without --algorithm the file's own planner takes its flat keys, and no section.
     rrt = _planned(path, tmp_path / "rrt")["planner"]
-    assert (rrt["algorithm"], rrt["step"], rrt["goal_bias"], rrt["max_iterations"]) == (
-        "rrt",
-        0.2,
-        0.01,
-        20000,
-    )
-    assert rrt["joint_step_rad"] is None
+    _has(rrt, algorithm="rrt", step=0.2, goal_bias=0.01, max_iterations=20000, joint_step_rad=None)
 
 
 def test_flat_keys_belong_to_the_files_planner_only(tmp_path: Path) -> None:
-    path = _scenario(
-        tmp_path,
-        {"algorithm": "rrt-star", "seed": 1, "goal_bias": 0.3, "joint_step": 0.4, "max_iterations": 100},
-    )
+    flat = {"goal_bias": 0.3, "joint_step": 0.4, "max_iterations": 100}
+    path = _scenario(tmp_path, {"algorithm": "rrt-star", "seed": 1, **flat})
     star = _planned(path, tmp_path / "star")["planner"]
-    assert (star["algorithm"], star["goal_bias"], star["joint_step_rad"], star["max_iterations"]) == (
-        "rrt-star",
-        0.3,
-        0.4,
-        100,
-    )
+    _has(star, algorithm="rrt-star", goal_bias=0.3, joint_step_rad=0.4, max_iterations=100)
     rrt = _planned(path, tmp_path / "rrt", "--algorithm", "rrt")["planner"]
     defaults = RRTOptions()
-    assert (rrt["goal_bias"], rrt["max_iterations"]) == (defaults.goal_bias, defaults.max_iterations)
-    assert rrt["joint_step_rad"] is None
+    _has(rrt, goal_bias=defaults.goal_bias, max_iterations=defaults.max_iterations, joint_step_rad=None)
 
 
 def test_rrt_star_uses_its_goal_bias(tmp_path: Path) -> None:

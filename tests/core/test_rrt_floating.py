@@ -152,15 +152,21 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     assert status is not EdgeStatus.FREE
 
 
+@st.composite
+def floating_arms(draw: st.DrawFn, min_joints: int) -> tuple[Chain, MassProperties, np.ndarray, np.ndarray]:
+    """A random arm of `min_joints` to 7 joints, random mass properties and two random configurations."""
+    chain = draw(chains(min_joints, 7))
+    n = chain.n_joints
+    return chain, draw(mass_properties(n)), draw(configurations(n)), draw(configurations(n))
+
+
 @settings(max_examples=15, deadline=None)
 @given(st.data())
 def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataObject) -> None:
     """Wherever the base is on the edge (fine RK4), each obstacle seen from it lies inside the grown one."""
-    chain = data.draw(chains(2, 7))
+    chain, mass, q0, direction = data.draw(floating_arms(2))
     n = chain.n_joints
-    mass = data.draw(mass_properties(n))
-    q0 = data.draw(configurations(n))
-    q1 = q0 + data.draw(st.floats(0.02, 0.4)) * np.sign(data.draw(configurations(n)))
+    q1 = q0 + data.draw(st.floats(0.02, 0.4)) * np.sign(direction)
     obstacles = np.array(
         data.draw(st.lists(st.tuples(*[st.floats(-2, 2)] * 3, st.floats(0.05, 0.3)), min_size=1, max_size=4))
     )
@@ -251,11 +257,8 @@ def test_verifier_rejects_tampered_base_poses() -> None:
 @given(st.data())
 def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     """Random arms and mass properties, a reachable target and a free scene: every found path verifies."""
-    chain = data.draw(chains(3, 7))
+    chain, mass, q_start, q_goal = data.draw(floating_arms(3))
     n = chain.n_joints
-    mass = data.draw(mass_properties(n))
-    q_start = data.draw(configurations(n))
-    q_goal = data.draw(configurations(n))
     target = joint_positions(chain.arrays, q_goal)[-1]
     rns = data.draw(st.booleans()) and n >= 6
     # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge nearly always keep the

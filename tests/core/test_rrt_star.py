@@ -22,10 +22,10 @@ from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,
     options_for,
-    paper_problem,
     path_q,
     random_scenes,
 )
+from tests.reference import paper_problem
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -197,26 +197,15 @@ def test_initial_path_must_run_from_start_to_a_goal() -> None:
     problem = paper_problem()
     options = options_for(problem, "rrt-star", max_iterations=10)
     goals = np.array([problem.q_start + 0.3])
-    with pytest.raises(ValueError, match="goal configurations"):
-        rrt_star.plan_rrt_star(
-            problem,
-            options,
-            np.random.default_rng(0),
-            goals=goals,
-            initial_path=np.stack([problem.q_start, problem.q_start + 0.1]),
-        )
-    with pytest.raises(ValueError, match="P >= 2"):
-        rrt_star.plan_rrt_star(
-            problem, options, np.random.default_rng(0), goals=goals, initial_path=goals[:1]
-        )
-    with pytest.raises(ValueError, match="start configuration"):
-        rrt_star.plan_rrt_star(
-            problem,
-            options,
-            np.random.default_rng(0),
-            goals=goals,
-            initial_path=np.stack([problem.q_start + 0.1, goals[0]]),
-        )
+    for initial_path, message in (
+        (np.stack([problem.q_start, problem.q_start + 0.1]), "goal configurations"),  # ends off the goals
+        (goals[:1], "P >= 2"),  # a single configuration
+        (np.stack([problem.q_start + 0.1, goals[0]]), "start configuration"),  # starts off the start
+    ):
+        with pytest.raises(ValueError, match=message):
+            rrt_star.plan_rrt_star(
+                problem, options, np.random.default_rng(0), goals=goals, initial_path=initial_path
+            )
 
 
 def test_gamma_is_karaman_frazzolis_bound() -> None:

@@ -19,10 +19,10 @@ from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,
     options_for,
-    paper_problem,
     path_q,
     random_scenes,
 )
+from tests.reference import paper_problem
 
 
 def check_shortcut(problem: Problem, Q: np.ndarray, seed: int, rounds: int = 100) -> np.ndarray:
