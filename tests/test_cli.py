@@ -5,9 +5,12 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
@@ -30,6 +33,13 @@ def test_help_lists_commands_and_options() -> None:
 def test_version() -> None:
     result = runner.invoke(app, ["--version"])
     assert result.exit_code == 0 and result.output.startswith("spacearm ")
+
+
+def test_python_dash_m_runs_the_command_line() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "spacearm_cli", "--version"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert result.returncode == 0 and result.stdout.startswith("spacearm "), result.stderr
 
 
 def test_validate_reports_start_clearance_and_target() -> None:
@@ -224,18 +234,8 @@ def test_plan_and_compare_without_obstacles(tmp_path: Path) -> None:
 
 def test_compare_when_every_run_fails(tmp_path: Path) -> None:
     out = tmp_path / "c"
-    args = [
-        "compare",
-        str(CASE2),
-        "--seeds",
-        "2",
-        "--max-iterations",
-        "20",
-        "--no-goal-connect",
-        "--out",
-        str(out),
-    ]
-    result = runner.invoke(app, args)
+    args = ["--seeds", "2", "--max-iterations", "20", "--no-goal-connect", "--out", str(out)]
+    result = runner.invoke(app, ["compare", str(CASE2), *args])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
     assert all(row["successes"] == 0 and row["tree_nodes"] is None for row in doc["summary"])
@@ -279,23 +279,11 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
     assert (out / "base_motion.png").read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
-    args = [
-        "compare",
-        str(FREE_FLOATING),
-        "--seeds",
-        "2",
-        "--goal-bias",
-        "0.01",
-        "--bases",
-        "fixed,free-floating",
-        "--rns",
-        "off,on",
-        "--out",
-        str(out),
-    ]
-    result = runner.invoke(app, args)
+    settings = ["--goal-bias", "0.01", "--bases", "fixed,free-floating", "--rns", "off,on"]
+    result = runner.invoke(app, ["compare", str(FREE_FLOATING), "--seeds", "2", *settings, "--out", str(out)])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
     settings = [row["setting"] for row in doc["summary"]]

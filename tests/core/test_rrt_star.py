@@ -22,10 +22,10 @@ from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,
     options_for,
-    paper_problem,
     path_q,
     random_scenes,
 )
+from tests.reference import paper_problem
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -78,6 +78,7 @@ def test_more_iterations_never_lengthen_the_path() -> None:
         assert lengths and all(b <= a + 1e-9 for a, b in itertools.pairwise(lengths))
 
 
+@pytest.mark.slow
 def test_cold_start_is_shorter_than_rrt_connect_on_the_paper_scenario() -> None:
     # Without the warm start RRT* finds its own first path; after 500 iterations (~10 ms here) it is
     # still shorter than RRT-Connect's for the same seed (the optimisation itself, not the construction).
@@ -138,6 +139,7 @@ def _assert_tree(parent: np.ndarray) -> None:
             assert hops <= len(parent)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shortcut", [False, True])
 def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
     problem = paper_problem()
@@ -149,6 +151,7 @@ def test_warm_start_is_never_longer_than_rrt_connect(shortcut: bool) -> None:
         assert sum(s < c - 1e-6 for s, c in pairs) >= 5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shortcut", [False, True])
 def test_warm_start_in_the_narrow_passage(shortcut: bool) -> None:
     # A scene where RRT-Connect's first path is long (median ~10 rad) and the straight start-goal edge
@@ -194,26 +197,15 @@ def test_initial_path_must_run_from_start_to_a_goal() -> None:
     problem = paper_problem()
     options = options_for(problem, "rrt-star", max_iterations=10)
     goals = np.array([problem.q_start + 0.3])
-    with pytest.raises(ValueError, match="goal configurations"):
-        rrt_star.plan_rrt_star(
-            problem,
-            options,
-            np.random.default_rng(0),
-            goals=goals,
-            initial_path=np.stack([problem.q_start, problem.q_start + 0.1]),
-        )
-    with pytest.raises(ValueError, match="P >= 2"):
-        rrt_star.plan_rrt_star(
-            problem, options, np.random.default_rng(0), goals=goals, initial_path=goals[:1]
-        )
-    with pytest.raises(ValueError, match="start configuration"):
-        rrt_star.plan_rrt_star(
-            problem,
-            options,
-            np.random.default_rng(0),
-            goals=goals,
-            initial_path=np.stack([problem.q_start + 0.1, goals[0]]),
-        )
+    for initial_path, message in (
+        (np.stack([problem.q_start, problem.q_start + 0.1]), "goal configurations"),  # ends off the goals
+        (goals[:1], "P >= 2"),  # a single configuration
+        (np.stack([problem.q_start + 0.1, goals[0]]), "start configuration"),  # starts off the start
+    ):
+        with pytest.raises(ValueError, match=message):
+            rrt_star.plan_rrt_star(
+                problem, options, np.random.default_rng(0), goals=goals, initial_path=initial_path
+            )
 
 
 def test_gamma_is_karaman_frazzolis_bound() -> None:
