@@ -8,8 +8,8 @@ Layers, lowest first; a module imports only from its own layer or lower ones:
 1. `core.*`, the numerics, which import only `core` (and no CLI, terminal, file-format or plotting
    library);
 2. `scenario.*`: the file format, and the core problem and options it describes;
-3. the outputs of one plan: `report.files`, `report.documents`, `report.tables`, `plotting`, and the IK
-   benchmark `bench`;
+3. the outputs of one plan: `report.files`, `report.documents`, `report.records`, `report.tables`,
+   `plotting`, and the IK benchmark `bench`;
 4. `runner`: plan, verify, time and write one scenario;
 5. many runs: `batch`, `executors`, and the batch's report formats `report.junit` and
    `report.ompl_log` (they read batch records, so they sit beside `batch`, not with the other reports);
@@ -21,9 +21,6 @@ The independent verifier, `core/verify/`, shares no code with the planners: it i
 `core.arrays`, `core.errors`, `core.types`, `core.floating.mass` and itself. And no two modules import
 each other, directly or through others. A module listed here that does not exist (yet) is not an error;
 a module that no layer names is.
-
-Imports that break these rules today are listed in `KNOWN`, each with its fix; their tests are strict
-xfails, so a fixed one shows (XPASS) and its entry goes.
 """
 
 from __future__ import annotations
@@ -31,8 +28,6 @@ from __future__ import annotations
 import ast
 from collections.abc import Iterator
 from pathlib import Path
-
-import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "spacearm_cli"
 CORE = PACKAGE / "core"
@@ -46,6 +41,7 @@ LAYERS: list[tuple[str, ...]] = [
     (
         "spacearm_cli.report",
         "spacearm_cli.report.files",
+        "spacearm_cli.report.records",
         "spacearm_cli.report.documents",
         "spacearm_cli.report.tables",
         "spacearm_cli.plotting",
@@ -69,22 +65,6 @@ VERIFIER_MAY_IMPORT = (
     "spacearm_cli.core.floating.mass",
     VERIFIER,
 )
-
-# Imports that break a rule today: (importer, imported) -> why, and the fix.
-KNOWN: dict[tuple[str, str], str] = {
-    ("spacearm_cli.plotting", "spacearm_cli.runner"): "plotting (layer 3) imports RunRecord from runner "
-    "(layer 4) under TYPE_CHECKING, while runner imports plotting: move RunRecord below both, e.g. into "
-    "spacearm_cli/report/records.py",
-    ("spacearm_cli.report.documents", "spacearm_cli.runner"): "report.documents (layer 3) imports RunRecord "
-    "from runner (layer 4) under TYPE_CHECKING, while runner imports it: the same move of RunRecord",
-    ("spacearm_cli.cli.app", ROOT): "cli.app imports __version__ from the package root, which may re-export "
-    "from anything: move it to spacearm_cli/version.py and import it from there",
-    ("spacearm_cli.report.ompl_log", ROOT): "report.ompl_log imports __version__ from the package root: "
-    "import it from spacearm_cli/version.py",
-    ("spacearm_cli.scenario.problem", "spacearm_cli.scenario.loading"): "scenario.problem imports "
-    "LoadedScenario and fail from scenario.loading, which imports problem's to_problem and check_semantics "
-    "(lazily): move LoadedScenario and fail into a module both import (e.g. scenario/located.py)",
-}
 
 
 def _module_name(path: Path) -> str:
@@ -190,17 +170,12 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return sorted(found)
 
 
-def _without_known(graph: dict[str, set[str]]) -> dict[str, set[str]]:
-    """`graph` without the imports listed in `KNOWN`."""
-    return {a: {b for b in bs if (a, b) not in KNOWN} for a, bs in graph.items()}
-
-
 # ---------------------------------------------------------------------------------------------
 
 
 def test_the_import_reader_sees_lazy_and_type_checking_imports() -> None:
     assert "spacearm_cli.plotting" in GRAPH["spacearm_cli.runner"]  # inside write_plan
-    assert "spacearm_cli.runner" in GRAPH["spacearm_cli.report.documents"]  # under TYPE_CHECKING
+    assert "spacearm_cli.report.records" in GRAPH["spacearm_cli.report.documents"]  # under TYPE_CHECKING
     assert (
         "spacearm_cli.core.planning.rrt_star" in GRAPH["spacearm_cli.core.planning.registry"]
     )  # from-import
@@ -218,7 +193,7 @@ def test_imports_go_down_the_layers() -> None:
         f"{a} (layer {_layer(a)}) imports {b} (layer {_layer(b)})"
         for a, bs in sorted(GRAPH.items())
         for b in sorted(bs)
-        if a != ROOT and (a, b) not in KNOWN and (_layer(b) or 0) > (_layer(a) or 0)
+        if a != ROOT and (_layer(b) or 0) > (_layer(a) or 0)
     ]
     assert not upward, upward
 
@@ -248,23 +223,8 @@ def test_the_verifier_shares_no_code_with_the_planners() -> None:
     assert not shared, shared
 
 
-def test_no_import_cycles_apart_from_the_known_imports() -> None:
-    assert _cycles(_without_known(GRAPH)) == []
-
-
-@pytest.mark.xfail(strict=True, reason="the cycles closed by the imports in KNOWN")
 def test_no_import_cycles() -> None:
     assert _cycles(GRAPH) == []
-
-
-@pytest.mark.parametrize(
-    "edge",
-    [pytest.param(edge, marks=pytest.mark.xfail(strict=True, reason=why)) for edge, why in KNOWN.items()],
-    ids=[f"{a}->{b}" for a, b in KNOWN],
-)
-def test_known_rule_breaking_import_is_gone(edge: tuple[str, str]) -> None:
-    importer, imported = edge
-    assert importer not in MODULES or imported not in GRAPH[importer]
 
 
 def test_the_cycle_finder_finds_cycles() -> None:
