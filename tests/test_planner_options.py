@@ -314,29 +314,18 @@ def test_common_keys_have_one_default_for_every_planner() -> None:
                 assert _states_default(PLANNER_SCHEMA[f.name]["description"], f), (name, f.name)
 
 
-FLAT_DEFAULTS_XFAIL = {
-    "rrt-star": "a flat key's schema description is the first registered planner's documentation and "
-    "default (max_iterations 20000 and goal_bias 0.01 of rrt, joint_step 1.0 of rrt-connect), though the "
-    "key applies to the file's planner.algorithm, whose defaults differ (rrt-star: 1000, 0.05, 0.5)"
-}
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=FLAT_DEFAULTS_XFAIL[n]))
-        if n in FLAT_DEFAULTS_XFAIL
-        else n
-        for n in PLANNERS
-    ],
-)
+@pytest.mark.parametrize("name", list(PLANNERS))
 def test_flat_key_descriptions_state_the_planners_defaults(name: str) -> None:
     """With `planner.algorithm: NAME`, the flat keys are NAME's options: their description states its
-    defaults."""
+    default (each planner's, for a key several planners take)."""
     for f in _fields(PLANNERS[name].options):
         if f.name in PLANNER_SCHEMA and f.name not in PlannerOptions.COMMON:
             description = PLANNER_SCHEMA[f.name]["description"]
-            assert _states_default(description, f), (f.name, description)
+            owners = [n for n, spec in PLANNERS.items() if f.name in spec.options.own_names()]
+            if len(owners) == 1:
+                assert _states_default(description, f), (f.name, description)
+            else:  # one documentation, then every owner's default
+                assert f"{name} {f.default!r}" in description.split("; default: ")[1].split(", "), description
 
 
 def test_the_schema_and_the_command_line_offer_the_registered_planners(tmp_path: Path) -> None:
