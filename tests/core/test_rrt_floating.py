@@ -263,8 +263,9 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
     rns = data.draw(st.booleans()) and n >= 6
     # Random spacecraft go down to 1 kg beside 10 kg links: 32 RK4 steps per edge nearly always keep the
     # integration within the verifier's tolerance (8, the scenario default for the paper's 1000 kg, do
-    # not). Where they do not, the verifier must say so, and only that, and 4x the steps must verify.
-    for steps in (32, 128):
+    # not). Where they do not, the verifier must say so, and only that; 4x the steps then nearly always
+    # verify (not always: on a nearly singular arm an edge can turn the joints far), 16x must.
+    for steps in (32, 128, 512):
         problem = Problem(chain, q_start, target, 0.02, np.empty((0, 4)), "random", mass, rk4_steps=steps)
         options = RRTOptions(
             step=0.1, goal_bias=0.05, max_iterations=3000, connect_radius=0.3, reaction_null_space=rns
@@ -276,7 +277,7 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
         verification = verify_path(problem, Q, P, B, base_steps=steps)
         if verification.passed:
             return
-        assert steps == 32, verification.failures
+        assert steps < 512, verification.failures
         assert all("raise base.rk4_steps" in f for f in verification.failures), verification.failures
 
 
