@@ -12,7 +12,7 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core import collision as C
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.types import Chain
-from spacearm_cli.core.verify.geometry import certify_edge_np
+from spacearm_cli.core.verify.geometry import certify_edge_np, segment_distance_np
 from tests.reference import (
     PAPER_OBSTACLES,
     PAPER_Q_START,
@@ -72,6 +72,20 @@ def test_no_obstacles_means_infinite_clearance() -> None:
     assert status is EdgeStatus.FREE
 
 
+VANISHING_SEGMENT = (
+    "the verifier's segment distance divides by the square root of a subnormal |ab|^2 (a segment shorter "
+    "than ~1e-154 m), which keeps only a few bits"
+)
+
+
+@pytest.mark.xfail(strict=True, reason=VANISHING_SEGMENT)
+def test_the_verifiers_distance_to_a_vanishing_segment_is_exact() -> None:
+    """A 3.6e-160 m segment 0.375 m from a point (found by hypothesis): the distance is 0.375 m."""
+    a = np.array([0.0, 0.0, 0.375])
+    b = np.array([0.0, -3.566e-160, 0.375])
+    assert float(segment_distance_np(np.zeros(3), a, b)) == pytest.approx(0.375, rel=1e-12)
+
+
 @SETTINGS
 @given(st.data())
 def test_clearance_matches_reference(data: st.DataObject) -> None:
@@ -86,6 +100,8 @@ def test_clearance_matches_reference(data: st.DataObject) -> None:
     )
     c, link, obstacle = C.configuration_clearance(chain, obstacles, q)
     pts = ref_points(chain.dh, chain.ee, q)
+    lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    assume(np.all((lengths == 0.0) | (lengths > 1e-100)))  # VANISHING_SEGMENT: its own (xfail) test below
     assert np.isclose(c, ref_clearance(pts, chain.link_radii, obstacles), atol=1e-9)
     pair = ref_segment_distance(obstacles[obstacle, :3], pts[link], pts[link + 1])
     assert np.isclose(c, pair - chain.link_radii[link] - obstacles[obstacle, 3], atol=1e-9)
