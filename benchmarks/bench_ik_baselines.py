@@ -53,7 +53,7 @@ MAX_ITERS = 1000
 RTB_TOL = 0.5 * TOL**2  # RTB's tol is on ½ eᵀ e
 RTB_ILIMIT = 100
 SOLVERS = ("fabrik", "dls")
-# Targets of the issue: success rate, median per solve [µs], speed-up over RTB.
+# Targets: success rate, median per solve [µs], speed-up over RTB.
 TARGET_SUCCESS = 0.995
 TARGET_MEDIAN_US = 20.0
 TARGET_RATIO = 4.0

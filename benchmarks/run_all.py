@@ -1,4 +1,4 @@
-"""Run every benchmark script, collect their JSON into `benchmarks/results.json`, judge the issue's targets.
+"""Run every benchmark script, collect their JSON into `benchmarks/results.json`, judge the targets.
 
 Each script runs in its own process (`python benchmarks/<script>.py --json <tmp>/<name>.json`, its
 output passed through), one after the other. `results.json` holds the machine line, the time stamp, the
@@ -97,7 +97,7 @@ def target(name: str, goal: str, measured: Any, unit: str, met: bool | None, **e
 
 
 def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
-    """The issue's targets, from the scripts' JSON."""
+    """The performance targets, from the scripts' JSON."""
     rows = []
     fab = _get(res, "bench_plan", "fabrik_operation")
     us = _get(fab, "compiled_loop_us")

@@ -1,5 +1,6 @@
 """Scenario files: the shipped ones load and reproduce the paper's numbers; every bad-input case of
-SPEC §2 gives one line naming the file, the field and its line, exit code 2, and writes nothing."""
+the scenario format (docs/scenario-format.md) gives one line naming the file, the field and its line,
+exit code 2, and writes nothing."""
 
 from __future__ import annotations
 

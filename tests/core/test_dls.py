@@ -1,4 +1,4 @@
-"""Damped least squares: SPEC §1's claim on the paper target, random targets, limits."""
+"""Damped least squares: the paper's claim on the paper target, random targets, limits."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ def _solve(q0, target, arm=PAPER_ARM, iters=200, tol=1e-4):
 
 
 def test_paper_target_to_1e5_quickly() -> None:
-    # SPEC §1: damped least squares reaches 1e-5 m on the paper target in under 10 iterations (7 here),
+    # docs/paper.md: damped least squares reaches 1e-5 m on the paper target in under 10 iterations (7 here),
     # and its tail is quadratic-like: the last error is far below the one two iterations before.
     q, it, err, errors = _solve(PAPER_Q_START, PAPER_TARGET, tol=1e-5)
     assert err <= 1e-5 and it < 10

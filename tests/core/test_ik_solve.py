@@ -18,7 +18,7 @@ def test_each_solver_reduces_the_error_on_the_paper_target(solver: str) -> None:
     result = solve_ik(paper_chain(), PAPER_Q_START, PAPER_TARGET, solver, 1000, 1e-4)
     assert result.error < start
     assert len(result.errors) == result.iterations and result.errors[-1] == result.error
-    assert result.converged == (solver != "fabrik-paper")  # the paper's FABRIK stalls 4.5 cm away (SPEC §1)
+    assert result.converged == (solver != "fabrik-paper")  # the paper's FABRIK stalls 4.5 cm away
 
 
 def test_fabrik_paper_through_the_interface_still_meets_figure_8() -> None:

@@ -27,7 +27,7 @@ SETTINGS = settings(max_examples=150, deadline=None)
 
 
 def test_paper_start_end_effector_is_p_Es() -> None:
-    # SPEC §1: FK of Table 1's start angles is the paper's p_Es, to 1e-9.
+    # docs/paper.md: FK of Table 1's start angles is the paper's p_Es, to 1e-9.
     p = K.joint_positions(PAPER_ARM, PAPER_Q_START)
     np.testing.assert_allclose(p[-1], [-0.86, 1.81, 0.83], atol=1e-9)
     # Joint 1 sits 0.7 m from the spacecraft's centre of mass (the first row's d).

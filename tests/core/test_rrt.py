@@ -87,7 +87,7 @@ def test_time_limit_fires_and_says_so() -> None:
 
 def test_paper_exact_algorithm_reaches_a_loose_tolerance() -> None:
     # Without goal connection the loop is the paper's; its FABRIK stalls some centimetres from this target
-    # (SPEC §1), so a 2 cm tolerance is met only by chance, a 10 cm one in most runs (measured: 15 of 20).
+    # (docs/paper.md): so a 2 cm tolerance is met only by chance, a 10 cm one in most runs (15 of 20).
     problem = paper_problem(tolerance=0.1)
     options = options_for(problem, goal_connect=False)
     results = [plan_rrt(problem, options, np.random.default_rng(s)) for s in range(10)]
