@@ -13,6 +13,7 @@ from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positi
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
+from spacearm_cli.core.world import Shapes
 from spacearm_cli.report.files import replaced_atomically
 
 if TYPE_CHECKING:
@@ -41,20 +42,68 @@ def save_figure(fig: Figure, path: Path) -> None:
         _pyplot().close(fig)
 
 
-def draw_spheres(ax: Axes3D, obstacles: FloatArray, color: str = "tab:red") -> None:
-    """Obstacles as shaded spheres, numbered from 1 as in error messages."""
+def _tag(label: str) -> str:
+    """ "O3" for "obstacle 3", "B1" for "body shape 1": a figure's short name of a shape."""
+    return ("B" if label.startswith("body") else "O") + label.rsplit(" ", 1)[-1]
+
+
+def _surface(ax: Axes3D, x: FloatArray, y: FloatArray, z: FloatArray, color: str) -> None:
+    ax.plot_surface(x, y, z, color=color, alpha=0.35, linewidth=0, shade=True)
+
+
+def draw_shapes(ax: Axes3D, shapes: Shapes, color: str = "tab:red") -> None:
+    """Spheres, capsules and boxes, shaded and named as in messages (O3: obstacle 3, B1: body shape 1)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
-    for j, (x, y, z, r) in enumerate(obstacles):
-        ax.plot_surface(
-            x + r * np.cos(u) * np.sin(v),
-            y + r * np.sin(u) * np.sin(v),
-            z + r * np.cos(v),
-            color=color,
-            alpha=0.35,
-            linewidth=0,
-            shade=True,
-        )
-        ax.text(x, y, z + 1.15 * r, f"O{j + 1}", color=color, fontsize=8, ha="center")
+    sx, sy, sz = np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)
+    labels = iter(shapes.labels)
+    for x, y, z, r in shapes.spheres:
+        _surface(ax, x + r * sx, y + r * sy, z + r * sz, color)
+        ax.text(x, y, z + 1.15 * r, _tag(next(labels)), color=color, fontsize=8, ha="center")
+    for row in shapes.capsules:
+        a, b, r = row[:3], row[3:6], row[6]
+        axis = (b - a) / np.linalg.norm(b - a)
+        e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(axis, e1)
+        t, phi = np.meshgrid(np.linspace(0.0, 1.0, 2), np.linspace(0, 2 * np.pi, 24))
+        ring = r * (np.cos(phi)[..., None] * e1 + np.sin(phi)[..., None] * e2)
+        tube = a + t[..., None] * (b - a) + ring
+        _surface(ax, tube[..., 0], tube[..., 1], tube[..., 2], color)
+        for end in (a, b):
+            _surface(ax, end[0] + r * sx, end[1] + r * sy, end[2] + r * sz, color)
+        mid = (a + b) / 2
+        ax.text(mid[0], mid[1], mid[2] + 1.3 * r, _tag(next(labels)), color=color, fontsize=8, ha="center")
+    for row in shapes.boxes:
+        corners = box_corners(row)
+        faces = [[corners[i] for i in face] for face in _BOX_FACES]
+        ax.add_collection3d(Poly3DCollection(faces, facecolor=color, edgecolor=color, alpha=0.25, lw=0.5))
+        top = corners[:, 2].max()
+        ax.text(row[0], row[1], top + 0.05, _tag(next(labels)), color=color, fontsize=8, ha="center")
+
+
+# The faces of a box as indices into `box_corners` (bit k of a corner index: the sign along axis k).
+_BOX_FACES = [[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]]
+
+
+def box_corners(row: FloatArray) -> FloatArray:
+    """The 8 corners (8, 3) [m] of a box row (16,); bit k of the corner's index is its sign on axis k."""
+    R = row[3:12].reshape(3, 3)
+    signs = np.array([[1.0 if (c >> k) & 1 else -1.0 for k in range(3)] for c in range(8)])
+    return row[:3] + (signs * row[12:15]) @ R.T
+
+
+def shape_extent(shapes: Shapes) -> FloatArray:
+    """Points (K, 3) [m] whose bounding box holds every shape."""
+    parts = [np.empty((0, 3))]
+    for x in shapes.spheres:
+        parts.append(np.array([x[:3] - x[3], x[:3] + x[3]]))
+    for c in shapes.capsules:
+        parts.append(np.array([c[:3] - c[6], c[:3] + c[6], c[3:6] - c[6], c[3:6] + c[6]]))
+    for b in shapes.boxes:
+        parts.append(box_corners(b))
+    return np.concatenate(parts)
 
 
 def draw_arm(
@@ -82,12 +131,15 @@ def set_equal_axes(ax: Axes3D, points: FloatArray, pad: float = 0.1) -> None:
 
 
 def _scene_extent(problem: Problem, points: FloatArray) -> FloatArray:
-    """Points that the view must contain: the arm, the target, the base and each sphere's box."""
-    obs = problem.obstacles
-    boxes = (
-        np.concatenate([obs[:, :3] - obs[:, 3:], obs[:, :3] + obs[:, 3:]]) if len(obs) else np.empty((0, 3))
-    )
-    return np.concatenate([points, problem.target[None, :], np.zeros((1, 3)), boxes])
+    """Points that the view must contain: the arm, the target, the base, the obstacles and the body."""
+    extents = [shape_extent(problem.obstacles), shape_extent(problem.body)]
+    return np.concatenate([points, problem.target[None, :], np.zeros((1, 3)), *extents])
+
+
+def draw_world(ax: Axes3D, problem: Problem) -> None:
+    """The obstacles (red) and the spacecraft's body at its start pose (grey)."""
+    draw_shapes(ax, problem.obstacles)
+    draw_shapes(ax, problem.body, color="tab:gray")
 
 
 def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
@@ -97,7 +149,7 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     points = chain.joint_positions(problem.q_start)
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
-    draw_spheres(ax, problem.obstacles)
+    draw_world(ax, problem)
     # The green line of Figure 7: from the spacecraft's centre of mass to joint 1.
     ax.plot([0, points[0, 0]], [0, points[0, 1]], [0, points[0, 2]], "-", color="tab:green", lw=2)
     ax.plot([0], [0], [0], "s", color="tab:green", ms=6, label="spacecraft CoM (Σ0)")
@@ -146,7 +198,7 @@ def plan_figures(
     # Figure 9 / 13: all tree nodes and the planned end-effector path.
     fig = plt.figure(figsize=(7.5, 7))
     ax = fig.add_subplot(projection="3d")
-    draw_spheres(ax, problem.obstacles)
+    draw_world(ax, problem)
     tree = result.tree_ee
     ax.scatter(
         tree[1:, 0],
@@ -183,7 +235,7 @@ def plan_figures(
     # Figure 10 / 14: the arm at each path node.
     fig = plt.figure(figsize=(7.5, 7))
     ax = fig.add_subplot(projection="3d")
-    draw_spheres(ax, problem.obstacles)
+    draw_world(ax, problem)
     colours = plt.get_cmap("viridis")(np.linspace(0, 1, len(P)))
     for k in range(len(P)):
         draw_arm(ax, P[k], color=colours[k], alpha=0.8)

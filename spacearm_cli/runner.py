@@ -101,9 +101,7 @@ def timed_trajectory(
     if mode == "spline" and problem.mass is not None:
         used = "polyline"
         note = "spline needs a fixed base (a free-floating base's motion depends on the path)"
-    traj = trajectory(
-        problem.chain, problem.obstacles, Q, v_max, a_max, used, settings.sample_dt, options.clearance_margin
-    )
+    traj = trajectory(problem, Q, v_max, a_max, used, settings.sample_dt, options.clearance_margin)
     polyline = traj.mode == "polyline"
     limits = problem.chain.limits
     failures = check_trajectory_np(

@@ -68,6 +68,13 @@ def paper_problem(tolerance: float = 0.02) -> Problem:
 # itself pinned by the paper's fixed points (p_Es, link lengths, the hand-computed start clearance).
 
 
+def problem_of(chain: Chain, obstacles: np.ndarray) -> Problem:
+    """The paper's model of `chain` among sphere obstacles (M, 4) alone: no self-collision, no body (for
+    the checks that compare with the sphere references here)."""
+    n = chain.n_joints
+    return Problem(chain, np.zeros(n), np.zeros(3), 0.0, obstacles, self_collision=False)
+
+
 def ref_frames(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``^0T_i`` for i = 1..N and ``^0T_E`` of one configuration (Eq. 3): (N+1, 4, 4)."""
     return frames_np(dh, ee, q[None, :])[0]

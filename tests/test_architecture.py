@@ -62,6 +62,7 @@ VERIFIER_MAY_IMPORT = (
     "spacearm_cli.core.arrays",
     "spacearm_cli.core.errors",
     "spacearm_cli.core.types",
+    "spacearm_cli.core.world",  # the world model's values (shapes, checked link pairs): data, not kernels
     "spacearm_cli.core.floating.mass",
     VERIFIER,
 )

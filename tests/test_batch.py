@@ -19,6 +19,7 @@ from typer.testing import CliRunner
 from spacearm_cli import batch as engine
 from spacearm_cli.cli import app
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
+from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.report.ompl_log import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.runner import solve
 from spacearm_cli.scenario import Expect, load_scenario, planner_options
@@ -256,13 +257,16 @@ def test_ompl_logs_follow_the_benchmark_log_grammar(batch_run: BatchRun) -> None
         assert parsed["runs_per_planner"] == batch_run.seeds
         assert parsed["enums"]["status"] == list(OMPL_STATUS)
         (planner,) = parsed["planners"]
-        assert planner["name"] == "geometric_spacearm_RRT"
-        assert [f"{n} {t}" for n, t in planner["properties"]] == list(RUN_PROPERTIES)
         mine = [r for r in records if r["file"] == s["file"]]
+        assert planner["name"] == planner_spec(mine[0]["algorithm"]).ompl_name
+        assert [f"{n} {t}" for n, t in planner["properties"]] == list(RUN_PROPERTIES)
         assert [run["seed"] for run in planner["runs"]] == [r["seed"] for r in mine]
         for run, r in zip(planner["runs"], mine, strict=True):
             assert run["solved"] == (r["status"] == "exact_solution")
-            assert run["status"] == OMPL_STATUS.index("Exact solution" if run["solved"] else "Timeout")
+            ompl = {"exact_solution": "Exact solution", "invalid_goal": "Invalid goal"}.get(
+                r["status"], "Timeout"
+            )
+            assert run["status"] == OMPL_STATUS.index(ompl)
             assert run["iterations"] == r["iterations"] and run["graph states"] == r["tree_nodes"]
             if r["success"]:
                 assert math.isclose(run["solution length"], r["ee_path_length_m"])
@@ -503,14 +507,16 @@ def _segment_sphere_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> flo
 def test_the_target_is_behind_an_obstacle_as_seen_from_the_start() -> None:
     problem = load_scenario(SCENARIOS / "behind_obstacle.yaml").to_problem()
     start = joint_positions(problem.chain.arrays, problem.q_start)[-1]
-    hidden = [_segment_sphere_distance(start, problem.target, o[:3]) < o[3] for o in problem.obstacles]
+    hidden = [
+        _segment_sphere_distance(start, problem.target, o[:3]) < o[3] for o in problem.obstacles.spheres
+    ]
     assert any(hidden)
 
 
 def test_the_narrow_passage_is_a_window_the_path_goes_through() -> None:
     loaded = load_scenario(SCENARIOS / "narrow_passage.yaml")
     problem = loaded.to_problem()
-    centres, r = problem.obstacles[:, :3], float(problem.obstacles[0, 3])
+    centres, r = problem.obstacles.spheres[:, :3], float(problem.obstacles.spheres[0, 3])
     # The wall: every sphere in one plane; the window is the grid cell without a sphere.
     normal = np.linalg.svd(centres - centres.mean(axis=0))[2][-1]
     assert np.allclose((centres - centres.mean(axis=0)) @ normal, 0.0, atol=1e-3)

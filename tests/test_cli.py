@@ -226,8 +226,9 @@ def test_plan_and_compare_without_obstacles(tmp_path: Path) -> None:
     result = runner.invoke(app, ["plan", str(scenario), "--out", str(out)])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "path.json").read_text())
-    assert doc["success"] and doc["stats"]["min_clearance_m"] is None  # +inf is written as null
-    assert "no obstacles" in result.stdout
+    stats = doc["stats"]  # with no obstacles, the least clearance is the links' to each other
+    assert doc["success"] and stats["min_clearance_m"] == pytest.approx(stats["min_self_clearance_m"])
+    assert "self-clearance" in result.stdout and "(links " in result.stdout
     result = runner.invoke(app, ["compare", str(scenario), "--seeds", "2", "--out", str(tmp_path / "c")])
     assert result.exit_code == 0, result.output
 

@@ -4,6 +4,7 @@ exit code 2, and writes nothing."""
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -29,7 +30,7 @@ def test_paper_scenarios_hold_table_1(name: str) -> None:
     np.testing.assert_allclose(problem.chain.dh, PAPER_DH, atol=1e-15)
     np.testing.assert_allclose(problem.chain.ee, PAPER_EE, atol=1e-15)
     np.testing.assert_allclose(problem.q_start, PAPER_Q_START, atol=1e-15)
-    np.testing.assert_allclose(problem.obstacles, PAPER_OBSTACLES)
+    np.testing.assert_allclose(problem.obstacles.spheres, PAPER_OBSTACLES)
     np.testing.assert_allclose(problem.chain.end_effector(problem.q_start), [-0.86, 1.81, 0.83], atol=1e-9)
     assert loaded.scenario.planner.goal_bias == (0.0 if "case1" in name else 0.01)
     np.testing.assert_allclose(problem.chain.limits[6], np.radians([-180, 180]))
@@ -46,6 +47,16 @@ def _edit(text: str, old: str, new: str) -> str:
 
 
 BASE = CASE2.read_text()
+
+
+def _obstacle(text: str, shape: str) -> str:
+    """`text` with one more obstacle, `shape` (a YAML flow mapping), after the paper's three."""
+    return _edit(
+        text,
+        "  - {center: [-0.5, 1.5, 0.3], radius: 0.1}\n",
+        f"  - {{center: [-0.5, 1.5, 0.3], radius: 0.1}}\n  - {shape}\n",
+    )
+
 
 # (id, edit of the Case 2 text, expected field in the message, fragment of the message, line or None)
 BAD: list[tuple[str, Callable[[str], str], str, str, int | None]] = [
@@ -222,6 +233,120 @@ BAD: list[tuple[str, Callable[[str], str], str, str, int | None]] = [
         lambda t: _edit(t, "tolerance: 0.02", "tolerance: true"),
         "goal.tolerance",
         "valid number",
+        None,
+    ),
+    *[
+        (f"shape-{case}", functools.partial(_obstacle, shape=shape), field, fragment, None)
+        for case, shape, field, fragment in [
+            ("unknown", "{shape: cone, center: [2, 2, 2], radius: 0.1}", "obstacles[3]", "unknown shape"),
+            (
+                "zero-size",
+                "{shape: box, center: [2, 2, 2], size: [0.1, 0, 0.1]}",
+                "obstacles[3].size[1]",
+                "greater than 0",
+            ),
+            (
+                "negative-size",
+                "{shape: box, center: [2, 2, 2], size: [-1, 1, 1]}",
+                "obstacles[3].size[0]",
+                "greater than 0",
+            ),
+            (
+                "size-length",
+                "{shape: box, center: [2, 2, 2], size: [1, 1]}",
+                "obstacles[3].size",
+                "at least 3",
+            ),
+            (
+                "rpy-length",
+                "{shape: box, center: [2, 2, 2], size: [1, 1, 1], rpy: [0, 0]}",
+                "obstacles[3].rpy",
+                "at least 3",
+            ),
+            (
+                "inf-size",
+                "{shape: box, center: [2, 2, 2], size: [1, .inf, 1]}",
+                "obstacles[3].size[1]",
+                "finite",
+            ),
+            (
+                "capsule-point",
+                "{shape: capsule, from: [2, 2, 2], to: [2, 2, 2], radius: 0.1}",
+                "obstacles[3]",
+                "from and to must differ",
+            ),
+            (
+                "capsule-radius",
+                "{shape: capsule, from: [2, 2, 2], to: [3, 2, 2], radius: -1}",
+                "obstacles[3].radius",
+                "greater than 0",
+            ),
+            (
+                "target-in-box",
+                "{shape: box, center: [-0.26, 0.28, 0.72], size: [0.1, 0.1, 0.1]}",
+                "goal.position",
+                "target lies inside obstacle 4",
+            ),
+            (
+                "target-in-capsule",
+                "{shape: capsule, from: [-0.3, 0.28, 0.72], to: [-0.2, 0.28, 0.72], radius: 0.05}",
+                "goal.position",
+                "target lies inside obstacle 4",
+            ),
+            (
+                "start-touches-box",
+                "{shape: box, center: [-0.43, 1.3, 0.43], size: [0.1, 0.1, 0.1]}",
+                "start.joints",
+                "link 4 with obstacle 4",
+            ),
+        ]
+    ],
+    (
+        "allowed-link-range",
+        lambda t: _edit(t, "  link_radius: 0.01", "  allowed_collisions: [[2, 9]]\n  link_radius: 0.01"),
+        "arm.allowed_collisions[0][1]",
+        "no link 9: the arm has 7 links",
+        None,
+    ),
+    (
+        "mounted-link-range",
+        lambda t: _edit(t, "  type: fixed ", "  mounted_links: [8]\n  type: fixed "),
+        "base.mounted_links[0]",
+        "no link 8",
+        None,
+    ),
+    (
+        "start-touches-body",
+        lambda t: _edit(
+            t,
+            "  type: fixed ",
+            "  body: [{shape: box, center: [-0.2, 0.7, 0.43], size: [0.1, 0.1, 0.1]}]\n  type: fixed ",
+        ),
+        "start.joints",
+        "start configuration touches the spacecraft's body: link 2 with body shape 1",
+        None,
+    ),
+    (
+        "target-in-body",
+        lambda t: _edit(
+            t,
+            "  type: fixed ",
+            "  body: [{shape: sphere, center: [-0.26, 0.28, 0.72], radius: 0.05}]\n  type: fixed ",
+        ),
+        "goal.position",
+        "target lies inside the spacecraft's body shape 1",
+        None,
+    ),
+    (
+        "start-self-collision",
+        lambda t: re.sub(
+            r"obstacles: .*?\nplanner:",
+            "obstacles: []\nplanner:",
+            _edit(t, "link_radius: 0.01 ", "link_radius: [0.01, 0.2, 0.01, 0.2, 0.01, 0.01, 0.01] "),
+            flags=re.S,
+        ),
+        "start.joints",
+        "start configuration collides with itself: link 2 and link 4 overlap by 0.0200 m",
         None,
     ),
 ]

@@ -1,15 +1,17 @@
-"""Capsule-sphere collision model (Eq. 8-12) and a certified edge check, as compiled kernels.
+"""The collision model (Eq. 8-12 of the paper, extended) and a certified edge check, as compiled kernels.
 
 Link i is a capsule: the segment from joint i to joint i+1 (the last link ends at the end-effector)
-swept by a sphere of radius r_Li. Obstacle j is a sphere (centre p_oj, radius r_oj), an (M, 4) row
-``[x, y, z, r]`` [m]. Their clearance is ``dist(p_oj, segment_i) − r_Li − r_oj``; Eq. 12 calls a
-clearance ``<= 0`` a collision. Eq. 10 is the distance to the infinite line and Eq. 11 the distance
-to the nearer end point; the clamped projection below gives exactly the segment distance they
-describe between them.
+swept by a sphere of radius r_Li. It is checked against every obstacle (spheres, capsules and boxes,
+`core.shapes`), against the spacecraft's body unless the link is mounted on it, and against every
+non-adjacent link (`world.self_pairs`). A clearance is the distance between the two cores minus both
+radii; Eq. 12 calls a clearance ``<= 0`` a collision. For a sphere, Eq. 10 is the distance to the
+infinite line and Eq. 11 the distance to the nearer end point; the clamped projection below gives
+exactly the segment distance they describe between them.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
@@ -17,8 +19,10 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import joint_positions_into, sub3
-from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
-from spacearm_cli.core.types import Chain
+from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays
+from spacearm_cli.core.shapes import segment_box_distance, segment_segment_distance
+from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.world import Shapes
 
 
 class EdgeStatus(IntEnum):
@@ -49,43 +53,107 @@ def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float
 
 
 @njit(cache=True, inline="always")
+def _nearest_shape(
+    shapes: ShapeArrays, a: FloatArray, b: FloatArray, radius: float, best: float, arg: int, first: int
+) -> tuple[float, int]:
+    """The least of `best` and the clearances of link a-b (radius [m]) to `shapes`, and its shape index
+    (`first` + the shape's place among the spheres, capsules and boxes)."""
+    spheres = shapes.spheres
+    for j in range(spheres.shape[0]):
+        d = point_segment_distance(spheres[j, :3], a, b) - radius - spheres[j, 3]
+        if d < best:
+            best = d
+            arg = first + j
+    first += spheres.shape[0]
+    capsules = shapes.capsules
+    for j in range(capsules.shape[0]):
+        d = segment_segment_distance(a, b, capsules[j, :3], capsules[j, 3:6]) - radius - capsules[j, 6]
+        if d < best:
+            best = d
+            arg = first + j
+    first += capsules.shape[0]
+    boxes = shapes.boxes
+    for j in range(boxes.shape[0]):
+        d = segment_box_distance(a, b, boxes[j]) - radius - boxes[j, 15]
+        if d < best:
+            best = d
+            arg = first + j
+    return best, arg
+
+
+@njit(cache=True, inline="always")
+def n_shapes(shapes: ShapeArrays) -> int:
+    """How many shapes a record holds."""
+    return shapes.spheres.shape[0] + shapes.capsules.shape[0] + shapes.boxes.shape[0]
+
+
+@njit(cache=True, inline="always")
 def link_clearances_into(
     arm: ArmArrays, scene: SceneArrays, points: FloatArray, out: FloatArray, nearest: np.ndarray
 ) -> None:
-    """Per-link clearance [m] to the nearest obstacle, and that obstacle's index (-1 if none).
+    """Per-link clearance [m] to the nearest obstacle or body shape, and that shape's index (-1 if none).
 
     Args:
         arm: the arm (its link radii).
-        scene: the obstacles, in the frame of `points`.
+        scene: the obstacles, in the frame of `points`, and the body (checked against `scene.body_links`).
         points: (N+1, 3) joint positions and end-effector [m].
-        out: (N,) written with ``min_j dist(p_oj, link_i) − r_Li − r_oj`` (+inf when M = 0).
-        nearest: (N,) int64, written with the argmin j.
+        out: (N,) written with the least ``dist(shape, link_i) − r_Li − r_shape`` (+inf when none).
+        nearest: (N,) int64, written with the argmin's shape index (see `SceneArrays`).
     """
     radii = arm.radii
-    obstacles = scene.spheres
     n = radii.shape[0]
+    first_body = n_shapes(scene.obstacles)
     for i in range(n):
-        best = np.inf
-        arg = -1
-        for j in range(obstacles.shape[0]):
-            d = (
-                point_segment_distance(obstacles[j, :3], points[i], points[i + 1])
-                - radii[i]
-                - obstacles[j, 3]
-            )
-            if d < best:
-                best = d
-                arg = j
+        best, arg = _nearest_shape(scene.obstacles, points[i], points[i + 1], radii[i], np.inf, -1, 0)
+        if scene.body_links[i]:
+            best, arg = _nearest_shape(scene.body, points[i], points[i + 1], radii[i], best, arg, first_body)
         out[i] = best
         nearest[i] = arg
 
 
+@njit(cache=True, inline="always")
+def pair_clearances_into(arm: ArmArrays, scene: SceneArrays, points: FloatArray, out: FloatArray) -> None:
+    """Clearance [m] of each link pair of `scene.self_pairs` (P,): their axes' distance minus both radii."""
+    radii = arm.radii
+    pairs = scene.self_pairs
+    for p in range(pairs.shape[0]):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        out[p] = (
+            segment_segment_distance(points[i], points[i + 1], points[j], points[j + 1]) - radii[i] - radii[j]
+        )
+
+
 @njit(cache=True)
-def clearance(arm: ArmArrays, scene: SceneArrays, points: FloatArray) -> tuple[float, int, int]:
-    """Clearance of a configuration [m] and the closest (link, obstacle) pair, 0-based (-1 if none).
+def touches(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    points: FloatArray,
+    per_link: FloatArray,
+    nearest: np.ndarray,
+    per_pair: FloatArray,
+) -> bool:
+    """True when some link comes within `scene.margin` [m] of a shape, the body or another link, at the
+    configuration whose joint positions are `points` (N+1, 3) [m]; the other arguments are scratch
+    buffers (N,), (N,) int64 and (P,) that it fills with the clearances."""
+    link_clearances_into(arm, scene, points, per_link, nearest)
+    least = np.inf
+    for i in range(per_link.shape[0]):
+        least = min(least, per_link[i])
+    if least > scene.margin:  # the pairs only when the shapes leave room (most rejections are by them)
+        pair_clearances_into(arm, scene, points, per_pair)
+        for p in range(per_pair.shape[0]):
+            least = min(least, per_pair[p])
+    return least <= scene.margin
+
+
+@njit(cache=True)
+def clearance(arm: ArmArrays, scene: SceneArrays, points: FloatArray) -> tuple[float, int, int, int]:
+    """Clearance of a configuration [m] and where it is least: (clearance, link, shape, other link).
 
     `points` (N+1, 3) [m] are the configuration's joint positions; a clearance ``<= 0`` is a collision
-    (Eq. 12).
+    (Eq. 12). The least clearance is link `link`'s, 0-based, to shape index `shape` (`SceneArrays`), or
+    to link `other link` (the other one is -1; all three are -1 with nothing to check).
     """
     n = arm.radii.shape[0]
     per_link = np.empty(n)
@@ -93,13 +161,41 @@ def clearance(arm: ArmArrays, scene: SceneArrays, points: FloatArray) -> tuple[f
     link_clearances_into(arm, scene, points, per_link, nearest)
     best = np.inf
     link = -1
-    obstacle = -1
+    shape = -1
+    other = -1
     for i in range(n):
         if per_link[i] < best:
             best = per_link[i]
             link = i
-            obstacle = nearest[i]
-    return best, link, obstacle
+            shape = nearest[i]
+    per_pair = np.empty(scene.self_pairs.shape[0])
+    pair_clearances_into(arm, scene, points, per_pair)
+    for p in range(per_pair.shape[0]):
+        if per_pair[p] < best:
+            best = per_pair[p]
+            link = scene.self_pairs[p, 0]
+            shape = -1
+            other = scene.self_pairs[p, 1]
+    return best, link, shape, other
+
+
+@njit(cache=True, inline="always")
+def _advance(
+    clearances: FloatArray, speeds: FloatArray, margin: float, min_c: float, advance: float
+) -> tuple[bool, float, float]:
+    """One conservative-advancement look at clearances c_k moving at most speeds B_k: (some c_k <= margin,
+    the least clearance seen so far, the step ``min_k c_k / B_k`` bounded by `advance`)."""
+    for k in range(clearances.shape[0]):
+        c = clearances[k]
+        if c < min_c:
+            min_c = c
+        if c <= margin:
+            return True, min_c, advance
+        if speeds[k] > 0.0:
+            r = c / speeds[k]
+            if r < advance:
+                advance = r
+    return False, min_c, advance
 
 
 @njit(cache=True)
@@ -108,12 +204,14 @@ def edge_check(
 ) -> tuple[EdgeStatus, float, float, int]:
     """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1].
 
-    Conservative advancement: at s, link i has clearance c_i and moves at most
-    ``B_i = sum_j W[i, j] |q1_j − q0_j|`` metres per unit of s (W = `arm.motion_bound`), so its
-    clearance stays positive for every s' < s + c_i / B_i; the next s is the smallest such bound over
-    links. The check stops with COLLISION as soon as a visited configuration has clearance <=
-    `scene.margin` [m], so it can never pass a colliding edge; it may reject an edge that comes within
-    the margin of an obstacle. After `scene.max_steps` configurations it stops UNDECIDED.
+    Conservative advancement: at s, link i has clearance c_i to the shapes and moves at most
+    ``B_i = Σ_j W[i, j] |q1_j − q0_j|`` metres per unit of s (W = `arm.motion_bound`), so its clearance
+    stays positive for every s' < s + c_i / B_i. A pair of links i < j has clearance c_ij, and seen from
+    link i only joints i+1..j move link j, so their distance changes at most ``B_ij = Σ_{k=i+1..j} W[j, k]
+    |Δq_k|`` per unit s. The next s is the smallest such bound. The check stops with COLLISION as soon as
+    a visited configuration has a clearance <= `scene.margin` [m], so it can never pass a colliding edge;
+    it may reject an edge that comes within the margin. After `scene.max_steps` configurations it stops
+    UNDECIDED.
 
     Returns:
         (status, s, min_clearance, steps): the `EdgeStatus`, the parameter where it stopped, the
@@ -121,15 +219,23 @@ def edge_check(
     """
     W = arm.motion_bound
     margin = scene.margin
+    pairs = scene.self_pairs
     n = arm.dh.shape[0]
+    m = pairs.shape[0]
     points = np.empty((n + 1, 3))
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
+    per_pair = np.empty(m)
     q = np.empty(n)
     B = np.zeros(n)
     for i in range(n):
         for j in range(i + 1):
             B[i] += W[i, j] * abs(q1[j] - q0[j])
+    BP = np.zeros(m)
+    for p in range(m):
+        j = pairs[p, 1]
+        for k in range(pairs[p, 0] + 1, j + 1):
+            BP[p] += W[j, k] * abs(q1[k] - q0[k])
     s = 0.0
     min_c = np.inf
     steps = 0
@@ -138,18 +244,13 @@ def edge_check(
             q[k] = q0[k] + s * (q1[k] - q0[k])
         joint_positions_into(arm, q, points)
         link_clearances_into(arm, scene, points, per_link, nearest)
+        pair_clearances_into(arm, scene, points, per_pair)
         steps += 1
-        advance = np.inf
-        for i in range(n):
-            c = per_link[i]
-            if c < min_c:
-                min_c = c
-            if c <= margin:
-                return EdgeStatus.COLLISION, s, min_c, steps
-            if B[i] > 0.0:
-                r = c / B[i]
-                if r < advance:
-                    advance = r
+        touched, min_c, advance = _advance(per_link, B, margin, min_c, np.inf)
+        if not touched:
+            touched, min_c, advance = _advance(per_pair, BP, margin, min_c, advance)
+        if touched:
+            return EdgeStatus.COLLISION, s, min_c, steps
         if s >= 1.0:
             return EdgeStatus.FREE, 1.0, min_c, steps
         s = min(1.0, s + advance)
@@ -157,28 +258,60 @@ def edge_check(
 
 
 # ---------------------------------------------------------------------------------------------
-# Python-level conveniences over `Chain` (not for hot loops).
+# Python-level conveniences over a `Problem` (not for hot loops).
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """Where a configuration's clearance is least: link `link` (0-based) to a shape or another link.
+
+    Attributes:
+        clearance: the clearance [m]; ``<= 0`` is a collision (its negation the penetration of two
+            capsules, or of the link's radius into a shape when the axis itself enters it).
+        link: the link, 0-based (-1 when there is nothing to check).
+        what: "obstacle", "body" or "link" ("" when there is nothing to check).
+        index: the obstacle's or body shape's index (spheres, capsules, boxes in order), or the other link.
+        label: the shape's label (`world.Shapes.labels`), or "link 4" (1-based) for another link.
+    """
+
+    clearance: float
+    link: int
+    what: str
+    index: int
+    label: str
+
+
+def configuration_contact(problem: Problem, q: FloatArray, margin: float = 0.0) -> Contact:
+    """The least clearance of configuration `q` [rad] of `problem`'s arm, and what it is to."""
+    scene = problem.scene_arrays(margin, 1)
+    c, link, shape, other = clearance(problem.chain.arrays, scene, problem.chain.joint_positions(q))
+    n_obstacles = len(problem.obstacles)
+    if other >= 0:
+        return Contact(float(c), int(link), "link", int(other), f"link {other + 1}")
+    if shape < 0:
+        return Contact(float(c), int(link), "", -1, "")
+    if shape < n_obstacles:
+        return Contact(float(c), int(link), "obstacle", int(shape), problem.obstacles.labels[shape])
+    k = int(shape) - n_obstacles
+    return Contact(float(c), int(link), "body", k, problem.body.labels[k])
 
 
 def configuration_clearance(chain: Chain, obstacles: FloatArray, q: FloatArray) -> tuple[float, int, int]:
-    """Clearance [m] of configuration `q` [rad] and the closest (link, obstacle), 0-based."""
-    scene = scene_arrays(obstacles, 0.0, 1)
-    c, link, obstacle = clearance(chain.arrays, scene, chain.joint_positions(q))
-    return float(c), int(link), int(obstacle)
+    """Clearance [m] of configuration `q` [rad] to sphere obstacles (M, 4) and the closest (link,
+    obstacle), 0-based: the paper's model alone (Eq. 8-12), no self-collision."""
+    spheres = Shapes(spheres=obstacles)
+    problem = Problem(chain, np.zeros(chain.n_joints), np.zeros(3), 0.0, spheres, self_collision=False)
+    contact = configuration_contact(problem, q)
+    return contact.clearance, contact.link, contact.index
 
 
 def check_edge(
-    chain: Chain,
-    obstacles: FloatArray,
-    q0: FloatArray,
-    q1: FloatArray,
-    margin: float = 1e-4,
-    max_steps: int = 100_000,
+    problem: Problem, q0: FloatArray, q1: FloatArray, margin: float = 1e-4, max_steps: int = 100_000
 ) -> tuple[EdgeStatus, float, float, int]:
-    """`edge_check` on a `Chain`; see there. Returns (status, s, min_clearance [m], steps)."""
+    """`edge_check` of `problem`'s arm and scene; see there. Returns (status, s, min_clearance [m], steps)."""
     status, s, min_c, steps = edge_check(
-        chain.arrays,
-        scene_arrays(obstacles, margin, max_steps),
+        problem.chain.arrays,
+        problem.scene_arrays(margin, max_steps),
         np.ascontiguousarray(q0, dtype=np.float64),
         np.ascontiguousarray(q1, dtype=np.float64),
     )

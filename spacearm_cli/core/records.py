@@ -40,16 +40,40 @@ class ArmArrays(NamedTuple):
     motion_bound: FloatArray
 
 
-class SceneArrays(NamedTuple):
-    """The obstacles as the edge checks see them, and how close counts as touching.
+class ShapeArrays(NamedTuple):
+    """A set of primitives as rows of plain numbers [m] (the row layouts are in `core.shapes`).
 
     Attributes:
-        spheres: (M, 4) rows ``[x, y, z, r]`` [m], in the frame the arm's points are computed in.
-        margin: an edge whose clearance falls to this [m] or below is rejected.
-        max_steps: conservative-advancement steps per edge before it counts as undecided (not free).
+        spheres: (M, 4) ``[x, y, z, r]``.
+        capsules: (K, 7) ``[a (3), b (3), r]``.
+        boxes: (B, 16) ``[c (3), R (9, row-major), half sizes (3), r]``.
     """
 
     spheres: FloatArray
+    capsules: FloatArray
+    boxes: FloatArray
+
+
+class SceneArrays(NamedTuple):
+    """Everything a link is checked against, and how close counts as touching.
+
+    Attributes:
+        obstacles: the obstacles, in the frame the arm's points are computed in.
+        body: the spacecraft's own shapes, in the base frame (the arm's frame: they never move relative
+            to joint 1, even on a free-floating base).
+        body_links: (N,) bool: link i is checked against the body (the mounted links are not).
+        self_pairs: (P, 2) int64 link pairs (i < j) checked against each other.
+        margin: an edge whose clearance falls to this [m] or below is rejected.
+        max_steps: conservative-advancement steps per edge before it counts as undecided (not free).
+
+    A "shape index" (the nearest thing to a link) counts the obstacles' spheres, capsules and boxes in
+    that order, then the body's in the same order.
+    """
+
+    obstacles: ShapeArrays
+    body: ShapeArrays
+    body_links: np.ndarray
+    self_pairs: np.ndarray
     margin: float
     max_steps: int
 
@@ -130,10 +154,29 @@ def arm_arrays(dh: FloatArray, ee: FloatArray, radii: FloatArray, limits: FloatA
     )
 
 
-def scene_arrays(spheres: FloatArray, margin: float, max_steps: int) -> SceneArrays:
-    """A scene record with its own (writable) copy of the spheres (M, 4) [m]."""
+def _rows(a: FloatArray, columns: int) -> FloatArray:
+    return np.array(np.reshape(a, (-1, columns)), dtype=np.float64, order="C", copy=True)
+
+
+def shape_arrays(spheres: FloatArray, capsules: FloatArray, boxes: FloatArray) -> ShapeArrays:
+    """A shape record with its own (writable) copies of the rows [m]."""
+    return ShapeArrays(_rows(spheres, 4), _rows(capsules, 7), _rows(boxes, 16))
+
+
+def scene_arrays(
+    obstacles: ShapeArrays,
+    body: ShapeArrays,
+    body_links: np.ndarray,
+    self_pairs: np.ndarray,
+    margin: float,
+    max_steps: int,
+) -> SceneArrays:
+    """A scene record with its own copies of every array (the planners write grown obstacles into theirs)."""
     return SceneArrays(
-        np.array(np.reshape(spheres, (-1, 4)), dtype=np.float64, order="C", copy=True),
+        shape_arrays(*obstacles),
+        shape_arrays(*body),
+        np.array(body_links, dtype=np.bool_, copy=True),
+        np.array(np.reshape(self_pairs, (-1, 2)), dtype=np.int64, order="C", copy=True),
         float(margin),
         int(max_steps),
     )

@@ -31,8 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacearm_cli.core.collision import EdgeStatus, edge_check
-from spacearm_cli.core.records import scene_arrays
-from spacearm_cli.core.types import Chain, FloatArray
+from spacearm_cli.core.types import FloatArray, Problem
 
 MODES = ("spline", "polyline")
 SPLINE_LIMIT_FRACTION = 0.97  # of the limits TOPP-RA is asked for (see spline_trajectory)
@@ -166,8 +165,7 @@ def _stationary_points(a: FloatArray, b: FloatArray, c: FloatArray, h: float) ->
 
 
 def spline_certified(
-    chain: Chain,
-    obstacles: FloatArray,
+    problem: Problem,
     coefficients: FloatArray,
     knots: FloatArray,
     margin: float,
@@ -178,12 +176,14 @@ def spline_certified(
     the joint limits; returns (ok, reason if not).
 
     Each piece is split into chords short enough that the spline strays from them by at most
-    `chord_error` [m] at any point of the arm, and each chord is certified against the obstacles grown by
-    that (their radii; the margin is the edge check's).
+    `chord_error` [m] at any point of the arm, and each chord is certified with the links grown by that
+    (their radii, so that the obstacles, the body and the other links all keep clear; the margin is the
+    edge check's).
     """
+    chain = problem.chain
     W = chain.arrays.motion_bound
     lo, hi = chain.limits[:, 0], chain.limits[:, 1]
-    obstacles = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 4)
+    scene = problem.scene_arrays(margin, max_steps)
     for k in range(coefficients.shape[1]):
         c0, c1, c2, c3 = coefficients[:, k, :]
         h = float(knots[k + 1] - knots[k])
@@ -200,15 +200,16 @@ def spline_certified(
         reach = float(np.max(W @ (qdd_max * h * h / 8.0)))
         m = max(1, int(np.ceil(np.sqrt(reach / chord_error))))
         dev = qdd_max * (h / m) ** 2 / 8.0
-        # A point of link i is within Σ_j W[i, j] dev_j of where the chord puts it: the obstacles grow by
-        # that (the margin stays the edge check's own, which it enforces at the configurations it visits).
-        grown = scene_arrays(obstacles, margin, max_steps)
-        grown.spheres[:, 3] += float(np.max(W @ dev))
+        # A point of link i is within Σ_j W[i, j] dev_j of where the chord puts it: the links grow by the
+        # largest such (the margin stays the edge check's own, enforced at the configurations it visits).
+        radii = chain.arrays.radii + float(np.max(W @ dev))
+        radii.setflags(write=False)  # as the arm record's other arrays: one compiled edge check
+        grown = chain.arrays._replace(radii=radii)
         xs_chord = np.linspace(0.0, h, m + 1)
         q_chord = ((c0 * xs_chord[:, None] + c1) * xs_chord[:, None] + c2) * xs_chord[:, None] + c3
         q_chord = np.ascontiguousarray(q_chord)
         for i in range(m):
-            status, _, _, _ = edge_check(chain.arrays, grown, q_chord[i], q_chord[i + 1])
+            status, _, _, _ = edge_check(grown, scene, q_chord[i], q_chord[i + 1])
             if status != EdgeStatus.FREE:
                 return False, f"the spline between nodes {k} and {k + 1} cannot be certified collision-free"
     return True, ""
@@ -222,13 +223,7 @@ def _polyline_instead(
 
 
 def spline_trajectory(
-    chain: Chain,
-    obstacles: FloatArray,
-    Q: FloatArray,
-    v_max: FloatArray,
-    a_max: FloatArray,
-    dt: float,
-    margin: float,
+    problem: Problem, Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float, margin: float
 ) -> Trajectory:
     """TOPP-RA along a cubic spline through Q, certified; the polyline timing if the spline fails."""
     Q = np.asarray(Q, dtype=np.float64)
@@ -247,7 +242,7 @@ def spline_trajectory(
     # Not-a-knot ends (TOPP-RA starts and ends at rest anyway); clamped ends (q' = 0) make the path
     # parameter singular there and cost TOPP-RA accuracy (measured: 5 % slower on a straight line).
     path = toppra.SplineInterpolator(knots, Qd, bc_type="not-a-knot")
-    ok, reason = spline_certified(chain, obstacles, path.cspl.c, knots, margin)
+    ok, reason = spline_certified(problem, path.cspl.c, knots, margin)
     if not ok:
         return _polyline_instead(Q, v_max, a_max, dt, f"spline refused: {reason}")
     # TOPP-RA holds the limits at its gridpoints; between them q̈ can rise a little (the path's curvature
@@ -300,8 +295,7 @@ def _sample_const_accel(
 
 
 def trajectory(
-    chain: Chain,
-    obstacles: FloatArray,
+    problem: Problem,
     Q: FloatArray,
     v_max: FloatArray,
     a_max: FloatArray,
@@ -316,4 +310,4 @@ def trajectory(
         raise ValueError(f"dt must be positive, got {dt}")
     if mode == "polyline":
         return polyline_trajectory(Q, v_max, a_max, dt)
-    return spline_trajectory(chain, obstacles, Q, v_max, a_max, dt, margin)
+    return spline_trajectory(problem, Q, v_max, a_max, dt, margin)

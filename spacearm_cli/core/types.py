@@ -16,7 +16,8 @@ from spacearm_cli.core.arrays import FloatArray, frozen
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions
-from spacearm_cli.core.records import ArmArrays, arm_arrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays, arm_arrays, scene_arrays
+from spacearm_cli.core.world import Shapes, self_pairs
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -81,34 +82,64 @@ class Chain:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Problem:
-    """One planning problem: arm, start, target and obstacles (all in the inertial frame).
+    """One planning problem: arm, start, target, obstacles (inertial frame) and the spacecraft's body.
 
     Attributes:
         chain: the arm.
         q_start: (N,) start joint variables [rad].
         target: (3,) end-effector target p_Ed [m].
         tolerance: the paper's Step 7 "error" [m]: success when |p_E - p_Ed| <= tolerance.
-        obstacles: (M, 4) spheres ``[x, y, z, r]`` [m].
+        obstacles: the obstacles in the inertial frame; an (M, 4) array ``[x, y, z, r]`` [m] is taken as
+            that many spheres.
         name: the scenario's name, for reports.
         mass: mass properties of a free-floating base (spacecraft and links); None for a fixed base.
         rk4_steps: RK4 steps per edge integrating a free-floating base's pose (unused for a fixed base).
+        body: the spacecraft's own shapes, in the base frame.
+        self_collision: whether non-adjacent links are checked against each other.
+        allowed_collisions: further link pairs (0-based) never checked against each other.
+        mounted_links: links (0-based) attached to the body, never checked against it.
+        pairs: (P, 2) the link pairs checked against each other (`world.self_pairs`), derived.
     """
 
     chain: Chain
     q_start: FloatArray
     target: FloatArray
     tolerance: float
-    obstacles: FloatArray
+    obstacles: Shapes
     name: str = field(default="")
     mass: MassProperties | None = None
     rk4_steps: int = 8
+    body: Shapes = field(default_factory=Shapes)
+    self_collision: bool = True
+    allowed_collisions: tuple[tuple[int, int], ...] = ()
+    mounted_links: tuple[int, ...] = (0,)
+    pairs: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
         object.__setattr__(self, "q_start", frozen(self.q_start, (n,), "q_start"))
         object.__setattr__(self, "target", frozen(self.target, (3,), "target"))
-        obstacles = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
-        object.__setattr__(self, "obstacles", frozen(obstacles, (None, 4), "obstacles"))
+        if not isinstance(self.obstacles, Shapes):
+            spheres = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
+            labels = tuple(f"obstacle {j + 1}" for j in range(spheres.shape[0]))
+            object.__setattr__(self, "obstacles", Shapes(spheres=spheres, labels=labels))
+        pairs = self_pairs(self.chain.link_lengths, self.allowed_collisions, self.self_collision)
+        pairs.setflags(write=False)
+        object.__setattr__(self, "pairs", pairs)
+
+    @property
+    def body_links(self) -> np.ndarray:
+        """(N,) bool: the links checked against the body (all but the mounted ones)."""
+        mask = np.ones(self.chain.n_joints, dtype=np.bool_)
+        mask[list(self.mounted_links)] = False
+        return mask
+
+    def scene_arrays(self, margin: float, max_steps: int) -> SceneArrays:
+        """The scene as the edge checks take it (their own copies): rejected at `margin` [m], undecided
+        after `max_steps` steps."""
+        return scene_arrays(
+            self.obstacles.arrays, self.body.arrays, self.body_links, self.pairs, margin, max_steps
+        )
 
 
 class Status(Enum):

@@ -16,6 +16,7 @@ from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
 from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.world import Shapes, box_row
 
 
 def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True) -> float:
@@ -33,15 +34,20 @@ def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, 
     chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0])
     arm = chain.arrays
     q = np.zeros(2)
-    obstacles = np.array([[1.0, 1.0, 1.0, 0.1]])
+    obstacles = Shapes(
+        spheres=np.array([[1.0, 1.0, 1.0, 0.1]]),
+        capsules=np.array([[1.0, -1.0, 1.0, 1.0, -1.0, 1.5, 0.1]]),
+        boxes=box_row([-1.0, 1.0, 1.0], [0.1, 0.2, 0.3])[None, :],
+    )
+    body = Shapes(boxes=box_row([0.0, 0.0, -0.5], [0.4, 0.4, 0.4])[None, :])
     kinematics.joint_positions(arm, q)
     kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
     kinematics.fk_frames(arm, q)
     kinematics.position_jacobian(arm, q)
-    collision.configuration_clearance(chain, obstacles, q)
-    collision.check_edge(chain, obstacles, q, q + 0.1)
     placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
-    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles)
+    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)
+    collision.configuration_contact(problem, q)
+    collision.check_edge(problem, q, q + 0.1)
     for spec in specs:
         plan(problem, spec.options.build({"max_iterations": 20, "shortcut": True}), np.random.default_rng(0))
     if floating:

@@ -110,6 +110,10 @@ def path_document(
             "min_clearance_m": finite_or_none(verification.min_clearance)
             if verification is not None
             else None,
+            "min_self_clearance_m": None if verification is None else verification.min_self_clearance,
+            "closest_link_pair": None
+            if verification is None or verification.closest_pair is None
+            else [k + 1 for k in verification.closest_pair],
             "final_distance_m": float(np.linalg.norm(P[-1, -1] - problem.target)) if len(P) else None,
             "best_distance_m": result.best_distance,
             "rejected": result.rejected,

@@ -21,7 +21,8 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.core.collision import configuration_contact
+from spacearm_cli.core.world import Shapes
 from spacearm_cli.report.documents import COMPARED
 from spacearm_cli.scenario import LoadedScenario
 
@@ -33,13 +34,24 @@ def _vec(v: np.ndarray) -> str:
     return "(" + ", ".join(f"{x:.4f}" for x in v) + ") m"
 
 
+def _count_shapes(shapes: Shapes) -> str:
+    """ "2 spheres, 1 box": the shapes by kind."""
+    counts = [
+        (len(rows), kind)
+        for kind, rows in (("sphere", shapes.spheres), ("capsule", shapes.capsules), ("box", shapes.boxes))
+    ]
+    return ", ".join(
+        f"{k} {kind}{'es' if kind == 'box' and k != 1 else 's' if k != 1 else ''}" for k, kind in counts if k
+    )
+
+
 def scenario_summary(loaded: LoadedScenario) -> Table:
     """The `validate` summary: arm, obstacles, start and target, as a two-column table."""
     s = loaded.scenario
     problem = loaded.to_problem()
     chain = problem.chain
     points = chain.joint_positions(problem.q_start)
-    c, link, obstacle = configuration_clearance(chain, problem.obstacles, problem.q_start)
+    contact = configuration_contact(problem, problem.q_start)
     limited = int(np.sum(np.isfinite(chain.limits).all(axis=1)))
     target_dist = float(np.linalg.norm(problem.target - points[0]))
     table = Table(title=f"{s.name} — {loaded.path}", show_header=False, title_justify="left")
@@ -48,12 +60,17 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
     table.add_row("description", s.description or "—")
     table.add_row("joints", f"{chain.n_joints} revolute ({limited} with limits)")
     table.add_row("reach", f"{chain.reach:.3f} m (summed link lengths from joint 1)")
-    table.add_row("obstacles", f"{len(problem.obstacles)} spheres")
+    table.add_row("obstacles", _count_shapes(problem.obstacles) or "none")
+    table.add_row("spacecraft body", _count_shapes(problem.body) or "none")
+    pairs = problem.pairs.shape[0]
+    table.add_row("self-collision", f"{pairs} link pairs checked" if problem.self_collision else "off")
     table.add_row("start end-effector", _vec(points[-1]))
-    if link >= 0 and obstacle >= 0:
-        table.add_row("start clearance", f"{c:.4f} m (link {link + 1} – obstacle {obstacle + 1})")
+    if contact.link >= 0:
+        table.add_row(
+            "start clearance", f"{contact.clearance:.4f} m (link {contact.link + 1} – {contact.label})"
+        )
     else:
-        table.add_row("start clearance", "no obstacles")
+        table.add_row("start clearance", "nothing to collide with")
     table.add_row("target", f"{_vec(problem.target)}, tolerance {problem.tolerance:g} m")
     table.add_row("target from joint 1", f"{target_dist:.3f} m")
     mass = problem.mass
@@ -111,8 +128,15 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
         clearance = st["min_clearance_m"]
         table.add_row(
             "min clearance",
-            "no obstacles" if clearance is None else f"{clearance:.4f} m along the continuous path",
+            "nothing to collide with"
+            if clearance is None
+            else f"{clearance:.4f} m along the continuous path",
         )
+        pair = st.get("closest_link_pair")
+        if pair is not None:
+            table.add_row(
+                "self-clearance", f"{st['min_self_clearance_m']:.4f} m (links {pair[0]} and {pair[1]})"
+            )
         table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
         base = st.get("base")
         if base is not None:

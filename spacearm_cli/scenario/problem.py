@@ -8,6 +8,7 @@ another planner's section, and overrides from the command line.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -16,13 +17,17 @@ from spacearm_cli.core.floating.mass import MassProperties, slender_link_mass_pr
 from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
 from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.world import Shapes, box_row
 from spacearm_cli.scenario.schema import (
     COMMON_OPTIONS,
     OWN_OPTIONS,
+    Box,
+    Capsule,
     FreeFloatingBase,
     SamplingBounds,
     Scenario,
     SlenderLinks,
+    Sphere,
     section_field,
 )
 
@@ -59,17 +64,41 @@ def to_problem(s: Scenario) -> Problem:
     radius = s.arm.link_radius
     radii = np.asarray(radius, dtype=np.float64) if isinstance(radius, list) else np.full(n, radius)
     limits = np.array([np.radians(r.limits) if r.limits is not None else [-np.inf, np.inf] for r in rows])
-    obstacles = np.array([[*o.center, o.radius] for o in s.obstacles], dtype=np.float64).reshape(-1, 4)
     chain = Chain(dh, ee, radii, limits)
     return Problem(
         chain=chain,
         q_start=np.radians(np.asarray(s.start.joints, dtype=np.float64)),
         target=np.asarray(s.goal.position, dtype=np.float64),
         tolerance=s.goal.tolerance,
-        obstacles=obstacles,
+        obstacles=shapes_of(s.obstacles, "obstacle"),
         name=s.name,
         mass=_mass_properties(s.base, chain) if isinstance(s.base, FreeFloatingBase) else None,
         rk4_steps=s.base.rk4_steps if isinstance(s.base, FreeFloatingBase) else 8,
+        body=shapes_of(s.base.body, "body shape"),
+        self_collision=s.arm.self_collision,
+        allowed_collisions=tuple((i - 1, j - 1) for i, j in s.arm.allowed_collisions),
+        mounted_links=tuple(k - 1 for k in s.base.mounted_links),
+    )
+
+
+def shapes_of(shapes: Sequence[Sphere | Box | Capsule], label: str) -> Shapes:
+    """Core `Shapes` of a list of scenario shapes, each labelled "`label` N" by its place in the file."""
+    kinds: dict[type, list[tuple[int, list[float]]]] = {Sphere: [], Capsule: [], Box: []}
+    for k, shape in enumerate(shapes):
+        if isinstance(shape, Sphere):
+            row = [*shape.center, shape.radius]
+        elif isinstance(shape, Capsule):
+            row = [*shape.start, *shape.end, shape.radius]
+        else:
+            row = list(box_row(shape.center, shape.size, np.radians(shape.rpy)))
+        kinds[type(shape)].append((k, row))
+    spheres, capsules, boxes = ([row for _, row in kinds[kind]] for kind in (Sphere, Capsule, Box))
+    labels = tuple(f"{label} {k + 1}" for kind in (Sphere, Capsule, Box) for k, _ in kinds[kind])
+    return Shapes(
+        np.array(spheres, dtype=np.float64).reshape(-1, 4),
+        np.array(capsules, dtype=np.float64).reshape(-1, 7),
+        np.array(boxes, dtype=np.float64).reshape(-1, 16),
+        labels,
     )
 
 

@@ -13,7 +13,16 @@ import typing
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    create_model,
+    model_validator,
+)
 
 from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
 from spacearm_cli.core.planning.registry import PLANNERS
@@ -57,13 +66,24 @@ class EndEffectorRow(_Model):
     theta: Num = 0.0
 
 
+LinkNumber = Annotated[int, Field(strict=True, ge=1)]
+
+
 class Arm(_Model):
-    """The manipulator: DH rows, the fixed end-effector row and the capsule radius of each link."""
+    """The manipulator: DH rows, the fixed end-effector row, the capsule radius of each link and which
+    link pairs are checked against each other."""
 
     joints: list[JointRow] = Field(min_length=1, description="one modified-DH row per revolute joint")
     end_effector: EndEffectorRow = Field(default_factory=EndEffectorRow)
     link_radius: Positive | list[Positive] = Field(
         0.01, description="capsule radius r_Li [m]: one number for every link, or one per link"
+    )
+    self_collision: Annotated[bool, Field(strict=True)] = Field(
+        True, description="check every pair of non-adjacent links against each other"
+    )
+    allowed_collisions: list[Annotated[list[LinkNumber], Field(min_length=2, max_length=2)]] = Field(
+        default_factory=list,
+        description="link pairs never checked against each other (link i: joint i -> joint i+1, 1-based)",
     )
 
 
@@ -76,9 +96,62 @@ class Goal(_Model):
     tolerance: Positive = Field(0.02, description="the paper's Step 7 'error' [m]")
 
 
-class Obstacle(_Model):
-    center: Vec3 = Field(description="sphere centre p_oj [m]")
-    radius: Positive = Field(description="sphere radius r_oj [m]")
+class Sphere(_Model):
+    """A sphere: `shape: sphere` may be left out."""
+
+    shape: Literal["sphere"] = "sphere"
+    center: Vec3 = Field(description="sphere centre [m]")
+    radius: Positive = Field(description="sphere radius [m]")
+
+
+class Box(_Model):
+    """A solid box: centre, full edge lengths and orientation."""
+
+    shape: Literal["box"]
+    center: Vec3 = Field(description="box centre [m]")
+    size: Annotated[list[Positive], Field(min_length=3, max_length=3)] = Field(
+        description="full edge lengths along the box's x, y, z [m]"
+    )
+    rpy: Vec3 = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        description="roll, pitch, yaw [deg] about the fixed x, y, z axes: R = Rz(yaw) Ry(pitch) Rx(roll)",
+    )
+
+
+class Capsule(_Model):
+    """The points within `radius` of the segment `from`-`to`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    shape: Literal["capsule"]
+    start: Vec3 = Field(alias="from", description="one end of the capsule's axis [m]")
+    end: Vec3 = Field(alias="to", description="the other end of the axis [m]")
+    radius: Positive = Field(description="capsule radius [m]")
+
+    @model_validator(mode="after")
+    def _distinct_ends(self) -> Capsule:
+        if self.start == self.end:
+            raise ValueError(
+                f"from and to must differ (a capsule with one point is a sphere), got {self.start}"
+            )
+        return self
+
+
+def _shape_tag(value: Any) -> str:
+    """The `shape` of a shape mapping, "sphere" when left out."""
+    shape = value.get("shape", "sphere") if isinstance(value, dict) else getattr(value, "shape", "sphere")
+    return shape if isinstance(shape, str) else "?"
+
+
+Shape = Annotated[
+    Annotated[Sphere, Tag("sphere")] | Annotated[Box, Tag("box")] | Annotated[Capsule, Tag("capsule")],
+    Discriminator(
+        _shape_tag,
+        custom_error_type="unknown_shape",
+        custom_error_message="unknown shape: choose sphere, box or capsule",
+    ),
+]
+Obstacle = Shape  # obstacles are shapes in the inertial frame
 
 
 class SamplingBounds(_Model):
@@ -207,10 +280,16 @@ else:
     Planner = _planner_model()
 
 
+_BODY = "the spacecraft's own shapes, in the base frame (they move with it)"
+_MOUNTED = "links attached to the body, never checked against it (1-based)"
+
+
 class FixedBase(_Model):
     """The paper's simplification: the spacecraft does not move."""
 
     type: Literal["fixed"] = "fixed"
+    body: list[Shape] = Field(default_factory=list, description=_BODY)
+    mounted_links: list[LinkNumber] = Field(default_factory=lambda: [1], description=_MOUNTED)
 
 
 def _symmetric_positive_definite(rows: list[list[float]]) -> list[list[float]]:
@@ -229,7 +308,7 @@ Inertia = Annotated[
 ]
 
 
-class Body(_Model):
+class MassBody(_Model):
     """A rigid body's mass [kg], centre of mass [m] and inertia about it [kg m²], in its own frame."""
 
     mass: Positive
@@ -251,11 +330,13 @@ class FreeFloatingBase(_Model):
     """Free-floating spacecraft: its motion follows from zero momentum (Eq. 5-7; docs/free-floating.md)."""
 
     type: Literal["free_floating"]
-    spacecraft: Body
-    links: list[Body] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
+    spacecraft: MassBody
+    links: list[MassBody] | SlenderLinks = Field(description="one body per link, or a slender-cylinder model")
     rk4_steps: Annotated[int, Field(strict=True, gt=0, le=1000)] = Field(
         8, description="RK4 steps integrating the base pose along each edge (error ~1e-11 at 8, paper arm)"
     )
+    body: list[Shape] = Field(default_factory=list, description=_BODY)
+    mounted_links: list[LinkNumber] = Field(default_factory=lambda: [1], description=_MOUNTED)
 
 
 DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.core.collision import configuration_contact
 from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
+from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
+from spacearm_cli.core.world import Shapes
 from spacearm_cli.scenario.located import LoadedScenario, fail
 from spacearm_cli.scenario.problem import planner_options, to_problem
 from spacearm_cli.scenario.schema import COMMON_OPTIONS, OWN_OPTIONS, FreeFloatingBase, section_field
@@ -39,6 +41,12 @@ def check_semantics(loaded: LoadedScenario) -> None:
             ("base", "links"),
             f"expected {n} link bodies (one per joint), got {len(s.base.links)}",
         )
+    for k, pair in enumerate(s.arm.allowed_collisions):
+        for m, link in enumerate(pair):
+            check(link <= n, ("arm", "allowed_collisions", k, m), f"no link {link}: the arm has {n} links")
+        check(pair[0] != pair[1], ("arm", "allowed_collisions", k), f"a link pair names link {pair[0]} twice")
+    for k, link in enumerate(s.base.mounted_links):
+        check(link <= n, ("base", "mounted_links", k), f"no link {link}: the arm has {n} links")
     check(
         len(s.start.joints) == n,
         ("start", "joints"),
@@ -69,27 +77,41 @@ def check_semantics(loaded: LoadedScenario) -> None:
         message = str(exc).removeprefix(f"{exc.planner}: {exc.option}: ")
         raise fail(loaded, ("planner", exc.option), message) from None
     chain = problem.chain
-    c, link, obstacle = configuration_clearance(chain, problem.obstacles, problem.q_start)
-    check(
-        c > 0.0,
-        ("start", "joints"),
-        f"start configuration collides: link {link + 1} with obstacle {obstacle + 1}, penetration {-c:.4f} m",
-    )
+    contact = configuration_contact(problem, problem.q_start)
+    c, link = contact.clearance, contact.link + 1
+    if contact.what == "link":
+        check(
+            c > 0.0,
+            ("start", "joints"),
+            f"start configuration collides with itself: link {link} and {contact.label} overlap by {-c:.4f} m"
+            " (allow the pair in arm.allowed_collisions, or set arm.self_collision: false)",
+        )
+    elif contact.what == "body":
+        check(
+            c > 0.0,
+            ("start", "joints"),
+            f"start configuration touches the spacecraft's body: link {link} with {contact.label}, "
+            f"penetration {-c:.4f} m (a link attached to the body belongs in base.mounted_links)",
+        )
+    else:
+        check(
+            c > 0.0,
+            ("start", "joints"),
+            f"start configuration collides: link {link} with {contact.label}, penetration {-c:.4f} m",
+        )
     margin = options.clearance_margin
     check(
         c > margin,
         ("start", "joints"),
-        f"start configuration is {c:.2e} m from obstacle {obstacle + 1} "
-        f"(link {link + 1}), within planner.clearance_margin = {margin:g} m, so no motion from it could be "
-        "certified",
+        f"start configuration is {c:.2e} m from {contact.label} (link {link}), within "
+        f"planner.clearance_margin = {margin:g} m, so no motion from it could be certified",
     )
-    for j, ob in enumerate(problem.obstacles):
-        gap = float(np.linalg.norm(problem.target - ob[:3]))
+    for shapes, whose in ((problem.obstacles, ""), (problem.body, "the spacecraft's ")):
+        inside = [(label, depth) for label, depth in _depths(shapes, problem.target) if depth >= 0.0]
         check(
-            gap > ob[3],
+            not inside,
             ("goal", "position"),
-            f"target lies inside obstacle {j + 1} (centre "
-            f"{list(ob[:3])}, radius {ob[3]:g} m, {gap:.3f} m from its centre)",
+            f"target lies inside {whose}{inside[0][0]} ({inside[0][1]:.3f} m deep)" if inside else "",
         )
     dist = float(np.linalg.norm(problem.target - chain.joint_positions(problem.q_start)[0]))
     check(
@@ -97,6 +119,19 @@ def check_semantics(loaded: LoadedScenario) -> None:
         ("goal", "position"),
         f"target out of reach: {dist:.3f} m from joint 1, but the links add up to only {chain.reach:.3f} m",
     )
+
+
+def _depths(shapes: Shapes, x: np.ndarray) -> list[tuple[str, float]]:
+    """Each shape's label and how deep the point x (3,) [m] lies inside it (negative: outside) [m]."""
+    core = np.concatenate(
+        [
+            np.linalg.norm(shapes.spheres[:, :3] - x, axis=1),
+            segment_segment_distance_np(x, x, shapes.capsules[:, :3], shapes.capsules[:, 3:6]),
+            segment_box_distance_np(x, x, shapes.boxes),
+        ]
+    )
+    radii = np.concatenate([shapes.spheres[:, 3], shapes.capsules[:, 6], shapes.boxes[:, 15]])
+    return [(label, float(r - d)) for label, d, r in zip(shapes.labels, core, radii, strict=True)]
 
 
 def _check_planner_keys(loaded: LoadedScenario) -> None:

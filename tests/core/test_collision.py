@@ -20,6 +20,7 @@ from tests.reference import (
     configurations,
     finite,
     paper_chain,
+    problem_of,
     ref_clearance,
     ref_dense_edge_clearance,
     ref_points,
@@ -68,19 +69,13 @@ def test_paper_start_clearance_by_hand() -> None:
 def test_no_obstacles_means_infinite_clearance() -> None:
     c, link, obstacle = C.configuration_clearance(paper_chain(), np.empty((0, 4)), PAPER_Q_START)
     assert c == np.inf and link == -1 and obstacle == -1
-    status, *_ = C.check_edge(paper_chain(), np.empty((0, 4)), PAPER_Q_START, PAPER_Q_START + 1.0)
+    status, *_ = C.check_edge(problem_of(paper_chain(), np.empty((0, 4))), PAPER_Q_START, PAPER_Q_START + 1.0)
     assert status is EdgeStatus.FREE
 
 
-VANISHING_SEGMENT = (
-    "the verifier's segment distance divides by the square root of a subnormal |ab|^2 (a segment shorter "
-    "than ~1e-154 m), which keeps only a few bits"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=VANISHING_SEGMENT)
 def test_the_verifiers_distance_to_a_vanishing_segment_is_exact() -> None:
-    """A 3.6e-160 m segment 0.375 m from a point (found by hypothesis): the distance is 0.375 m."""
+    """A 3.6e-160 m segment 0.375 m from a point (found by hypothesis, when the verifier divided by the
+    square root of a subnormal |ab|²): the distance is 0.375 m."""
     a = np.array([0.0, 0.0, 0.375])
     b = np.array([0.0, -3.566e-160, 0.375])
     assert float(segment_distance_np(np.zeros(3), a, b)) == pytest.approx(0.375, rel=1e-12)
@@ -100,8 +95,6 @@ def test_clearance_matches_reference(data: st.DataObject) -> None:
     )
     c, link, obstacle = C.configuration_clearance(chain, obstacles, q)
     pts = ref_points(chain.dh, chain.ee, q)
-    lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    assume(np.all((lengths == 0.0) | (lengths > 1e-100)))  # VANISHING_SEGMENT: its own (xfail) test below
     assert np.isclose(c, ref_clearance(pts, chain.link_radii, obstacles), atol=1e-9)
     pair = ref_segment_distance(obstacles[obstacle, :3], pts[link], pts[link + 1])
     assert np.isclose(c, pair - chain.link_radii[link] - obstacles[obstacle, 3], atol=1e-9)
@@ -157,7 +150,7 @@ def near_miss_edges(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, np.
 @given(near_miss_edges())
 def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(case) -> None:
     chain, obstacles, q0, q1 = case
-    status, s, min_c, steps = C.check_edge(chain, obstacles, q0, q1, margin=1e-4)
+    status, s, min_c, steps = C.check_edge(problem_of(chain, obstacles), q0, q1, margin=1e-4)
     dense = ref_dense_edge_clearance(chain, obstacles, q0, q1)
     event(f"{status.name}, sampled {'collision' if dense.min() <= 0 else 'free'}")
     if status is EdgeStatus.FREE:
@@ -176,7 +169,7 @@ def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(cas
     if dense.min() > 0.01:
         assert status is EdgeStatus.FREE
     # The verifier's independent numpy certification obeys the same two rules.
-    free_np, lowest_np = certify_edge_np(chain, obstacles, q0, q1)
+    free_np, lowest_np = certify_edge_np(problem_of(chain, obstacles), q0, q1)
     if free_np:
         assert dense.min() > 0.0
     if dense.min() > 0.01:
@@ -192,7 +185,7 @@ def test_edge_check_catches_tunnelling_between_free_end_points() -> None:
     q0, q1 = np.array([0.0]), np.array([np.pi])
     for q in (q0, q1):
         assert C.configuration_clearance(chain, obstacles, q)[0] > 0.5
-    status, s, _, _ = C.check_edge(chain, obstacles, q0, q1)
+    status, s, _, _ = C.check_edge(problem_of(chain, obstacles), q0, q1)
     assert status is EdgeStatus.COLLISION
     assert 0.3 < s < 0.5  # stops on the way in, before the middle of the motion
     # A coarse resolution check would have missed it: 0.3 rad per sample sweeps 0.24 m at 0.8 m.
@@ -208,7 +201,7 @@ def test_paper_arm_edges_agree_with_dense_sampling_in_few_steps() -> None:
     verdicts = []
     for _ in range(40):
         q1 = PAPER_Q_START + rng.normal(0.0, 0.1, 7)
-        status, _, _, steps = C.check_edge(chain, PAPER_OBSTACLES, PAPER_Q_START, q1)
+        status, _, _, steps = C.check_edge(problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1)
         dense = ref_dense_edge_clearance(chain, PAPER_OBSTACLES, PAPER_Q_START, q1).min()
         if dense <= 0.0:
             assert status is EdgeStatus.COLLISION

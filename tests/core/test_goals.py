@@ -27,7 +27,7 @@ def check_goals(
     P = points_np(chain.dh, chain.ee, goals)
     err = np.linalg.norm(P[:, -1] - problem.target, axis=1)
     assert np.all(err <= (problem.tolerance if accept is None else accept))
-    assert np.all(clearance_np(P, chain.link_radii, problem.obstacles) > margin)
+    assert np.all(clearance_np(P, chain.link_radii, problem.obstacles.spheres) > margin)
     lo, hi = sampling_box(problem)
     assert np.all((goals >= lo) & (goals <= hi))
     assert np.all((goals >= chain.limits[:, 0]) & (goals <= chain.limits[:, 1]))
@@ -73,7 +73,9 @@ def test_unreachable_or_blocked_target_gives_no_goal() -> None:
     far = dataclasses.replace(problem, target=np.array([5.0, 0.0, 0.0]))
     assert goal_configurations(far, np.random.default_rng(0), attempts=8).shape == (0, 7)
     # A target inside a sphere the end-effector cannot reach without touching it.
-    blocked = dataclasses.replace(problem, obstacles=np.vstack([problem.obstacles, [*problem.target, 0.05]]))
+    blocked = dataclasses.replace(
+        problem, obstacles=np.vstack([problem.obstacles.spheres, [*problem.target, 0.05]])
+    )
     assert goal_configurations(blocked, np.random.default_rng(0), attempts=8).shape == (0, 7)
 
 

@@ -53,7 +53,7 @@ def colliding_configuration(problem: Problem) -> np.ndarray:
     chain = problem.chain
     while True:
         q = problem.q_start + rng.uniform(-np.pi, np.pi, chain.n_joints)
-        if configuration_clearance(chain, problem.obstacles, q)[0] < 0:
+        if configuration_clearance(chain, problem.obstacles.spheres, q)[0] < 0:
             return q
 
 

@@ -27,6 +27,7 @@ from spacearm_cli.core.types import Chain, Problem, Status
 from spacearm_cli.core.verify.geometry import certify_floating_edge_np
 from spacearm_cli.core.verify.momentum import quat_to_matrix
 from spacearm_cli.core.verify.path import verify_path
+from spacearm_cli.core.world import Shapes
 from tests.core.test_floating_base import check_edge_conserves_momentum, heavier, mass_properties
 from tests.floating_reference import generalized_jacobian, system_com
 from tests.reference import (
@@ -38,6 +39,7 @@ from tests.reference import (
     chains,
     configurations,
     paper_chain,
+    problem_of,
 )
 
 PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
@@ -132,10 +134,17 @@ def _base_pushed_collision():
     return chain, light, q0, q1, obstacle, gap
 
 
+def grown_spheres(spheres: np.ndarray, quats: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """Sphere obstacles (M, 4) as the planner sees them from the base along an edge: placed and grown."""
+    grown = Shapes(spheres=spheres).arrays
+    obstacles_in_base_into(Shapes(spheres=spheres).arrays, quats, pos, grown)
+    return grown.spheres
+
+
 def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     chain, light, q0, q1, obstacle, gap = _base_pushed_collision()
     assert gap > 0.05  # the base carries the end-effector by more than 5 cm ...
-    status, *_ = check_edge(chain, obstacle, q0, q1)
+    status, *_ = check_edge(problem_of(chain, obstacle), q0, q1)
     assert status is EdgeStatus.FREE  # ... so with a fixed base the edge misses the obstacle
     problem = Problem(chain, q0, PAPER_TARGET, 0.02, obstacle, "pushed", light)
     free, lowest, _ = certify_floating_edge_np(problem, q0, q1, IDENTITY_POSE[:4], np.zeros(3))
@@ -145,10 +154,9 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
     base_edge_into(chain.arrays, base_arrays(light, 7, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
-    grown = np.empty_like(obstacle)
-    obstacles_in_base_into(obstacle, quats, pos, grown)
+    grown = grown_spheres(obstacle, quats, pos)
     assert grown[0, 3] > obstacle[0, 3]
-    status, *_ = check_edge(chain, grown, q0, q1)
+    status, *_ = check_edge(problem_of(chain, grown), q0, q1)
     assert status is not EdgeStatus.FREE
 
 
@@ -174,8 +182,7 @@ def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataO
     pos = np.empty((9, 3))
     pose1 = np.empty(7)
     base_edge_into(chain.arrays, base_arrays(mass, n, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
-    grown = np.empty_like(obstacles)
-    obstacles_in_base_into(obstacles, quats, pos, grown)
+    grown = grown_spheres(obstacles, quats, pos)
     fine_q, fine_r = integrate_edge(chain, mass, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 256)
     for qt, rb in zip(fine_q, fine_r, strict=True):
         seen = (quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T

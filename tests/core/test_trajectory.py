@@ -13,7 +13,7 @@ from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.trajectory import polyline_trajectory, spline_certified, trajectory
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.trajectory import check_trajectory_np
-from tests.reference import PAPER_Q_START, chains, configurations, finite, paper_chain
+from tests.reference import PAPER_Q_START, chains, configurations, finite, paper_chain, problem_of
 
 DT = 0.01
 
@@ -81,7 +81,7 @@ def test_toppra_on_a_straight_edge_matches_the_closed_form() -> None:
     chain = Chain.unlimited(
         [[0.0, 0.0, 0.1, 0.0], [0.3, 0.0, 0.0, 0.0], [0.3, 0.0, 0.0, 0.0]], [0.2, 0.0, 0.0, 0.0]
     )
-    spline = spline_trajectory(chain, np.empty((0, 4)), Q, v, a, DT, 1e-4)
+    spline = spline_trajectory(problem_of(chain, np.empty((0, 4))), Q, v, a, DT, 1e-4)
     assert spline.mode == "spline" and _knots(Q)[1] == pytest.approx(0.5)
     straight = polyline_trajectory(Q[[0, 2]], v, a, DT)
     # TOPP-RA is asked for 97 % of the limits (see spline_trajectory): the optimum, slowed by that much.
@@ -96,8 +96,8 @@ def test_spline_is_faster_than_stopping_at_gentle_corners() -> None:
     Q[:, :3] += np.array(steps)
     chain = Chain(chain.dh, chain.ee, chain.link_radii, np.tile([-np.inf, np.inf], (7, 1)))
     v, a = np.full(7, 0.5), np.full(7, 1.0)
-    spline = trajectory(chain, np.empty((0, 4)), Q, v, a, "spline")
-    polyline = trajectory(chain, np.empty((0, 4)), Q, v, a, "polyline")
+    spline = trajectory(problem_of(chain, np.empty((0, 4))), Q, v, a, "spline")
+    polyline = trajectory(problem_of(chain, np.empty((0, 4))), Q, v, a, "polyline")
     assert spline.mode == "spline" and spline.note == ""
     assert spline.duration < 0.8 * polyline.duration
     assert check(spline, Q, v, a) == []
@@ -113,7 +113,7 @@ def test_spline_refused_where_it_leaves_the_joint_limits() -> None:
     Q[:, 6] = [q_limit - 1.0, q_limit - 0.3, q_limit, q_limit - 0.8]
     Q[:, 0] = [0.0, 0.2, 0.4, 0.6]
     v, a = np.full(7, 0.5), np.full(7, 1.0)
-    traj = trajectory(chain, np.empty((0, 4)), Q, v, a, "spline")
+    traj = trajectory(problem_of(chain, np.empty((0, 4))), Q, v, a, "spline")
     assert traj.mode == "polyline" and "leaves joint 7's limits" in traj.note
     assert check(traj, Q, v, a) == []
 
@@ -133,9 +133,9 @@ def test_spline_refused_where_it_meets_an_obstacle() -> None:
     q_mid = path(0.5 * (knots[1] + knots[2]))
     tip = joint_positions(chain.arrays, np.ascontiguousarray(q_mid))[-1]
     obstacle = np.array([[*tip, 0.02]])
-    ok, reason = spline_certified(chain, obstacle, path.cspl.c, knots, 1e-4)
+    ok, reason = spline_certified(problem_of(chain, obstacle), path.cspl.c, knots, 1e-4)
     assert not ok and "cannot be certified" in reason
-    ok, _ = spline_certified(chain, np.array([[5.0, 5.0, 5.0, 0.1]]), path.cspl.c, knots, 1e-4)
+    ok, _ = spline_certified(problem_of(chain, np.array([[5.0, 5.0, 5.0, 0.1]])), path.cspl.c, knots, 1e-4)
     assert ok
 
 
@@ -145,5 +145,5 @@ def test_spline_on_random_arms_meets_limits_or_falls_back(chain: Chain, data: st
     n = chain.n_joints
     Q = np.cumsum(data.draw(hnp.arrays(np.float64, (4, n), elements=st.floats(-0.4, 0.4, **finite))), axis=0)
     v, a = np.full(n, 0.7), np.full(n, 1.5)
-    traj = trajectory(chain, np.array([[0.3, 0.3, 0.3, 0.05]]), Q, v, a, "spline")
+    traj = trajectory(problem_of(chain, np.array([[0.3, 0.3, 0.3, 0.05]])), Q, v, a, "spline")
     assert check(traj, Q, v, a) == []

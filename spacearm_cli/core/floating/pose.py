@@ -12,7 +12,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.records import ArmArrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays
 
 # An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
 # inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
@@ -60,38 +60,89 @@ def to_base_into(pose: FloatArray, x_I: FloatArray, out: FloatArray) -> None:
         out[a] = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
 
 
+@njit(cache=True, inline="always")
+def _in_base_drift(x: FloatArray, quats: FloatArray, pos: FloatArray, out: FloatArray) -> float:
+    """Inertial point x (3,) in the base frame at the first RK4 node (into `out`), and its largest
+    displacement in the base frame over the nodes [m]."""
+    R = np.empty((3, 3))
+    drift = 0.0
+    for k in range(quats.shape[0]):
+        quat_matrix_into(quats[k], R)
+        d0, d1, d2 = x[0] - pos[k, 0], x[1] - pos[k, 1], x[2] - pos[k, 2]
+        e2 = 0.0
+        for a in range(3):
+            c = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+            if k == 0:
+                out[a] = c
+            e2 += (c - out[a]) ** 2
+        drift = max(drift, np.sqrt(e2))
+    return drift
+
+
 @njit(cache=True)
 def obstacles_in_base_into(
-    obstacles: FloatArray, quats: FloatArray, pos: FloatArray, out: FloatArray
+    obstacles: ShapeArrays, quats: FloatArray, pos: FloatArray, out: ShapeArrays
 ) -> None:
-    """Obstacles (M, 4) seen from the base at the edge start, grown to cover their drift along the edge.
+    """Obstacles seen from the base at the edge start, grown to cover their drift along the edge.
 
-    Obstacle j's centre in the base frame at s_k is ``c_jk = R_kᵀ (o_j − r_k)``. `out[j]` is ``[c_j0,
-    r_j + δ_j]`` with ``δ_j = DRIFT_SAFETY · max_k |c_jk − c_j0| + DRIFT_FLOOR``: an arm that keeps
-    clear of the grown sphere, moving as in a fixed base frame, keeps clear of the real one (Eq. 13-14)
-    as long as the drift between the RK4 nodes stays within the 25 % allowance. That allowance is
-    empirical, not a proven bound: on extreme random edges the dense maximum reached 0.86 of the grown
-    value, and a hypothesis test checks random arms against 256-step integrations.
+    A point o fixed in Σ_I is at ``c_k = R_kᵀ (o − r_k)`` in the base frame at RK4 node k. Each shape is
+    placed as at node 0, and its radius grows by ``δ = DRIFT_SAFETY · max_k |c_k − c_0| + DRIFT_FLOOR``
+    with the maximum over the shape's extreme points (a sphere's centre, a capsule's two ends, a box's
+    eight corners: a rigid motion's displacement is affine in the point, so it is largest at a vertex of
+    the convex hull). An arm that keeps clear of the grown shape, moving as in a fixed base frame, keeps
+    clear of the real one (Eq. 13-14) as long as the drift between the RK4 nodes stays within the 25 %
+    allowance: empirical, not a proven bound (on extreme random edges the dense maximum reached 0.86 of
+    the grown value; a hypothesis test checks random arms against 256-step integrations).
     """
-    R = np.empty((3, 3))
-    c0 = np.empty(3)
-    for j in range(obstacles.shape[0]):
+    c = np.empty(3)
+    x = np.empty(3)
+    R0 = np.empty((3, 3))
+    quat_matrix_into(quats[0], R0)
+    for j in range(obstacles.spheres.shape[0]):
+        drift = _in_base_drift(obstacles.spheres[j, :3], quats, pos, c)
+        out.spheres[j, :3] = c
+        out.spheres[j, 3] = obstacles.spheres[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+    for j in range(obstacles.capsules.shape[0]):
+        row = obstacles.capsules[j]
+        drift = _in_base_drift(row[:3], quats, pos, c)
+        out.capsules[j, :3] = c
+        drift = max(drift, _in_base_drift(row[3:6], quats, pos, c))
+        out.capsules[j, 3:6] = c
+        out.capsules[j, 6] = row[6] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+    for j in range(obstacles.boxes.shape[0]):
+        row = obstacles.boxes[j]
         drift = 0.0
-        for k in range(quats.shape[0]):
-            quat_matrix_into(quats[k], R)
-            d0 = obstacles[j, 0] - pos[k, 0]
-            d1 = obstacles[j, 1] - pos[k, 1]
-            d2 = obstacles[j, 2] - pos[k, 2]
-            e2 = 0.0
+        for corner in range(8):  # c + Σ_m ±h_m R[:, m], the signs from the corner's bits
             for a in range(3):
-                c = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
-                if k == 0:
-                    c0[a] = c
-                e2 += (c - c0[a]) ** 2
-            drift = max(drift, np.sqrt(e2))
-        for a in range(3):
-            out[j, a] = c0[a]
-        out[j, 3] = obstacles[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+                x[a] = row[a]
+                for m in range(3):
+                    sign = 1.0 if (corner >> m) & 1 else -1.0
+                    x[a] += row[3 + 3 * a + m] * sign * row[12 + m]
+            drift = max(drift, _in_base_drift(x, quats, pos, c))
+        drift_centre = _in_base_drift(row[:3], quats, pos, c)
+        out.boxes[j, :3] = c
+        for a in range(3):  # axes in the base frame: R0ᵀ R_box
+            for b in range(3):
+                v = 0.0
+                for m in range(3):
+                    v += R0[m, a] * row[3 + 3 * m + b]
+                out.boxes[j, 3 + 3 * a + b] = v
+        out.boxes[j, 12:15] = row[12:15]
+        out.boxes[j, 15] = row[15] + DRIFT_SAFETY * max(drift, drift_centre) + DRIFT_FLOOR
+
+
+@njit(cache=True)
+def edge_scene_of(scene: SceneArrays) -> SceneArrays:
+    """A copy of `scene` whose obstacles a free-floating planner overwrites for each edge."""
+    o = scene.obstacles
+    return SceneArrays(
+        ShapeArrays(o.spheres.copy(), o.capsules.copy(), o.boxes.copy()),
+        scene.body,
+        scene.body_links,
+        scene.self_pairs,
+        scene.margin,
+        scene.max_steps,
+    )
 
 
 def placed_joint_positions(arm: ArmArrays, Q: FloatArray, poses: FloatArray) -> FloatArray:

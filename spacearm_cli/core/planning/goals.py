@@ -54,7 +54,7 @@ from spacearm_cli.core.ik.dls import (
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.joint_space import sampling_box
-from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import Problem
 
 AIM = 1e-5  # [m] the IK solvers' tolerance
@@ -125,7 +125,7 @@ def _keeps(
     joint_positions_into(arm, q, pts)
     if distance3(pts[n], target) > accept:
         return False
-    c, _, _ = clearance(arm, scene, pts)
+    c, _, _, _ = clearance(arm, scene, pts)
     if not c > scene.margin:
         return False
     for i in range(k):
@@ -242,7 +242,7 @@ def goal_configurations(
         handoff=float(HANDOFF),
         nearest=bool(nearest),
     )
-    scene = scene_arrays(problem.obstacles, margin, 1)
+    scene = problem.scene_arrays(margin, 1)
     k = _goals_kernel(chain.arrays, scene, box_lo, box_hi, problem.q_start, problem.target, search, rng, out)
     goals = out[:k]
     order = np.argsort(np.linalg.norm(goals - problem.q_start, axis=1), kind="stable")

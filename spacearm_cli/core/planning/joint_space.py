@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
+from spacearm_cli.core.collision import EdgeStatus, edge_check, touches
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
@@ -109,16 +109,15 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
     pts = np.empty((n + 1, 3))
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
+    per_pair = np.empty(scene.self_pairs.shape[0])
     probes = 0
     for s in _PROBES:
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
         joint_positions_into(arm, q, pts)
-        link_clearances_into(arm, scene, pts, per_link, nearest)
         probes += 1
-        for i in range(n):
-            if per_link[i] <= scene.margin:
-                return False, probes
+        if touches(arm, scene, pts, per_link, nearest, per_pair):
+            return False, probes
     status, _, _, steps = edge_check(arm, scene, q0, q1)
     return status == EdgeStatus.FREE, probes + steps
 

@@ -39,10 +39,15 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
+from spacearm_cli.core.collision import EdgeStatus, edge_check, touches
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into
-from spacearm_cli.core.floating.pose import obstacles_in_base_into, place_points_into, to_base_into
+from spacearm_cli.core.floating.pose import (
+    edge_scene_of,
+    obstacles_in_base_into,
+    place_points_into,
+    to_base_into,
+)
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
@@ -75,14 +80,7 @@ from spacearm_cli.core.planning.rrt_tree import (
     new_tree,
 )
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root
-from spacearm_cli.core.records import (
-    ArmArrays,
-    BaseArrays,
-    GoalArrays,
-    SceneArrays,
-    goal_arrays,
-    scene_arrays,
-)
+from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays, goal_arrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 # A new node closer than this to its parent [m] is a stalled IK step, not an extension.
@@ -221,9 +219,10 @@ def _rrt_chunk(
     pose_goal = np.empty(7)
     quats = np.empty((base.rk4_steps + 1, 4))
     pos = np.empty((base.rk4_steps + 1, 3))
-    edge_scene = SceneArrays(scene.spheres.copy(), scene.margin, scene.max_steps)
+    edge_scene = edge_scene_of(scene)
     end_clearance = np.full(n, np.inf)
     end_nearest = np.empty(n, dtype=np.int64)
+    end_pairs = np.empty(scene.self_pairs.shape[0])
     while counters[ITERATIONS] < stop_at:
         if counters[N_NODES] + 2 > tree_ee.shape[0]:
             return False  # full (possible only with reaction-null-space connections); plan_rrt stops
@@ -283,7 +282,7 @@ def _rrt_chunk(
             continue
         if floating:  # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them
             base_edge_into(arm, base, q_near, q_new, pose_near, quats, pos, pose_new)
-            obstacles_in_base_into(scene.spheres, quats, pos, edge_scene.spheres)
+            obstacles_in_base_into(scene.obstacles, quats, pos, edge_scene.obstacles)
             place_points_into(pose_new, pts[n : n + 1], p_new)
         else:
             pose_new[:] = pose_near
@@ -294,8 +293,7 @@ def _rrt_chunk(
         # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16). Most
         # rejected extensions end in collision, and the certified check would creep up to the contact
         # in ~20 steps: the end configuration (pts, in the frame of edge_scene) is tested first.
-        link_clearances_into(arm, edge_scene, pts, end_clearance, end_nearest)
-        if np.min(end_clearance) <= scene.margin:
+        if touches(arm, edge_scene, pts, end_clearance, end_nearest, end_pairs):
             counters[REJ_COLLISION] += 1
             continue
         status, _, _, steps = edge_check(arm, edge_scene, q_near, q_new)
@@ -330,7 +328,7 @@ def _rrt_chunk(
                     arm, base, q_new, pose_new, target, q_goal, pose_goal, pts, (quats, pos), dls_errors
                 )
                 if err <= tol:
-                    obstacles_in_base_into(scene.spheres, quats, pos, edge_scene.spheres)
+                    obstacles_in_base_into(scene.obstacles, quats, pos, edge_scene.obstacles)
             else:
                 for k in range(n):
                     q_goal[k] = q_new[k]
@@ -401,7 +399,7 @@ def plan_rrt(
         connect_radius=options.goal_connect_radius,
         reaction_null_space=bool(options.reaction_null_space),
     )
-    scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     goal = goal_arrays(problem.target, problem.tolerance)
     base = base_arrays(problem.mass, chain.n_joints, problem.rk4_steps)
     counters = tree.counters

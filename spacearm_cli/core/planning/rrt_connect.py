@@ -46,7 +46,7 @@ from spacearm_cli.core.planning.joint_space import (
 )
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
-from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 # counters[] slots shared between the compiled loop and Python.
@@ -207,7 +207,7 @@ def plan_rrt_connect(
     time_fired = False
     if goals.shape[0] == 0 and not reached:
         status = Status.INVALID_GOAL
-    scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     params = ConnectParams(float(step), box_lo, box_hi, int(max_connect))
     while status is not Status.INVALID_GOAL and not reached and counters[ITERATIONS] < options.max_iterations:
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)

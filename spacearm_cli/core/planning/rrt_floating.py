@@ -15,6 +15,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check
 from spacearm_cli.core.floating.momentum import base_edge_into
 from spacearm_cli.core.floating.pose import (
+    edge_scene_of,
     obstacles_in_base_into,
     place_points_into,
     quat_matrix_into,
@@ -123,7 +124,7 @@ def rns_connect(
     p_I = np.empty((1, 3))
     quats = np.empty((base.rk4_steps + 1, 4))
     pos = np.empty((base.rk4_steps + 1, 3))
-    grown = SceneArrays(scene.spheres.copy(), scene.margin, scene.max_steps)
+    grown = edge_scene_of(scene)
     miss = distance3(tree.ee[node], target)
     for _ in range(_RNS_CONNECT_STEPS):
         if counters[N_NODES] + 1 >= tree.ee.shape[0]:
@@ -150,7 +151,7 @@ def rns_connect(
         if not fits:
             return -1, miss
         base_edge_into(arm, base, q0, q1, pose0, quats, pos, pose1)
-        obstacles_in_base_into(scene.spheres, quats, pos, grown.spheres)
+        obstacles_in_base_into(scene.obstacles, quats, pos, grown.obstacles)
         status, _, _, steps = edge_check(arm, grown, q0, q1)
         counters[EDGE_STEPS] += steps
         if status != EdgeStatus.FREE:

@@ -57,7 +57,6 @@ from spacearm_cli.core.planning.star_tree import (
     seed_tree,
 )
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows
-from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stops within ~2 ms
@@ -160,7 +159,7 @@ def plan_rrt_star(
     at_start = start_error <= problem.tolerance
     if seed.shape[0] and not at_start:  # (a start within the tolerance is the path: the seed is not used)
         seed_tree(problem.q_start, star_goals, seed, tree())
-    scene = scene_arrays(problem.obstacles, options.clearance_margin, options.edge_max_steps)
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     params = StarParams(
         float(step),
         float(gamma),

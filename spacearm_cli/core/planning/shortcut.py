@@ -36,7 +36,7 @@ from spacearm_cli.core.planning.joint_space import (
     ee_path_length,
     joint_path_length,
 )
-from spacearm_cli.core.records import ArmArrays, SceneArrays, scene_arrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import Problem, ShortcutStats
 
 _GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
@@ -162,7 +162,7 @@ def shortcut_path(
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     buf = np.empty((Q.shape[0] + max(rounds, 0) + 1, Q.shape[1]))
     stats = np.zeros(4, dtype=np.int64)
-    scene = scene_arrays(problem.obstacles, margin, max_steps)
+    scene = problem.scene_arrays(margin, max_steps)
     m = _shortcut_kernel(chain.arrays, scene, Q, max(rounds, 0), rng, buf, stats)
     out = buf[:m].copy()
     before, after = joint_path_length(Q), joint_path_length(out)

@@ -9,7 +9,10 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
+from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
 from spacearm_cli.core.verify.momentum import integrate_edge_np
+from spacearm_cli.core.world import Shapes
 
 
 def dh_transforms(a: float, alpha: float, d: float, theta: FloatArray) -> FloatArray:
@@ -43,47 +46,89 @@ def points_np(dh: FloatArray, ee: FloatArray, Q: FloatArray) -> FloatArray:
     return frames_np(dh, ee, Q)[:, :, :3, 3]
 
 
-def segment_distance_np(c: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Distance from points c to segments a-b, broadcast over leading axes [m] (Eq. 10 and 11)."""
-    ab = b - a
-    ac = c - a
-    ab2 = np.sum(ab * ab, axis=-1)
-    safe = np.where(ab2 > 0, ab2, 1.0)
-    t = np.sum(ac * ab, axis=-1) / safe
-    line = np.linalg.norm(np.cross(ac, ab), axis=-1) / np.sqrt(safe)  # Eq. 10: perpendicular foot
-    ends = np.minimum(np.linalg.norm(c - a, axis=-1), np.linalg.norm(c - b, axis=-1))  # Eq. 11
-    inside = (t >= 0) & (t <= 1) & (ab2 > 0)
-    return np.where(inside, line, ends)
-
-
-def clearance_np(P: FloatArray, radii: FloatArray, obstacles: FloatArray) -> FloatArray:
-    """Clearance of K configurations given their points P (K, N+1, 3): (K,) [m]; +inf with no obstacles."""
-    if obstacles.shape[0] == 0:
+def clearance_np(P: FloatArray, radii: FloatArray, spheres: FloatArray) -> FloatArray:
+    """Clearance of K configurations given their points P (K, N+1, 3) to sphere obstacles (M, 4): (K,)
+    [m], the paper's model alone (Eq. 8-12); +inf with no spheres."""
+    if spheres.shape[0] == 0:
         return np.full(P.shape[0], np.inf)
     a = P[:, :-1, None, :]
     b = P[:, 1:, None, :]
     d = (
-        segment_distance_np(obstacles[None, None, :, :3], a, b)
+        segment_distance_np(spheres[None, None, :, :3], a, b)
         - radii[None, :, None]
-        - obstacles[None, None, :, 3]
+        - spheres[None, None, :, 3]
     )
     return d.min(axis=(1, 2))
+
+
+def _shapes_clearance_np(a: FloatArray, b: FloatArray, radii: FloatArray, shapes: Shapes) -> FloatArray:
+    """Least clearance of each link segment a-b (K, N, 3) to `shapes`: (K, N) [m], +inf with none."""
+    out = np.full(a.shape[:2], np.inf)
+    a4, b4, r3 = a[:, :, None, :], b[:, :, None, :], radii[None, :, None]
+    if shapes.spheres.shape[0]:
+        sp = shapes.spheres[None, None]
+        out = np.minimum(out, (segment_distance_np(sp[..., :3], a4, b4) - r3 - sp[..., 3]).min(axis=2))
+    if shapes.capsules.shape[0]:
+        cp = shapes.capsules[None, None]
+        d = segment_segment_distance_np(a4, b4, cp[..., :3], cp[..., 3:6]) - r3 - cp[..., 6]
+        out = np.minimum(out, d.min(axis=2))
+    if shapes.boxes.shape[0]:
+        bx = shapes.boxes[None, None]
+        out = np.minimum(out, (segment_box_distance_np(a4, b4, bx) - r3 - bx[..., 15]).min(axis=2))
+    return out
+
+
+def world_clearance_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
+    """Clearance of K configurations (K,) [m] to everything the problem knows: the obstacles (points P_I
+    (K, N+1, 3) in Σ_I), the spacecraft's body (points P_b in the base frame; P_I for a fixed base) for
+    the links not mounted on it, and the checked link pairs."""
+    P_b = P_I if P_b is None else P_b
+    radii = problem.chain.link_radii
+    least = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
+    if len(problem.body):
+        body = _shapes_clearance_np(P_b[:, :-1], P_b[:, 1:], radii, problem.body)
+        mounted = np.zeros(radii.shape[0], dtype=bool)
+        mounted[list(problem.mounted_links)] = True
+        body[:, mounted] = np.inf
+        least = np.minimum(least, body.min(axis=1))
+    if problem.pairs.shape[0]:
+        least = np.minimum(least, pair_clearances_np(problem, P_b).min(axis=1))
+    return least
+
+
+def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
+    """Clearance (K, P) [m] of each checked link pair (`problem.pairs`) in K configurations P (K, N+1, 3)."""
+    radii = problem.chain.link_radii
+    i, j = problem.pairs[:, 0], problem.pairs[:, 1]
+    return segment_segment_distance_np(P[:, i], P[:, i + 1], P[:, j], P[:, j + 1]) - radii[i] - radii[j]
+
+
+# `certify_np` refines an edge until its certified lower bound on the clearance is within BOUND_GAP [m]
+# or BOUND_FRACTION of the least clearance it evaluated (the larger), so that a path's reported minimum
+# is a near-tight lower bound. A first-order bound converges slowly (the intervals it must split near a
+# minimum grow as the inverse square root of the gap), so tighter costs seconds per path.
+BOUND_GAP = 1e-4
+BOUND_FRACTION = 0.01
 
 
 def certify_np(
     clear: Callable[[FloatArray], FloatArray],
     speed: float,
     grid: int = 64,
-    max_rounds: int = 40,
+    max_rounds: int = 60,
     max_evaluations: int = 100_000,
+    gap: float = BOUND_GAP,
 ) -> tuple[bool, float]:
     """Certify clearance > 0 on s in [0, 1] for a clearance function moving at most `speed` m per unit s.
 
     Between two evaluated parameters s_a < s_b the clearance is at least
-    ``max(c_a − B (s − s_a), c_b − B (s_b − s)) > 0`` whenever ``c_a + c_b > B (s_b − s_a)``: such an
-    interval is certified. The others are halved (all at once, in batches) until each is certified, a
-    clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations
-    did not settle it (an edge grazing an obstacle; reported as not free). Returns (free, min clearance).
+    ``max(c_a − B (s − s_a), c_b − B (s_b − s))``, whose least value is ``(c_a + c_b − B (s_b − s_a)) / 2``:
+    the interval is certified when that is positive. Intervals are halved (all at once, in batches) until
+    each is certified with a bound within `gap` [m] (or `BOUND_FRACTION` of it, the larger) of the least
+    evaluated clearance, a clearance <= 0
+    is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations did not settle
+    it (an edge grazing an obstacle; not free unless every interval is certified). Returns (free, the
+    certified lower bound on the clearance along the edge [m]; when not free, the least clearance found).
     """
     s = np.linspace(0.0, 1.0, grid + 1)
     c = clear(s)
@@ -91,15 +136,19 @@ def certify_np(
     if lowest <= 0.0:
         return False, lowest
     lo, hi, c_lo, c_hi = s[:-1], s[1:], c[:-1], c[1:]
+    settled = np.inf  # the least bound of the intervals already settled
     evaluated = s.shape[0]
     for _ in range(max_rounds):
-        open_ = c_lo + c_hi <= speed * (hi - lo)
+        bound = (c_lo + c_hi - speed * (hi - lo)) / 2
+        open_ = (bound <= 0.0) | (bound < lowest - max(gap, BOUND_FRACTION * lowest))
+        if (~open_).any():
+            settled = min(settled, float(bound[~open_].min()))
         if not open_.any():
-            return True, lowest
-        lo, hi, c_lo, c_hi = lo[open_], hi[open_], c_lo[open_], c_hi[open_]
+            return True, settled
+        lo, hi, c_lo, c_hi, bound = lo[open_], hi[open_], c_lo[open_], c_hi[open_], bound[open_]
         evaluated += lo.shape[0]
         if evaluated > max_evaluations:
-            return False, lowest
+            break
         mid = (lo + hi) / 2
         c_mid = clear(mid)
         lowest = min(lowest, float(c_mid.min()))
@@ -107,6 +156,9 @@ def certify_np(
             return False, lowest
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
+    bound = (c_lo + c_hi - speed * (hi - lo)) / 2
+    if (bound > 0.0).all():  # certified, only not as tight as asked
+        return True, min(settled, float(bound.min()))
     return False, lowest
 
 
@@ -117,21 +169,43 @@ def _arm_length(chain: Chain, q: FloatArray) -> float:
 
 
 def certify_edge_np(
-    chain: Chain, obstacles: FloatArray, q0: FloatArray, q1: FloatArray
+    problem: Problem, q0: FloatArray, q1: FloatArray, gap: float = BOUND_GAP
 ) -> tuple[bool, float]:
-    """Certify the straight joint-space edge q0 -> q1 (fixed base); returns (free, min clearance [m]).
+    """Certify the straight joint-space edge q0 -> q1 (fixed base) against everything `world_clearance_np`
+    checks; returns (free, lower bound on the clearance along it [m], within `gap` of the least
+    clearance evaluated; see `certify_np`).
 
     Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
-    moves faster than ``B = R · |q1 − q0|_1`` metres per unit of the edge parameter s (see `certify_np`).
+    moves faster than ``R · |q1 − q0|_1`` metres per unit of the edge parameter s, and two links approach
+    each other at most twice as fast (see `certify_np`).
     """
+    chain = problem.chain
     speed = _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
+    if problem.pairs.shape[0]:
+        speed *= 2.0
 
     def clear(s: FloatArray) -> FloatArray:
-        return clearance_np(
-            points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), chain.link_radii, obstacles
-        )
+        return world_clearance_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
 
-    return certify_np(clear, speed)
+    return certify_np(clear, speed, gap=gap)
+
+
+def certify_self_np(
+    problem: Problem, q0: FloatArray, q1: FloatArray, gap: float = BOUND_GAP
+) -> tuple[float, tuple[int, int]]:
+    """The certified least clearance [m] between the checked link pairs along the edge q0 -> q1 (a lower
+    bound within `gap` of the least evaluated, see `certify_np`), and the pair (0-based) closest at 65
+    evenly spaced configurations."""
+    chain = problem.chain
+    speed = 2.0 * _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
+
+    def points(s: FloatArray) -> FloatArray:
+        return points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
+
+    _, bound = certify_np(lambda s: pair_clearances_np(problem, points(s)).min(axis=1), speed, gap=gap)
+    per_pair = pair_clearances_np(problem, points(np.linspace(0.0, 1.0, 65))).min(axis=0)
+    i, j = problem.pairs[int(np.argmin(per_pair))]
+    return bound, (int(i), int(j))
 
 
 def quat_matrices_np(quats: FloatArray) -> FloatArray:
@@ -155,37 +229,40 @@ def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
 def certify_floating_edge_np(
     problem: Problem, q0: FloatArray, q1: FloatArray, quat0: FloatArray, r0: FloatArray, steps: int = 32
 ) -> tuple[bool, float, FloatArray]:
-    """Certify an edge of a free-floating arm against obstacles fixed in Σ_I, re-integrating the base.
+    """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
+    frame; the base re-integrated here.
 
-    The base pose is integrated here (numpy RK4 with numpy FK, `steps` steps) and taken
-    between the grid's parameters by linear interpolation (normalised for the quaternion; its error is
-    of order h² times the pose's second derivative, ~1e-12 m on the paper arm). A point of the arm moves
-    at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ +
-    |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k, ω_k) the base
-    twist at the grid's parameters. The 25 % for the twist's variation between grid parameters is an
-    empirical allowance, not a proven bound (the largest ratio of dense to grid maxima measured on
-    extreme random edges was 0.81). Returns (free, min clearance
-    [m], end pose (7,)).
+    The base pose is integrated with numpy RK4 and numpy FK in `steps` steps and taken between them by
+    linear interpolation (normalised for the quaternion; its error is of order h² times the pose's
+    second derivative, which a fast-turning base makes larger than the clearance margin). A point of the
+    arm moves at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s in Σ_I, bounded by ``R |Δq|_1 + 1.25 ·
+    max_k (|ω_k| ρ + |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k,
+    ω_k) the base twist at the steps (the 25 % for the twist's variation between steps is an empirical
+    allowance, not a proven bound: the largest ratio of dense to stepped maxima measured on extreme
+    random edges was 0.81); relative to the body and to each other the links move at most ``R |Δq|_1``
+    and twice that. Returns (free, lower bound on the clearance [m], end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
+    mass = problem.mass
     quats, pos, twist = integrate_edge_np(
-        chain.dh, chain.ee, problem.mass, q0, q1, quat0, r0, steps, frames_np_single
+        chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np_single
     )
     arm = _arm_length(chain, q0)
     rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
     v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
     base_speed = float(np.max(w * rho + v))
-    speed = arm * float(np.sum(np.abs(q1 - q0))) + 1.25 * base_speed
+    joints = arm * float(np.sum(np.abs(q1 - q0)))
+    speed = max(joints + 1.25 * base_speed, 2.0 * joints if problem.pairs.shape[0] else joints)
     grid_s = np.linspace(0.0, 1.0, steps + 1)
 
     def clear(s: FloatArray) -> FloatArray:
         qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
         rb = np.stack([np.interp(s, grid_s, pos[:, a]) for a in range(3)], axis=1)
-        P = place_np(points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)), qt, rb)
-        return clearance_np(P, chain.link_radii, problem.obstacles)
+        P_b = points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
+        return world_clearance_np(problem, place_np(P_b, qt, rb), P_b)
 
-    free, lowest = certify_np(clear, speed)
+    free, lowest = certify_np(clear, speed, gap=np.inf)  # a lower bound, not refined to be tight
     return free, lowest, np.concatenate([quats[-1], pos[-1]])
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,22 +12,26 @@ from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import (
     certify_edge_np,
     certify_floating_edge_np,
-    clearance_np,
+    certify_self_np,
     frames_np_single,
     place_np,
     points_np,
+    world_clearance_np,
 )
 from spacearm_cli.core.verify.momentum import integrate_edge_np
 
 
 @dataclass(frozen=True, slots=True)
 class Verification:
-    """Outcome of `verify_path`: which checks failed (empty = passed) and the path's minimum clearance."""
+    """Outcome of `verify_path`: which checks failed (empty = passed) and the path's minimum clearance
+    (to everything, a certified lower bound along the continuous motion [m])."""
 
     failures: list[str] = field(default_factory=list)
     min_clearance: float = np.inf
     checks: tuple[str, ...] = ()
     base_integration_error: float | None = None  # free-floating: planner's RK4 vs 4x finer, largest node
+    min_self_clearance: float | None = None  # between the checked link pairs, a certified lower bound [m]
+    closest_pair: tuple[int, int] | None = None  # the link pair (0-based) that comes closest
 
     @property
     def passed(self) -> bool:
@@ -43,6 +48,20 @@ VERIFY_REFINE = 4
 BASE_INTEGRATION_TOL = 1e-6
 
 
+def _tightened(bounds: list[float], tight: Callable[[int], float]) -> list[float]:
+    """Per-edge lower bounds with the least one made tight: `tight(k)` re-certifies edge k to within
+    `geometry.BOUND_GAP`, on the edge of the least bound until that edge is the tight one."""
+    bounds = list(bounds)
+    done: set[int] = set()
+    while bounds:
+        k = int(np.argmin(bounds))
+        if k in done:
+            return bounds
+        bounds[k] = tight(k)
+        done.add(k)
+    return bounds
+
+
 def verify_path(
     problem: Problem,
     Q: FloatArray,
@@ -57,12 +76,18 @@ def verify_path(
     chain = problem.chain
     floating = problem.mass is not None
     failures: list[str] = []
+    against = ["the obstacles"]
+    if len(problem.body):
+        against.append("the spacecraft's body (links not mounted on it)")
+    if problem.pairs.shape[0]:
+        against.append(f"each other ({problem.pairs.shape[0]} link pairs)")
     checks: tuple[str, ...] = (
         "starts at the start configuration",
         "ends within goal tolerance",
         f"stored joint positions equal FK of the joint angles (to {fk_tol:g} m)",
         "joint angles within limits at every node (hence along every linear edge)",
-        "clearance > 0 along every continuous edge (certified by interval bounds, numpy)",
+        f"clearance > 0 to {', '.join(against)} along every continuous edge (certified by interval bounds, "
+        "numpy; the minimum reported is a certified lower bound)",
     )
     if floating:
         checks = (
@@ -72,9 +97,9 @@ def verify_path(
             f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g}), "
             f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
             checks[3],
-            "clearance > 0 along every continuous edge, obstacles fixed in the inertial frame and the arm "
-            f"placed by the base integrated {VERIFY_REFINE}x finer (interval bounds including the base's "
-            "motion, numpy)",
+            f"clearance > 0 to {', '.join(against)} along every continuous edge, obstacles fixed in the "
+            f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer (interval "
+            "bounds including the base's motion, numpy)",
         )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
@@ -98,7 +123,8 @@ def verify_path(
     if bad.size:
         node, joint = bad[0]
         failures.append(f"node {node}: joint {joint + 1} outside its limits")
-    lowest = float(clearance_np(P, chain.link_radii, problem.obstacles).min())
+    P_b = points_np(chain.dh, chain.ee, Q)
+    lowest = float(world_clearance_np(problem, P, P_b).min())
     identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
     fine = coarse = identity
     if (
@@ -109,6 +135,9 @@ def verify_path(
         failures.append("node 0: the base does not start at the identity pose")
     pose_failed = False
     integration_error = 0.0
+    self_lowest: float | None = None
+    closest: tuple[int, int] | None = None
+    bounds: list[float] = []
     for k in range(Q.shape[0] - 1):
         if floating:
             assert base_poses is not None and problem.mass is not None
@@ -134,13 +163,25 @@ def verify_path(
                 pose_failed = True  # later nodes inherit the difference: report the first only
                 failures.append(f"node {k + 1}: stored base pose is {off.max():.3g} off the re-integration")
         else:
-            free, c = certify_edge_np(chain, problem.obstacles, Q[k], Q[k + 1])
-        lowest = min(lowest, c)
+            free, c = certify_edge_np(problem, Q[k], Q[k + 1], gap=np.inf)
+        bounds.append(c)
         if not free:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
+    if not floating and not failures:
+        bounds = _tightened(bounds, lambda k: certify_edge_np(problem, Q[k], Q[k + 1])[1])
+    lowest = min([lowest, *bounds])
+    if problem.pairs.shape[0] and Q.shape[0] > 1:
+        self_bounds = _tightened(
+            [certify_self_np(problem, Q[k], Q[k + 1], gap=np.inf)[0] for k in range(Q.shape[0] - 1)],
+            lambda k: certify_self_np(problem, Q[k], Q[k + 1])[0],
+        )
+        k = int(np.argmin(self_bounds))
+        self_lowest, closest = float(self_bounds[k]), certify_self_np(problem, Q[k], Q[k + 1])[1]
     if floating and integration_error > BASE_INTEGRATION_TOL:
         failures.append(
             f"the planner's {base_steps}-step RK4 differs from a {VERIFY_REFINE}x finer integration by "
             f"{integration_error:.3g} (> {BASE_INTEGRATION_TOL:g}): raise base.rk4_steps"
         )
-    return Verification(failures, lowest, checks, integration_error if floating else None)
+    return Verification(
+        failures, lowest, checks, integration_error if floating else None, self_lowest, closest
+    )
