@@ -22,7 +22,6 @@ from numba import njit
 
 from spacearm_cli.core.collision import clearance, edge_check
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, joint_positions_into
-from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
 
@@ -48,7 +47,7 @@ def _loop_fk_clearance(arm, scene, Q, out):  # type: ignore[no-untyped-def]
     acc = 0.0
     for k in range(Q.shape[0]):
         joint_positions_into(arm, Q[k], out)
-        c, _, _ = clearance(arm, scene, out)
+        c, _, _, _ = clearance(arm, scene, out)
         acc += c
     return acc
 
@@ -90,7 +89,7 @@ def main() -> None:
     problem = load_scenario(ROOT / "scenarios" / "xie2020_case2.yaml").to_problem()
     ch = problem.chain
     dh, ee, arm = ch.dh, ch.ee, ch.arrays
-    scene = scene_arrays(problem.obstacles, 1e-4, 100000)
+    scene = problem.scene_arrays(1e-4, 100000)
     rng = np.random.default_rng(args.seed)
     Q = rng.uniform(-np.pi, np.pi, size=(1000, ch.n_joints))
     q = Q[0].copy()

@@ -93,7 +93,7 @@ def goal_configuration(problem: Problem) -> np.ndarray:
     res = solve_ik(ch, problem.q_start, problem.target, "dls", 200, 1e-5)
     q = np.mod(res.q + np.pi, 2 * np.pi) - np.pi
     assert res.converged, "dls did not reach the target"
-    c = clearance_np(points_np(ch.dh, ch.ee, q[None, :]), ch.link_radii, problem.obstacles)[0]
+    c = clearance_np(points_np(ch.dh, ch.ee, q[None, :]), ch.link_radii, problem.obstacles.spheres)[0]
     assert c > 0, f"the IK goal collides (clearance {c:.3g} m)"
     return q
 
@@ -108,7 +108,7 @@ class OmplProblem:
         self.problem = problem
         ch = problem.chain
         n = self.n = ch.n_joints
-        dh, ee, radii, obstacles = ch.dh, ch.ee, ch.link_radii, problem.obstacles
+        dh, ee, radii, obstacles = ch.dh, ch.ee, ch.link_radii, problem.obstacles.spheres
         lo = np.where(np.isfinite(ch.limits[:, 0]), ch.limits[:, 0], -np.pi)
         hi = np.where(np.isfinite(ch.limits[:, 1]), ch.limits[:, 1], np.pi)
         self.space = ob.RealVectorStateSpace(n)
@@ -161,8 +161,7 @@ class OmplProblem:
             path = self.ss.getSolutionPath()
             n = self.n
             Q = np.array([[path.getState(k)[i] for i in range(n)] for k in range(path.getStateCount())])
-            ch, obstacles = self.problem.chain, self.problem.obstacles
-            bad = [not certify_edge_np(ch, obstacles, Q[k], Q[k + 1])[0] for k in range(len(Q) - 1)]
+            bad = [not certify_edge_np(self.problem, Q[k], Q[k + 1])[0] for k in range(len(Q) - 1)]
             rec.update({"path_states": len(Q), "colliding_edges": int(sum(bad))})
         return rec
 

@@ -40,7 +40,6 @@ from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import joint_positions
 from spacearm_cli.core.nearest import index_clear, index_insert, index_nearest, new_index
 from spacearm_cli.core.planning.rrt import plan_rrt
-from spacearm_cli.core.records import scene_arrays
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
@@ -136,7 +135,7 @@ def main() -> None:
     options = planner_options(loaded.scenario)
     ch = problem.chain
     arm = ch.arrays
-    scene = scene_arrays(problem.obstacles, options.clearance_margin, 100000)
+    scene = problem.scene_arrays(options.clearance_margin, 100000)
     target = np.array(problem.target)
     box = options.sampling_box(problem)
     box_lo, box_hi = np.array(box.min), np.array(box.max)
