@@ -19,8 +19,8 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.kinematics import joint_positions_into, sub3
-from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays
-from spacearm_cli.core.shapes import segment_box_distance, segment_segment_distance
+from spacearm_cli.core.records import ArmArrays, SceneArrays
+from spacearm_cli.core.shapes import segment_box_distance, segment_segment_distance, segments_distance
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.world import Shapes
 
@@ -33,7 +33,7 @@ class EdgeStatus(IntEnum):
     UNDECIDED = 2  # the step budget ran out (treated as not free)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float:
     """Euclidean distance [m] from point `c` (3,) to the segment `a`-`b` (3,) (Eq. 10-11)."""
     abx, aby, abz = sub3(b, a)
@@ -53,38 +53,79 @@ def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float
 
 
 @njit(cache=True, inline="always")
-def _nearest_shape(
-    shapes: ShapeArrays, a: FloatArray, b: FloatArray, radius: float, best: float, arg: int, first: int
-) -> tuple[float, int]:
-    """The least of `best` and the clearances of link a-b (radius [m]) to `shapes`, and its shape index
-    (`first` + the shape's place among the spheres, capsules and boxes)."""
-    spheres = shapes.spheres
-    for j in range(spheres.shape[0]):
-        d = point_segment_distance(spheres[j, :3], a, b) - radius - spheres[j, 3]
-        if d < best:
-            best = d
-            arg = first + j
-    first += spheres.shape[0]
-    capsules = shapes.capsules
-    for j in range(capsules.shape[0]):
-        d = segment_segment_distance(a, b, capsules[j, :3], capsules[j, 3:6]) - radius - capsules[j, 6]
-        if d < best:
-            best = d
-            arg = first + j
-    first += capsules.shape[0]
-    boxes = shapes.boxes
-    for j in range(boxes.shape[0]):
-        d = segment_box_distance(a, b, boxes[j]) - radius - boxes[j, 15]
-        if d < best:
-            best = d
-            arg = first + j
-    return best, arg
+def _nearest_sphere_into(
+    radii: FloatArray,
+    points: FloatArray,
+    spheres: FloatArray,
+    out: FloatArray,
+    nearest: np.ndarray,
+    first: int,
+) -> None:
+    """Lower out[i] to link i's clearance to each sphere (Eq. 10-12) where less, and set nearest[i]."""
+    for i in range(radii.shape[0]):
+        best = out[i]
+        arg = nearest[i]
+        for j in range(spheres.shape[0]):
+            d = point_segment_distance(spheres[j, :3], points[i], points[i + 1]) - radii[i] - spheres[j, 3]
+            if d < best:
+                best = d
+                arg = first + j
+        out[i] = best
+        nearest[i] = arg
 
 
-@njit(cache=True, inline="always")
-def n_shapes(shapes: ShapeArrays) -> int:
-    """How many shapes a record holds."""
-    return shapes.spheres.shape[0] + shapes.capsules.shape[0] + shapes.boxes.shape[0]
+@njit(cache=True)
+def _nearest_capsule_into(
+    radii: FloatArray,
+    points: FloatArray,
+    capsules: FloatArray,
+    out: FloatArray,
+    nearest: np.ndarray,
+    first: int,
+) -> None:
+    """As `_nearest_sphere_into`, for capsules."""
+    for i in range(radii.shape[0]):
+        for j in range(capsules.shape[0]):
+            row = capsules[j]
+            d = segment_segment_distance(points[i], points[i + 1], row[:3], row[3:6]) - radii[i] - row[6]
+            if d < out[i]:
+                out[i] = d
+                nearest[i] = first + j
+
+
+@njit(cache=True)
+def _nearest_box_into(
+    radii: FloatArray, points: FloatArray, boxes: FloatArray, out: FloatArray, nearest: np.ndarray, first: int
+) -> None:
+    """As `_nearest_sphere_into`, for boxes."""
+    for i in range(radii.shape[0]):
+        for j in range(boxes.shape[0]):
+            d = segment_box_distance(points[i], points[i + 1], boxes[j]) - radii[i] - boxes[j, 15]
+            if d < out[i]:
+                out[i] = d
+                nearest[i] = first + j
+
+
+@njit(cache=True)
+def _nearest_body_into(
+    arm: ArmArrays, scene: SceneArrays, points: FloatArray, out: FloatArray, nearest: np.ndarray
+) -> None:
+    """Lower each link's clearance by the body's shapes, for the links of `scene.body_links` only."""
+    radii = arm.radii
+    body = scene.body
+    o = scene.obstacles
+    first = o.spheres.shape[0] + o.capsules.shape[0] + o.boxes.shape[0]
+    c = np.full(radii.shape[0], np.inf)
+    arg = np.full(radii.shape[0], -1, dtype=np.int64)
+    _nearest_sphere_into(radii, points, body.spheres, c, arg, first)
+    first += body.spheres.shape[0]
+    _nearest_capsule_into(radii, points, body.capsules, c, arg, first)
+    first += body.capsules.shape[0]
+    _nearest_box_into(radii, points, body.boxes, c, arg, first)
+    for i in range(radii.shape[0]):
+        if scene.body_links[i] and c[i] < out[i]:
+            out[i] = c[i]
+            nearest[i] = arg[i]
 
 
 @njit(cache=True, inline="always")
@@ -99,29 +140,46 @@ def link_clearances_into(
         points: (N+1, 3) joint positions and end-effector [m].
         out: (N,) written with the least ``dist(shape, link_i) − r_Li − r_shape`` (+inf when none).
         nearest: (N,) int64, written with the argmin's shape index (see `SceneArrays`).
+
+    The spheres' loop is inlined; capsules, boxes and the body are separate compiled calls, made only when
+    the scene has them (kept out of line, they leave the paper's sphere loop as fast as before).
     """
     radii = arm.radii
-    n = radii.shape[0]
-    first_body = n_shapes(scene.obstacles)
-    for i in range(n):
-        best, arg = _nearest_shape(scene.obstacles, points[i], points[i + 1], radii[i], np.inf, -1, 0)
-        if scene.body_links[i]:
-            best, arg = _nearest_shape(scene.body, points[i], points[i + 1], radii[i], best, arg, first_body)
-        out[i] = best
-        nearest[i] = arg
+    out[:] = np.inf
+    nearest[:] = -1
+    o = scene.obstacles
+    _nearest_sphere_into(radii, points, o.spheres, out, nearest, 0)
+    if o.capsules.shape[0] > 0:
+        _nearest_capsule_into(radii, points, o.capsules, out, nearest, o.spheres.shape[0])
+    if o.boxes.shape[0] > 0:
+        _nearest_box_into(radii, points, o.boxes, out, nearest, o.spheres.shape[0] + o.capsules.shape[0])
+    if scene.has_body:
+        _nearest_body_into(arm, scene, points, out, nearest)
+
+
+@njit(cache=True, inline="always")
+def _pair_clearance(radii: FloatArray, P: FloatArray, i: int, j: int) -> float:
+    """Clearance [m] of links i and j: their axes' distance minus both radii (`P`: joint positions)."""
+    d = segments_distance(
+        P[i + 1, 0] - P[i, 0],
+        P[i + 1, 1] - P[i, 1],
+        P[i + 1, 2] - P[i, 2],
+        P[j + 1, 0] - P[j, 0],
+        P[j + 1, 1] - P[j, 1],
+        P[j + 1, 2] - P[j, 2],
+        P[i, 0] - P[j, 0],
+        P[i, 1] - P[j, 1],
+        P[i, 2] - P[j, 2],
+    )
+    return d - radii[i] - radii[j]
 
 
 @njit(cache=True, inline="always")
 def pair_clearances_into(arm: ArmArrays, scene: SceneArrays, points: FloatArray, out: FloatArray) -> None:
     """Clearance [m] of each link pair of `scene.self_pairs` (P,): their axes' distance minus both radii."""
-    radii = arm.radii
     pairs = scene.self_pairs
     for p in range(pairs.shape[0]):
-        i = pairs[p, 0]
-        j = pairs[p, 1]
-        out[p] = (
-            segment_segment_distance(points[i], points[i + 1], points[j], points[j + 1]) - radii[i] - radii[j]
-        )
+        out[p] = _pair_clearance(arm.radii, points, pairs[p, 0], pairs[p, 1])
 
 
 @njit(cache=True)
@@ -225,7 +283,8 @@ def edge_check(
     points = np.empty((n + 1, 3))
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
-    per_pair = np.empty(m)
+    per_pair = np.full(m, -np.inf)  # each pair's clearance when last evaluated (at pair_s; none yet)
+    pair_s = np.zeros(m)
     q = np.empty(n)
     B = np.zeros(n)
     for i in range(n):
@@ -244,13 +303,27 @@ def edge_check(
             q[k] = q0[k] + s * (q1[k] - q0[k])
         joint_positions_into(arm, q, points)
         link_clearances_into(arm, scene, points, per_link, nearest)
-        pair_clearances_into(arm, scene, points, per_pair)
         steps += 1
         touched, min_c, advance = _advance(per_link, B, margin, min_c, np.inf)
-        if not touched:
-            touched, min_c, advance = _advance(per_pair, BP, margin, min_c, advance)
         if touched:
             return EdgeStatus.COLLISION, s, min_c, steps
+        # A pair evaluated at s_p had clearance c_p, so it has at least c_p − B_p (s − s_p) now: it is
+        # evaluated again only when that bound could reject the edge or shorten the step below the
+        # links' (the same steps and verdicts as evaluating every pair every time).
+        pair_advance = advance
+        for p in range(m):
+            bound = per_pair[p] - BP[p] * (s - pair_s[p])
+            if bound <= margin or bound < advance * BP[p]:
+                per_pair[p] = _pair_clearance(arm.radii, points, pairs[p, 0], pairs[p, 1])
+                pair_s[p] = s
+                bound = per_pair[p]
+                if bound < min_c:
+                    min_c = bound
+                if bound <= margin:
+                    return EdgeStatus.COLLISION, s, min_c, steps
+            if BP[p] > 0.0 and bound < pair_advance * BP[p]:
+                pair_advance = bound / BP[p]
+        advance = pair_advance
         if s >= 1.0:
             return EdgeStatus.FREE, 1.0, min_c, steps
         s = min(1.0, s + advance)

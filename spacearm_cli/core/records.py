@@ -65,6 +65,7 @@ class SceneArrays(NamedTuple):
         self_pairs: (P, 2) int64 link pairs (i < j) checked against each other.
         margin: an edge whose clearance falls to this [m] or below is rejected.
         max_steps: conservative-advancement steps per edge before it counts as undecided (not free).
+        has_body: the body has shapes (derived; saves the kernels a look at its arrays).
 
     A "shape index" (the nearest thing to a link) counts the obstacles' spheres, capsules and boxes in
     that order, then the body's in the same order.
@@ -76,6 +77,7 @@ class SceneArrays(NamedTuple):
     self_pairs: np.ndarray
     margin: float
     max_steps: int
+    has_body: bool
 
 
 class BaseArrays(NamedTuple):
@@ -179,6 +181,7 @@ def scene_arrays(
         np.array(np.reshape(self_pairs, (-1, 2)), dtype=np.int64, order="C", copy=True),
         float(margin),
         int(max_steps),
+        bool(len(body.spheres) + len(body.capsules) + len(body.boxes)),
     )
 
 

@@ -31,14 +31,29 @@ def _clamp01(x: float) -> float:
 
 @njit(cache=True)
 def segment_segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> float:
-    """Distance [m] between segments p0-p1 and q0-q1 (3,) each, points allowed.
+    """Distance [m] between segments p0-p1 and q0-q1 (3,) each, points allowed (see `segments_distance`)."""
+    return segments_distance(
+        p1[0] - p0[0],
+        p1[1] - p0[1],
+        p1[2] - p0[2],
+        q1[0] - q0[0],
+        q1[1] - q0[1],
+        q1[2] - q0[2],
+        p0[0] - q0[0],
+        p0[1] - q0[1],
+        p0[2] - q0[2],
+    )
+
+
+@njit(cache=True, inline="always")
+def segments_distance(
+    ux: float, uy: float, uz: float, vx: float, vy: float, vz: float, wx: float, wy: float, wz: float
+) -> float:
+    """Distance [m] between segments p0 + s u and q0 + t v (s, t in [0, 1]) with w = p0 − q0.
 
     The closest parameters are found by clamping: s from the two lines' normal equations, t as the best
     for that s, then s again for a clamped t (Ericson, Real-Time Collision Detection, 5.1.9).
     """
-    ux, uy, uz = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
-    vx, vy, vz = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
-    wx, wy, wz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
     a = ux * ux + uy * uy + uz * uz
     e = vx * vx + vy * vy + vz * vz
     f = vx * wx + vy * wy + vz * wz

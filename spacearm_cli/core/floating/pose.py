@@ -142,6 +142,7 @@ def edge_scene_of(scene: SceneArrays) -> SceneArrays:
         scene.self_pairs,
         scene.margin,
         scene.max_steps,
+        scene.has_body,
     )
 
 
