@@ -147,7 +147,8 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     status, *_ = check_edge(problem_of(chain, obstacle), q0, q1)
     assert status is EdgeStatus.FREE  # ... so with a fixed base the edge misses the obstacle
     problem = Problem(chain, q0, PAPER_TARGET, 0.02, obstacle, "pushed", light)
-    free, lowest, _ = certify_floating_edge_np(problem, q0, q1, IDENTITY_POSE[:4], np.zeros(3))
+    free, bounds, _ = certify_floating_edge_np(problem, q0, q1, IDENTITY_POSE[:4], np.zeros(3))
+    lowest = bounds[0]
     assert not free and lowest <= 0.0  # the verifier sees the collision
     # The planner's check: obstacles seen from the base, grown by their drift along the edge.
     quats = np.empty((9, 4))

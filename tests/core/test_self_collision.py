@@ -144,3 +144,18 @@ def test_every_planner_keeps_clear_of_the_body(algorithm: str) -> None:
     verification = verify_path(problem, path.q, path.points)
     assert verification.passed, verification.failures
     assert verification.min_clearance > 0.0
+
+
+def test_the_reported_least_clearance_is_below_every_dense_sample() -> None:
+    """A long fast edge grazing a sphere for a long stretch (found in review): when refining the bound
+    runs out of budget, the verifier keeps the coarser certified bound, never the least sample."""
+    chain = Chain.unlimited([[0.0, 0.0, 0.0, 0.0], [5.0, 0.0, 0.0, 0.0]], [5.0, 0.0, 0.0, 0.0], 0.01)
+    sphere = np.array([[0.02, 0.0, 1.0, 1.0 - 0.01 - 2e-4]])
+    Q = np.array([[-1.2345678, 0.0], [3.7654322, 0.0]])
+    target = chain.end_effector(Q[-1])
+    problem = Problem(chain, Q[0], target, 0.01, sphere)
+    verification = verify_path(problem, Q, points_np(chain.dh, chain.ee, Q))
+    assert verification.passed, verification.failures
+    s = np.linspace(0.0, 1.0, 200_001)[:, None]
+    dense = world_clearance_np(problem, points_np(chain.dh, chain.ee, Q[0] + s * (Q[1] - Q[0])))
+    assert 0.0 < verification.min_clearance <= float(dense.min())

@@ -39,7 +39,8 @@ def segment_segment_distance_np(p0: FloatArray, p1: FloatArray, q0: FloatArray, 
     a, b, c = _dot(u, u), _dot(u, v), _dot(v, v)
     d, e = _dot(u, w), _dot(v, w)
     det = a * c - b * b
-    ok = det > 1e-12 * np.maximum(a * c, 1e-300)  # lines not (nearly) parallel, segments not points
+    ok = det > 0.0  # the lines are not parallel: their closest points are one candidate (a real pair
+    # of points on the segments whenever inside, so never below the true distance, however ill-conditioned)
     safe = np.where(ok, det, 1.0)
     s = (b * e - c * d) / safe
     t = (a * e - b * d) / safe

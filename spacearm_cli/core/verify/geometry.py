@@ -82,6 +82,11 @@ def world_clearance_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None
     """Clearance of K configurations (K,) [m] to everything the problem knows: the obstacles (points P_I
     (K, N+1, 3) in Σ_I), the spacecraft's body (points P_b in the base frame; P_I for a fixed base) for
     the links not mounted on it, and the checked link pairs."""
+    return clearance_parts_np(problem, P_I, P_b)[:, 0]
+
+
+def clearance_parts_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
+    """(K, 2): `world_clearance_np`, and the least clearance between the checked link pairs (+inf if none)."""
     P_b = P_I if P_b is None else P_b
     radii = problem.chain.link_radii
     least = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
@@ -91,9 +96,10 @@ def world_clearance_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None
         mounted[list(problem.mounted_links)] = True
         body[:, mounted] = np.inf
         least = np.minimum(least, body.min(axis=1))
+    pairs = np.full(P_b.shape[0], np.inf)
     if problem.pairs.shape[0]:
-        least = np.minimum(least, pair_clearances_np(problem, P_b).min(axis=1))
-    return least
+        pairs = pair_clearances_np(problem, P_b).min(axis=1)
+    return np.column_stack([np.minimum(least, pairs), pairs])
 
 
 def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
@@ -119,46 +125,67 @@ def certify_np(
     max_evaluations: int = 100_000,
     gap: float = BOUND_GAP,
 ) -> tuple[bool, float]:
-    """Certify clearance > 0 on s in [0, 1] for a clearance function moving at most `speed` m per unit s.
+    """Certify clearance > 0 on s in [0, 1] for a clearance function moving at most `speed` m per unit s;
+    returns (free, lower bound [m]). `certify_columns_np` with one column: see there."""
+    free, bounds = certify_columns_np(
+        lambda s: clear(s)[:, None], speed, grid, max_rounds, max_evaluations, gap
+    )
+    return free, float(bounds[0])
 
-    Between two evaluated parameters s_a < s_b the clearance is at least
-    ``max(c_a − B (s − s_a), c_b − B (s_b − s))``, whose least value is ``(c_a + c_b − B (s_b − s_a)) / 2``:
-    the interval is certified when that is positive. Intervals are halved (all at once, in batches) until
-    each is certified with a bound within `gap` [m] (or `BOUND_FRACTION` of it, the larger) of the least
-    evaluated clearance, a clearance <= 0
-    is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations did not settle
-    it (an edge grazing an obstacle; not free unless every interval is certified). Returns (free, the
-    certified lower bound on the clearance along the edge [m]; when not free, the least clearance found).
+
+def certify_columns_np(
+    clear: Callable[[FloatArray], FloatArray],
+    speed: float,
+    grid: int = 64,
+    max_rounds: int = 60,
+    max_evaluations: int = 100_000,
+    gap: float | FloatArray = BOUND_GAP,
+) -> tuple[bool, FloatArray]:
+    """Certify clearance > 0 on s in [0, 1], and bound each of several clearances along the way.
+
+    `clear(s)` gives (K, C) clearances, each moving at most `speed` m per unit s; column 0 decides (the
+    others, such as the links' clearance to each other, are only bounded and never below it). Between
+    two evaluated parameters s_a < s_b a clearance is at least ``max(c_a − B (s − s_a), c_b − B (s_b −
+    s))``, whose least value is ``(c_a + c_b − B (s_b − s_a)) / 2``: the interval is certified when that
+    is positive for column 0. Intervals are halved (all at once, in batches) until each is certified with
+    bounds within `gap` [m] (or `BOUND_FRACTION`, the larger) of each column's least evaluated clearance,
+    a column-0 clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations`
+    configurations did not settle it (an edge grazing an obstacle; not free unless every interval is
+    certified). `gap` may be one per column (``inf``: that column only bounded, not tightened). Returns
+    (free, the certified lower bound of each column along the edge [m]; when not free, the least
+    clearances found).
     """
     s = np.linspace(0.0, 1.0, grid + 1)
     c = clear(s)
-    lowest = float(c.min())
-    if lowest <= 0.0:
+    lowest = c.min(axis=0)
+    if lowest[0] <= 0.0:
         return False, lowest
     lo, hi, c_lo, c_hi = s[:-1], s[1:], c[:-1], c[1:]
-    settled = np.inf  # the least bound of the intervals already settled
+    settled = np.full(c.shape[1], np.inf)  # the least bounds of the intervals already settled
     evaluated = s.shape[0]
     for _ in range(max_rounds):
-        bound = (c_lo + c_hi - speed * (hi - lo)) / 2
-        open_ = (bound <= 0.0) | (bound < lowest - max(gap, BOUND_FRACTION * lowest))
+        bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
+        with np.errstate(invalid="ignore"):  # inf - inf where a column has nothing to clear
+            floor = np.where(np.isfinite(lowest), lowest - np.maximum(gap, BOUND_FRACTION * lowest), -np.inf)
+        open_ = (bound[:, 0] <= 0.0) | (bound < floor).any(axis=1)
         if (~open_).any():
-            settled = min(settled, float(bound[~open_].min()))
+            settled = np.minimum(settled, bound[~open_].min(axis=0))
         if not open_.any():
             return True, settled
-        lo, hi, c_lo, c_hi, bound = lo[open_], hi[open_], c_lo[open_], c_hi[open_], bound[open_]
+        lo, hi, c_lo, c_hi = lo[open_], hi[open_], c_lo[open_], c_hi[open_]
         evaluated += lo.shape[0]
         if evaluated > max_evaluations:
             break
         mid = (lo + hi) / 2
         c_mid = clear(mid)
-        lowest = min(lowest, float(c_mid.min()))
-        if lowest <= 0.0:
+        lowest = np.minimum(lowest, c_mid.min(axis=0))
+        if lowest[0] <= 0.0:
             return False, lowest
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
-    bound = (c_lo + c_hi - speed * (hi - lo)) / 2
-    if (bound > 0.0).all():  # certified, only not as tight as asked
-        return True, min(settled, float(bound.min()))
+    bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
+    if (bound[:, 0] > 0.0).all():  # certified, only not as tight as asked
+        return True, np.minimum(settled, bound.min(axis=0))
     return False, lowest
 
 
@@ -172,12 +199,21 @@ def certify_edge_np(
     problem: Problem, q0: FloatArray, q1: FloatArray, gap: float = BOUND_GAP
 ) -> tuple[bool, float]:
     """Certify the straight joint-space edge q0 -> q1 (fixed base) against everything `world_clearance_np`
-    checks; returns (free, lower bound on the clearance along it [m], within `gap` of the least
-    clearance evaluated; see `certify_np`).
+    checks; returns (free, lower bound on the clearance along it [m]; see `certify_edge_parts_np`)."""
+    free, bounds = certify_edge_parts_np(problem, q0, q1, gap)
+    return free, float(bounds[0])
+
+
+def certify_edge_parts_np(
+    problem: Problem, q0: FloatArray, q1: FloatArray, gap: float | FloatArray = BOUND_GAP
+) -> tuple[bool, FloatArray]:
+    """Certify the edge q0 -> q1 (fixed base); returns (free, lower bounds [m] along it of the clearance to
+    everything and of the links' clearance to each other, +inf without pairs), each within `gap` of the
+    least evaluated (`certify_columns_np`).
 
     Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
     moves faster than ``R · |q1 − q0|_1`` metres per unit of the edge parameter s, and two links approach
-    each other at most twice as fast (see `certify_np`).
+    each other at most twice as fast.
     """
     chain = problem.chain
     speed = _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
@@ -185,27 +221,25 @@ def certify_edge_np(
         speed *= 2.0
 
     def clear(s: FloatArray) -> FloatArray:
-        return world_clearance_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
+        return clearance_parts_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
 
-    return certify_np(clear, speed, gap=gap)
+    return certify_columns_np(clear, speed, gap=gap)
 
 
-def certify_self_np(
-    problem: Problem, q0: FloatArray, q1: FloatArray, gap: float = BOUND_GAP
-) -> tuple[float, tuple[int, int]]:
-    """The certified least clearance [m] between the checked link pairs along the edge q0 -> q1 (a lower
-    bound within `gap` of the least evaluated, see `certify_np`), and the pair (0-based) closest at 65
-    evenly spaced configurations."""
+def certify_pairs_np(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[bool, float, tuple[int, int]]:
+    """The links' least clearance to each other along q0 -> q1: (certified, a lower bound within
+    `BOUND_GAP` (or `BOUND_FRACTION`) of the least evaluated when certified, the pair (0-based) closest at
+    65 evenly spaced configurations). The links approach each other at most ``2 R |Δq|_1`` per unit s
+    (the base's motion moves them together)."""
     chain = problem.chain
     speed = 2.0 * _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
 
-    def points(s: FloatArray) -> FloatArray:
-        return points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
+    def per_pair(s: FloatArray) -> FloatArray:
+        return pair_clearances_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
 
-    _, bound = certify_np(lambda s: pair_clearances_np(problem, points(s)).min(axis=1), speed, gap=gap)
-    per_pair = pair_clearances_np(problem, points(np.linspace(0.0, 1.0, 65))).min(axis=0)
-    i, j = problem.pairs[int(np.argmin(per_pair))]
-    return bound, (int(i), int(j))
+    free, bound = certify_np(lambda s: per_pair(s).min(axis=1), speed)
+    i, j = problem.pairs[int(np.argmin(per_pair(np.linspace(0.0, 1.0, 65)).min(axis=0)))]
+    return free, bound, (int(i), int(j))
 
 
 def quat_matrices_np(quats: FloatArray) -> FloatArray:
@@ -227,8 +261,14 @@ def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
 
 
 def certify_floating_edge_np(
-    problem: Problem, q0: FloatArray, q1: FloatArray, quat0: FloatArray, r0: FloatArray, steps: int = 32
-) -> tuple[bool, float, FloatArray]:
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    quat0: FloatArray,
+    r0: FloatArray,
+    steps: int = 32,
+    gap: float | FloatArray = BOUND_GAP,
+) -> tuple[bool, FloatArray, FloatArray]:
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
     frame; the base re-integrated here.
 
@@ -240,7 +280,7 @@ def certify_floating_edge_np(
     ω_k) the base twist at the steps (the 25 % for the twist's variation between steps is an empirical
     allowance, not a proven bound: the largest ratio of dense to stepped maxima measured on extreme
     random edges was 0.81); relative to the body and to each other the links move at most ``R |Δq|_1``
-    and twice that. Returns (free, lower bound on the clearance [m], end pose (7,)).
+    and twice that. Returns (free, lower bounds [m] as `certify_edge_parts_np`'s, end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
@@ -260,10 +300,10 @@ def certify_floating_edge_np(
         qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
         rb = np.stack([np.interp(s, grid_s, pos[:, a]) for a in range(3)], axis=1)
         P_b = points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
-        return world_clearance_np(problem, place_np(P_b, qt, rb), P_b)
+        return clearance_parts_np(problem, place_np(P_b, qt, rb), P_b)
 
-    free, lowest = certify_np(clear, speed, gap=np.inf)  # a lower bound, not refined to be tight
-    return free, lowest, np.concatenate([quats[-1], pos[-1]])
+    free, bounds = certify_columns_np(clear, speed, gap=gap)
+    return free, bounds, np.concatenate([quats[-1], pos[-1]])
 
 
 def frames_np_single(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:

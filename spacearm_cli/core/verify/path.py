@@ -10,9 +10,10 @@ import numpy as np
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import (
-    certify_edge_np,
+    BOUND_GAP,
+    certify_edge_parts_np,
     certify_floating_edge_np,
-    certify_self_np,
+    certify_pairs_np,
     frames_np_single,
     place_np,
     points_np,
@@ -56,7 +57,7 @@ def _tightened(bounds: list[float], tight: Callable[[int], float]) -> list[float
     while bounds:
         k = int(np.argmin(bounds))
         if k in done:
-            return bounds
+            break
         bounds[k] = tight(k)
         done.add(k)
     return bounds
@@ -137,7 +138,9 @@ def verify_path(
     integration_error = 0.0
     self_lowest: float | None = None
     closest: tuple[int, int] | None = None
-    bounds: list[float] = []
+    parts: list[FloatArray] = []  # per edge: lower bounds of [the clearance, the links' to each other]
+    starts: list[FloatArray] = []  # per edge: the verifier's base pose at its start (free-floating)
+    refined = VERIFY_REFINE * base_steps
     for k in range(Q.shape[0] - 1):
         if floating:
             assert base_poses is not None and problem.mass is not None
@@ -153,8 +156,9 @@ def verify_path(
                 frames_np_single,
             )
             coarse = np.concatenate([quats[-1], pos[-1]])
-            free, c, fine = certify_floating_edge_np(
-                problem, Q[k], Q[k + 1], fine[:4], fine[4:], VERIFY_REFINE * base_steps
+            starts.append(fine)
+            free, bounds, fine = certify_floating_edge_np(
+                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, gap=np.inf
             )
             integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
             off = np.abs(coarse - base_poses[k + 1])
@@ -163,20 +167,39 @@ def verify_path(
                 pose_failed = True  # later nodes inherit the difference: report the first only
                 failures.append(f"node {k + 1}: stored base pose is {off.max():.3g} off the re-integration")
         else:
-            free, c = certify_edge_np(problem, Q[k], Q[k + 1], gap=np.inf)
-        bounds.append(c)
+            free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], gap=np.inf)
+        parts.append(bounds)
         if not free:
-            failures.append(f"edge {k} -> {k + 1} collides (clearance {c:.4g} m)")
-    if not floating and not failures:
-        bounds = _tightened(bounds, lambda k: certify_edge_np(problem, Q[k], Q[k + 1])[1])
-    lowest = min([lowest, *bounds])
-    if problem.pairs.shape[0] and Q.shape[0] > 1:
-        self_bounds = _tightened(
-            [certify_self_np(problem, Q[k], Q[k + 1], gap=np.inf)[0] for k in range(Q.shape[0] - 1)],
-            lambda k: certify_self_np(problem, Q[k], Q[k + 1])[0],
-        )
-        k = int(np.argmin(self_bounds))
-        self_lowest, closest = float(self_bounds[k]), certify_self_np(problem, Q[k], Q[k + 1])[1]
+            failures.append(f"edge {k} -> {k + 1} collides (clearance {bounds[0]:.4g} m)")
+
+    only_first = np.array([BOUND_GAP, np.inf])  # tighten the clearance; the pairs' are tightened below
+
+    def tight(k: int) -> float:
+        """Edge k's clearance bound refined; the first pass's where the refinement ran out of budget
+        (what it returns then is the least sample, not a bound)."""
+        if floating:
+            pose = starts[k]
+            free, bounds, _ = certify_floating_edge_np(
+                problem, Q[k], Q[k + 1], pose[:4], pose[4:], refined, only_first
+            )
+        else:
+            free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], only_first)
+        return float(bounds[0]) if free else float(parts[k][0])
+
+    closest_of: dict[int, tuple[int, int]] = {}
+
+    def tight_pairs(k: int) -> float:
+        free, bound, closest_of[k] = certify_pairs_np(problem, Q[k], Q[k + 1])
+        return bound if free else float(parts[k][1])
+
+    if parts and not failures:
+        lowest = min(lowest, *_tightened([float(b[0]) for b in parts], tight))
+    elif parts:
+        lowest = min(lowest, min(float(b[0]) for b in parts))
+    if problem.pairs.shape[0] and parts:
+        pair_bounds = _tightened([float(b[1]) for b in parts], tight_pairs)
+        k = int(np.argmin(pair_bounds))
+        self_lowest, closest = pair_bounds[k], closest_of[k]  # the least bound is a tightened one
     if floating and integration_error > BASE_INTEGRATION_TOL:
         failures.append(
             f"the planner's {base_steps}-step RK4 differs from a {VERIFY_REFINE}x finer integration by "
