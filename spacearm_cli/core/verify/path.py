@@ -139,7 +139,6 @@ def verify_path(
     self_lowest: float | None = None
     closest: tuple[int, int] | None = None
     parts: list[FloatArray] = []  # per edge: lower bounds of [the clearance, the links' to each other]
-    starts: list[FloatArray] = []  # per edge: the verifier's base pose at its start (free-floating)
     refined = VERIFY_REFINE * base_steps
     for k in range(Q.shape[0] - 1):
         if floating:
@@ -156,7 +155,6 @@ def verify_path(
                 frames_np_single,
             )
             coarse = np.concatenate([quats[-1], pos[-1]])
-            starts.append(fine)
             free, bounds, fine = certify_floating_edge_np(
                 problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, gap=np.inf
             )
@@ -177,13 +175,7 @@ def verify_path(
     def tight(k: int) -> float:
         """Edge k's clearance bound refined; the first pass's where the refinement ran out of budget
         (what it returns then is the least sample, not a bound)."""
-        if floating:
-            pose = starts[k]
-            free, bounds, _ = certify_floating_edge_np(
-                problem, Q[k], Q[k + 1], pose[:4], pose[4:], refined, only_first
-            )
-        else:
-            free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], only_first)
+        free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], only_first)
         return float(bounds[0]) if free else float(parts[k][0])
 
     closest_of: dict[int, tuple[int, int]] = {}
@@ -192,7 +184,8 @@ def verify_path(
         free, bound, closest_of[k] = certify_pairs_np(problem, Q[k], Q[k + 1])
         return bound if free else float(parts[k][1])
 
-    if parts and not failures:
+    if parts and not failures and not floating:  # a free-floating bound stays the coarse one (certified:
+        # refining it through the interpolated base poses cost 5x the verification on the bus scene)
         lowest = min(lowest, *_tightened([float(b[0]) for b in parts], tight))
     elif parts:
         lowest = min(lowest, min(float(b[0]) for b in parts))
