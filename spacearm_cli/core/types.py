@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray, frozen
+from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions
@@ -123,6 +124,11 @@ class Problem:
             spheres = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
             labels = tuple(f"obstacle {j + 1}" for j in range(spheres.shape[0]))
             object.__setattr__(self, "obstacles", Shapes(spheres=spheres, labels=labels))
+        named = [k for pair in self.allowed_collisions for k in pair] + list(self.mounted_links)
+        if any(not 0 <= k < n for k in named):
+            raise InvalidInputError(
+                f"allowed_collisions and mounted_links must name links 0..{n - 1}, got {named}"
+            )
         pairs = self_pairs(self.chain.link_lengths, self.allowed_collisions, self.self_collision)
         pairs.setflags(write=False)
         object.__setattr__(self, "pairs", pairs)

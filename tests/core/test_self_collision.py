@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import spacearm_cli as sa
 from spacearm_cli.core import collision as C
 from spacearm_cli.core.collision import EdgeStatus
+from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import verify_path
@@ -159,3 +160,10 @@ def test_the_reported_least_clearance_is_below_every_dense_sample() -> None:
     s = np.linspace(0.0, 1.0, 200_001)[:, None]
     dense = world_clearance_np(problem, points_np(chain.dh, chain.ee, Q[0] + s * (Q[1] - Q[0])))
     assert 0.0 < verification.min_clearance <= float(dense.min())
+
+
+def test_a_problem_naming_a_link_the_arm_lacks_is_bad_input() -> None:
+    chain = Chain.unlimited(PAPER_DH, PAPER_EE)
+    for keys in ({"mounted_links": (7,)}, {"allowed_collisions": ((1, 9),)}, {"mounted_links": (-1,)}):
+        with pytest.raises(InvalidInputError, match=r"must name links 0\.\.6"):
+            Problem(chain, np.zeros(7), np.zeros(3), 0.02, np.empty((0, 4)), **keys)  # type: ignore[arg-type]
