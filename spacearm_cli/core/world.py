@@ -49,12 +49,6 @@ class Shapes:
         """The shapes as the kernels take them (writable copies)."""
         return shape_arrays(self.spheres, self.capsules, self.boxes)
 
-    def kind(self, index: int) -> str:
-        """ "sphere", "capsule" or "box": the kind of shape `index`."""
-        if index < self.spheres.shape[0]:
-            return "sphere"
-        return "capsule" if index < self.spheres.shape[0] + self.capsules.shape[0] else "box"
-
 
 def rpy_matrix(rpy_rad: Iterable[float]) -> FloatArray:
     """R = Rz(yaw) · Ry(pitch) · Rx(roll), roll-pitch-yaw about the fixed x, y, z axes [rad]."""
