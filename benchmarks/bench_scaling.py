@@ -1,13 +1,17 @@
 """Scaling: time per RRT iteration against obstacles and joints, nearest-node query against tree size.
 
-1. Obstacles: the paper arm from the paper's start, M = 1 .. 1000 random spheres of radius 0.05 m,
-   uniform in the reach sphere around joint 1 but none within 0.05 m of the start configuration's
-   capsules (so the start is free). The target is put 10 m away (unreachable) so that every run spends
-   its whole fixed budget of 2000 iterations (p_goal 0.01, step 0.2 m, goal connection off, the default
-   sampling box): time per iteration = `planning_s` / 2000, median over 9 seeds run round-robin over
-   the points (so that load from other jobs spreads over all of them). The fraction of
-   iterations rejected by a collision and the certified edge check's steps per iteration are printed
-   too: with many obstacles most extensions collide, and a colliding edge check stops early.
+1. Obstacles: the paper arm from the paper's start, M = 1 .. 1000 random mixed shapes, a third each of
+   spheres (radius 0.05 m), capsules (0.15 m long, radius 0.03 m) and boxes (edges 0.05-0.15 m, any
+   orientation), uniform in the reach sphere around joint 1 but none within 0.05 m of the start
+   configuration's capsules (so the start is free). The target is put 10 m away (unreachable) so that
+   every run spends its whole fixed budget of 2000 iterations (p_goal 0.01, step 0.2 m, goal connection
+   off, the default sampling box): time per iteration = `planning_s` / 2000, median over 9 seeds run
+   round-robin over the points (so that load from other jobs spreads over all of them). Each scene runs
+   twice in the same process: with the obstacles' bounding-sphere tree (`core.broad_phase`, used from
+   24 obstacles on) and with every obstacle checked one by one (the baseline); the target is a time per
+   iteration at 1000 obstacles within 5x that at 30, with the tree. The fraction of iterations rejected
+   by a collision and the certified edge check's steps per iteration are printed too: with many
+   obstacles most extensions collide, and a colliding edge check stops early.
 2. Joints: generated arms of N = 3 .. 30 revolute joints with the paper arm's total reach (2.8 m):
    modified-DH rows ``a = 0, alpha = +90/-90 deg alternating, d = 2.8/N`` (joint 1 at the base, the
    end-effector row ``d = 2.8/N``), link radius 0.01 m, start q = 0.3 rad on every joint, 3 random
@@ -34,10 +38,12 @@ import numpy as np
 from bench_nearest import measure, rrt_points
 from benchlib import machine_line, write_json
 
+from spacearm_cli.core.broad_phase import sphere_tree
 from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.verify.geometry import points_np, segment_distance_np
+from spacearm_cli.core.verify.geometry import points_np, segment_distance_np, world_clearance_np
 from spacearm_cli.core.warmup import warm_up
+from spacearm_cli.core.world import Shapes, box_row
 from spacearm_cli.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,6 +54,7 @@ JOINT_COUNTS = (3, 5, 7, 10, 15, 20, 30)
 TREE_SIZES = (100, 1_000, 10_000, 100_000)
 REACH = 2.8  # [m], the paper arm's summed link lengths
 NEAREST_TARGET_US = 2.0
+OBSTACLE_RATIO_TARGET = 5.0  # time per iteration at 1000 obstacles over that at 30, with the tree
 
 
 def random_free_spheres(
@@ -99,7 +106,7 @@ def per_iteration(problems: list[Problem], seeds: int) -> list[dict[str, float]]
     return out
 
 
-def unreachable(problem: Problem, obstacles: np.ndarray) -> Problem:
+def unreachable(problem: Problem, obstacles: np.ndarray | Shapes) -> Problem:
     """The same arm and start with `obstacles`, the target 10 m from joint 1 (never reached)."""
     base = points_np(problem.chain.dh, problem.chain.ee, np.asarray(problem.q_start)[None, :])[0, 0]
     return Problem(problem.chain, problem.q_start, base + np.array([10.0, 0.0, 0.0]), 0.02, obstacles)
@@ -113,16 +120,57 @@ def generated_arm(n: int) -> Chain:
     return Chain.unlimited(rows, ee, 0.01)
 
 
+def random_free_shapes(chain: Chain, q: np.ndarray, m: int, gap: float, rng: np.random.Generator) -> Shapes:
+    """m mixed shapes (a third each of spheres, capsules and boxes; see the module docstring) uniform in the
+    reach ball around joint 1, each at least `gap` [m] from the arm's capsules at configuration q."""
+    P = points_np(chain.dh, chain.ee, q[None, :])
+    reach = float(np.sum(np.linalg.norm(np.diff(P[0], axis=0), axis=1)))
+    counts = [m // 3, m // 3, m - 2 * (m // 3)]
+    kept: list[list[np.ndarray]] = [[], [], []]
+    while any(len(kept[k]) < counts[k] for k in range(3)):
+        c = rng.uniform(-1, 1, size=(64, 3)) * reach
+        c = c[np.linalg.norm(c, axis=1) <= reach] + P[0, 0]
+        u = rng.normal(size=(c.shape[0], 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        rows = [
+            np.column_stack([c, np.full(c.shape[0], 0.05)]),
+            np.column_stack([c - 0.075 * u, c + 0.075 * u, np.full(c.shape[0], 0.03)]),
+            np.array([box_row(x, rng.uniform(0.05, 0.15, 3), rng.uniform(-np.pi, np.pi, 3)) for x in c]),
+        ]
+        for k, kind in enumerate(("spheres", "capsules", "boxes")):
+            for row in rows[k]:
+                one = Shapes(**{kind: row[None, :]})
+                probe = Problem(chain, q, np.zeros(3), 0.0, one, self_collision=False)
+                if len(kept[k]) < counts[k] and world_clearance_np(probe, P)[0] > gap:
+                    kept[k].append(row)
+    spheres, capsules, boxes = (
+        np.array(rows).reshape(-1, w) for rows, w in zip(kept, (4, 7, 16), strict=True)
+    )
+    return Shapes(spheres, capsules, boxes)
+
+
+def one_by_one(problem: Problem) -> Problem:
+    """`problem` with its obstacles' tree left out, so every obstacle is checked one by one (the baseline)."""
+    object.__setattr__(problem, "tree", sphere_tree(problem.obstacles.arrays, min_shapes=10**9))
+    return problem
+
+
 def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
     q0 = np.asarray(paper.q_start)
-    problems = [
-        unreachable(paper, random_free_spheres(paper.chain, q0, m, 0.05, 0.05, rng)) for m in OBSTACLE_COUNTS
-    ]
+    scenes = [random_free_shapes(paper.chain, q0, m, 0.05, rng) for m in OBSTACLE_COUNTS]
+    problems = [unreachable(paper, s) for s in scenes] + [one_by_one(unreachable(paper, s)) for s in scenes]
+    timed = per_iteration(problems, seeds)
+    k = len(OBSTACLE_COUNTS)
     out = [
-        {"obstacles": m, **r} for m, r in zip(OBSTACLE_COUNTS, per_iteration(problems, seeds), strict=True)
+        {"obstacles": m, **r, "one_by_one": base}
+        for m, r, base in zip(OBSTACLE_COUNTS, timed[:k], timed[k:], strict=True)
     ]
     for r in out:
-        print(f"  obstacles {r['obstacles']:>5}: {r['us_per_iteration']:8.2f} µs/iteration", flush=True)
+        print(
+            f"  obstacles {r['obstacles']:>5}: {r['us_per_iteration']:8.2f} µs/iteration "
+            f"(one by one {r['one_by_one']['us_per_iteration']:8.2f})",
+            flush=True,
+        )
     return out
 
 
@@ -183,6 +231,10 @@ def plot(
             [r["us_per_iteration_max"] - r["us_per_iteration"] for r in rows],
         ]
         a1.errorbar(x, y, yerr=err, marker="o", capsize=3, label="time per RRT iteration (min-max bars)")
+        if "one_by_one" in rows[0]:
+            base = [r["one_by_one"]["us_per_iteration"] for r in rows]
+            a1.plot(x, base, marker="s", color="0.4", label="every obstacle checked one by one")
+            y = y + base
         a1.plot(x, [y[-1] * v / x[-1] for v in x], color="0.5", ls=":", label=f"proportional to the {key}")
         log_axes(a1, x)
         a1.set_ylim(min(y) / 2, max(y) * 2)
@@ -219,7 +271,7 @@ def plot(
     two_panels(
         obst,
         "obstacles",
-        "number of obstacles (spheres, r = 0.05 m)",
+        "number of obstacles (spheres, capsules and boxes, ~0.1 m)",
         "Paper arm (7 joints): RRT iteration vs obstacles",
         "scaling_obstacles.png",
     )
@@ -292,8 +344,18 @@ def main() -> None:
         print(
             f"{r['obstacles']:>9} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
             f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
-            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}"
+            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}   "
+            f"one by one {r['one_by_one']['us_per_iteration']:>8.2f} µs/iter "
+            f"({r['one_by_one']['us_per_iteration'] / r['us_per_iteration']:.2f}x)"
         )
+    at = {r["obstacles"]: r for r in obst}
+    ratio = at[1000]["us_per_iteration"] / at[30]["us_per_iteration"]
+    base_ratio = at[1000]["one_by_one"]["us_per_iteration"] / at[30]["one_by_one"]["us_per_iteration"]
+    print(
+        f"target: time per iteration at 1000 obstacles <= {OBSTACLE_RATIO_TARGET:g}x that at 30: "
+        f"{ratio:.2f}x "
+        f"-> {'met' if ratio <= OBSTACLE_RATIO_TARGET else 'NOT met'} (one by one: {base_ratio:.1f}x)"
+    )
     print(f"{'joints':>9} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>6}")
     for r in joints:
         print(
@@ -325,6 +387,9 @@ def main() -> None:
             "joints": joints,
             "nearest": near,
             "nearest_target_met": met,
+            "obstacles_ratio_1000_to_30": ratio,
+            "obstacles_ratio_1000_to_30_one_by_one": base_ratio,
+            "obstacles_ratio_target_met": ratio <= OBSTACLE_RATIO_TARGET,
             "loadavg": [load_before, load_after],
             "pngs": [str(f.relative_to(ROOT)) if f.is_relative_to(ROOT) else str(f) for f in files],
         }

@@ -18,9 +18,15 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.kinematics import joint_positions_into, sub3
+from spacearm_cli.core.broad_phase import tree_nearest_into
+from spacearm_cli.core.kinematics import joint_positions_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
-from spacearm_cli.core.shapes import segment_box_distance, segment_segment_distance, segments_distance
+from spacearm_cli.core.shapes import (
+    point_segment_distance,
+    segment_box_distance,
+    segment_segment_distance,
+    segments_distance,
+)
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.world import Shapes
 
@@ -31,25 +37,6 @@ class EdgeStatus(IntEnum):
     FREE = 0  # certified: clearance > 0 along the whole continuous motion
     COLLISION = 1  # some configuration on the edge has clearance <= margin
     UNDECIDED = 2  # the step budget ran out (treated as not free)
-
-
-@njit(cache=True, inline="always")
-def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float:
-    """Euclidean distance [m] from point `c` (3,) to the segment `a`-`b` (3,) (Eq. 10-11)."""
-    abx, aby, abz = sub3(b, a)
-    acx, acy, acz = sub3(c, a)
-    ab2 = abx * abx + aby * aby + abz * abz
-    t = 0.0
-    if ab2 > 0.0:
-        t = (acx * abx + acy * aby + acz * abz) / ab2
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-    dx = acx - t * abx
-    dy = acy - t * aby
-    dz = acz - t * abz
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @njit(cache=True, inline="always")
@@ -100,7 +87,7 @@ def _nearest_box_into(
     """As `_nearest_sphere_into`, for boxes."""
     for i in range(radii.shape[0]):
         for j in range(boxes.shape[0]):
-            d = segment_box_distance(points[i], points[i + 1], boxes[j]) - radii[i] - boxes[j, 15]
+            d = segment_box_distance(points[i], points[i + 1], boxes, j) - radii[i] - boxes[j, 15]
             if d < out[i]:
                 out[i] = d
                 nearest[i] = first + j
@@ -142,17 +129,22 @@ def link_clearances_into(
         nearest: (N,) int64, written with the argmin's shape index (see `SceneArrays`).
 
     The spheres' loop is inlined; capsules, boxes and the body are separate compiled calls, made only when
-    the scene has them (kept out of line, they leave the paper's sphere loop as fast as before).
+    the scene has them (kept out of line, they leave the paper's sphere loop as fast as before). Many
+    obstacles are searched through their tree instead (`broad_phase`: the same minimum).
     """
     radii = arm.radii
     out[:] = np.inf
     nearest[:] = -1
     o = scene.obstacles
-    _nearest_sphere_into(radii, points, o.spheres, out, nearest, 0)
-    if o.capsules.shape[0] > 0:
-        _nearest_capsule_into(radii, points, o.capsules, out, nearest, o.spheres.shape[0])
-    if o.boxes.shape[0] > 0:
-        _nearest_box_into(radii, points, o.boxes, out, nearest, o.spheres.shape[0] + o.capsules.shape[0])
+    if scene.tree.nodes.shape[0] > 0:
+        tree_nearest_into(radii, points, o, scene.tree, out, nearest)
+    else:
+        _nearest_sphere_into(radii, points, o.spheres, out, nearest, 0)
+        if o.capsules.shape[0] > 0:
+            _nearest_capsule_into(radii, points, o.capsules, out, nearest, o.spheres.shape[0])
+        if o.boxes.shape[0] > 0:
+            first = o.spheres.shape[0] + o.capsules.shape[0]
+            _nearest_box_into(radii, points, o.boxes, out, nearest, first)
     if scene.has_body:
         _nearest_body_into(arm, scene, points, out, nearest)
 
@@ -237,7 +229,7 @@ def clearance(arm: ArmArrays, scene: SceneArrays, points: FloatArray) -> tuple[f
     return best, link, shape, other
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _advance(
     clearances: FloatArray, speeds: FloatArray, margin: float, min_c: float, advance: float
 ) -> tuple[bool, float, float]:
@@ -256,11 +248,29 @@ def _advance(
     return False, min_c, advance
 
 
+_UNKNOWN = np.empty(0)  # no clearances known (of an edge's end configuration)
+
+
 @njit(cache=True)
 def edge_check(
     arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
 ) -> tuple[EdgeStatus, float, float, int]:
-    """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1].
+    """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1]; see
+    `edge_check_to_known`, which this is with nothing known of the end configuration."""
+    return edge_check_to_known(arm, scene, q0, q1, _UNKNOWN, _UNKNOWN)
+
+
+@njit(cache=True)
+def edge_check_to_known(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    q0: FloatArray,
+    q1: FloatArray,
+    end_links: FloatArray,
+    end_pairs: FloatArray,
+) -> tuple[EdgeStatus, float, float, int]:
+    """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1], given the end
+    configuration's clearances when the caller has them (`touches` at q1 filled them), else empty arrays.
 
     Conservative advancement: at s, link i has clearance c_i to the shapes and moves at most
     ``B_i = Σ_j W[i, j] |q1_j − q0_j|`` metres per unit of s (W = `arm.motion_bound`), so its clearance
@@ -270,6 +280,11 @@ def edge_check(
     a visited configuration has a clearance <= `scene.margin` [m], so it can never pass a colliding edge;
     it may reject an edge that comes within the margin. After `scene.max_steps` configurations it stops
     UNDECIDED.
+
+    Known end clearances (`end_links` (N,) to the shapes, `end_pairs` (P,) of `scene.self_pairs`, all
+    > margin) certify the end by the same bound, ``(1 − min_k c_k(1) / B_k, 1]``; the advancement from
+    s = 0 then stops when it reaches that interval, and never evaluates q1 again (most free edges need
+    one configuration instead of two).
 
     Returns:
         (status, s, min_clearance, steps): the `EdgeStatus`, the parameter where it stopped, the
@@ -298,6 +313,17 @@ def edge_check(
     s = 0.0
     min_c = np.inf
     steps = 0
+    known = end_links.shape[0] > 0
+    end_reach = 1.0  # the motion is certified on (end_reach, 1]; with nothing known, only after s = 1
+    if known:
+        touched, min_c, end_advance = _advance(end_links, B, margin, min_c, np.inf)
+        if not touched:
+            touched, min_c, end_advance = _advance(end_pairs, BP, margin, min_c, end_advance)
+        if touched:
+            return EdgeStatus.COLLISION, 1.0, min_c, steps
+        end_reach = 1.0 - end_advance
+        per_pair[:] = end_pairs  # known at s = 1: a pair far apart there need not be evaluated at all
+        pair_s[:] = 1.0
     while steps < scene.max_steps:
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
@@ -307,12 +333,12 @@ def edge_check(
         touched, min_c, advance = _advance(per_link, B, margin, min_c, np.inf)
         if touched:
             return EdgeStatus.COLLISION, s, min_c, steps
-        # A pair evaluated at s_p had clearance c_p, so it has at least c_p − B_p (s − s_p) now: it is
+        # A pair evaluated at s_p had clearance c_p, so it has at least c_p − B_p |s − s_p| now: it is
         # evaluated again only when that bound could reject the edge or shorten the step below the
         # links' (the same steps and verdicts as evaluating every pair every time).
         pair_advance = advance
         for p in range(m):
-            bound = per_pair[p] - BP[p] * (s - pair_s[p])
+            bound = per_pair[p] - BP[p] * abs(s - pair_s[p])
             if bound <= margin or bound < advance * BP[p]:
                 per_pair[p] = _pair_clearance(arm.radii, points, pairs[p, 0], pairs[p, 1])
                 pair_s[p] = s
@@ -324,7 +350,7 @@ def edge_check(
             if BP[p] > 0.0 and bound < pair_advance * BP[p]:
                 pair_advance = bound / BP[p]
         advance = pair_advance
-        if s >= 1.0:
+        if s >= 1.0 or (known and s + advance > end_reach):
             return EdgeStatus.FREE, 1.0, min_c, steps
         s = min(1.0, s + advance)
     return EdgeStatus.UNDECIDED, s, min_c, steps
@@ -379,13 +405,28 @@ def configuration_clearance(chain: Chain, obstacles: FloatArray, q: FloatArray) 
 
 
 def check_edge(
-    problem: Problem, q0: FloatArray, q1: FloatArray, margin: float = 1e-4, max_steps: int = 100_000
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    margin: float = 1e-4,
+    max_steps: int = 100_000,
+    end_known: bool = False,
 ) -> tuple[EdgeStatus, float, float, int]:
-    """`edge_check` of `problem`'s arm and scene; see there. Returns (status, s, min_clearance [m], steps)."""
-    status, s, min_c, steps = edge_check(
-        problem.chain.arrays,
-        problem.scene_arrays(margin, max_steps),
-        np.ascontiguousarray(q0, dtype=np.float64),
-        np.ascontiguousarray(q1, dtype=np.float64),
-    )
+    """`edge_check` of `problem`'s arm and scene; see there. Returns (status, s, min_clearance [m], steps).
+
+    With `end_known`, q1's clearances are computed first, as the planners do, and the edge is certified
+    by `edge_check_to_known` (a COLLISION at s = 1 when q1 itself comes within the margin).
+    """
+    arm = problem.chain.arrays
+    scene = problem.scene_arrays(margin, max_steps)
+    q0 = np.ascontiguousarray(q0, dtype=np.float64)
+    q1 = np.ascontiguousarray(q1, dtype=np.float64)
+    if end_known:
+        n = problem.chain.n_joints
+        links, pairs = np.empty(n), np.empty(problem.pairs.shape[0])
+        if touches(arm, scene, problem.chain.joint_positions(q1), links, np.empty(n, np.int64), pairs):
+            return EdgeStatus.COLLISION, 1.0, float(min(links.min(), pairs.min(initial=np.inf))), 0
+        status, s, min_c, steps = edge_check_to_known(arm, scene, q0, q1, links, pairs)
+    else:
+        status, s, min_c, steps = edge_check(arm, scene, q0, q1)
     return EdgeStatus(status), float(s), float(min_c), int(steps)

@@ -54,6 +54,24 @@ class ShapeArrays(NamedTuple):
     boxes: FloatArray
 
 
+class SphereTree(NamedTuple):
+    """A bounding-sphere hierarchy over a scene's obstacles (`core.broad_phase`; no nodes: too few).
+
+    Attributes:
+        nodes: (K, 4) each node's bounding sphere ``[x, y, z, r]`` [m]; node 0 is the root, and every
+            child comes after its parent.
+        children: (K, 2) int64 the two children of an inner node, ``-1`` at a leaf.
+        span: (K, 4) int64 a leaf's spheres are ``items[span[k, 0]:span[k, 1]]``, its capsules
+            ``items[span[k, 1]:span[k, 2]]`` and its boxes ``items[span[k, 2]:span[k, 3]]``.
+        items: (M,) int64 shape indices (`records.SceneArrays`), grouped by leaf.
+    """
+
+    nodes: FloatArray
+    children: np.ndarray
+    span: np.ndarray
+    items: np.ndarray
+
+
 class SceneArrays(NamedTuple):
     """Everything a link is checked against, and how close counts as touching.
 
@@ -66,6 +84,7 @@ class SceneArrays(NamedTuple):
         margin: an edge whose clearance falls to this [m] or below is rejected.
         max_steps: conservative-advancement steps per edge before it counts as undecided (not free).
         has_body: the body has shapes (derived; saves the kernels a look at its arrays).
+        tree: the obstacles' bounding-sphere hierarchy (`core.broad_phase`), empty for a few obstacles.
 
     A "shape index" (the nearest thing to a link) counts the obstacles' spheres, capsules and boxes in
     that order, then the body's in the same order.
@@ -78,6 +97,7 @@ class SceneArrays(NamedTuple):
     margin: float
     max_steps: int
     has_body: bool
+    tree: SphereTree
 
 
 class BaseArrays(NamedTuple):
@@ -172,8 +192,10 @@ def scene_arrays(
     self_pairs: np.ndarray,
     margin: float,
     max_steps: int,
+    tree: SphereTree,
 ) -> SceneArrays:
-    """A scene record with its own copies of every array (the planners write grown obstacles into theirs)."""
+    """A scene record with its own copies of every array (the planners write grown obstacles into theirs);
+    `tree` is the obstacles' hierarchy (`broad_phase.sphere_tree`)."""
     return SceneArrays(
         shape_arrays(*obstacles),
         shape_arrays(*body),
@@ -182,6 +204,7 @@ def scene_arrays(
         float(margin),
         int(max_steps),
         bool(len(body.spheres) + len(body.capsules) + len(body.boxes)),
+        SphereTree(*(np.array(a, copy=True) for a in tree)),
     )
 
 

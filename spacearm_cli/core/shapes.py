@@ -29,7 +29,28 @@ def _clamp01(x: float) -> float:
     return min(1.0, max(0.0, x))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    """Euclidean distance [m] from point `c` (3,) to the segment `a`-`b` (3,) (Eq. 10-11 of the paper)."""
+    return point_segment_distance_xyz(c[0], c[1], c[2], a, b)
+
+
+@njit(cache=True, inline="always")
+def point_segment_distance_xyz(cx: float, cy: float, cz: float, a: FloatArray, b: FloatArray) -> float:
+    """`point_segment_distance` of the point (cx, cy, cz) [m]."""
+    abx, aby, abz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    acx, acy, acz = cx - a[0], cy - a[1], cz - a[2]
+    ab2 = abx * abx + aby * aby + abz * abz
+    t = 0.0
+    if ab2 > 0.0:
+        t = _clamp01((acx * abx + acy * aby + acz * abz) / ab2)
+    dx = acx - t * abx
+    dy = acy - t * aby
+    dz = acz - t * abz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, inline="always")
 def segment_segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> float:
     """Distance [m] between segments p0-p1 and q0-q1 (3,) each, points allowed (see `segments_distance`)."""
     return segments_distance(
@@ -86,56 +107,98 @@ def segments_distance(
 
 
 @njit(cache=True)
-def segment_box_distance(a: FloatArray, b: FloatArray, box: FloatArray) -> float:
-    """Distance [m] from segment a-b (3,) to the solid box of row `box` (16,), 0 where they meet.
+def _slab_excess(x: float, h: float) -> float:
+    """How far x lies outside [-h, h] (signed: + above, - below; 0 inside)."""
+    if x > h:
+        return x - h
+    if x < -h:
+        return x + h
+    return 0.0
 
-    In box coordinates x(t) = a' + t d, the squared distance ``Σ_k dist(x_k(t), [-h_k, h_k])²`` is convex
-    and quadratic between the (at most 6) parameters where a coordinate crosses ±h_k. Each piece is
-    minimised in closed form, and the least piece minimum is the distance.
+
+@njit(cache=True, inline="always")
+def _slope(
+    t: float,
+    l0: float,
+    l1: float,
+    l2: float,
+    d0: float,
+    d1: float,
+    d2: float,
+    h0: float,
+    h1: float,
+    h2: float,
+) -> float:
+    """Half the derivative in t of the squared distance of x(t) = l + t d to the box of half sizes h:
+    Σ_k e_k(t) d_k."""
+    return (
+        _slab_excess(l0 + t * d0, h0) * d0
+        + _slab_excess(l1 + t * d1, h1) * d1
+        + _slab_excess(l2 + t * d2, h2) * d2
+    )
+
+
+@njit(cache=True)
+def _piece_value(t: float, mid: float, lk: float, dk: float, h: float) -> float:
+    """Coordinate k's term of the squared distance at t, on the piece around `mid` (where it is above,
+    below or inside its slab): that piece's own quadratic, exact at the piece's ends too."""
+    x = lk + mid * dk
+    if x > h:
+        e = lk + t * dk - h
+    elif x < -h:
+        e = lk + t * dk + h
+    else:
+        return 0.0
+    return e * e
+
+
+@njit(cache=True, inline="always")
+def segment_box_distance(a: FloatArray, b: FloatArray, boxes: FloatArray, j: int) -> float:
+    """Distance [m] from segment a-b (3,) to the solid box of row j of `boxes` (B, 16), 0 where they meet
+    (read by index, not as a row view: a view made in a branch of a hot loop costs more than this).
+
+    In box coordinates x(t) = l + t d, the squared distance ``f(t) = Σ_k dist(x_k(t), [-h_k, h_k])²`` is
+    convex, and quadratic between the (at most 6) parameters where a coordinate crosses ±h_k. Its
+    derivative is non-decreasing and linear between them, so the minimiser lies between the last of
+    those parameters where it is <= 0 and the first where it is > 0 (no sorting), where it is that
+    piece's root; the distance is f there, by that piece's own quadratic.
     """
-    la = np.empty(3)
-    d = np.empty(3)
-    for k in range(3):
-        sa = 0.0
-        sb = 0.0
-        for m in range(3):
-            r = box[3 + 3 * m + k]  # R[m, k]: (Rᵀ x)_k = Σ_m R[m, k] x_m
-            sa += r * (a[m] - box[m])
-            sb += r * (b[m] - box[m])
-        la[k] = sa
-        d[k] = sb - sa
-    cuts = np.empty(8)
-    cuts[0] = 0.0
-    cuts[1] = 1.0
-    n = 2
-    for k in range(3):
-        if d[k] != 0.0:
-            for sign in (-1.0, 1.0):
-                t = (sign * box[12 + k] - la[k]) / d[k]
-                if 0.0 < t < 1.0:
-                    cuts[n] = t
-                    n += 1
-    cuts[:n].sort()
-    best = np.inf
-    side = np.empty(3)  # on the piece, coordinate k is above (+1), below (-1) or inside (0) its slab
-    for p in range(n - 1):
-        t0, t1 = cuts[p], cuts[p + 1]
-        mid = 0.5 * (t0 + t1)
-        A = 0.0
-        B = 0.0
+    l0 = l1 = l2 = 0.0
+    e0 = e1 = e2 = 0.0
+    for m in range(3):  # (Rᵀ x)_k = Σ_m R[m, k] x_m
+        pa = a[m] - boxes[j, m]
+        pb = b[m] - boxes[j, m]
+        l0 += boxes[j, 3 + 3 * m] * pa
+        l1 += boxes[j, 4 + 3 * m] * pa
+        l2 += boxes[j, 5 + 3 * m] * pa
+        e0 += boxes[j, 3 + 3 * m] * pb
+        e1 += boxes[j, 4 + 3 * m] * pb
+        e2 += boxes[j, 5 + 3 * m] * pb
+    d0, d1, d2 = e0 - l0, e1 - l1, e2 - l2
+    h0, h1, h2 = boxes[j, 12], boxes[j, 13], boxes[j, 14]
+    lo, g_lo = 0.0, _slope(0.0, l0, l1, l2, d0, d1, d2, h0, h1, h2)
+    hi, g_hi = 1.0, _slope(1.0, l0, l1, l2, d0, d1, d2, h0, h1, h2)
+    if g_lo >= 0.0:
+        t = 0.0
+        mid = 0.0
+    elif g_hi <= 0.0:
+        t = 1.0
+        mid = 1.0
+    else:
         for k in range(3):
-            x = la[k] + mid * d[k]
-            h = box[12 + k]
-            side[k] = 1.0 if x > h else (-1.0 if x < -h else 0.0)
-            if side[k] != 0.0:
-                A += d[k] * d[k]
-                B += d[k] * (la[k] - side[k] * h)
-        t = t0 if A <= 0.0 else min(t1, max(t0, -B / A))
-        f = 0.0
-        for k in range(3):  # the piece's own quadratic: an inside coordinate adds nothing on it
-            if side[k] != 0.0:
-                e = la[k] + t * d[k] - side[k] * box[12 + k]
-                f += e * e
-        if f < best:
-            best = f
-    return np.sqrt(best)
+            lk = l0 if k == 0 else (l1 if k == 1 else l2)
+            dk = d0 if k == 0 else (d1 if k == 1 else d2)
+            hk = h0 if k == 0 else (h1 if k == 1 else h2)
+            if dk != 0.0:
+                for sign in (-1.0, 1.0):
+                    c = (sign * hk - lk) / dk
+                    if lo < c < hi:
+                        g = _slope(c, l0, l1, l2, d0, d1, d2, h0, h1, h2)
+                        if g <= 0.0:
+                            lo, g_lo = c, g
+                        else:
+                            hi, g_hi = c, g
+        t = min(hi, max(lo, lo - g_lo * (hi - lo) / (g_hi - g_lo)))
+        mid = 0.5 * (lo + hi)
+    f = _piece_value(t, mid, l0, d0, h0) + _piece_value(t, mid, l1, d1, h1) + _piece_value(t, mid, l2, d2, h2)
+    return np.sqrt(f)

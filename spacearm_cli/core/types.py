@@ -13,11 +13,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray, frozen
+from spacearm_cli.core.broad_phase import sphere_tree
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions
-from spacearm_cli.core.records import ArmArrays, SceneArrays, arm_arrays, scene_arrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays, SphereTree, arm_arrays, scene_arrays
 from spacearm_cli.core.world import Shapes, self_pairs
 
 
@@ -100,6 +101,7 @@ class Problem:
         allowed_collisions: further link pairs (0-based) never checked against each other.
         mounted_links: links (0-based) attached to the body, never checked against it.
         pairs: (P, 2) the link pairs checked against each other (`world.self_pairs`), derived.
+        tree: the obstacles' bounding-sphere hierarchy (`broad_phase.sphere_tree`), derived.
     """
 
     chain: Chain
@@ -115,6 +117,7 @@ class Problem:
     allowed_collisions: tuple[tuple[int, int], ...] = ()
     mounted_links: tuple[int, ...] = (0,)
     pairs: np.ndarray = field(init=False, repr=False)
+    tree: SphereTree = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
@@ -132,6 +135,7 @@ class Problem:
         pairs = self_pairs(self.chain.link_lengths, self.allowed_collisions, self.self_collision)
         pairs.setflags(write=False)
         object.__setattr__(self, "pairs", pairs)
+        object.__setattr__(self, "tree", sphere_tree(self.obstacles.arrays))
 
     @property
     def body_links(self) -> np.ndarray:
@@ -144,7 +148,7 @@ class Problem:
         """The scene as the edge checks take it (their own copies): rejected at `margin` [m], undecided
         after `max_steps` steps."""
         return scene_arrays(
-            self.obstacles.arrays, self.body.arrays, self.body_links, self.pairs, margin, max_steps
+            self.obstacles.arrays, self.body.arrays, self.body_links, self.pairs, margin, max_steps, self.tree
         )
 
 

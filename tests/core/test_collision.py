@@ -188,6 +188,9 @@ def test_edge_check_catches_tunnelling_between_free_end_points() -> None:
     status, s, _, _ = C.check_edge(problem_of(chain, obstacles), q0, q1)
     assert status is EdgeStatus.COLLISION
     assert 0.3 < s < 0.5  # stops on the way in, before the middle of the motion
+    # Knowing the (free) end configuration's clearance certifies only the motion near it.
+    status, s, _, _ = C.check_edge(problem_of(chain, obstacles), q0, q1, end_known=True)
+    assert status is EdgeStatus.COLLISION and 0.3 < s < 0.5
     # A coarse resolution check would have missed it: 0.3 rad per sample sweeps 0.24 m at 0.8 m.
     coarse = ref_dense_edge_clearance(chain, obstacles, q0, q1, samples=12)
     assert coarse.min() > 0
@@ -202,10 +205,14 @@ def test_paper_arm_edges_agree_with_dense_sampling_in_few_steps() -> None:
     for _ in range(40):
         q1 = PAPER_Q_START + rng.normal(0.0, 0.1, 7)
         status, _, _, steps = C.check_edge(problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1)
+        known, _, _, known_steps = C.check_edge(
+            problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1, end_known=True
+        )
         dense = ref_dense_edge_clearance(chain, PAPER_OBSTACLES, PAPER_Q_START, q1).min()
         if dense <= 0.0:
-            assert status is EdgeStatus.COLLISION
+            assert status is EdgeStatus.COLLISION and known is EdgeStatus.COLLISION
         elif dense > 1e-3:
             assert status is EdgeStatus.FREE and steps < 1000
+            assert known is EdgeStatus.FREE and known_steps < steps  # the end is not evaluated again
         verdicts.append(status)
     assert EdgeStatus.FREE in verdicts and EdgeStatus.COLLISION in verdicts  # both kinds were exercised

@@ -84,19 +84,21 @@ def test_the_kernels_clearance_is_the_verifiers(
         assert pair_clearances_np(problem, P)[0, k] == pytest.approx(contact.clearance, abs=1e-9)
 
 
+@pytest.mark.parametrize("end_known", [False, True], ids=["from-start", "end-known"])
 @settings(max_examples=60, deadline=None)
 @given(scenes(), st.data())
 def test_a_certified_edge_is_free_at_every_dense_sample(
-    scene: tuple[Chain, Shapes, Shapes], data: st.DataObject
+    end_known: bool, scene: tuple[Chain, Shapes, Shapes], data: st.DataObject
 ) -> None:
     """Conservative advancement with the pairs' relative-motion bound never passes an edge on which 2001
-    evenly spaced configurations find a link touching a shape, the body or another link."""
+    evenly spaced configurations find a link touching a shape, the body or another link, whether it
+    starts from q0 alone or also knows q1's clearances (as the planners do)."""
     chain, obstacles, body = scene
     problem = _problem(chain, obstacles, body)
     n = chain.n_joints
     q0 = data.draw(configurations(n))
     q1 = q0 + np.array(data.draw(st.lists(st.floats(-1.5, 1.5), min_size=n, max_size=n)))
-    status, *_ = C.check_edge(problem, q0, q1, margin=0.0)
+    status, *_ = C.check_edge(problem, q0, q1, margin=0.0, end_known=end_known)
     if status is EdgeStatus.FREE:
         s = np.linspace(0.0, 1.0, 2001)[:, None]
         dense = world_clearance_np(problem, points_np(chain.dh, chain.ee, q0 + s * (q1 - q0)))

@@ -114,7 +114,7 @@ def test_distances_agree_with_coal(kind: str) -> None:
         verifier = segment_segment_distance_np(a, b, shapes[:, :3], shapes[:, 3:6])
         other_radius = shapes[:, 6]
     else:
-        kernel = np.array([segment_box_distance(a[i], b[i], s) for i, s in enumerate(shapes)])
+        kernel = np.array([segment_box_distance(a[i], b[i], shapes, i) for i in range(shapes.shape[0])])
         verifier = segment_box_distance_np(a, b, shapes)
         other_radius = shapes[:, 15]
     near = (expected > 0) & (expected < 1e-3)
@@ -138,7 +138,7 @@ def test_degenerate_segments_are_points() -> None:
     box[3:12] = np.eye(3).ravel()
     box[12:15] = [0.1, 0.1, 0.1]
     corner = float(np.linalg.norm(p - [0.1, -0.1, 0.1]))
-    assert segment_box_distance(p, p, box) == pytest.approx(corner, abs=1e-15)
+    assert segment_box_distance(p, p, box[None], 0) == pytest.approx(corner, abs=1e-15)
     assert float(segment_box_distance_np(p, p, box)) == pytest.approx(corner, abs=1e-15)
 
 
@@ -147,5 +147,5 @@ def test_a_segment_through_a_box_is_at_distance_zero() -> None:
     box[3:12] = random_rotation(np.random.default_rng(3)).ravel()
     box[12:15] = [0.2, 0.05, 0.3]
     a, b = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
-    assert segment_box_distance(a, b, box) == 0.0
+    assert segment_box_distance(a, b, box[None], 0) == 0.0
     assert float(segment_box_distance_np(a, b, box)) == 0.0

@@ -11,8 +11,9 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.broad_phase import refit_tree_into
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays
+from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays, SphereTree
 
 # An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
 # inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
@@ -133,8 +134,10 @@ def obstacles_in_base_into(
 
 @njit(cache=True)
 def edge_scene_of(scene: SceneArrays) -> SceneArrays:
-    """A copy of `scene` whose obstacles a free-floating planner overwrites for each edge."""
+    """A copy of `scene` whose obstacles (and their tree's spheres) a free-floating planner overwrites for
+    each edge (`scene_in_base_into`)."""
     o = scene.obstacles
+    t = scene.tree
     return SceneArrays(
         ShapeArrays(o.spheres.copy(), o.capsules.copy(), o.boxes.copy()),
         scene.body,
@@ -143,7 +146,16 @@ def edge_scene_of(scene: SceneArrays) -> SceneArrays:
         scene.margin,
         scene.max_steps,
         scene.has_body,
+        SphereTree(t.nodes.copy(), t.children, t.span, t.items),
     )
+
+
+@njit(cache=True)
+def scene_in_base_into(scene: SceneArrays, quats: FloatArray, pos: FloatArray, out: SceneArrays) -> None:
+    """`scene`'s obstacles as the base frame sees them along an edge (`obstacles_in_base_into`), written
+    into `out`'s (from `edge_scene_of`), with their tree refitted around them."""
+    obstacles_in_base_into(scene.obstacles, quats, pos, out.obstacles)
+    refit_tree_into(out.tree, out.obstacles)
 
 
 def placed_joint_positions(arm: ArmArrays, Q: FloatArray, poses: FloatArray) -> FloatArray:

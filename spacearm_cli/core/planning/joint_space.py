@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check, touches
+from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.kinematics import joint_positions_batch, joint_positions_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
@@ -110,6 +110,8 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
     per_link = np.empty(n)
     nearest = np.empty(n, dtype=np.int64)
     per_pair = np.empty(scene.self_pairs.shape[0])
+    end_links = np.empty(n)
+    end_pairs = np.empty(scene.self_pairs.shape[0])
     probes = 0
     for s in _PROBES:
         for k in range(n):
@@ -118,7 +120,10 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
         probes += 1
         if touches(arm, scene, pts, per_link, nearest, per_pair):
             return False, probes
-    status, _, _, steps = edge_check(arm, scene, q0, q1)
+        if s == 1.0:  # the end's clearances spare the certificate its last configuration
+            end_links[:] = per_link
+            end_pairs[:] = per_pair
+    status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, end_links, end_pairs)
     return status == EdgeStatus.FREE, probes + steps
 
 

@@ -39,15 +39,10 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check, touches
+from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into
-from spacearm_cli.core.floating.pose import (
-    edge_scene_of,
-    obstacles_in_base_into,
-    place_points_into,
-    to_base_into,
-)
+from spacearm_cli.core.floating.pose import edge_scene_of, place_points_into, scene_in_base_into, to_base_into
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
@@ -282,7 +277,7 @@ def _rrt_chunk(
             continue
         if floating:  # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them
             base_edge_into(arm, base, q_near, q_new, pose_near, quats, pos, pose_new)
-            obstacles_in_base_into(scene.obstacles, quats, pos, edge_scene.obstacles)
+            scene_in_base_into(scene, quats, pos, edge_scene)
             place_points_into(pose_new, pts[n : n + 1], p_new)
         else:
             pose_new[:] = pose_near
@@ -296,7 +291,7 @@ def _rrt_chunk(
         if touches(arm, edge_scene, pts, end_clearance, end_nearest, end_pairs):
             counters[REJ_COLLISION] += 1
             continue
-        status, _, _, steps = edge_check(arm, edge_scene, q_near, q_new)
+        status, _, _, steps = edge_check_to_known(arm, edge_scene, q_near, q_new, end_clearance, end_pairs)
         counters[EDGE_STEPS] += steps
         if status != EdgeStatus.FREE:
             counters[REJ_COLLISION] += 1
@@ -328,7 +323,7 @@ def _rrt_chunk(
                     arm, base, q_new, pose_new, target, q_goal, pose_goal, pts, (quats, pos), dls_errors
                 )
                 if err <= tol:
-                    obstacles_in_base_into(scene.obstacles, quats, pos, edge_scene.obstacles)
+                    scene_in_base_into(scene, quats, pos, edge_scene)
             else:
                 for k in range(n):
                     q_goal[k] = q_new[k]

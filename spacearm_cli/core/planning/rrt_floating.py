@@ -16,9 +16,9 @@ from spacearm_cli.core.collision import EdgeStatus, edge_check
 from spacearm_cli.core.floating.momentum import base_edge_into
 from spacearm_cli.core.floating.pose import (
     edge_scene_of,
-    obstacles_in_base_into,
     place_points_into,
     quat_matrix_into,
+    scene_in_base_into,
     to_base_into,
 )
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
@@ -151,7 +151,7 @@ def rns_connect(
         if not fits:
             return -1, miss
         base_edge_into(arm, base, q0, q1, pose0, quats, pos, pose1)
-        obstacles_in_base_into(scene.obstacles, quats, pos, grown.obstacles)
+        scene_in_base_into(scene, quats, pos, grown)
         status, _, _, steps = edge_check(arm, grown, q0, q1)
         counters[EDGE_STEPS] += steps
         if status != EdgeStatus.FREE:
