@@ -54,6 +54,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     "bench_ik_baselines": ([], ["--targets", "200"]),
     "bench_ompl": ([], ["--seeds", "20", "--ompl-runs", "10"]),
     "bench_scaling": ([], ["--seeds", "1", "--repeat", "2"]),
+    "bench_collision": ([], ["--seeds", "10", "--rounds", "1"]),
     "bench_e2e": ([], ["--runs", "3"]),
     "profile_rrt": ([], ["--seeds", "20"]),
 }
@@ -211,6 +212,48 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
                 used_mb=big["used_bytes"] / 1e6,
             )
         )
+    scaling = _get(res, "bench_scaling")
+    if _get(scaling, "obstacles_ratio_1000_to_30") is not None:
+        ratio = scaling["obstacles_ratio_1000_to_30"]
+        rows.append(
+            target(
+                "RRT iteration at 1000 mixed obstacles over 30, with the broad phase",
+                "<= 5x",
+                ratio,
+                "x",
+                ratio <= 5.0,
+                baseline=scaling["obstacles_ratio_1000_to_30_one_by_one"],
+                baseline_name="the same ratio, every obstacle checked one by one, same run",
+            )
+        )
+    col = _get(res, "bench_collision")
+    if col is not None:
+        runs = col["runs"]
+        on = runs["case2_self_on"]["median_planning_ms"]
+        rows.append(
+            target(
+                "plan Case 2 (paper RRT), self-collision on: median planning time",
+                f"<= {col['case2_target_ms']} ms",
+                on,
+                "ms",
+                col["case2_target_met"],
+                baseline=_get(runs, "case2_baseline", "median_planning_ms"),
+                baseline_name=f"commit {col['baseline_commit']} (before self-collision), same run",
+                ratio=col.get("ratio_to_baseline"),
+                self_collision_off_ms=runs["case2_self_off"]["median_planning_ms"],
+            )
+        )
+        for scene in ("spacecraft_bus", "spacecraft_bus_free_floating"):
+            rows.append(
+                target(
+                    f"plan {scene}.yaml: median planning time",
+                    "reported",
+                    runs[scene]["median_planning_ms"],
+                    "ms",
+                    True,
+                    success=runs[scene]["success"],
+                )
+            )
     e2e = _get(res, "bench_e2e")
     if e2e is not None:
         rows.append(
