@@ -15,7 +15,7 @@ from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass
 from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, base_arrays, integrate_edge
 from spacearm_cli.core.kinematics import position_jacobian
 from spacearm_cli.core.types import Chain
-from spacearm_cli.core.verify.geometry import frames_np_single
+from spacearm_cli.core.verify.geometry import frames_np
 from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_to_matrix
 from tests.floating_reference import (
     BasePose,
@@ -463,7 +463,7 @@ def test_compiled_kernels_match_the_numpy_path(edge) -> None:
     np.testing.assert_allclose(H_b, H_b_np, atol=1e-12 * np.abs(H_b_np).max())
     np.testing.assert_allclose(H_bm, H_bm_np, atol=1e-12 * np.abs(H_b_np).max())
     quats, rbs = integrate_edge(chain, mass, q0, q1, quat0, r_b0, 7)
-    fk = frames_np_single
+    fk = frames_np
     quats_np, rbs_np, _ = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r_b0, 7, fk)
     np.testing.assert_allclose(quats, quats_np, atol=1e-12)
     np.testing.assert_allclose(rbs, rbs_np, atol=1e-12 * (1 + np.abs(r_b0).max()))

@@ -11,7 +11,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
-from spacearm_cli.core.verify.momentum import integrate_edge_np
+from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_matrices_np
 from spacearm_cli.core.world import Shapes
 
 
@@ -242,19 +242,6 @@ def certify_pairs_np(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[
     return free, bound, (int(i), int(j))
 
 
-def quat_matrices_np(quats: FloatArray) -> FloatArray:
-    """Rotation matrices (K, 3, 3) of quaternions (K, 4) ``(w, x, y, z)``, normalised here."""
-    w, x, y, z = (quats / np.linalg.norm(quats, axis=1, keepdims=True)).T
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
-        ],
-        axis=1,
-    )
-
-
 def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
     """Base-frame points P_b (K, M, 3) into Σ_I by K base poses: ``R_b x + r_b`` (K, M, 3) [m]."""
     return np.einsum("kab,kmb->kma", quat_matrices_np(quats), P_b) + r_b[:, None, :]
@@ -285,9 +272,7 @@ def certify_floating_edge_np(
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
-    quats, pos, twist = integrate_edge_np(
-        chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np_single
-    )
+    quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np)
     arm = _arm_length(chain, q0)
     rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
     v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
@@ -304,8 +289,3 @@ def certify_floating_edge_np(
 
     free, bounds = certify_columns_np(clear, speed, gap=gap)
     return free, bounds, np.concatenate([quats[-1], pos[-1]])
-
-
-def frames_np_single(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
-    """`frames_np` of one configuration: (N+1, 4, 4)."""
-    return frames_np(dh, ee, q[None, :])[0]

@@ -14,7 +14,7 @@ from spacearm_cli.core.verify.geometry import (
     certify_edge_parts_np,
     certify_floating_edge_np,
     certify_pairs_np,
-    frames_np_single,
+    frames_np,
     place_np,
     points_np,
     world_clearance_np,
@@ -152,7 +152,7 @@ def verify_path(
                 coarse[:4],
                 coarse[4:],
                 base_steps,
-                frames_np_single,
+                frames_np,
             )
             coarse = np.concatenate([quats[-1], pos[-1]])
             free, bounds, fine = certify_floating_edge_np(
