@@ -11,7 +11,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
-from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_matrices_np
+from spacearm_cli.core.verify.momentum import base_twists_np, integrate_edge_np, quat_matrices_np, rk4_step_np
 from spacearm_cli.core.world import Shapes
 
 
@@ -257,17 +257,18 @@ def certify_floating_edge_np(
     gap: float | FloatArray = BOUND_GAP,
 ) -> tuple[bool, FloatArray, FloatArray]:
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
-    frame; the base re-integrated here.
+    frame; the base re-integrated here ([Free-floating base](docs/free-floating.md#verification)).
 
-    The base pose is integrated with numpy RK4 and numpy FK in `steps` steps and taken between them by
-    linear interpolation (normalised for the quaternion; its error is of order h² times the pose's
-    second derivative, which a fast-turning base makes larger than the clearance margin). A point of the
-    arm moves at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s in Σ_I, bounded by ``R |Δq|_1 + 1.25 ·
-    max_k (|ω_k| ρ + |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k,
-    ω_k) the base twist at the steps (the 25 % for the twist's variation between steps is an empirical
-    allowance, not a proven bound: the largest ratio of dense to stepped maxima measured on extreme
-    random edges was 0.81); relative to the body and to each other the links move at most ``R |Δq|_1``
-    and twice that. Returns (free, lower bounds [m] as `certify_edge_parts_np`'s, end pose (7,)).
+    The base pose is integrated with numpy RK4 (`steps` steps, numpy FK and momentum, Eq. 6-7), and every
+    parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
+    exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
+    interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
+    clearance margin when the base turns fast). A point of the arm moves at most ``|ẋ_b| + |ω_b| |x_b| +
+    |v_b|`` per unit s in Σ_I, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ + |v_k|)`` with ρ the largest
+    distance of an arm point from the base origin and (v_k, ω_k) the base twist at the steps (the 25 % for
+    the twist's variation between steps is an empirical allowance, not a proven bound); relative to the
+    body and to each other the links move at most ``R |Δq|_1`` and twice that. Returns (free, lower bounds
+    [m] as `certify_edge_parts_np`'s, end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
@@ -279,13 +280,37 @@ def certify_floating_edge_np(
     base_speed = float(np.max(w * rho + v))
     joints = arm * float(np.sum(np.abs(q1 - q0)))
     speed = max(joints + 1.25 * base_speed, 2.0 * joints if problem.pairs.shape[0] else joints)
-    grid_s = np.linspace(0.0, 1.0, steps + 1)
 
     def clear(s: FloatArray) -> FloatArray:
-        qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
-        rb = np.stack([np.interp(s, grid_s, pos[:, a]) for a in range(3)], axis=1)
-        P_b = points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
+        qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
         return clearance_parts_np(problem, place_np(P_b, qt, rb), P_b)
 
     free, bounds = certify_columns_np(clear, speed, gap=gap)
     return free, bounds, np.concatenate([quats[-1], pos[-1]])
+
+
+def floating_poses_np(
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    quats: FloatArray,
+    pos: FloatArray,
+    twist: FloatArray,
+    s: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Base poses and base-frame joint positions at parameters s (K,) of the edge q0 -> q1, from its RK4
+    grid (`integrate_edge_np`'s quats, r_b and node twists at s = k/steps): one RK4 step from the node
+    below each s, of the remaining length. Returns quats (K, 4), r_b (K, 3), points (K, N+1, 3) [m]."""
+    chain, mass = problem.chain, problem.mass
+    assert mass is not None
+    steps = quats.shape[0] - 1
+    s = np.asarray(s, dtype=np.float64)
+    k = np.clip(np.floor(s * steps).astype(np.int64), 0, steps - 1)
+    h = s - k / steps
+    dq = q1 - q0
+    F_s = frames_np(chain.dh, chain.ee, q0 + s[:, None] * dq)
+    F_m = frames_np(chain.dh, chain.ee, q0 + (k / steps + h / 2)[:, None] * dq)
+    t_m = base_twists_np(chain.dh, mass, F_m, dq)
+    t_s = base_twists_np(chain.dh, mass, F_s, dq)
+    qt, rb = rk4_step_np(quats[k], pos[k], twist[k], t_m, t_s, h)
+    return qt, rb, F_s[:, :, :3, 3]
