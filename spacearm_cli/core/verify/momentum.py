@@ -44,6 +44,17 @@ def _quat_rate(quat: FloatArray, w_body: FloatArray) -> FloatArray:
     return 0.5 * rate
 
 
+def _rate_matrices(w_body: FloatArray) -> FloatArray:
+    """A(ω^b) (K, 4, 4) with ``½ quat ⊗ (0, ω^b) = A quat``, for (K, 3) rates: `_quat_rate` as a matrix."""
+    wx, wy, wz = w_body.T
+    A = np.zeros((w_body.shape[0], 4, 4))
+    A[:, 0, 1], A[:, 0, 2], A[:, 0, 3] = -wx, -wy, -wz
+    A[:, 1, 0], A[:, 1, 2], A[:, 1, 3] = wx, wz, -wy
+    A[:, 2, 0], A[:, 2, 1], A[:, 2, 3] = wy, -wz, wx
+    A[:, 3, 0], A[:, 3, 1], A[:, 3, 2] = wz, wy, -wx
+    return 0.5 * A
+
+
 def _skew(x: FloatArray) -> FloatArray:
     """``S(x)`` with ``S(x) y = x × y``, broadcast over leading axes: (..., 3, 3)."""
     x = np.asarray(x, dtype=np.float64)
@@ -159,16 +170,32 @@ def integrate_edge_np(
     Q = q0 + (np.arange(nodes) / (nodes - 1))[:, None] * dq
     twist = base_twists_np(dh, mass, frames_fn(dh, ee, Q), dq)
 
+    # The quaternion's equation is linear (d quat/ds = A(ω) quat), so each RK4 step is a 4x4 matrix,
+    # built for all steps at once; normalising commutes with it. Only the product runs step by step, and
+    # the position's stage rates (R(stage quaternion) v) are then summed for all steps at once.
+    h = 1.0 / steps
+    E = np.eye(4)
+    A0, Am, A1 = (_rate_matrices(twist[i : i + 2 * steps - 1 : 2, 3:]) for i in (0, 1, 2))
+    S2 = E + (0.5 * h) * A0
+    S3 = E + (0.5 * h) * Am @ S2
+    S4 = E + h * Am @ S3
+    M = E + (h / 6.0) * (A0 + 2.0 * Am @ S2 + 2.0 * Am @ S3 + A1 @ S4)
     quats = np.empty((steps + 1, 4))
-    pos = np.empty((steps + 1, 3))
     quats[0] = quat
-    pos[0] = r
-    h = np.array([1.0 / steps])
-    qt, rb = np.asarray(quat, dtype=np.float64)[None, :], np.asarray(r, dtype=np.float64)[None, :]
+    qt = quats[0]
     for k in range(steps):
-        qt, rb = rk4_step_np(
-            qt, rb, twist[2 * k : 2 * k + 1], twist[2 * k + 1 : 2 * k + 2], twist[2 * k + 2 : 2 * k + 3], h
-        )
-        quats[k + 1] = qt[0]
-        pos[k + 1] = rb[0]
+        qt = M[k] @ qt
+        qt = qt / np.linalg.norm(qt)
+        quats[k + 1] = qt
+    start = quats[:-1, :, None]
+    v0, vm, v1 = (twist[i : i + 2 * steps - 1 : 2, :3, None] for i in (0, 1, 2))
+    rates = (
+        quat_matrices_np(quats[:-1]) @ v0
+        + 2.0 * quat_matrices_np((S2 @ start)[:, :, 0]) @ vm
+        + 2.0 * quat_matrices_np((S3 @ start)[:, :, 0]) @ vm
+        + quat_matrices_np((S4 @ start)[:, :, 0]) @ v1
+    )[:, :, 0]
+    pos = np.empty((steps + 1, 3))
+    pos[0] = r
+    pos[1:] = np.asarray(r, dtype=np.float64) + np.cumsum((h / 6.0) * rates, axis=0)
     return quats, pos, twist[::2].copy()
