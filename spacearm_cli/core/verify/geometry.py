@@ -11,7 +11,13 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
-from spacearm_cli.core.verify.momentum import base_twists_np, integrate_edge_np, quat_matrices_np, rk4_step_np
+from spacearm_cli.core.verify.momentum import (
+    base_twists_np,
+    integrate_edge_np,
+    point_speed_bounds_np,
+    quat_matrices_np,
+    rk4_step_np,
+)
 from spacearm_cli.core.world import Shapes
 
 
@@ -263,23 +269,22 @@ def certify_floating_edge_np(
     parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
     exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
     interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
-    clearance margin when the base turns fast). A point of the arm moves at most ``|ẋ_b| + |ω_b| |x_b| +
-    |v_b|`` per unit s in Σ_I, bounded by ``R |Δq|_1 + 1.25 · max_k (|ω_k| ρ + |v_k|)`` with ρ the largest
-    distance of an arm point from the base origin and (v_k, ω_k) the base twist at the steps (the 25 % for
-    the twist's variation between steps is an empirical allowance, not a proven bound); relative to the
-    body and to each other the links move at most ``R |Δq|_1`` and twice that. Returns (free, lower bounds
-    [m] as `certify_edge_parts_np`'s, end pose (7,)).
+    clearance margin when the base turns fast). The speed bound is proven
+    (`momentum.point_speed_bounds_np`): in Σ_I a point of link i moves at most ``|ω| D_i + Σ m_k C_k / M
+    + u_i`` per unit s; relative to the body a link moves at most u_i, and links i and j relative to each
+    other at most u_i + u_j. What is certified is the motion as integrated; the exact motion differs from
+    it by the integration's error, which `verify_path` measures against the planner's coarser one.
+    Returns (free, lower bounds [m] as `certify_edge_parts_np`'s, end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
     quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np)
-    arm = _arm_length(chain, q0)
-    rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
-    v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
-    base_speed = float(np.max(w * rho + v))
-    joints = arm * float(np.sum(np.abs(q1 - q0)))
-    speed = max(joints + 1.25 * base_speed, 2.0 * joints if problem.pairs.shape[0] else joints)
+    dq = q1 - q0
+    inertial, relative = point_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], mass, dq)
+    speed = max(inertial, float(relative.max()))
+    if problem.pairs.shape[0]:
+        speed = max(speed, float(np.max(relative[problem.pairs[:, 0]] + relative[problem.pairs[:, 1]])))
 
     def clear(s: FloatArray) -> FloatArray:
         qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)

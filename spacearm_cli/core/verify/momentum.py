@@ -2,8 +2,9 @@
 
 The same equations as the planner's compiled `floating.momentum` (derivation there), written again
 with numpy so that a free-floating path is re-integrated independently: H_b and H_bm in base axes from
-forward kinematics the caller passes (the verifier's own), the base twist of Eq. 7, and RK4 along a
-straight joint-space edge.
+forward kinematics the caller passes (the verifier's own), the base twist of Eq. 7, RK4 along a
+straight joint-space edge, batched over configurations, and a proven bound on how fast the arm can move
+along an edge (`point_speed_bounds_np`), which the certificate of a free-floating edge needs.
 """
 
 from __future__ import annotations
@@ -199,3 +200,60 @@ def integrate_edge_np(
     pos[0] = r
     pos[1:] = np.asarray(r, dtype=np.float64) + np.cumsum((h / 6.0) * rates, axis=0)
     return quats, pos, twist[::2].copy()
+
+
+def point_speed_bounds_np(
+    points: FloatArray, mass: MassProperties, dq: FloatArray
+) -> tuple[float, FloatArray]:
+    """Proven bounds on how fast the arm moves along any straight edge q0 -> q0 + dq of a free-floating
+    base with zero momentum, per unit of the edge parameter s: (the largest speed of a point of any link
+    segment in Σ_I [m], each link segment's largest speed relative to the base (N,) [m]).
+
+    `points` (N+1, 3): the joint origins o_1..o_N and the end-effector in the base frame at any
+    configuration (only the link lengths ℓ_i = |o_{i+1} − o_i| and o_1 are used; neither depends on q).
+    Proof sketch, all vectors in base axes, ``·̇`` = d/ds relative to the base, link i rigid in DH frame i:
+
+    - A point x of link i moves relative to the base at ``ẋ = Σ_{j≤i} Δq_j z_j × (x − o_j)``, and
+      ``|x − o_j|`` is at most the chain length from o_j to x, so ``|ẋ| ≤ u_i = Σ_{j≤i} |Δq_j| (ℓ_j + … +
+      ℓ_i)`` on the segment, ``|ċ_i| ≤ C_i = Σ_{j≤i} |Δq_j| (ℓ_j + … + ℓ_{i−1} + |r_i|)`` at its centre of
+      mass c_i = o_i + R_i r_i; its angular velocity relative to the base is at most ``Ω_i = Σ_{j≤i}
+      |Δq_j|``.
+    - Zero linear momentum (Eq. 6-7, top rows) fixes the system's centre of mass ρ_G: the base's origin
+      moves at ``v = −ω × ρ_G − ρ̇_G``, ``ρ̇_G = Σ m_i ċ_i / M``, so x moves in Σ_I at ``|ω × (x − ρ_G) −
+      ρ̇_G + ẋ| ≤ |ω| D_i + Σ m_i C_i / M + u_i``, D_i bounding ``|x − ρ_G|`` on segment i.
+    - Zero angular momentum, taken about G (equal to that about the base origin when the linear momentum
+      is zero, and free of the translation): ``I_G(q) ω = −Σ_i (R_i I_i R_iᵀ Ω⃗_i + m_i (c_i − ρ_G) × ċ_i)``
+      with I_G the whole system's inertia about G, which is the base's and the links' own inertias plus
+      positive semi-definite parallel-axis terms, so ``λ_min(I_G) ≥ λ = λ_min(I_b) + Σ λ_min(I_i)`` in every
+      configuration, and ``|ω| ≤ (Σ_i λ_max(I_i) Ω_i + m_i G_i C_i) / λ``, G_i bounding ``|c_i − ρ_G|``.
+    - ρ_G is the mass-weighted mean of the centres of mass, so ``|y − ρ_G| ≤ Σ_k m_k |y − c_k| / M`` for any
+      y, each ``|y − c_k|`` bounded by the chain lengths between them (through o_1 and |c_b − o_1| for the
+      base's c_b).
+
+    Each step is a triangle inequality, so the bound holds in every configuration (it is loose where the
+    spacecraft is light: λ ignores the arm's parallel-axis terms).
+    """
+    ell = np.linalg.norm(np.diff(points, axis=0), axis=1)  # (N,) link lengths
+    n = ell.shape[0]
+    cum = np.concatenate([[0.0], np.cumsum(ell)])  # chain length from o_1 to o_1..o_N, the end-effector
+    adq = np.abs(np.asarray(dq, dtype=np.float64))
+    rr = np.linalg.norm(mass.link_coms, axis=1)  # |r_i|
+    up = np.arange(n)[None, :] <= np.arange(n)[:, None]  # [i, j]: joint j moves link i
+    u = np.sum(np.where(up, adq[None, :] * (cum[1:, None] - cum[None, :-1]), 0.0), axis=1)
+    C = np.sum(np.where(up, adq[None, :] * (cum[:-1, None] - cum[None, :-1] + rr[:, None]), 0.0), axis=1)
+    Om = np.cumsum(adq)
+    m, mb = mass.link_masses, mass.base_mass
+    M = mb + float(np.sum(m))
+    eb = float(np.linalg.norm(mass.base_com - points[0]))  # |c_b − o_1|
+    # |c_i − c_k| ≤ |r_i| + |r_k| + chain length between o_i and o_k (0 for i = k).
+    cc = rr[:, None] + rr[None, :] + np.abs(cum[:-1, None] - cum[None, :-1])
+    np.fill_diagonal(cc, 0.0)
+    G = (mb * (eb + cum[:-1] + rr) + cc @ m) / M
+    # x on segment i (o_i to o_{i+1}) to c_k: |r_k| + the chain length from o_k to the segment's far end.
+    xc = rr[None, :] + np.maximum(cum[1:, None] - cum[None, :-1], cum[None, :-1] - cum[:-1, None])
+    D = (mb * (eb + cum[1:]) + xc @ m) / M
+    lam_links = np.linalg.eigvalsh(mass.link_inertias)  # (N, 3) ascending
+    lam = float(np.linalg.eigvalsh(mass.base_inertia)[0] + np.sum(lam_links[:, 0]))
+    omega = float(np.sum(lam_links[:, 2] * Om + m * G * C)) / lam
+    drift = float(np.sum(m * C)) / M
+    return float(np.max(omega * D + drift + u)), u
