@@ -11,7 +11,8 @@ from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
 from spacearm_cli.core.floating.momentum import integrate_edge
-from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change, placed_joint_positions
+from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.geometry import (
     certify_columns_np,
@@ -24,10 +25,12 @@ from spacearm_cli.core.verify.geometry import (
     world_clearance_np,
 )
 from spacearm_cli.core.verify.momentum import base_twists_np, integrate_edge_np, point_speed_bounds_np
+from spacearm_cli.core.verify.path import verify_path
 from tests.core.test_floating_base import heavier, mass_properties
 from tests.reference import (
     PAPER_DH,
     PAPER_EE,
+    PAPER_OBSTACLES,
     PAPER_Q_START,
     PAPER_TARGET,
     chains,
@@ -181,3 +184,36 @@ def test_a_penetration_between_integration_nodes_is_caught(steps: int) -> None:
     np.testing.assert_allclose(place_np(P_b, qt, rb), P_true, atol=DEPTH / 100)
     free, bounds, _ = certify_floating_edge_np(problem, q0, q1, IDENTITY_POSE[:4], np.zeros(3), steps)
     assert not free and bounds[0] < 0.0
+
+
+def test_deciding_columns_have_their_own_speeds_and_are_tightened_together() -> None:
+    """Two deciding clearances, |s − 0.3| + 0.2 moving at 1 m per unit s and 0.5 + 40 (s − 0.7)² at 40:
+    certified with their own speeds, and the clearance to everything (their least, 0.2) tightened, the
+    faster column only as far as that needs; with `cap`, only towards the cap."""
+
+    def clear(s: np.ndarray) -> np.ndarray:
+        return np.column_stack([np.abs(s - 0.3) + 0.2, 0.5 + 40 * (s - 0.7) ** 2])
+
+    free, bounds = certify_columns_np(clear, np.array([1.0, 40.0]), decide=2)
+    assert free and bounds.min() <= 0.2 and bounds.min() >= 0.2 * 0.99 - 1e-12
+    assert bounds[1] <= 0.5
+    free, capped = certify_columns_np(clear, np.array([1.0, 40.0]), decide=2, cap=0.1)
+    assert free and 0.1 * 0.99 - 1e-12 <= capped.min() <= bounds.min()
+
+
+def test_a_floating_paths_reported_minimum_is_a_tight_lower_bound() -> None:
+    """The verifier's least clearance of a planned free-floating path (the paper's Case 2) lies within 1 %
+    below the least of a dense sampling of the continuous motion (the planner's RK4, 1024 steps an edge)."""
+    problem = Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", PAPER_MASS)
+    options = RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, connect_radius=0.3)
+    result = plan_rrt(problem, options, np.random.default_rng(0))
+    Q, B = result.tree_q[result.path], result.tree_base[result.path]
+    verification = verify_path(problem, Q, placed_joint_positions(problem.chain.arrays, Q, B), B)
+    assert verification.passed, verification.failures
+    chain, dense = problem.chain, np.inf
+    s = np.linspace(0.0, 1.0, 1025)
+    for k in range(len(Q) - 1):
+        quats, pos = integrate_edge(chain, PAPER_MASS, Q[k], Q[k + 1], B[k, :4], B[k, 4:], 1024)
+        P_b = points_np(chain.dh, chain.ee, Q[k] + s[:, None] * (Q[k + 1] - Q[k]))
+        dense = min(dense, float(world_clearance_np(problem, place_np(P_b, quats, pos), P_b).min()))
+    assert 0.99 * dense - 1e-4 <= verification.min_clearance <= dense

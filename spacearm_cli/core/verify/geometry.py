@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
@@ -93,19 +94,31 @@ def world_clearance_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None
 
 def clearance_parts_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
     """(K, 2): `world_clearance_np`, and the least clearance between the checked link pairs (+inf if none)."""
+    columns = clearance_columns_np(problem, P_I, P_b)
+    return np.column_stack([columns.min(axis=1), columns[:, 2]])
+
+
+def clearance_columns_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
+    """(K, 3) [m]: the least clearance of K configurations to the obstacles (P_I), to the spacecraft's body
+    (P_b, the links not mounted on it) and between the checked link pairs (P_b); +inf where none."""
     P_b = P_I if P_b is None else P_b
     radii = problem.chain.link_radii
-    least = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
+    out = np.full((P_I.shape[0], 3), np.inf)
+    out[:, 0] = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
     if len(problem.body):
         body = _shapes_clearance_np(P_b[:, :-1], P_b[:, 1:], radii, problem.body)
-        mounted = np.zeros(radii.shape[0], dtype=bool)
-        mounted[list(problem.mounted_links)] = True
-        body[:, mounted] = np.inf
-        least = np.minimum(least, body.min(axis=1))
-    pairs = np.full(P_b.shape[0], np.inf)
+        body[:, _mounted(problem)] = np.inf
+        out[:, 1] = body.min(axis=1)
     if problem.pairs.shape[0]:
-        pairs = pair_clearances_np(problem, P_b).min(axis=1)
-    return np.column_stack([np.minimum(least, pairs), pairs])
+        out[:, 2] = pair_clearances_np(problem, P_b).min(axis=1)
+    return out
+
+
+def _mounted(problem: Problem) -> NDArray[np.bool_]:
+    """(N,) bool: the links mounted on the spacecraft's body (never checked against it)."""
+    mounted = np.zeros(problem.chain.link_radii.shape[0], dtype=bool)
+    mounted[list(problem.mounted_links)] = True
+    return mounted
 
 
 def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
@@ -141,39 +154,47 @@ def certify_np(
 
 def certify_columns_np(
     clear: Callable[[FloatArray], FloatArray],
-    speed: float,
+    speed: float | FloatArray,
     grid: int = 64,
     max_rounds: int = 60,
     max_evaluations: int = 100_000,
     gap: float | FloatArray = BOUND_GAP,
+    decide: int = 1,
+    cap: float = np.inf,
 ) -> tuple[bool, FloatArray]:
     """Certify clearance > 0 on s in [0, 1], and bound each of several clearances along the way.
 
-    `clear(s)` gives (K, C) clearances, each moving at most `speed` m per unit s; column 0 decides (the
-    others, such as the links' clearance to each other, are only bounded and never below it). Between
-    two evaluated parameters s_a < s_b a clearance is at least ``max(c_a − B (s − s_a), c_b − B (s_b −
-    s))``, whose least value is ``(c_a + c_b − B (s_b − s_a)) / 2``: the interval is certified when that
-    is positive for column 0. Intervals are halved (all at once, in batches) until each is certified with
-    bounds within `gap` [m] (or `BOUND_FRACTION`, the larger) of each column's least evaluated clearance,
-    a column-0 clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations`
-    configurations did not settle it (an edge grazing an obstacle; not free unless every interval is
-    certified). `gap` may be one per column (``inf``: that column only bounded, not tightened). Returns
-    (free, the certified lower bound of each column along the edge [m]; when not free, the least
-    clearances found).
+    `clear(s)` gives (K, C) clearances, column j moving at most `speed` (one for all, or (C,)) m per unit
+    s; the first `decide` columns decide (all must stay positive), the others, such as the links'
+    clearance to each other, are only bounded. Between two evaluated parameters s_a < s_b a clearance is
+    at least ``max(c_a − B (s − s_a), c_b − B (s_b − s))``, whose least value is ``(c_a + c_b − B (s_b −
+    s_a)) / 2``: the interval is certified when that is positive for every deciding column. Intervals are
+    halved (all at once, in batches) until each is certified with bounds within `gap` [m] (or
+    `BOUND_FRACTION`, the larger) of each column's least evaluated clearance, a deciding clearance <= 0
+    is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations did not settle
+    it (an edge grazing an obstacle; not free unless every interval is certified). The deciding columns
+    are tightened together, towards their least (the clearance to everything), or only towards `cap` if
+    that is lower (a clearance known elsewhere on the path: the path's least bound cannot exceed it, so
+    bounds above it need no tightening). `gap` may be one per column (``inf``: that column only bounded,
+    not tightened). Returns (free, the certified lower bound of each column along the edge [m]; when not
+    free, the least clearances found).
     """
     s = np.linspace(0.0, 1.0, grid + 1)
     c = clear(s)
+    speeds = np.broadcast_to(np.asarray(speed, dtype=np.float64), (c.shape[1],))
     lowest = c.min(axis=0)
-    if lowest[0] <= 0.0:
+    if lowest[:decide].min() <= 0.0:
         return False, lowest
     lo, hi, c_lo, c_hi = s[:-1], s[1:], c[:-1], c[1:]
     settled = np.full(c.shape[1], np.inf)  # the least bounds of the intervals already settled
     evaluated = s.shape[0]
     for _ in range(max_rounds):
-        bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
+        bound = (c_lo + c_hi - speeds * (hi - lo)[:, None]) / 2
+        least = lowest.copy()
+        least[:decide] = min(float(lowest[:decide].min()), cap)
         with np.errstate(invalid="ignore"):  # inf - inf where a column has nothing to clear
-            floor = np.where(np.isfinite(lowest), lowest - np.maximum(gap, BOUND_FRACTION * lowest), -np.inf)
-        open_ = (bound[:, 0] <= 0.0) | (bound < floor).any(axis=1)
+            floor = np.where(np.isfinite(least), least - np.maximum(gap, BOUND_FRACTION * least), -np.inf)
+        open_ = (bound[:, :decide] <= 0.0).any(axis=1) | (bound < floor).any(axis=1)
         if (~open_).any():
             settled = np.minimum(settled, bound[~open_].min(axis=0))
         if not open_.any():
@@ -185,12 +206,12 @@ def certify_columns_np(
         mid = (lo + hi) / 2
         c_mid = clear(mid)
         lowest = np.minimum(lowest, c_mid.min(axis=0))
-        if lowest[0] <= 0.0:
+        if lowest[:decide].min() <= 0.0:
             return False, lowest
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
-    bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
-    if (bound[:, 0] > 0.0).all():  # certified, only not as tight as asked
+    bound = (c_lo + c_hi - speeds * (hi - lo)[:, None]) / 2
+    if (bound[:, :decide] > 0.0).all():  # certified, only not as tight as asked
         return True, np.minimum(settled, bound.min(axis=0))
     return False, lowest
 
@@ -260,7 +281,8 @@ def certify_floating_edge_np(
     quat0: FloatArray,
     r0: FloatArray,
     steps: int = 32,
-    gap: float | FloatArray = BOUND_GAP,
+    gap: float = BOUND_GAP,
+    cap: float = np.inf,
 ) -> tuple[bool, FloatArray, FloatArray]:
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
     frame; the base re-integrated here ([Free-floating base](docs/free-floating.md#verification)).
@@ -269,29 +291,37 @@ def certify_floating_edge_np(
     parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
     exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
     interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
-    clearance margin when the base turns fast). The speed bound is proven
-    (`momentum.point_speed_bounds_np`): in Σ_I a point of link i moves at most ``|ω| D_i + Σ m_k C_k / M
-    + u_i`` per unit s; relative to the body a link moves at most u_i, and links i and j relative to each
-    other at most u_i + u_j. What is certified is the motion as integrated; the exact motion differs from
-    it by the integration's error, which `verify_path` measures against the planner's coarser one.
-    Returns (free, lower bounds [m] as `certify_edge_parts_np`'s, end pose (7,)).
+    clearance margin when the base turns fast). The speed bounds are proven
+    (`momentum.point_speed_bounds_np`) and one per clearance: in Σ_I, against the obstacles, a point of
+    link i moves at most ``|ω| D_i + Σ m_k C_k / M + u_i`` per unit s; relative to the body at most u_i;
+    links i and j relative to each other at most u_i + u_j. What is certified is the motion as
+    integrated; the exact motion differs from it by the integration's error, which `verify_path` measures
+    against the planner's coarser one. Returns (free, lower bounds [m] of the clearance to everything,
+    within `gap` of the least evaluated or of `cap` (`certify_columns_np`), and of the links' to each
+    other, only bounded, as
+    `certify_edge_parts_np`'s; end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
     quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np)
-    dq = q1 - q0
-    inertial, relative = point_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], mass, dq)
-    speed = max(inertial, float(relative.max()))
-    if problem.pairs.shape[0]:
-        speed = max(speed, float(np.max(relative[problem.pairs[:, 0]] + relative[problem.pairs[:, 1]])))
+    inertial, relative = point_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], mass, q1 - q0)
+    unmounted = relative[~_mounted(problem)]
+    pairs = problem.pairs
+    speeds = np.array(
+        [
+            inertial,
+            float(unmounted.max()) if unmounted.size else 0.0,
+            float(np.max(relative[pairs[:, 0]] + relative[pairs[:, 1]])) if pairs.shape[0] else 0.0,
+        ]
+    )
 
     def clear(s: FloatArray) -> FloatArray:
         qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
-        return clearance_parts_np(problem, place_np(P_b, qt, rb), P_b)
+        return clearance_columns_np(problem, place_np(P_b, qt, rb), P_b)
 
-    free, bounds = certify_columns_np(clear, speed, gap=gap)
-    return free, bounds, np.concatenate([quats[-1], pos[-1]])
+    free, bounds = certify_columns_np(clear, speeds, gap=gap, decide=3, cap=cap)
+    return free, np.array([bounds.min(), bounds[2]]), np.concatenate([quats[-1], pos[-1]])
 
 
 def floating_poses_np(

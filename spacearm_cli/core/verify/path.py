@@ -155,8 +155,9 @@ def verify_path(
                 frames_np,
             )
             coarse = np.concatenate([quats[-1], pos[-1]])
+            # Tight in one pass: bounds need only reach the least clearance at the nodes.
             free, bounds, fine = certify_floating_edge_np(
-                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, gap=np.inf
+                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, cap=lowest
             )
             integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
             off = np.abs(coarse - base_poses[k + 1])
@@ -184,8 +185,7 @@ def verify_path(
         free, bound, closest_of[k] = certify_pairs_np(problem, Q[k], Q[k + 1])
         return bound if free else float(parts[k][1])
 
-    if parts and not failures and not floating:  # a free-floating bound stays the coarse one (certified:
-        # refining it through the interpolated base poses cost 5x the verification on the bus scene)
+    if parts and not failures and not floating:  # a free-floating path's bounds are tight already
         lowest = min(lowest, *_tightened([float(b[0]) for b in parts], tight))
     elif parts:
         lowest = min(lowest, min(float(b[0]) for b in parts))
