@@ -99,8 +99,9 @@ def verify_path(
             f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
             checks[3],
             f"clearance > 0 to {', '.join(against)} along every continuous edge, obstacles fixed in the "
-            f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer (interval "
-            "bounds including the base's motion, numpy)",
+            f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer at every "
+            "evaluated point (interval bounds with proven speed bounds including the base's motion, numpy; "
+            "the minimum reported is a certified lower bound)",
         )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
