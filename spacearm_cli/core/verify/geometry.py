@@ -6,12 +6,19 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
-from spacearm_cli.core.verify.momentum import integrate_edge_np
+from spacearm_cli.core.verify.momentum import (
+    base_twists_np,
+    integrate_edge_np,
+    point_speed_bounds_np,
+    quat_matrices_np,
+    rk4_step_np,
+)
 from spacearm_cli.core.world import Shapes
 
 
@@ -87,19 +94,31 @@ def world_clearance_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None
 
 def clearance_parts_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
     """(K, 2): `world_clearance_np`, and the least clearance between the checked link pairs (+inf if none)."""
+    columns = clearance_columns_np(problem, P_I, P_b)
+    return np.column_stack([columns.min(axis=1), columns[:, 2]])
+
+
+def clearance_columns_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | None = None) -> FloatArray:
+    """(K, 3) [m]: the least clearance of K configurations to the obstacles (P_I), to the spacecraft's body
+    (P_b, the links not mounted on it) and between the checked link pairs (P_b); +inf where none."""
     P_b = P_I if P_b is None else P_b
     radii = problem.chain.link_radii
-    least = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
+    out = np.full((P_I.shape[0], 3), np.inf)
+    out[:, 0] = _shapes_clearance_np(P_I[:, :-1], P_I[:, 1:], radii, problem.obstacles).min(axis=1)
     if len(problem.body):
         body = _shapes_clearance_np(P_b[:, :-1], P_b[:, 1:], radii, problem.body)
-        mounted = np.zeros(radii.shape[0], dtype=bool)
-        mounted[list(problem.mounted_links)] = True
-        body[:, mounted] = np.inf
-        least = np.minimum(least, body.min(axis=1))
-    pairs = np.full(P_b.shape[0], np.inf)
+        body[:, _mounted(problem)] = np.inf
+        out[:, 1] = body.min(axis=1)
     if problem.pairs.shape[0]:
-        pairs = pair_clearances_np(problem, P_b).min(axis=1)
-    return np.column_stack([np.minimum(least, pairs), pairs])
+        out[:, 2] = pair_clearances_np(problem, P_b).min(axis=1)
+    return out
+
+
+def _mounted(problem: Problem) -> NDArray[np.bool_]:
+    """(N,) bool: the links mounted on the spacecraft's body (never checked against it)."""
+    mounted = np.zeros(problem.chain.link_radii.shape[0], dtype=bool)
+    mounted[list(problem.mounted_links)] = True
+    return mounted
 
 
 def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
@@ -135,39 +154,47 @@ def certify_np(
 
 def certify_columns_np(
     clear: Callable[[FloatArray], FloatArray],
-    speed: float,
+    speed: float | FloatArray,
     grid: int = 64,
     max_rounds: int = 60,
     max_evaluations: int = 100_000,
     gap: float | FloatArray = BOUND_GAP,
+    decide: int = 1,
+    cap: float = np.inf,
 ) -> tuple[bool, FloatArray]:
     """Certify clearance > 0 on s in [0, 1], and bound each of several clearances along the way.
 
-    `clear(s)` gives (K, C) clearances, each moving at most `speed` m per unit s; column 0 decides (the
-    others, such as the links' clearance to each other, are only bounded and never below it). Between
-    two evaluated parameters s_a < s_b a clearance is at least ``max(c_a − B (s − s_a), c_b − B (s_b −
-    s))``, whose least value is ``(c_a + c_b − B (s_b − s_a)) / 2``: the interval is certified when that
-    is positive for column 0. Intervals are halved (all at once, in batches) until each is certified with
-    bounds within `gap` [m] (or `BOUND_FRACTION`, the larger) of each column's least evaluated clearance,
-    a column-0 clearance <= 0 is found (a collision), or `max_rounds` halvings or `max_evaluations`
-    configurations did not settle it (an edge grazing an obstacle; not free unless every interval is
-    certified). `gap` may be one per column (``inf``: that column only bounded, not tightened). Returns
-    (free, the certified lower bound of each column along the edge [m]; when not free, the least
-    clearances found).
+    `clear(s)` gives (K, C) clearances, column j moving at most `speed` (one for all, or (C,)) m per unit
+    s; the first `decide` columns decide (all must stay positive), the others, such as the links'
+    clearance to each other, are only bounded. Between two evaluated parameters s_a < s_b a clearance is
+    at least ``max(c_a − B (s − s_a), c_b − B (s_b − s))``, whose least value is ``(c_a + c_b − B (s_b −
+    s_a)) / 2``: the interval is certified when that is positive for every deciding column. Intervals are
+    halved (all at once, in batches) until each is certified with bounds within `gap` [m] (or
+    `BOUND_FRACTION`, the larger) of each column's least evaluated clearance, a deciding clearance <= 0
+    is found (a collision), or `max_rounds` halvings or `max_evaluations` configurations did not settle
+    it (an edge grazing an obstacle; not free unless every interval is certified). The deciding columns
+    are tightened together, towards their least (the clearance to everything), or only towards `cap` if
+    that is lower (a clearance known elsewhere on the path: the path's least bound cannot exceed it, so
+    bounds above it need no tightening). `gap` may be one per column (``inf``: that column only bounded,
+    not tightened). Returns (free, the certified lower bound of each column along the edge [m]; when not
+    free, the least clearances found).
     """
     s = np.linspace(0.0, 1.0, grid + 1)
     c = clear(s)
+    speeds = np.broadcast_to(np.asarray(speed, dtype=np.float64), (c.shape[1],))
     lowest = c.min(axis=0)
-    if lowest[0] <= 0.0:
+    if lowest[:decide].min() <= 0.0:
         return False, lowest
     lo, hi, c_lo, c_hi = s[:-1], s[1:], c[:-1], c[1:]
     settled = np.full(c.shape[1], np.inf)  # the least bounds of the intervals already settled
     evaluated = s.shape[0]
     for _ in range(max_rounds):
-        bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
+        bound = (c_lo + c_hi - speeds * (hi - lo)[:, None]) / 2
+        least = lowest.copy()
+        least[:decide] = min(float(lowest[:decide].min()), cap)
         with np.errstate(invalid="ignore"):  # inf - inf where a column has nothing to clear
-            floor = np.where(np.isfinite(lowest), lowest - np.maximum(gap, BOUND_FRACTION * lowest), -np.inf)
-        open_ = (bound[:, 0] <= 0.0) | (bound < floor).any(axis=1)
+            floor = np.where(np.isfinite(least), least - np.maximum(gap, BOUND_FRACTION * least), -np.inf)
+        open_ = (bound[:, :decide] <= 0.0).any(axis=1) | (bound < floor).any(axis=1)
         if (~open_).any():
             settled = np.minimum(settled, bound[~open_].min(axis=0))
         if not open_.any():
@@ -179,12 +206,12 @@ def certify_columns_np(
         mid = (lo + hi) / 2
         c_mid = clear(mid)
         lowest = np.minimum(lowest, c_mid.min(axis=0))
-        if lowest[0] <= 0.0:
+        if lowest[:decide].min() <= 0.0:
             return False, lowest
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
-    bound = (c_lo + c_hi - speed * (hi - lo)[:, None]) / 2
-    if (bound[:, 0] > 0.0).all():  # certified, only not as tight as asked
+    bound = (c_lo + c_hi - speeds * (hi - lo)[:, None]) / 2
+    if (bound[:, :decide] > 0.0).all():  # certified, only not as tight as asked
         return True, np.minimum(settled, bound.min(axis=0))
     return False, lowest
 
@@ -242,19 +269,6 @@ def certify_pairs_np(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[
     return free, bound, (int(i), int(j))
 
 
-def quat_matrices_np(quats: FloatArray) -> FloatArray:
-    """Rotation matrices (K, 3, 3) of quaternions (K, 4) ``(w, x, y, z)``, normalised here."""
-    w, x, y, z = (quats / np.linalg.norm(quats, axis=1, keepdims=True)).T
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
-        ],
-        axis=1,
-    )
-
-
 def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
     """Base-frame points P_b (K, M, 3) into Σ_I by K base poses: ``R_b x + r_b`` (K, M, 3) [m]."""
     return np.einsum("kab,kmb->kma", quat_matrices_np(quats), P_b) + r_b[:, None, :]
@@ -267,45 +281,71 @@ def certify_floating_edge_np(
     quat0: FloatArray,
     r0: FloatArray,
     steps: int = 32,
-    gap: float | FloatArray = BOUND_GAP,
+    gap: float = BOUND_GAP,
+    cap: float = np.inf,
 ) -> tuple[bool, FloatArray, FloatArray]:
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
-    frame; the base re-integrated here.
+    frame; the base re-integrated here ([Free-floating base](docs/free-floating.md#verification)).
 
-    The base pose is integrated with numpy RK4 and numpy FK in `steps` steps and taken between them by
-    linear interpolation (normalised for the quaternion; its error is of order h² times the pose's
-    second derivative, which a fast-turning base makes larger than the clearance margin). A point of the
-    arm moves at most ``|ẋ_b| + |ω_b| |x_b| + |v_b|`` per unit s in Σ_I, bounded by ``R |Δq|_1 + 1.25 ·
-    max_k (|ω_k| ρ + |v_k|)`` with ρ the largest distance of an arm point from the base origin and (v_k,
-    ω_k) the base twist at the steps (the 25 % for the twist's variation between steps is an empirical
-    allowance, not a proven bound: the largest ratio of dense to stepped maxima measured on extreme
-    random edges was 0.81); relative to the body and to each other the links move at most ``R |Δq|_1``
-    and twice that. Returns (free, lower bounds [m] as `certify_edge_parts_np`'s, end pose (7,)).
+    The base pose is integrated with numpy RK4 (`steps` steps, numpy FK and momentum, Eq. 6-7), and every
+    parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
+    exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
+    interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
+    clearance margin when the base turns fast). The speed bounds are proven
+    (`momentum.point_speed_bounds_np`) and one per clearance: in Σ_I, against the obstacles, a point of
+    link i moves at most ``|ω| D_i + Σ m_k C_k / M + u_i`` per unit s; relative to the body at most u_i;
+    links i and j relative to each other at most u_i + u_j. What is certified is the motion as
+    integrated; the exact motion differs from it by the integration's error, which `verify_path` measures
+    against the planner's coarser one. Returns (free, lower bounds [m] of the clearance to everything,
+    within `gap` of the least evaluated or of `cap` (`certify_columns_np`), and of the links' to each
+    other, only bounded, as
+    `certify_edge_parts_np`'s; end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
-    quats, pos, twist = integrate_edge_np(
-        chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np_single
+    quats, pos, twist = integrate_edge_np(chain.dh, chain.ee, mass, q0, q1, quat0, r0, steps, frames_np)
+    inertial, relative = point_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], mass, q1 - q0)
+    unmounted = relative[~_mounted(problem)]
+    pairs = problem.pairs
+    speeds = np.array(
+        [
+            inertial,
+            float(unmounted.max()) if unmounted.size else 0.0,
+            float(np.max(relative[pairs[:, 0]] + relative[pairs[:, 1]])) if pairs.shape[0] else 0.0,
+        ]
     )
-    arm = _arm_length(chain, q0)
-    rho = float(np.linalg.norm(points_np(chain.dh, chain.ee, q0[None, :])[0, 0])) + arm
-    v, w = np.linalg.norm(twist[:, :3], axis=1), np.linalg.norm(twist[:, 3:], axis=1)
-    base_speed = float(np.max(w * rho + v))
-    joints = arm * float(np.sum(np.abs(q1 - q0)))
-    speed = max(joints + 1.25 * base_speed, 2.0 * joints if problem.pairs.shape[0] else joints)
-    grid_s = np.linspace(0.0, 1.0, steps + 1)
 
     def clear(s: FloatArray) -> FloatArray:
-        qt = np.stack([np.interp(s, grid_s, quats[:, a]) for a in range(4)], axis=1)
-        rb = np.stack([np.interp(s, grid_s, pos[:, a]) for a in range(3)], axis=1)
-        P_b = points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0))
-        return clearance_parts_np(problem, place_np(P_b, qt, rb), P_b)
+        qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
+        return clearance_columns_np(problem, place_np(P_b, qt, rb), P_b)
 
-    free, bounds = certify_columns_np(clear, speed, gap=gap)
-    return free, bounds, np.concatenate([quats[-1], pos[-1]])
+    free, bounds = certify_columns_np(clear, speeds, gap=gap, decide=3, cap=cap)
+    return free, np.array([bounds.min(), bounds[2]]), np.concatenate([quats[-1], pos[-1]])
 
 
-def frames_np_single(dh: FloatArray, ee: FloatArray, q: FloatArray) -> FloatArray:
-    """`frames_np` of one configuration: (N+1, 4, 4)."""
-    return frames_np(dh, ee, q[None, :])[0]
+def floating_poses_np(
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    quats: FloatArray,
+    pos: FloatArray,
+    twist: FloatArray,
+    s: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Base poses and base-frame joint positions at parameters s (K,) of the edge q0 -> q1, from its RK4
+    grid (`integrate_edge_np`'s quats, r_b and node twists at s = k/steps): one RK4 step from the node
+    below each s, of the remaining length. Returns quats (K, 4), r_b (K, 3), points (K, N+1, 3) [m]."""
+    chain, mass = problem.chain, problem.mass
+    assert mass is not None
+    steps = quats.shape[0] - 1
+    s = np.asarray(s, dtype=np.float64)
+    k = np.clip(np.floor(s * steps).astype(np.int64), 0, steps - 1)
+    h = s - k / steps
+    dq = q1 - q0
+    F_s = frames_np(chain.dh, chain.ee, q0 + s[:, None] * dq)
+    F_m = frames_np(chain.dh, chain.ee, q0 + (k / steps + h / 2)[:, None] * dq)
+    t_m = base_twists_np(chain.dh, mass, F_m, dq)
+    t_s = base_twists_np(chain.dh, mass, F_s, dq)
+    qt, rb = rk4_step_np(quats[k], pos[k], twist[k], t_m, t_s, h)
+    return qt, rb, F_s[:, :, :3, 3]

@@ -14,7 +14,7 @@ from spacearm_cli.core.verify.geometry import (
     certify_edge_parts_np,
     certify_floating_edge_np,
     certify_pairs_np,
-    frames_np_single,
+    frames_np,
     place_np,
     points_np,
     world_clearance_np,
@@ -99,8 +99,9 @@ def verify_path(
             f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
             checks[3],
             f"clearance > 0 to {', '.join(against)} along every continuous edge, obstacles fixed in the "
-            f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer (interval "
-            "bounds including the base's motion, numpy)",
+            f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer at every "
+            "evaluated point (interval bounds with proven speed bounds including the base's motion, numpy; "
+            "the minimum reported is a certified lower bound)",
         )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
@@ -152,11 +153,12 @@ def verify_path(
                 coarse[:4],
                 coarse[4:],
                 base_steps,
-                frames_np_single,
+                frames_np,
             )
             coarse = np.concatenate([quats[-1], pos[-1]])
+            # Tight in one pass: bounds need only reach the least clearance at the nodes.
             free, bounds, fine = certify_floating_edge_np(
-                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, gap=np.inf
+                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, cap=lowest
             )
             integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
             off = np.abs(coarse - base_poses[k + 1])
@@ -184,8 +186,7 @@ def verify_path(
         free, bound, closest_of[k] = certify_pairs_np(problem, Q[k], Q[k + 1])
         return bound if free else float(parts[k][1])
 
-    if parts and not failures and not floating:  # a free-floating bound stays the coarse one (certified:
-        # refining it through the interpolated base poses cost 5x the verification on the bus scene)
+    if parts and not failures and not floating:  # a free-floating path's bounds are tight already
         lowest = min(lowest, *_tightened([float(b[0]) for b in parts], tight))
     elif parts:
         lowest = min(lowest, min(float(b[0]) for b in parts))
