@@ -175,6 +175,18 @@ def pair_clearances_into(arm: ArmArrays, scene: SceneArrays, points: FloatArray,
 
 
 @njit(cache=True)
+def is_plain(scene: SceneArrays) -> bool:
+    """The scene is the paper's: a few spheres, no capsule, box or body (the fast path of the loops)."""
+    o = scene.obstacles
+    return (
+        o.capsules.shape[0] == 0
+        and o.boxes.shape[0] == 0
+        and not scene.has_body
+        and scene.tree.nodes.shape[0] == 0
+    )
+
+
+@njit(cache=True)
 def touches(
     arm: ArmArrays,
     scene: SceneArrays,
@@ -186,7 +198,12 @@ def touches(
     """True when some link comes within `scene.margin` [m] of a shape, the body or another link, at the
     configuration whose joint positions are `points` (N+1, 3) [m]; the other arguments are scratch
     buffers (N,), (N,) int64 and (P,) that it fills with the clearances."""
-    link_clearances_into(arm, scene, points, per_link, nearest)
+    if is_plain(scene):
+        per_link[:] = np.inf
+        nearest[:] = -1
+        _nearest_sphere_into(arm.radii, points, scene.obstacles.spheres, per_link, nearest, 0)
+    else:
+        link_clearances_into(arm, scene, points, per_link, nearest)
     least = np.inf
     for i in range(per_link.shape[0]):
         least = min(least, per_link[i])
@@ -314,6 +331,8 @@ def edge_check_to_known(
     min_c = np.inf
     steps = 0
     known = end_links.shape[0] > 0
+    spheres = scene.obstacles.spheres
+    plain = is_plain(scene)
     end_reach = 1.0  # the motion is certified on (end_reach, 1]; with nothing known, only after s = 1
     if known:
         touched, min_c, end_advance = _advance(end_links, B, margin, min_c, np.inf)
@@ -328,7 +347,12 @@ def edge_check_to_known(
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
         joint_positions_into(arm, q, points)
-        link_clearances_into(arm, scene, points, per_link, nearest)
+        if plain:  # the paper's scenes: the sphere loop alone (the general call costs ~0.2 µs more)
+            per_link[:] = np.inf
+            nearest[:] = -1
+            _nearest_sphere_into(arm.radii, points, spheres, per_link, nearest, 0)
+        else:
+            link_clearances_into(arm, scene, points, per_link, nearest)
         steps += 1
         touched, min_c, advance = _advance(per_link, B, margin, min_c, np.inf)
         if touched:
