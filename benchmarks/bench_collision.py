@@ -12,7 +12,7 @@ worker process, the two taking turns round after round (`bench_against.py`). Mea
 2. The spacecraft-bus scenes (fixed and free-floating base), this tree only (the baseline cannot read
    boxes or a body), planned in this process without the command's verification.
 
-    python benchmarks/bench_collision.py [--seeds 100] [--rounds 3] [--repeat 3] [--json FILE]
+    python benchmarks/bench_collision.py [--seeds 40] [--rounds 3] [--repeat 3] [--json FILE]
 """
 
 from __future__ import annotations
@@ -126,7 +126,7 @@ def in_process(names: list[str], seeds: list[int], rounds: int, repeat: int) -> 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=100)
+    parser.add_argument("--seeds", type=int, default=40)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--repeat", type=int, default=3, help="plans per seed and round (fastest counts)")
     parser.add_argument("--json", type=Path)
