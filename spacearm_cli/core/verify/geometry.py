@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
 from spacearm_cli.core.verify.momentum import (
@@ -216,10 +216,54 @@ def certify_columns_np(
     return False, lowest
 
 
-def _arm_length(chain: Chain, q: FloatArray) -> float:
-    """The arm's total length R [m] (summed link lengths), from its joint positions at q."""
-    P = points_np(chain.dh, chain.ee, q[None, :])[0]
-    return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+def link_speed_bounds_np(
+    points: FloatArray, dq: FloatArray, pairs: NDArray[np.int64]
+) -> tuple[FloatArray, FloatArray]:
+    """Proven bounds on how fast a fixed-base arm's links move along any straight edge q0 -> q0 + dq, per
+    unit of the edge parameter s: (each link segment's largest point speed (N,) [m], each pair (i, j) of
+    `pairs` (P, 2), i < j: the largest speed of a point of link j as link i sees it (P,) [m]).
+
+    `points` (N+1, 3): the joint origins o_1..o_N and the end-effector at any configuration; only the link
+    lengths ℓ_k = |o_{k+1} − o_k| are used, and they do not depend on q (link k, the segment o_k-o_{k+1},
+    is rigid in DH frame k, which joint k turns about its z axis through o_k). Proof sketch:
+
+    - A point x of link i moves at ``ẋ = Σ_{k≤i} Δq_k z_k × (x − o_k)``, and ``|x − o_k|`` is at most the
+      chain length from o_k to x, so ``|ẋ| ≤ u_i = Σ_{k≤i} |Δq_k| (ℓ_k + … + ℓ_i)``. A distance from link
+      i to a fixed shape is 1-Lipschitz in the motion of link i's points, so it changes at most u_i.
+    - In DH frame i (rigidly attached to link i, turned by joints 1..i), joints 1..i move nothing of link
+      j > i, so x on link j moves there at ``Σ_{i<k≤j} Δq_k z_k × (x − o_k)``, at most ``w_ij = Σ_{i<k≤j}
+      |Δq_k| (ℓ_k + … + ℓ_j)``. The distance of two segments does not change under a rigid motion of
+      both, so it equals their distance in frame i, where link i stands still: it changes at most w_ij.
+
+    Each step is a triangle inequality, so the bounds hold in every configuration along the edge.
+    """
+    ell = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    n = ell.shape[0]
+    cum = np.concatenate([[0.0], np.cumsum(ell)])  # chain length from o_1 to o_1..o_N, the end-effector
+    adq = np.abs(np.asarray(dq, dtype=np.float64))
+    k = np.arange(n)
+    # [i, k]: joint k's share of link i's speed, |Δq_k| × the chain length from o_k to link i's far end.
+    share = np.where(k[None, :] <= k[:, None], adq[None, :] * (cum[1:, None] - cum[None, :-1]), 0.0)
+    u = share.sum(axis=1)
+    i, j = pairs[:, 0], pairs[:, 1]
+    moving = (k[None, :] > i[:, None]) & (k[None, :] <= j[:, None])  # [pair, k]: joint k moves j in frame i
+    w = np.where(moving, share[j], 0.0).sum(axis=1)
+    return u, w
+
+
+def link_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
+    """(K, N + P) [m] for K configurations of a fixed base (points P (K, N+1, 3)): each link's least
+    clearance to the obstacles and the body (+inf for none; the body not for links mounted on it), then
+    each checked link pair's clearance."""
+    radii = problem.chain.link_radii
+    links = _shapes_clearance_np(P[:, :-1], P[:, 1:], radii, problem.obstacles)
+    if len(problem.body):
+        body = _shapes_clearance_np(P[:, :-1], P[:, 1:], radii, problem.body)
+        body[:, _mounted(problem)] = np.inf
+        links = np.minimum(links, body)
+    if not problem.pairs.shape[0]:
+        return links
+    return np.concatenate([links, pair_clearances_np(problem, P)], axis=1)
 
 
 def certify_edge_np(
@@ -235,38 +279,45 @@ def certify_edge_parts_np(
     problem: Problem, q0: FloatArray, q1: FloatArray, gap: float | FloatArray = BOUND_GAP
 ) -> tuple[bool, FloatArray]:
     """Certify the edge q0 -> q1 (fixed base); returns (free, lower bounds [m] along it of the clearance to
-    everything and of the links' clearance to each other, +inf without pairs), each within `gap` of the
-    least evaluated (`certify_columns_np`).
+    everything and of the links' clearance to each other, +inf without pairs), within `gap` (one, or one
+    for each) of the least evaluated (`certify_columns_np`).
 
-    Every point of the arm is within the arm's total length R of any joint upstream of it, so no point
-    moves faster than ``R · |q1 − q0|_1`` metres per unit of the edge parameter s, and two links approach
-    each other at most twice as fast.
+    Each link's clearance to the obstacles and the body, and each pair's clearance, is a column of its own
+    with its own proven speed (`link_speed_bounds_np`): the clearance to everything is their least, and
+    a least of lower bounds is a lower bound. A link far from everything, or moved little (the distal
+    joints turning little), so needs no refinement for the link that comes closest. One more column, the
+    pairs' least at the largest pair speed and not deciding, tightens the pairs' bound by its own `gap`.
     """
     chain = problem.chain
-    speed = _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
-    if problem.pairs.shape[0]:
-        speed *= 2.0
+    n, m = chain.link_radii.shape[0], problem.pairs.shape[0]
+    u, w = link_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], q1 - q0, problem.pairs)
+    speeds = np.concatenate([u, w, [float(w.max()) if m else 0.0]])
+    g = np.broadcast_to(np.asarray(gap, dtype=np.float64), (2,))
+    gaps = np.concatenate([np.full(n + m, g[0]), [g[1]]])
 
     def clear(s: FloatArray) -> FloatArray:
-        return clearance_parts_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
+        c = link_clearances_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
+        return np.column_stack([c, c[:, n:].min(axis=1, initial=np.inf)])
 
-    return certify_columns_np(clear, speed, gap=gap)
+    free, bounds = certify_columns_np(clear, speeds, gap=gaps, decide=n + m)
+    pairs = max(float(bounds[n : n + m].min(initial=np.inf)), float(bounds[-1]))
+    return free, np.array([float(bounds[: n + m].min()), pairs])
 
 
 def certify_pairs_np(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[bool, float, tuple[int, int]]:
     """The links' least clearance to each other along q0 -> q1: (certified, a lower bound within
     `BOUND_GAP` (or `BOUND_FRACTION`) of the least evaluated when certified, the pair (0-based) closest at
-    65 evenly spaced configurations). The links approach each other at most ``2 R |Δq|_1`` per unit s
-    (the base's motion moves them together)."""
+    65 evenly spaced configurations). Each pair is a column with its own speed (`link_speed_bounds_np`)."""
     chain = problem.chain
-    speed = 2.0 * _arm_length(chain, q0) * float(np.sum(np.abs(q1 - q0)))
+    m = problem.pairs.shape[0]
+    _, w = link_speed_bounds_np(points_np(chain.dh, chain.ee, q0[None, :])[0], q1 - q0, problem.pairs)
 
     def per_pair(s: FloatArray) -> FloatArray:
         return pair_clearances_np(problem, points_np(chain.dh, chain.ee, q0 + s[:, None] * (q1 - q0)))
 
-    free, bound = certify_np(lambda s: per_pair(s).min(axis=1), speed)
+    free, bounds = certify_columns_np(per_pair, w, decide=m)
     i, j = problem.pairs[int(np.argmin(per_pair(np.linspace(0.0, 1.0, 65)).min(axis=0)))]
-    return free, bound, (int(i), int(j))
+    return free, float(bounds.min()), (int(i), int(j))
 
 
 def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
