@@ -1,9 +1,9 @@
 """Independent re-verification of a returned path, in plain numpy: no compiled kernel is reused.
 
 Forward kinematics here is the paper's Eq. 2-3 as 4x4 matrix products, the distance is Eq. 10-11 as
-written, and edges are certified by a method of their own: interval bounds with one global speed bound
-for the whole arm, refined by bisection (the planner's kernel advances conservatively with one bound per
-link). A free-floating base is re-integrated with the verifier's own momentum model. A path that passes
+written, and edges are certified by a method of their own: interval bounds with a speed bound per link
+and per link pair, derived here, refined by bisection (the planner's kernel advances conservatively
+instead). A free-floating base is re-integrated with the verifier's own momentum model. A path that passes
 has: the start configuration first, the last end-effector within tolerance, joint positions equal to FK
 of the joint angles (placed by the base pose), joint angles within limits, and clearance > 0 along every
 continuous edge.
