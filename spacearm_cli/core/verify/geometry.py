@@ -284,9 +284,10 @@ def certify_edge_parts_np(
 
     Each link's clearance to the obstacles and the body, and each pair's clearance, is a column of its own
     with its own proven speed (`link_speed_bounds_np`): the clearance to everything is their least, and
-    a least of lower bounds is a lower bound. A link far from everything, or moved little (the distal
-    joints turning little), so needs no refinement for the link that comes closest. One more column, the
-    pairs' least at the largest pair speed and not deciding, tightens the pairs' bound by its own `gap`.
+    a least of lower bounds is a lower bound. So a link far from everything, or barely moving, is settled
+    at once, and only the columns near the least clearance are refined (one speed for the whole arm held
+    every column to the fastest link's). One more column, the pairs' least at the largest pair speed and
+    not deciding, tightens the pairs' bound by its own `gap`.
     """
     chain = problem.chain
     n, m = chain.link_radii.shape[0], problem.pairs.shape[0]
