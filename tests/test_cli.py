@@ -366,7 +366,9 @@ def test_plan_writes_a_timed_trajectory_within_the_limits(tmp_path: Path) -> Non
     assert np.max(np.abs(rows[:, 15:22])) <= 60.0 * (1 + 1e-6)
     np.testing.assert_allclose(rows[0, 1:8], doc["path"][0]["joints_deg"], atol=1e-6)
     np.testing.assert_allclose(rows[-1, 1:8], doc["path"][-1]["joints_deg"], atol=1e-6)
-    assert abs(rows[-1, 0] - traj["duration_s"]) < 1e-6
+    dt = traj["sample_dt_s"]
+    assert traj["duration_s"] <= rows[-1, 0] + 1e-9 < traj["duration_s"] + dt  # the first sample at or past T
+    np.testing.assert_allclose(np.diff(rows[:, 0]), dt, rtol=1e-9)  # a fixed sample rate
     none = runner.invoke(
         app, ["plan", str(CASE2), "--trajectory", "none", "--no-plots", "--out", str(tmp_path / "n")]
     )

@@ -18,9 +18,14 @@ A planned path is a polyline in joint space: straight edges between nodes, each 
   limits are checked at the exact extrema of each cubic piece. If either fails, the caller falls back to
   the polyline.
 
-Both end at rest. TOPP-RA enforces the limits on a grid of the path parameter; the timed result is
-then slowed uniformly (t -> k t divides velocities by k and accelerations by k²) until every limit holds
-at every sample, so that the written samples meet the limits exactly.
+Both end at rest. TOPP-RA enforces the limits on a grid of the path parameter; between its gridpoints
+the motion can exceed them a little, so the timed result is slowed uniformly (t -> k t divides
+velocities by k and accelerations by k²) by the least k that makes the limits hold at every instant:
+on each interval of TOPP-RA's grid q̇ and q̈ are polynomials in time, whose extrema are found exactly.
+
+Samples are read off the timed motion in closed form at the fixed rate of the caller's dt: ``t_k = k dt``
+for k = 0..K, K the least with ``K dt >= T`` (T the duration). Samples at or past T hold the end at rest;
+the duration and the node times are the motion's own, not rounded to the grid.
 """
 
 from __future__ import annotations
@@ -43,10 +48,12 @@ class Trajectory:
 
     Attributes:
         mode: "polyline" (stops at every node, the certified path) or "spline" (TOPP-RA along a spline).
-        t: (K,) sample times [s], from 0 to the duration; they include every node's passing time.
-        q, qd, qdd: (K, N) joint positions [rad], velocities [rad/s] and accelerations [rad/s²].
-        node_times: (P,) the time each path node is passed [s].
-        duration: total time [s].
+        t: (K+1,) sample times [s], ``k dt`` for k = 0..K (see `sample_times`): the last is at or just
+            past the duration, and the samples at or past it hold the end at rest.
+        q, qd, qdd: (K+1, N) joint positions [rad], velocities [rad/s] and accelerations [rad/s²]; where
+            q̈ jumps (a switch of the profile), a sample holds the value that follows the switch.
+        node_times: (P,) the time each path node is passed [s] (exact, not on the sample grid).
+        duration: total time [s] (exact, not rounded to the sample grid).
         note: why the mode differs from the one asked for, if it does ("" otherwise).
     """
 
@@ -69,20 +76,48 @@ def _check_limits(Q: FloatArray, v_max: FloatArray, a_max: FloatArray) -> None:
             raise ValueError(f"{name} limits must be {n} positive finite numbers, got {lim}")
 
 
+def sample_times(duration: float, dt: float) -> FloatArray:
+    """The sample grid ``k dt`` [s], k = 0..K, K the least with ``K dt >= duration``: a fixed rate, whose
+    last sample is the end (at rest) however dt divides the duration."""
+    if duration <= 0.0:
+        return np.zeros(1)
+    K = max(1, int(np.ceil(duration / dt)))
+    while K > 1 and (K - 1) * dt >= duration:  # the quotient rounded up past an exact multiple
+        K -= 1
+    while K * dt < duration:  # or down below one
+        K += 1
+    return np.arange(K + 1, dtype=np.float64) * dt
+
+
+def _bang_coast_bang(
+    tau: FloatArray, t_acc: FloatArray, t_cruise: FloatArray, A: FloatArray, V: FloatArray, T: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, ṡ, s̈ at times tau in [0, T] of the profile that accelerates at A for t_acc, coasts at V for
+    t_cruise and brakes at A to s = 1 at T; at a switch, s̈ is the value that follows it."""
+    accel = tau < t_acc
+    coast = ~accel & (tau < t_acc + t_cruise)
+    brake = ~accel & ~coast
+    s = np.where(accel, 0.5 * A * tau**2, np.where(coast, 0.5 * A * t_acc**2 + V * (tau - t_acc), 0.0))
+    s = np.where(brake, 1.0 - 0.5 * A * (T - tau) ** 2, s)
+    sd = np.where(accel, A * tau, np.where(coast, V, A * (T - tau)))
+    sdd = np.where(accel, A, np.where(coast, 0.0, -A))
+    return np.clip(s, 0.0, 1.0), sd, sdd
+
+
 def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float) -> Trajectory:
     """Time-optimal rest-to-rest motion along each straight edge of Q (P, N) [rad], sampled every dt [s].
 
     Edge k with ``Δq = Q[k+1] − Q[k]`` and parameter s in [0, 1]: ``ṡ <= V = min_j v_j/|Δq_j|``, ``s̈ <=
-    A = min_j a_j/|Δq_j|``; accelerate at A, coast at V, brake at A (a triangle when ``V² > A``).
+    A = min_j a_j/|Δq_j|``; accelerate at A, coast at V, brake at A (a triangle when ``V² > A``). The
+    samples (see `sample_times`) are evaluated in closed form on the edge each falls on.
     """
     Q = np.asarray(Q, dtype=np.float64)
     v_max = np.asarray(v_max, dtype=np.float64)
     a_max = np.asarray(a_max, dtype=np.float64)
     _check_limits(Q, v_max, a_max)
-    ts: list[FloatArray] = []
-    qs: list[FloatArray] = []
-    qds: list[FloatArray] = []
-    qdds: list[FloatArray] = []
+    edges: list[int] = []  # the edges that move, with their profiles
+    starts: list[float] = []
+    profiles: list[tuple[float, float, float, float, float]] = []  # t_acc, t_cruise, A, V, T
     node_times = [0.0]
     t0 = 0.0
     for k in range(Q.shape[0] - 1):
@@ -101,40 +136,30 @@ def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt:
             t_acc = V / A
             t_cruise = 1.0 / V - V / A
         T = 2.0 * t_acc + t_cruise
-        m = max(2, int(np.ceil(T / dt)) + 1)
-        tau = np.linspace(0.0, T, m)
-        s = np.where(
-            tau < t_acc,
-            0.5 * A * tau**2,
-            np.where(
-                tau <= t_acc + t_cruise,
-                0.5 * A * t_acc**2 + V * (tau - t_acc),
-                1.0 - 0.5 * A * (T - tau) ** 2,
-            ),
-        )
-        sd = np.where(tau < t_acc, A * tau, np.where(tau <= t_acc + t_cruise, V, A * (T - tau)))
-        sdd = np.where(tau < t_acc, A, np.where(tau <= t_acc + t_cruise, 0.0, -A))
-        s[-1] = 1.0
-        sd[-1] = 0.0
-        first = 1 if ts else 0  # the previous edge's last sample is this edge's first
-        ts.append(t0 + tau[first:])
-        qs.append(Q[k] + s[first:, None] * dq)
-        qds.append(sd[first:, None] * dq)
-        qdds.append(sdd[first:, None] * dq)
+        edges.append(k)
+        starts.append(t0)
+        profiles.append((t_acc, t_cruise, A, V, T))
         t0 += T
         node_times.append(t0)
-    if not ts:  # every edge of zero length
-        z = np.zeros((1, Q.shape[1]))
-        return Trajectory("polyline", np.zeros(1), Q[:1].copy(), z, z.copy(), np.array(node_times), 0.0)
-    return Trajectory(
-        "polyline",
-        np.concatenate(ts),
-        np.concatenate(qs),
-        np.concatenate(qds),
-        np.concatenate(qdds),
-        np.array(node_times),
-        t0,
-    )
+    t = sample_times(t0, dt)
+    q = np.tile(Q[-1], (t.shape[0], 1))  # the end at rest, from the duration on
+    qd = np.zeros_like(q)
+    qdd = np.zeros_like(q)
+    inside = t < t0
+    if edges and inside.any():
+        ti = t[inside]
+        e = np.searchsorted(np.array(starts), ti, side="right") - 1  # the moving edge each sample is on
+        per_sample = np.array(profiles)[e]  # (M, 5): t_acc, t_cruise, A, V, T
+        tau = np.clip(ti - np.array(starts)[e], 0.0, per_sample[:, 4])
+        s, sd, sdd = _bang_coast_bang(tau, *per_sample.T)
+        edge = np.array(edges)[e]
+        step = Q[edge + 1] - Q[edge]
+        q[inside] = Q[edge] + s[:, None] * step
+        qd[inside] = sd[:, None] * step
+        qdd[inside] = sdd[:, None] * step
+    if not edges:  # every edge of zero length: the start, at rest
+        q[:] = Q[0]
+    return Trajectory("polyline", t, q, qd, qdd, np.array(node_times), t0)
 
 
 def _knots(Q: FloatArray) -> FloatArray:
@@ -246,27 +271,40 @@ def spline_trajectory(
     if not ok:
         return _polyline_instead(Q, v_max, a_max, dt, f"spline refused: {reason}")
     # TOPP-RA holds the limits at its gridpoints; between them q̈ can rise a little (the path's curvature
-    # varies), so it is asked for 97 % of them, and the samples are then checked against the full limits.
+    # varies), so it is asked for 97 % of them, and the motion is then slowed to the full limits.
     limits = [
         constraint.JointVelocityConstraint(np.stack([-v_max, v_max], axis=1) * SPLINE_LIMIT_FRACTION),
         constraint.JointAccelerationConstraint(np.stack([-a_max, a_max], axis=1) * SPLINE_LIMIT_FRACTION),
     ]
-    gridpoints = np.unique(np.concatenate([knots, np.linspace(0.0, 1.0, 200 + 20 * Qd.shape[0] + 1)]))
+    m = 200 + 20 * Qd.shape[0]
+    uniform = np.linspace(0.0, 1.0, m + 1)
+    # No gridpoint right next to a knot: on a sliver of an interval TOPP-RA's s̈ is its solver's tolerance
+    # divided by the sliver's length (measured: 4e7 times the limit 1e-16 from a knot).
+    clear = np.min(np.abs(uniform[:, None] - knots[None, :]), axis=1) > 0.25 / m
+    gridpoints = np.union1d(knots, uniform[clear])
     timed = algorithm.TOPPRA(limits, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
     if timed.compute_trajectory(0.0, 0.0) is None:
         return _polyline_instead(Q, v_max, a_max, dt, "spline refused: TOPP-RA found no feasible timing")
     grid = np.asarray(timed.problem_data.gridpoints)
     sd = np.asarray(timed.problem_data.sd_vec)
-    grid_times, _ = _const_accel(grid, sd)
-    T = float(grid_times[-1])
-    node_t = np.interp(knots, grid, grid_times)  # the knots are gridpoints
-    # Sampled every dt, and at every gridpoint, where s̈ (hence q̈) may jump: no jump falls inside an interval.
-    t = np.unique(np.concatenate([np.linspace(0.0, T, max(2, int(np.ceil(T / dt)) + 1)), grid_times]))
-    q, qd, qdd = _sample_const_accel(path, grid, sd, t)
-    # Slow down uniformly until every sample meets the limits (TOPP-RA meets them on its grid).
-    k = max(1.0, float(np.max(np.abs(qd) / v_max)), float(np.sqrt(np.max(np.abs(qdd) / a_max))))
-    k *= 1.0 + 1e-9 if k > 1.0 else 1.0
-    return Trajectory("spline", t * k, q, qd / k, qdd / (k * k), node_t[index] * k, T * k)
+    grid_times, sdd = _const_accel(grid, sd)
+    if not (np.all(np.isfinite(sd)) and np.all(np.diff(grid_times) > 0)):
+        # ṡ = 0 at two gridpoints in a row (or no number at all): no finite time covers that interval.
+        return _polyline_instead(Q, v_max, a_max, dt, "spline refused: TOPP-RA's timing stalls on the path")
+    # The least uniform slow-down under which the limits hold at every instant (TOPP-RA's hold on its grid).
+    v_peak, a_peak = _peak_ratios(path.cspl, grid, sd, grid_times, sdd, v_max, a_max)
+    k = max(1.0, v_peak, float(np.sqrt(a_peak)))
+    k *= 1.0 + 1e-9 if k > 1.0 else 1.0  # so that rounding in the samples cannot cross a limit
+    T = float(grid_times[-1]) * k
+    node_t = grid_times[np.searchsorted(grid, knots)] * k  # the knots are gridpoints
+    t = sample_times(T, dt)
+    q = np.tile(Q[-1], (t.shape[0], 1))  # the end at rest, from the duration on
+    qd = np.zeros_like(q)
+    qdd = np.zeros_like(q)
+    inside = t < T
+    qi, qdi, qddi = _sample_const_accel(path, grid, sd, t[inside] / k)
+    q[inside], qd[inside], qdd[inside] = qi, qdi / k, qddi / (k * k)
+    return Trajectory("spline", t, q, qd, qdd, node_t[index], T)
 
 
 def _const_accel(grid: FloatArray, sd: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -278,6 +316,85 @@ def _const_accel(grid: FloatArray, sd: FloatArray) -> tuple[FloatArray, FloatArr
         steps = np.where(sd[:-1] + sd[1:] > 0, 2.0 * ds / (sd[:-1] + sd[1:]), 0.0)
         sdd = np.where(ds > 0, (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds), 0.0)
     return np.concatenate([[0.0], np.cumsum(steps)]), sdd
+
+
+def _poly_mul(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The product of polynomials (coefficients on the last axis, lowest degree first), broadcast."""
+    shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1])
+    out = np.zeros((*shape, a.shape[-1] + b.shape[-1] - 1))
+    for i in range(a.shape[-1]):
+        out[..., i : i + b.shape[-1]] += a[..., i : i + 1] * b
+    return out
+
+
+def _poly_eval(c: FloatArray, y: FloatArray) -> FloatArray:
+    """Polynomials c (..., d+1) (lowest degree first) at points y (..., m): (..., m), by Horner's rule."""
+    out = np.broadcast_to(c[..., -1:], y.shape).copy()
+    for i in range(c.shape[-1] - 2, -1, -1):
+        out = out * y + c[..., i : i + 1]
+    return out
+
+
+def _critical_points(c: FloatArray) -> FloatArray:
+    """Points of [0, 1] (..., d) that include every real root in [0, 1] of the polynomials c (..., d+1)
+    (lowest degree first): the real parts of all roots, clipped, as eigenvalues of companion matrices.
+    The extra points are harmless (the caller takes a maximum over points of the interval)."""
+    flat = c.reshape(-1, c.shape[-1])
+    d = flat.shape[1] - 1
+    out = np.zeros((flat.shape[0], d))
+    scale = np.max(np.abs(flat), axis=1, keepdims=True)
+    # The degree: the last coefficient that matters on [0, 1] (a smaller one moves no root into [0, 1]).
+    significant = np.abs(flat) > 1e-13 * scale
+    degree = np.where(significant.any(axis=1), d - np.argmax(significant[:, ::-1], axis=1), 0)
+    for n in range(1, d + 1):
+        rows = np.flatnonzero(degree == n)
+        if rows.size == 0:
+            continue
+        companion = np.zeros((rows.size, n, n))
+        companion[:, 1:, :-1] = np.eye(n - 1)
+        companion[:, :, -1] = -flat[rows, :n] / flat[rows, n : n + 1]
+        out[rows, :n] = np.clip(np.linalg.eigvals(companion).real, 0.0, 1.0)
+    return out.reshape(*c.shape[:-1], d)
+
+
+def _peak_ratios(
+    spline: object,
+    grid: FloatArray,
+    sd: FloatArray,
+    times: FloatArray,
+    sdd: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+) -> tuple[float, float]:
+    """The largest |q̇_j|/v_j and |q̈_j|/a_j over the whole motion (every instant, not samples) of the path
+    `spline` (scipy's `CubicSpline`) timed by (grid, sd) at constant s̈ between gridpoints.
+
+    On the interval from gridpoint i, with y = τ/h in [0, 1]: ``δs = ṡ_i h y + s̈ h² y²/2`` and ``ṡ =
+    ṡ_i + s̈ h y``; the cubic about s_i gives ``q'(s) = q'_i + q''_i δs + q'''_i δs²/2`` and ``q''(s) =
+    q''_i + q'''_i δs`` (the knots are gridpoints: one piece per interval). So ``q̇ = q' ṡ`` (degree 5
+    in y) and ``q̈ = q' s̈ + q'' ṡ²`` (degree 4) are polynomials, whose extrema lie at the ends of the
+    interval or at the roots of their derivatives (q̇'s is h q̈).
+    """
+    h = np.diff(times)
+    s0, sd0 = grid[:-1], sd[:-1]
+    g1, g2, g3 = (spline(s0, nu) for nu in (1, 2, 3))  # type: ignore[operator]
+    ds = np.stack([np.zeros_like(h), sd0 * h, 0.5 * sdd * h * h], axis=-1)[:, None, :]  # (M, 1, 3)
+    s_dot = np.stack([sd0, sdd * h], axis=-1)[:, None, :]  # (M, 1, 2)
+    dq = _poly_mul(0.5 * g3[..., None], _poly_mul(ds, ds))  # q'(s): (M, N, 5)
+    dq[..., :3] += g2[..., None] * ds
+    dq[..., 0] += g1
+    ddq = g3[..., None] * ds  # q''(s): (M, N, 3)
+    ddq[..., 0] += g2
+    vel = _poly_mul(dq, s_dot)
+    acc = _poly_mul(ddq, _poly_mul(s_dot, s_dot))  # degree 4, as dq
+    acc += dq * sdd[:, None, None]
+    d_acc = acc[..., 1:] * np.arange(1, acc.shape[-1])
+    ends = np.broadcast_to(np.array([0.0, 1.0]), (*acc.shape[:-1], 2))
+    y_v = np.concatenate([ends, _critical_points(acc)], axis=-1)
+    y_a = np.concatenate([ends, _critical_points(d_acc)], axis=-1)
+    v_peak = np.max(np.abs(_poly_eval(vel, y_v)), axis=(0, 2)) / v_max
+    a_peak = np.max(np.abs(_poly_eval(acc, y_a)), axis=(0, 2)) / a_max
+    return float(np.max(v_peak)), float(np.max(a_peak))
 
 
 def _sample_const_accel(
