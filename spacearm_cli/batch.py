@@ -267,8 +267,10 @@ def _init_process_worker() -> None:
 
 
 def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:
-    """`executors.make_executor` with the batch's worker start-up (Ctrl-C to the parent, kernels loaded)."""
-    return _make_executor(kind, workers, address, _init_process_worker if kind == "process" else None)
+    """`executors.make_executor` with the batch's worker start-up: a pool's workers leave Ctrl-C to the
+    parent and load the kernels; one worker, this process, only loads them (Ctrl-C still stops it)."""
+    start = None if kind != "process" else warm_worker if workers == 1 else _init_process_worker
+    return _make_executor(kind, workers, address, start)
 
 
 # ---------------------------------------------------------------------------------------------

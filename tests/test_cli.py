@@ -207,7 +207,8 @@ def test_plan_bad_input_writes_nothing(tmp_path: Path) -> None:
 def test_compare_reports_each_setting_and_writes_json_and_png(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
     result = runner.invoke(
-        app, ["compare", str(CASE2), "--seeds", "3", "--goal-bias", "0,0.01", "--out", str(out)]
+        app,
+        ["compare", str(CASE2), "--seeds", "3", "--workers", "1", "--goal-bias", "0,0.01", "--out", str(out)],
     )
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
@@ -239,7 +240,7 @@ def test_compare_rejects_a_bad_goal_bias_list(tmp_path: Path) -> None:
 def test_bench_ik_tables_json_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "bik"
     result = runner.invoke(
-        app, ["bench-ik", str(CASE2), "--targets", "20", "--max-iters", "200", "--out", str(out)]
+        app, ["bench-ik", str(CASE2), "--targets", "20", "--max-iterations", "200", "--out", str(out)]
     )
     assert result.exit_code == 0, result.output
     for title in ("Table 3", "Table 4", "20 random reachable targets"):
@@ -279,13 +280,24 @@ def test_plan_and_compare_without_obstacles(tmp_path: Path) -> None:
     stats = doc["stats"]  # with no obstacles, the least clearance is the links' to each other
     assert doc["success"] and stats["min_clearance_m"] == pytest.approx(stats["min_self_clearance_m"])
     assert "self-clearance" in result.stdout and "(links " in result.stdout
-    result = runner.invoke(app, ["compare", str(scenario), "--seeds", "2", "--out", str(tmp_path / "c")])
+    args = ["--seeds", "2", "--workers", "1", "--out", str(tmp_path / "c")]
+    result = runner.invoke(app, ["compare", str(scenario), *args])
     assert result.exit_code == 0, result.output
 
 
 def test_compare_when_every_run_fails(tmp_path: Path) -> None:
     out = tmp_path / "c"
-    args = ["--seeds", "2", "--max-iterations", "20", "--no-goal-connect", "--out", str(out)]
+    args = [
+        "--seeds",
+        "2",
+        "--workers",
+        "1",
+        "--max-iterations",
+        "20",
+        "--no-goal-connect",
+        "--out",
+        str(out),
+    ]
     result = runner.invoke(app, ["compare", str(CASE2), *args])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())
@@ -333,7 +345,8 @@ def test_plan_free_floating_writes_base_poses_and_the_base_figure(tmp_path: Path
 @pytest.mark.slow
 def test_compare_fixed_and_free_floating_with_and_without_rns(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
-    settings = ["--goal-bias", "0.01", "--bases", "fixed,free-floating", "--rns", "off,on"]
+    settings = ["--goal-bias", "0.01", "--bases", "fixed,free-floating", "--reaction-null-space", "off,on"]
+    settings += ["--workers", "1"]
     result = runner.invoke(app, ["compare", str(FREE_FLOATING), "--seeds", "2", *settings, "--out", str(out)])
     assert result.exit_code == 0, result.output
     doc = json.loads((out / "compare.json").read_text())

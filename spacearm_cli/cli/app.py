@@ -1,15 +1,18 @@
 """The command line's app and what its commands share: error handling, kernel warm-up, planner options
-from the scenario and the flags, comma-separated choices."""
+from the scenario and the flags, comma-separated choices, scenario arguments that may name a shipped
+scenario, and the help layout (plain metavars, one canonical name per option)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 from rich.markup import escape
+from typer.core import TyperCommand
+from typer.models import CommandFunctionType
 
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.errors import OptionError, ScenarioError, SpacearmError, UnsupportedProblemError
@@ -17,38 +20,156 @@ from spacearm_cli.version import __version__
 
 PLANNER_LIST = ", ".join(PLANNERS)
 
-app = typer.Typer(
+
+# Typer runs on its own copy of click (typer._click, not public): its contexts, parameters and help
+# formatters are typed `Any` here.
+
+
+def _argument_name(param: Any, usage: bool) -> str:
+    """An argument as help shows it: its metavar (or its name in capitals), "..." when it takes several,
+    in brackets on the usage line when it is optional. No Python type: the help text says what it is."""
+    name = param.metavar or (param.name or "").upper()
+    if usage and not param.required:
+        name = f"[{name}]"
+    return name + ("..." if param.nargs != 1 else "")
+
+
+class Command(TyperCommand):
+    """A command whose help reads as plain text: arguments as ``SCENARIO...`` on the usage line and in
+    their rows (not ``{scenarios}...`` and ``<list[Path]>``), and each option under its canonical name.
+
+    An option declared with several long names (``typer.Option("--max-iterations", "--max-iters")``)
+    keeps the first: the others are older spellings, still accepted (rewritten to the first before
+    parsing) but shown nowhere, so that help and error messages name only the canonical flag.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.aliases: dict[str, str] = {}
+        for param in self.params:
+            if param.param_type_name == "option":
+                canonical, *older = [o for o in param.opts if o.startswith("--")] or [""]
+                self.aliases.update(dict.fromkeys(older, canonical))
+                param.opts = [o for o in param.opts if o not in older]
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        """Parse `args` with every older spelling of an option replaced by its canonical name."""
+        rewritten: list[str] = []
+        for i, arg in enumerate(args):
+            if arg == "--":
+                rewritten += args[i:]
+                break
+            name, eq, value = arg.partition("=")
+            rewritten.append(self.aliases[name] + eq + value if name in self.aliases else arg)
+        return super().parse_args(ctx, rewritten)
+
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
+        """The usage line after the command's name: [OPTIONS], then the arguments as `_argument_name`."""
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for param in self.get_params(ctx):
+            if param.param_type_name == "argument":
+                pieces.append(_argument_name(param, usage=True))
+            else:
+                pieces += param.get_usage_pieces(ctx)
+        return pieces
+
+    def format_options(self, ctx: Any, formatter: Any) -> None:
+        """The Arguments and Options sections: an argument's row under its `_argument_name`."""
+        arguments, options = [], []
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is None:
+                continue
+            if param.param_type_name == "argument":
+                arguments.append((_argument_name(param, usage=False), record[1]))
+            else:
+                options.append(record)
+        for title, rows in (("Arguments", arguments), ("Options", options)):
+            if rows:
+                with formatter.section(title):
+                    formatter.write_dl(rows)
+
+
+class App(typer.Typer):
+    """A `typer.Typer` whose commands are `Command`s unless they name another class."""
+
+    def command(
+        self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
+    ) -> Callable[[CommandFunctionType], CommandFunctionType]:
+        return super().command(name, cls=cls or Command, **kwargs)
+
+
+APP_SETTINGS: dict[str, Any] = {
+    "context_settings": {"help_option_names": ["-h", "--help"]},
+    "pretty_exceptions_show_locals": False,
+    "rich_markup_mode": None,  # help texts are plain: "[s]" and "[default: ...]" print as written
+}
+
+app = App(
     name="spacearm",
     help=(
         "Plan collision-free motions for a multi-joint manipulator on a spacecraft (RRT + FABRIK, "
         "Xie et al. 2020) and benchmark inverse-kinematics solvers.\n\n"
-        "Scenario files are YAML: lengths in metres, angles in degrees. Bad input exits with code 2."
+        "Scenario files are YAML: lengths in metres, angles in degrees; `spacearm scenarios` lists the "
+        "shipped ones, which the commands also take by name. Bad input exits with code 2."
     ),
     no_args_is_help=True,
     add_completion=True,  # --install-completion / --show-completion for bash, zsh, fish, PowerShell
-    context_settings={"help_option_names": ["-h", "--help"]},
-    pretty_exceptions_show_locals=False,
-    rich_markup_mode=None,  # help texts are plain: "[s]" and "[default: ...]" print as written
+    **APP_SETTINGS,
 )
 
+SCENARIO_HELP = "Scenario YAML file, or the name of a shipped one (`spacearm scenarios` lists them)"
+
 ScenarioArg = Annotated[
-    Path,
+    Path, typer.Argument(help=f"{SCENARIO_HELP}.", metavar="SCENARIO", show_default=False)
+]
+
+OptionalScenarioArg = Annotated[
+    Path | None,
     typer.Argument(
-        help="Scenario YAML file.", exists=True, dir_okay=False, readable=True, show_default=False
+        help=f"{SCENARIO_HELP} [default: xie2020_case2, the paper's Case 2].",
+        metavar="SCENARIO",
+        show_default=False,
     ),
 ]
 
 
-# Options several commands take, declared once.
+def scenario_file(arg: Path | None) -> Path:
+    """The file a scenario argument names (`scenario.loading.find_scenario`; None: the paper's Case 2);
+    a name that is neither a file nor a shipped scenario is a one-line `ScenarioError`."""
+    from spacearm_cli.scenario.loading import find_scenario, packaged_scenario
+
+    return packaged_scenario() if arg is None else find_scenario(arg)
+
+
+# Options several commands take, declared once. An option's further long names are older spellings
+# (`Command`); its metavar says what the value is, and its help the default.
 MaxIterationsOption = Annotated[
-    int | None, typer.Option(help="Iteration budget, overriding the scenario.", min=1, show_default=False)
+    int | None,
+    typer.Option(
+        "--max-iterations",
+        help="Iteration budget, overriding the scenario [default: the scenario's planner.max_iterations].",
+        min=1,
+        metavar="N",
+        show_default=False,
+    ),
 ]
 TimeLimitOption = Annotated[
     float | None,
     typer.Option(
         help="Wall-clock limit per run [s] (the output says when it fired; results then depend on the "
-        "machine's speed).",
+        "machine's speed) [default: the scenario's planner.time_limit, none].",
         min=0,
+        metavar="SECONDS",
+        show_default=False,
+    ),
+]
+WorkersOption = Annotated[
+    int | None,
+    typer.Option(
+        help="Worker processes [default: the CPU count]; 1 runs in this process.",
+        min=1,
+        metavar="N",
         show_default=False,
     ),
 ]
@@ -138,18 +259,6 @@ def _root(
     ] = False,
 ) -> None:
     """spacearm: RRT + FABRIK motion planning for a space manipulator."""
-
-
-OptionalScenarioArg = Annotated[
-    Path | None,
-    typer.Argument(
-        help="Scenario YAML file [default: the paper's Case 2, shipped with spacearm].",
-        exists=True,
-        dir_okay=False,
-        readable=True,
-        show_default=False,
-    ),
-]
 
 
 def floats(text: str, name: str) -> list[float]:

@@ -13,6 +13,7 @@ from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
     TimeLimitOption,
+    WorkersOption,
     app,
     choices,
     print_error,
@@ -33,7 +34,10 @@ def batch(
     paths: Annotated[
         list[Path],
         typer.Argument(
-            help="Scenario files, or folders of them (each folder's *.yaml, *.yml).", show_default=False
+            help="Scenario files, or folders of them (each folder's *.yaml, *.yml), or names of shipped "
+            "scenarios; `scenarios`, when there is no such folder here, is the shipped suite.",
+            metavar="PATH",
+            show_default=False,
         ),
     ],
     seeds: Annotated[
@@ -42,30 +46,37 @@ def batch(
             help="Runs per scenario, with seeds planner.seed .. planner.seed+N-1 "
             "(`spacearm plan FILE --seed S` reproduces any run).",
             min=1,
+            metavar="N",
         ),
     ] = 20,
-    workers: Annotated[
-        int | None,
-        typer.Option(help="Worker processes [default: the CPU count]; 1 runs in this process.", min=1),
-    ] = None,
+    workers: WorkersOption = None,
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Folder for runs.jsonl and summary.json.", file_okay=False)
+        Path,
+        typer.Option(
+            "--out", "-o", help="Folder for runs.jsonl and summary.json.", file_okay=False, metavar="DIR"
+        ),
     ] = Path("out/batch"),
     junit: Annotated[
-        Path | None, typer.Option(help="JUnit XML report [default: OUT/junit.xml].", dir_okay=False)
+        Path | None,
+        typer.Option(help="JUnit XML report [default: OUT/junit.xml].", dir_okay=False, metavar="FILE"),
     ] = None,
     ompl_log: Annotated[
         Path | None,
         typer.Option(
             help="Also write OMPL benchmark logs (for ompl_benchmark_statistics.py and Planner Arena): "
-            "FILE for one scenario, FILE's stem + .<scenario> for several (one experiment per file).",
+            "FILE for one scenario, FILE's stem + .<scenario> for several (one experiment per file) "
+            "[default: none].",
             dir_okay=False,
+            metavar="FILE",
+            show_default=False,
         ),
     ] = None,
     time_limit: TimeLimitOption = None,
     algorithms: Annotated[
         str | None,
         typer.Option(
+            "--algorithms",
+            "--algorithm",
             help=f"Comma-separated planners to run every scenario with ({PLANNER_LIST}; one entry each, "
             "'name [planner]'; the OMPL log puts them side by side) [default: each scenario's "
             "planner.algorithm].",
@@ -74,7 +85,10 @@ def batch(
         ),
     ] = None,
     executor: Annotated[
-        ExecutorName, typer.Option(help="Where runs go: local worker processes, or a Dask cluster.")
+        ExecutorName,
+        typer.Option(
+            help="Where runs go: local worker processes, or a Dask cluster.", metavar="process|dask"
+        ),
     ] = ExecutorName.process,
     address: Annotated[
         str | None,
@@ -94,11 +108,12 @@ def batch(
     from spacearm_cli.report.junit import junit_xml
     from spacearm_cli.report.ompl_log import write_ompl_logs
     from spacearm_cli.report.tables import batch_progress, batch_table, console, err_console
+    from spacearm_cli.scenario.loading import find_scenario
 
     planners = choices(algorithms, "--algorithms", tuple(PLANNERS))
     started = dt.datetime.now().astimezone()
     with user_errors():
-        entries = engine.prepare(paths, seeds, planners)
+        entries = engine.prepare([find_scenario(p, folders=True) for p in paths], seeds, planners)
         for e in entries:
             if e.error is not None:
                 print_error(e.error)
@@ -128,6 +143,10 @@ def batch(
     code = engine.exit_code(summaries, outcome.interrupted)
     junit_path = junit if junit is not None else out / "junit.xml"
     written = [outcome.runs_path, out / "summary.json", junit_path]
+    title = (
+        f"{len(outcome.records)} runs ({seeds} seeds per scenario) in {outcome.wall_s:.1f} s on "
+        f"{runner.description}"
+    )
     with user_errors():
         write_json_atomic(
             out / "summary.json",
@@ -143,10 +162,6 @@ def batch(
         write_text_atomic(junit_path, junit_xml(summaries, outcome.wall_s, started))
         if ompl_log is not None:
             written += write_ompl_logs(ompl_log, entries, outcome.records, time_limit, started)
-    title = (
-        f"{len(outcome.records)} runs ({seeds} seeds per scenario) in {outcome.wall_s:.1f} s on "
-        f"{runner.description}"
-    )
     console.print(batch_table(summaries, title))
     for s in summaries:
         if s["status"] in (engine.FAILED, engine.ERROR):

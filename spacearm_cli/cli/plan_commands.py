@@ -11,6 +11,7 @@ from rich.markup import escape
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
+    SCENARIO_HELP,
     GoalConnectOption,
     MaxIterationsOption,
     OptionalScenarioArg,
@@ -20,6 +21,7 @@ from spacearm_cli.cli.app import (
     choices,
     planner_options_of,
     print_error,
+    scenario_file,
     user_errors,
     warm_up_kernels,
 )
@@ -29,10 +31,7 @@ from spacearm_cli.errors import OutputError, SpacearmError
 @app.command()
 def validate(
     scenarios: Annotated[
-        list[Path],
-        typer.Argument(
-            help="Scenario YAML files.", exists=True, dir_okay=False, readable=True, show_default=False
-        ),
+        list[Path], typer.Argument(help=f"{SCENARIO_HELP}; several are checked in turn.", metavar="SCENARIO")
     ],
 ) -> None:
     """Check scenario files and print a summary of each: arm, reach, obstacles, start clearance, target
@@ -45,7 +44,7 @@ def validate(
     bad = 0
     for path in scenarios:
         try:
-            console.print(scenario_summary(load_scenario(path)))
+            console.print(scenario_summary(load_scenario(scenario_file(path))))
         except SpacearmError as exc:
             print_error(str(exc))
             bad += 1
@@ -57,7 +56,10 @@ def validate(
 def show(
     scenario: ScenarioArg,
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Image file to write: .png, .svg or .pdf.", dir_okay=False)
+        Path,
+        typer.Option(
+            "--out", "-o", help="Image file to write: .png, .svg or .pdf.", dir_okay=False, metavar="FILE"
+        ),
     ] = Path("out/scene.png"),
 ) -> None:
     """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
@@ -67,8 +69,9 @@ def show(
 
     with user_errors():
         image_format(out)  # a suffix it cannot write is bad input, before any work
+        path = scenario_file(scenario)
         warm_up_kernels([])
-        show_scene(load_scenario(scenario).to_problem(), out)
+        show_scene(load_scenario(path).to_problem(), out)
     console.print(f"wrote {out}")
 
 
@@ -78,7 +81,11 @@ def export_urdf(
     out: Annotated[
         Path,
         typer.Option(
-            "--out", "-o", help="URDF file to write; the SRDF is written beside it (.srdf).", dir_okay=False
+            "--out",
+            "-o",
+            help="URDF file to write; the SRDF is written beside it (.srdf).",
+            dir_okay=False,
+            metavar="FILE",
         ),
     ] = Path("out/arm.urdf"),
 ) -> None:
@@ -95,7 +102,7 @@ def export_urdf(
     with user_errors():
         if out.suffix.lower() != ".urdf":
             raise OutputError(out, "expected a file name ending in .urdf (the SRDF gets .srdf beside it)")
-        loaded = load_scenario(scenario)
+        loaded = load_scenario(scenario_file(scenario))
         urdf, srdf = write_urdf(loaded.to_problem(), out, loaded.scenario.name)
     console.print(f"wrote {escape(str(urdf))} and {escape(str(srdf))}")
 
@@ -105,17 +112,26 @@ def plan(
     scenario: OptionalScenarioArg = None,
     out: Annotated[
         Path | None,
-        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>].", file_okay=False),
+        typer.Option(
+            "--out",
+            "-o",
+            help="Output folder [default: out/<scenario name>].",
+            file_okay=False,
+            metavar="DIR",
+        ),
     ] = None,
     seed: Annotated[
-        int | None, typer.Option(help="Random seed [default: planner.seed of the scenario].", min=0)
+        int | None,
+        typer.Option(help="Random seed [default: the scenario's planner.seed].", min=0, metavar="N"),
     ] = None,
     goal_bias: Annotated[
         float | None,
         typer.Option(
-            help="p_goal in [0, 1] of rrt and rrt-star, overriding the scenario (0 = the paper's Case 1).",
+            help="p_goal in [0, 1] of rrt and rrt-star, overriding the scenario (0 = the paper's Case 1) "
+            "[default: the scenario's planner.goal_bias].",
             min=0,
             max=1,
+            metavar="P",
         ),
     ] = None,
     time_limit: TimeLimitOption = None,
@@ -133,6 +149,8 @@ def plan(
     algorithm: Annotated[
         str | None,
         typer.Option(
+            "--algorithm",
+            "--algorithms",
             help=f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].",
             show_default=False,
             metavar="|".join(PLANNERS),
@@ -168,14 +186,17 @@ def plan(
     """
     from spacearm_cli.report.tables import console, err_console, plan_progress, plan_table
     from spacearm_cli.runner import TRAJECTORY_MODES, run_plan, write_plan
-    from spacearm_cli.scenario import load_scenario, packaged_scenario
+    from spacearm_cli.scenario import load_scenario
 
     if trajectory is not None:
         choices(trajectory, "--trajectory", TRAJECTORY_MODES)
-    if algorithm is not None:
-        choices(algorithm, "--algorithm", tuple(PLANNERS))
+    if algorithm is not None and len(choices(algorithm, "--algorithm", tuple(PLANNERS))) > 1:
+        raise typer.BadParameter(
+            f"plan runs one planner, got {algorithm!r} (compare --algorithms runs several)",
+            param_hint="--algorithm",
+        )
     with user_errors():
-        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        loaded = load_scenario(scenario_file(scenario))
         options = planner_options_of(
             loaded,
             algorithm,

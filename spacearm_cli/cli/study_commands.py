@@ -13,9 +13,11 @@ from spacearm_cli.cli.app import (
     GoalConnectOption,
     MaxIterationsOption,
     OptionalScenarioArg,
+    WorkersOption,
     app,
     choices,
     floats,
+    scenario_file,
     user_errors,
     warm_up_kernels,
 )
@@ -25,9 +27,10 @@ from spacearm_cli.cli.app import (
 def compare(
     scenario: OptionalScenarioArg = None,
     seeds: Annotated[
-        int, typer.Option(help="Runs per setting, with seeds first-seed .. first-seed+N-1.", min=1)
+        int,
+        typer.Option(help="Runs per setting, with seeds first-seed .. first-seed+N-1.", min=1, metavar="N"),
     ] = 50,
-    first_seed: Annotated[int, typer.Option(help="First seed.", min=0)] = 0,
+    first_seed: Annotated[int, typer.Option(help="First seed.", min=0, metavar="N")] = 0,
     goal_bias: Annotated[
         str,
         typer.Option(
@@ -41,7 +44,13 @@ def compare(
     ] = False,
     tolerance: Annotated[
         float | None,
-        typer.Option(help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT).", min=0),
+        typer.Option(
+            help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT) [default: the "
+            "scenario's goal.tolerance].",
+            min=0,
+            metavar="METRES",
+            show_default=False,
+        ),
     ] = None,
     max_iterations: MaxIterationsOption = None,
     bases: Annotated[
@@ -53,9 +62,11 @@ def compare(
             metavar="fixed,free-floating",
         ),
     ] = None,
-    rns: Annotated[
+    reaction_null_space: Annotated[
         str | None,
         typer.Option(
+            "--reaction-null-space",
+            "--rns",
             help="Reaction null space for free-floating settings: off, on, or off,on for both "
             "[default: the scenario's].",
             show_default=False,
@@ -65,6 +76,8 @@ def compare(
     algorithms: Annotated[
         str | None,
         typer.Option(
+            "--algorithms",
+            "--algorithm",
             help=f"Comma-separated planners: {PLANNER_LIST} (p_goal, goal connection and reaction null "
             "space settings apply to rrt) [default: the scenario's].",
             show_default=False,
@@ -79,25 +92,44 @@ def compare(
             show_default=False,
         ),
     ] = None,
+    workers: WorkersOption = None,
     out: Annotated[
-        Path | None, typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-compare].")
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            help="Output folder [default: out/<scenario name>-compare].",
+            file_okay=False,
+            metavar="DIR",
+        ),
     ] = None,
 ) -> None:
     """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR]), and
-    the spacecraft's attitude change for a free-floating base."""
+    the spacecraft's attitude change for a free-floating base.
+
+    The runs go to worker processes (--workers); the records do not depend on how many: the same seed
+    gives the same numbers, timing aside, as `spacearm plan --seed`.
+    """
+    import functools
+
+    from spacearm_cli.executors import default_workers, make_executor
     from spacearm_cli.plotting import compare_figure
     from spacearm_cli.report.documents import compare_document, compare_summary
     from spacearm_cli.report.files import write_json_atomic
-    from spacearm_cli.report.tables import compare_table, console, count_progress
-    from spacearm_cli.runner import compare_runs, compare_settings
-    from spacearm_cli.scenario import load_scenario, packaged_scenario
+    from spacearm_cli.report.tables import compare_progress, compare_table, console, err_console
+    from spacearm_cli.runner import compare_runs, compare_settings, start_compare_worker
+    from spacearm_cli.scenario import load_scenario
 
     biases = floats(goal_bias, "--goal-bias")
     base_names = choices(bases, "--bases", ("fixed", "free-floating"))
     algorithm_names = choices(algorithms, "--algorithms", tuple(PLANNERS))
-    rns_values = [v == "on" for v in choices(rns, "--rns", ("off", "on"))] if rns is not None else None
+    rns_values = (
+        [v == "on" for v in choices(reaction_null_space, "--reaction-null-space", ("off", "on"))]
+        if reaction_null_space is not None
+        else None
+    )
     with user_errors():
-        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        loaded = load_scenario(scenario_file(scenario))
         settings, problem = compare_settings(
             loaded,
             algorithm_names,
@@ -111,12 +143,22 @@ def compare(
         )
         s = loaded.scenario
         out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
-        planners = list(dict.fromkeys(o.planner for _, _, o in settings))
-        warm_up_kernels(planners, floating=any(p.mass is not None for _, p, _ in settings))
+        planners = tuple(dict.fromkeys(o.planner for _, _, o in settings))
+        floating = any(p.mass is not None for _, p, _ in settings)
+        warm_up_kernels(list(planners), floating=floating)
     seed_list = list(range(first_seed, first_seed + seeds))
-    with count_progress("comparing") as progress:
-        task = progress.add_task("comparing", total=len(settings) * len(seed_list))
-        records = compare_runs(settings, seed_list, lambda: progress.advance(task))
+    total = len(settings) * len(seed_list)
+    n_workers = min(workers if workers is not None else default_workers(), total)
+    start = None if n_workers == 1 else functools.partial(start_compare_worker, planners, floating)
+    try:
+        with user_errors(), compare_progress() as progress:
+            task = progress.add_task("comparing", total=total)
+            advance = functools.partial(progress.advance, task)
+            with make_executor("process", n_workers, initializer=start) as executor:
+                records = compare_runs(loaded, settings, seed_list, advance, executor.results)
+    except KeyboardInterrupt:
+        err_console.print("interrupted: nothing written", highlight=False)
+        raise typer.Exit(130) from None
     title = f"{s.name}: {seeds} seeds per setting, tolerance {problem.tolerance:g} m"
     with user_errors():
         write_json_atomic(
@@ -137,11 +179,21 @@ def bench_ik(
         ),
     ] = "fabrik-paper,fabrik,dls,ccd,jt",
     targets: Annotated[
-        int, typer.Option(help="Random reachable targets for the statistics (M).", min=1)
+        int, typer.Option(help="Random reachable targets for the statistics (M).", min=1, metavar="M")
     ] = 1000,
-    tol: Annotated[float, typer.Option(help="Tolerance on |p_E - target| [m].", min=0)] = 1e-4,
-    max_iters: Annotated[int, typer.Option(help="Iteration budget per solve (K).", min=1)] = 1000,
-    seed: Annotated[int, typer.Option(help="Seed of the random targets.", min=0)] = 0,
+    tolerance: Annotated[
+        float,
+        typer.Option(
+            "--tolerance", "--tol", help="Tolerance on |p_E - target| [m].", min=0, metavar="METRES"
+        ),
+    ] = 1e-4,
+    max_iterations: Annotated[
+        int,
+        typer.Option(
+            "--max-iterations", "--max-iters", help="Iteration budget per solve (K).", min=1, metavar="K"
+        ),
+    ] = 1000,
+    seed: Annotated[int, typer.Option(help="Seed of the random targets.", min=0, metavar="N")] = 0,
     pose: Annotated[
         bool,
         typer.Option(
@@ -152,11 +204,22 @@ def bench_ik(
     ] = False,
     angular_tolerance: Annotated[
         float,
-        typer.Option(help="With --pose: tolerance on the end-effector frame's angle [deg].", min=0, max=180),
+        typer.Option(
+            help="With --pose: tolerance on the end-effector frame's angle [deg].",
+            min=0,
+            max=180,
+            metavar="DEGREES",
+        ),
     ] = 0.1,
     out: Annotated[
         Path | None,
-        typer.Option("--out", "-o", help="Output folder [default: out/<scenario name>-bench-ik]."),
+        typer.Option(
+            "--out",
+            "-o",
+            help="Output folder [default: out/<scenario name>-bench-ik].",
+            file_okay=False,
+            metavar="DIR",
+        ),
     ] = None,
 ) -> None:
     """Benchmark IK solvers: the paper's Table 3 and Table 4, then M random reachable targets (positions,
@@ -168,7 +231,7 @@ def bench_ik(
     from spacearm_cli.plotting import bench_figures
     from spacearm_cli.report.files import write_json_atomic
     from spacearm_cli.report.tables import bench_tables, console, count_progress, err_console
-    from spacearm_cli.scenario import load_scenario, packaged_scenario
+    from spacearm_cli.scenario import load_scenario
 
     names = [s.strip() for s in solvers.split(",") if s.strip()]
     unknown = [s for s in names if s not in SOLVERS]
@@ -185,13 +248,13 @@ def bench_ik(
         if not random_solvers:
             raise typer.BadParameter(f"--pose needs one of {', '.join(POSE_SOLVERS)}", param_hint="--solvers")
     with user_errors():
-        loaded = load_scenario(scenario if scenario is not None else packaged_scenario())
+        loaded = load_scenario(scenario_file(scenario))
         problem = loaded.to_problem()
         out_dir = out if out is not None else Path("out") / f"{loaded.scenario.name}-bench-ik"
         warm_up_kernels([], ik=True)
     with err_console.status("Tables 3 and 4…"):
         t3 = bench.table3(problem)
-        t4 = bench.table4(problem, names, max_iters, tol)
+        t4 = bench.table4(problem, names, max_iterations, tolerance)
     with count_progress("random targets") as progress:
         task = progress.add_task("solves", total=len(random_solvers) * targets)
         doc = bench.bench_document(
@@ -199,8 +262,8 @@ def bench_ik(
             problem,
             random_solvers,
             targets,
-            tol,
-            max_iters,
+            tolerance,
+            max_iterations,
             seed,
             t3,
             t4,

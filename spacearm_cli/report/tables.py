@@ -199,26 +199,67 @@ def count_progress(what: str) -> Progress:
     return _progress(escape(what), "", TimeRemainingColumn())
 
 
+def compare_progress() -> Progress:
+    """Runs done / total and the ETA, on stderr, while `compare` runs."""
+    return _progress("comparing", "runs · ETA", TimeRemainingColumn())
+
+
+# Measures of compare.json that the terminal table leaves out, to stay narrow.
+_NOT_IN_TABLE = ("path_nodes",)
+
+
+def _number(value: float, key: str, fmt: str) -> str:
+    """`value` as `fmt` writes it; a time past 10 ms with one decimal, past 100 ms with none, so that a
+    column of them stays narrow."""
+    if key == "planning_s" and abs(value) >= 10:
+        return f"{value:.0f}" if abs(value) >= 100 else f"{value:.1f}"
+    return fmt.format(value)
+
+
+def _wrapped(label: str, width: int) -> str:
+    """`label` broken at spaces into lines of at most `width` characters, or its longest word's."""
+    width = max(width, *(len(word) for word in label.split(" ")))
+    lines: list[str] = []
+    for word in label.split(" "):
+        if lines and len(lines[-1]) + 1 + len(word) <= width:
+            lines[-1] += " " + word
+        else:
+            lines.append(word)
+    return "\n".join(lines)
+
+
 def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
-    """Medians with the interquartile range [q25–q75], over successful runs."""
+    """One row per setting: the setting in full, successes, then per measure the median over successful
+    runs with the interquartile range (q25–q75) below it (the lengths before shortcutting: the median
+    only). Headers are broken at spaces to their column's width, so on a narrow terminal the setting
+    column wraps (at spaces) before any number would: the usual settings fit 80 columns, shortcut
+    lengths 100, and no cell is ever cut."""
     table = Table(
-        title=escape(f"{title}\nmedian [interquartile range] over successful runs"), title_justify="left"
+        title=escape(f"{title}\nmedian over successful runs, the interquartile range q25–q75 below it"),
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        pad_edge=False,
+        collapse_padding=True,
+        leading=1,
     )
-    table.add_column("setting", overflow="fold")  # narrow terminals wrap the cells, never cut them
-    table.add_column("success", justify="right")
-    shown = [c for c in COMPARED if any(row[c[0]] is not None for row in summary)]  # no empty columns
-    for _, label, _, _ in shown:
-        table.add_column(escape(label), justify="right", overflow="fold")
-    for row in summary:
-        cells = [row["setting"], f"{row['successes']}/{row['runs']}"]
-        for key, _, scale, fmt in shown:
-            s = row[key]
-            cells.append(
-                "—"
-                if s is None
-                else f"{fmt.format(s['median'] * scale)} [{fmt.format(s['q25'] * scale)}–"
-                f"{fmt.format(s['q75'] * scale)}]"
-            )
+    shown = [
+        c for c in COMPARED if c[0] not in _NOT_IN_TABLE and any(row[c[0]] is not None for row in summary)
+    ]
+    rows = [[row["setting"], f"{row['successes']}/{row['runs']}"] for row in summary]
+    for key, _, scale, fmt in shown:
+        for row, cells in zip(summary, rows, strict=True):
+            st = row[key]
+            if st is None:
+                cells.append("—")
+                continue
+            lo, mid, hi = (_number(st[q] * scale, key, fmt) for q in ("q25", "median", "q75"))
+            cells.append(mid if "before_shortcut" in key else f"{mid}\n{lo}–{hi}")
+    table.add_column("setting", overflow="fold")
+    table.add_column("solved", justify="right", overflow="fold")
+    for i, (_, label, _, _) in enumerate(shown, start=2):
+        width = max(len(line) for cells in rows for line in cells[i].split("\n"))
+        table.add_column(escape(_wrapped(label, width)), justify="right", overflow="fold")
+    for cells in rows:
         table.add_row(*(escape(c) for c in cells))
     return table
 
@@ -284,6 +325,35 @@ def bench_tables(doc: dict[str, Any]) -> list[Table]:
             cells.append(f"{r['median_final_angle_deg']:.1e} deg")
         ts.add_row(*cells)
     return [t3, t4, ts]
+
+
+# ---------------------------------------------------------------------------------------------
+# scenarios
+
+
+def scenarios_table(files: Sequence[Path], outlines: Sequence[dict[str, str]], folder: Path) -> Table:
+    """`spacearm scenarios`: one row per shipped scenario, its file (what to type, `.yaml` optional) and
+    name above its base, arm and planner, then its description (`scenario.loading.scenario_outline`)."""
+    table = Table(
+        title=escape(
+            f"{len(files)} shipped scenarios ({folder}): `spacearm plan NAME` plans one, "
+            "`spacearm scenarios copy NAME DIR` copies it to edit"
+        ),
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        pad_edge=False,
+        leading=1,
+    )
+    table.add_column("file / name", no_wrap=True)
+    table.add_column("base / arm / planner", no_wrap=True)
+    table.add_column("description", ratio=1, min_width=20)
+    for file, o in zip(files, outlines, strict=True):
+        table.add_row(
+            escape(f"{file.name}\n{o['name']}"),
+            escape(f"{o['base']}\n{o['arm']}\n{o['planner']}"),
+            escape(o["description"]),
+        )
+    return table
 
 
 # ---------------------------------------------------------------------------------------------

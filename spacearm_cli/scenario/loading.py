@@ -182,3 +182,135 @@ def packaged_scenario(name: str = "xie2020_case2.yaml") -> Path:
     if shipped.is_file():
         return Path(str(shipped))
     return Path(__file__).resolve().parent.parent.parent / "scenarios" / name
+
+
+# ---------------------------------------------------------------------------------------------
+# Shipped scenarios: found by name when no file of that name exists.
+
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+
+
+def shipped_folder() -> Path:
+    """The folder of the scenarios shipped with spacearm (a wheel's spacearm_cli/scenarios, or the source
+    tree's scenarios/)."""
+    return packaged_scenario().parent
+
+
+def shipped_scenarios() -> list[Path]:
+    """Every shipped scenario file, sorted by name."""
+    return sorted(p for p in shipped_folder().iterdir() if p.suffix in SCENARIO_SUFFIXES and p.is_file())
+
+
+def _key(name: str) -> str:
+    """A name as looked up: without .yaml / .yml and with `-` read as `_`, so that a shipped scenario's
+    `name:` (ssrms-berthing) finds its file (ssrms_berthing.yaml) too."""
+    stem = name[: -len(Path(name).suffix)] if Path(name).suffix in SCENARIO_SUFFIXES else name
+    return stem.replace("-", "_")
+
+
+def shipped_scenario(name: str) -> Path | None:
+    """The shipped scenario called `name` (its file's stem, with or without .yaml; `-` and `_` alike), or
+    None."""
+    key = _key(name)
+    return next((p for p in shipped_scenarios() if _key(p.name) == key), None)
+
+
+def close_shipped_names(name: str) -> list[str]:
+    """The shipped scenarios' names (file stems) closest to `name`, best first (at most three)."""
+    import difflib
+
+    stems = {_key(p.name): p.stem for p in shipped_scenarios()}
+    return [stems[k] for k in difflib.get_close_matches(_key(name), list(stems), n=3, cutoff=0.5)]
+
+
+def find_scenario(arg: Path | str, folders: bool = False) -> Path:
+    """The scenario file (or, with `folders`, folder) that a command-line argument names.
+
+    A file or folder that exists is taken as given, and so is a local NAME.yaml for a NAME without a
+    suffix: a local file always wins. Otherwise a bare name (`ssrms_berthing`, with or without .yaml) is a
+    shipped scenario, and a path under `scenarios/` one of the shipped folder (`scenarios` itself, with
+    `folders`: the shipped suite). Anything else is a one-line `ScenarioError` naming the closest shipped
+    scenarios.
+    """
+    path = Path(arg)
+    if path.is_file() or (folders and path.is_dir()):
+        return path
+    if path.is_dir():
+        raise ScenarioError(path, "is a folder, not a scenario file")
+    what = "no such file or folder" if folders else "no such file"
+    parts = path.parts
+    if path.is_absolute() or not parts or ".." in parts or (len(parts) > 1 and parts[0] != "scenarios"):
+        raise ScenarioError(path, what)
+    if not path.suffix:
+        local = next((Path(f"{path}{s}") for s in SCENARIO_SUFFIXES if Path(f"{path}{s}").is_file()), None)
+        if local is not None:
+            return local
+    if parts[0] == "scenarios":
+        shipped = shipped_folder().joinpath(*parts[1:])
+        if shipped.is_file() or (folders and shipped.is_dir()):
+            return shipped
+    found = shipped_scenario(parts[-1]) if len(parts) <= 2 else None
+    if found is not None:
+        return found
+    close = close_shipped_names(parts[-1])
+    hint = f"did you mean {', '.join(close)}?" if close else "`spacearm scenarios` lists them"
+    raise ScenarioError(path, f"{what}, nor a shipped scenario of that name ({hint})")
+
+
+def referenced_files(scenario: Path) -> list[Path]:
+    """The files a scenario file needs beside it, relative to its folder: a URDF arm's URDF and SRDF, and
+    the URDF's mesh files given by relative paths (read from the YAML and the URDF; nothing is validated,
+    and files that do not exist are left out). `scenarios copy` copies them with the scenario."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        data = yaml.safe_load(scenario.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return []
+    arm = data.get("arm") if isinstance(data, dict) else None
+    if not isinstance(arm, dict):
+        return []
+    found = [Path(arm[key]) for key in ("urdf", "srdf") if isinstance(arm.get(key), str)]
+    if isinstance(arm.get("urdf"), str) and (scenario.parent / arm["urdf"]).is_file():
+        urdf = Path(arm["urdf"])
+        try:
+            meshes = [m.get("filename", "") for m in ET.parse(scenario.parent / urdf).iter("mesh")]
+        except (OSError, ET.ParseError):
+            meshes = []
+        for name in (m.removeprefix("file://") for m in meshes):
+            if name and "://" not in name and not Path(name).is_absolute():
+                found.append(urdf.parent / name)
+    return [f for f in dict.fromkeys(found) if (scenario.parent / f).is_file()]
+
+
+def scenario_outline(path: Path) -> dict[str, str]:
+    """What `spacearm scenarios` shows of a scenario file, read from its YAML without validating it: the
+    name (its file's stem when it has none), the description's first line, the base type ("fixed",
+    "free-floating"), the arm ("7 DH joints", "URDF arms/x.urdf") and the planner."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        data = None
+    data = data if isinstance(data, dict) else {}
+
+    def block(key: str) -> dict[str, Any]:
+        value = data.get(key)
+        return value if isinstance(value, dict) else {}
+
+    arm = block("arm")
+    joints = arm.get("joints")
+    described = (
+        f"URDF {arm['urdf']}"
+        if isinstance(arm.get("urdf"), str)
+        else f"{len(joints)} DH joints"
+        if isinstance(joints, list)
+        else "?"
+    )
+    lines = str(data.get("description") or "").strip().splitlines()
+    return {
+        "name": str(data.get("name") or path.stem),
+        "description": lines[0] if lines else "",
+        "base": str(block("base").get("type", "fixed")).replace("_", "-"),
+        "arm": described,
+        "planner": str(block("planner").get("algorithm", "rrt")),
+    }
