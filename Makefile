@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: plan test lint bench batch clean
+.PHONY: plan test lint browser bench batch clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,7 +28,15 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy spacearm_cli
 
-test: lint
+# The browser test (tests/test_view_browser.py) drives Debian's chromium through chromium-driver; as root
+# (CI) they are installed here when missing, otherwise the test is skipped with a note.
+browser:
+	@if command -v chromium >/dev/null && command -v chromedriver >/dev/null; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
+	else echo "no chromium + chromedriver: the browser test is skipped (apt-get install chromium chromium-driver)"; fi
+
+test: lint browser
 	$(BIN)/python -m pytest
 
 # The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).

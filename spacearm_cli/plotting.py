@@ -16,6 +16,7 @@ from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.errors import OutputError
 from spacearm_cli.report.files import replaced_atomically
+from spacearm_cli.report.motion import Motion, box_corners, merged, place, shape_meshes
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -65,16 +66,17 @@ def _surface(ax: Axes3D, x: FloatArray, y: FloatArray, z: FloatArray, color: str
     ax.plot_surface(x, y, z, color=color, alpha=0.35, linewidth=0, shade=True)
 
 
-def draw_shapes(ax: Axes3D, shapes: Shapes, color: str = "tab:red") -> None:
-    """Spheres, capsules and boxes, shaded and named as in messages (O3: obstacle 3, B1: body shape 1)."""
+def draw_shapes(ax: Axes3D, shapes: Shapes, color: str = "tab:red", labels: bool = True) -> None:
+    """Spheres, capsules and boxes, shaded and named as in messages (O3: obstacle 3, B1: body shape 1).
+    In a dense scene a name is left out where it would overlap one already placed."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
     sx, sy, sz = np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)
-    labels = iter(shapes.labels)
+    places: list[FloatArray] = []  # where each shape's name goes, in `shapes.labels` order
     for x, y, z, r in shapes.spheres:
         _surface(ax, x + r * sx, y + r * sy, z + r * sz, color)
-        ax.text(x, y, z + 1.15 * r, _tag(next(labels)), color=color, fontsize=8, ha="center")
+        places.append(np.array([x, y, z + 1.15 * r]))
     for row in shapes.capsules:
         a, b, r = row[:3], row[3:6], row[6]
         axis = (b - a) / np.linalg.norm(b - a)
@@ -87,25 +89,33 @@ def draw_shapes(ax: Axes3D, shapes: Shapes, color: str = "tab:red") -> None:
         _surface(ax, tube[..., 0], tube[..., 1], tube[..., 2], color)
         for end in (a, b):
             _surface(ax, end[0] + r * sx, end[1] + r * sy, end[2] + r * sz, color)
-        mid = (a + b) / 2
-        ax.text(mid[0], mid[1], mid[2] + 1.3 * r, _tag(next(labels)), color=color, fontsize=8, ha="center")
+        places.append((a + b) / 2 + np.array([0.0, 0.0, 1.3 * r]))
     for row in shapes.boxes:
         corners = box_corners(row)
         faces = [[corners[i] for i in face] for face in _BOX_FACES]
         ax.add_collection3d(Poly3DCollection(faces, facecolor=color, edgecolor=color, alpha=0.25, lw=0.5))
-        top = corners[:, 2].max()
-        ax.text(row[0], row[1], top + 0.05, _tag(next(labels)), color=color, fontsize=8, ha="center")
+        places.append(np.array([row[0], row[1], corners[:, 2].max() + 0.05]))
+    if labels:
+        for k in label_spots(places, shape_extent(shapes)):
+            x, y, z = places[k]
+            ax.text(x, y, z, _tag(shapes.labels[k]), color=color, fontsize=8, ha="center")
+
+
+def label_spots(places: list[FloatArray], extent: FloatArray, spacing: float = 0.07) -> list[int]:
+    """The labels to draw, greedily in order: each at least `spacing` of the scene's size from every
+    one kept before it, so that names never pile up in a dense scene."""
+    if not places:
+        return []
+    size = float(np.max(np.ptp(extent, axis=0))) if len(extent) else 1.0
+    kept: list[int] = []
+    for k, p in enumerate(places):
+        if all(np.linalg.norm(p - places[j]) >= spacing * size for j in kept):
+            kept.append(k)
+    return kept
 
 
 # The faces of a box as indices into `box_corners` (bit k of a corner index: the sign along axis k).
 _BOX_FACES = [[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]]
-
-
-def box_corners(row: FloatArray) -> FloatArray:
-    """The 8 corners (8, 3) [m] of a box row (16,); bit k of the corner's index is its sign on axis k."""
-    R = row[3:12].reshape(3, 3)
-    signs = np.array([[1.0 if (c >> k) & 1 else -1.0 for k in range(3)] for c in range(8)])
-    return row[:3] + (signs * row[12:15]) @ R.T
 
 
 def shape_extent(shapes: Shapes) -> FloatArray:
@@ -121,12 +131,26 @@ def shape_extent(shapes: Shapes) -> FloatArray:
 
 
 def draw_arm(
-    ax: Axes3D, points: FloatArray, color: str = "tab:blue", alpha: float = 1.0, label: str | None = None
+    ax: Axes3D,
+    points: FloatArray,
+    color: Any = "tab:blue",
+    alpha: float = 1.0,
+    label: str | None = None,
+    ee_marker: bool = True,
 ) -> None:
     """Links as lines, joints as filled circles, the end-effector as a red asterisk (as in Figure 7)."""
     ax.plot(points[:, 0], points[:, 1], points[:, 2], "-", color=color, lw=2, alpha=alpha, label=label)
     ax.plot(points[:-1, 0], points[:-1, 1], points[:-1, 2], "o", color=color, ms=4, alpha=alpha)
-    ax.plot([points[-1, 0]], [points[-1, 1]], [points[-1, 2]], "*", color="red", ms=9, alpha=alpha)
+    if ee_marker:
+        ax.plot([points[-1, 0]], [points[-1, 1]], [points[-1, 2]], "*", color="red", ms=9, alpha=alpha)
+
+
+ARM_POSES = 12  # arm_path.png draws at most this many poses: more overplot into a blur
+
+
+def pose_nodes(nodes: int, limit: int = ARM_POSES) -> np.ndarray:
+    """At most `limit` node indices, evenly spread over a path of `nodes`, the first and last included."""
+    return np.unique(np.round(np.linspace(0, nodes - 1, min(nodes, limit))).astype(np.int64))
 
 
 def set_equal_axes(ax: Axes3D, points: FloatArray, pad: float = 0.1) -> None:
@@ -139,6 +163,10 @@ def set_equal_axes(ax: Axes3D, points: FloatArray, pad: float = 0.1) -> None:
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1, 1, 1))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(6))  # tick labels that do not run into each other
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
@@ -246,17 +274,38 @@ def plan_figures(
     if not len(P):
         return written
 
-    # Figure 10 / 14: the arm at each path node.
-    fig = plt.figure(figsize=(7.5, 7))
+    # Figure 10 / 14: the arm along the path, at most ARM_POSES evenly spaced nodes.
+    fig = plt.figure(figsize=(8.2, 7))
     ax = fig.add_subplot(projection="3d")
     draw_world(ax, problem)
-    colours = plt.get_cmap("viridis")(np.linspace(0, 1, len(P)))
-    for k in range(len(P)):
-        draw_arm(ax, P[k], color=colours[k], alpha=0.8)
-    ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="red", lw=1)
+    shown = pose_nodes(len(P))
+    cmap = plt.get_cmap("viridis")
+    progress = shown / max(len(P) - 1, 1)
+    for k, c in zip(shown, progress, strict=True):
+        draw_arm(ax, P[k], color=cmap(c), alpha=0.85, ee_marker=False)
+    ax.scatter(
+        P[shown, -1, 0],
+        P[shown, -1, 1],
+        P[shown, -1, 2],
+        c=progress,
+        cmap=cmap,
+        vmin=0.0,
+        vmax=1.0,
+        marker="o",
+        s=28,
+        edgecolors="black",
+        linewidths=0.6,
+        depthshade=False,
+        label=f"end-effector at the {len(shown)} poses drawn",
+    )
+    ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="red", lw=1, label="end-effector path")
     ax.plot(*[[v] for v in t], "*", color="tab:green", ms=15, label="target $p_{Ed}$")
     set_equal_axes(ax, _scene_extent(problem, P.reshape(-1, 3)))
-    ax.set_title(f"{label}: the arm at each of the {len(P)} path nodes (start dark, end yellow)")
+    mappable = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0.0, 1.0))
+    bar = fig.colorbar(mappable, ax=ax, shrink=0.6, pad=0.1)
+    bar.set_label(f"path progress (node / {len(P) - 1}: start 0, end 1)")
+    subset = "every path node" if len(shown) == len(P) else f"{len(shown)} of the {len(P)} path nodes"
+    ax.set_title(f"{label}: the arm at {subset}")
     ax.legend(loc="upper left", fontsize=8)
     written.append(out_dir / "arm_path.png")
     save_figure(fig, written[-1])
@@ -326,6 +375,67 @@ def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Pat
     save_figure(fig, path)
 
 
+GIF_FPS = 10  # motion.gif's frame rate
+
+
+def motion_gif(problem: Problem, motion: Motion, path: Path, label: str, fps: int = GIF_FPS) -> None:
+    """motion.gif: the arm moving along the path (`report.motion` frames), the spacecraft's body moving
+    with a free-floating base; small enough for a README (about 400 px square)."""
+    import imageio.v3 as iio
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = _pyplot()
+    fig = plt.figure(figsize=(4.4, 4.4), dpi=100)
+    ax = fig.add_subplot(projection="3d")
+    # Each shape as one coarse mesh collection: every frame redraws them, so fewer facets is faster.
+    obstacles = shape_meshes(problem.obstacles)
+    if obstacles:
+        v, tris = merged([(v, t) for _, v, t in obstacles])
+        ax.add_collection3d(Poly3DCollection(v[tris], facecolor="tab:red", edgecolor="none", alpha=0.35))
+    floating = problem.mass is not None
+    parts = shape_meshes(problem.body)
+    body_v, body_t = merged([(v, t) for _, v, t in parts])
+    body = Poly3DCollection(
+        body_v[body_t] if len(parts) else [], facecolor="tab:gray", edgecolor="dimgray", alpha=0.3, lw=0.3
+    )
+    ax.add_collection3d(body)
+    curve = motion.points[:, -1]
+    ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "-", color="red", lw=0.8, alpha=0.6)
+    t = problem.target
+    ax.plot([t[0]], [t[1]], [t[2]], "*", color="tab:green", ms=12)
+    p0 = motion.points[0]
+    (links,) = ax.plot(p0[:, 0], p0[:, 1], p0[:, 2], "-", color="tab:blue", lw=2.5)
+    (joints,) = ax.plot(p0[:-1, 0], p0[:-1, 1], p0[:-1, 2], "o", color="tab:blue", ms=3)
+    (ee,) = ax.plot(p0[-1:, 0], p0[-1:, 1], p0[-1:, 2], "*", color="red", ms=8)
+    extent = [motion.points.reshape(-1, 3), problem.target[None], shape_extent(problem.obstacles)]
+    if len(parts):
+        extent += [place(motion.base[0], body_v), place(motion.base[-1], body_v)]
+    cube = np.concatenate(extent)
+    set_equal_axes(ax, cube)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):  # the grid for depth; no tick text, which is slow to draw
+        axis.set_ticklabels([])
+        axis.label.set_visible(False)
+    size = float(np.max(np.ptp(cube, axis=0)))
+    fig.text(0.02, 0.02, f"scene {size:.2f} m across; target ★ green, path red", fontsize=7, color="0.3")
+    title = ax.set_title(f"{label}: the arm along the path", fontsize=8)
+    frames = []
+    for f in range(motion.t.shape[0]):
+        p = motion.points[f]
+        links.set_data_3d(p[:, 0], p[:, 1], p[:, 2])
+        joints.set_data_3d(p[:-1, 0], p[:-1, 1], p[:-1, 2])
+        ee.set_data_3d(p[-1:, 0], p[-1:, 1], p[-1:, 2])
+        if floating and len(parts):
+            body.set_verts(place(motion.base[f], body_v)[body_t])
+        when = f"t = {motion.t[f]:.1f} s" if motion.timed else f"node {motion.t[f] + 1:.1f}"
+        title.set_text(f"{label}:\n{when} · {motion.where(f)}")
+        fig.canvas.draw()
+        frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    plt.close(fig)
+    frames += [frames[-1]] * fps  # a second at the end before it loops
+    with replaced_atomically(path) as tmp:
+        iio.imwrite(tmp, np.stack(frames), extension=".gif", duration=1000 // fps, loop=0)
+
+
 def trajectory_figure(
     traj: Trajectory, limits: tuple[FloatArray, FloatArray], path: Path, label: str
 ) -> None:
@@ -389,6 +499,8 @@ def compare_figure(records: list[tuple[str, RunRecord]], path: Path, title: str)
             ax.text(0.5, 0.5, "no successful run", transform=ax.transAxes, ha="center", color="gray")
         elif key in ("tree_nodes", "iterations", "planning_s"):
             ax.set_yscale("log")
+        else:  # plain tick values: no "1e-5 + 1.6471" offset when the settings barely differ
+            ax.ticklabel_format(axis="y", style="plain", useOffset=False)
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path)

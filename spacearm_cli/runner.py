@@ -164,7 +164,12 @@ PLAN_FILES = (
     "joint_angles.png",
     "joint_positions.png",
     "base_motion.png",
+    "view.html",
+    "motion.gif",
 )
+
+
+GIF_FRAMES = 40  # motion.gif: 40 frames at 10 per second, 4 s
 
 
 def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
@@ -179,13 +184,28 @@ def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
         written.append(out_dir / "trajectory.csv")
         write_trajectory_csv(written[-1], run.trajectory)
     if figures:
-        from spacearm_cli.plotting import plan_figures, trajectory_figure
+        from spacearm_cli.plotting import motion_gif, plan_figures, trajectory_figure
+        from spacearm_cli.report.files import write_text_atomic
+        from spacearm_cli.report.motion import motion_of
+        from spacearm_cli.report.view import view_html
 
         written += plan_figures(run.problem, run.result, run.path, out_dir, run.label)
         if run.trajectory is not None:
             limits = run.loaded.scenario.trajectory.limits(run.problem.chain.n_joints)
             written.append(out_dir / "trajectory.png")
             trajectory_figure(run.trajectory, limits, written[-1], run.label)
+        written.append(out_dir / "view.html")
+        write_text_atomic(
+            written[-1], view_html(run.problem, run.path, run.result.tree_ee, run.trajectory, run.label)
+        )
+        if run.path.nodes >= 2:
+            written.append(out_dir / "motion.gif")
+            motion_gif(
+                run.problem,
+                motion_of(run.problem, run.path, run.trajectory, GIF_FRAMES),
+                written[-1],
+                run.label,
+            )
     for name in PLAN_FILES:
         stale = out_dir / name
         if stale not in written and stale.is_file():
@@ -196,6 +216,55 @@ def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
                     stale, f"cannot remove an earlier run's file: {exc.strerror or exc}"
                 ) from None
     return written
+
+
+def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
+    """view.html rebuilt from a path.json `doc` written by a plan of `loaded`: its nodes, base poses and
+    tree as written, its trajectory timed again in the mode it was. A path.json of another arm, or of
+    a scenario whose arm has since changed, is an `InvalidInputError`."""
+    from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
+    from spacearm_cli.report.view import view_html
+    from spacearm_cli.scenario import planner_options
+
+    problem = loaded.to_problem()
+    nodes = doc.get("path") or []
+    n = problem.chain.n_joints
+    try:
+        Q = np.radians(np.array([node["joints_deg"] for node in nodes], dtype=np.float64).reshape(-1, n))
+        floating = problem.mass is not None
+        B = np.array(
+            [
+                [*node["base"]["quat_wxyz"], *node["base"]["position_m"]] if floating else IDENTITY_POSE
+                for node in nodes
+            ],
+            dtype=np.float64,
+        ).reshape(-1, 7)
+        written = np.array([node["joint_positions"] for node in nodes], dtype=np.float64).reshape(
+            -1, n + 1, 3
+        )
+        tree = np.array(doc["tree"]["end_effector"], dtype=np.float64).reshape(-1, 3)
+        planner = doc["planner"]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InvalidInputError(f"not a path.json of this scenario's arm ({n} joints): {exc}") from None
+    P = placed_joint_positions(problem.chain.arrays, Q, B) if len(Q) else np.empty((0, n + 1, 3))
+    if len(P) and float(np.max(np.abs(P - written))) > 1e-6:
+        raise InvalidInputError(
+            "the path's joint angles do not give its joint positions with this scenario's arm: the "
+            "path.json belongs to another scenario, or the arm has changed since it was planned"
+        )
+    P = written  # as planned, to the last bit (the angles went through degrees and back)
+    ee = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1))) if len(P) else 0.0
+    joints = float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1))) if len(Q) else 0.0
+    path = FoundPath(Q, B, P, joints, ee)
+    goal_bias = planner.get("goal_bias")
+    options = planner_options(
+        loaded.scenario, planner["algorithm"], **({} if goal_bias is None else {"goal_bias": goal_bias})
+    )
+    timed = doc.get("trajectory")
+    traj = None
+    if timed is not None and path.nodes >= 2:
+        traj, _ = timed_trajectory(loaded, problem, options, path, timed["requested_mode"])
+    return view_html(problem, path, tree, traj, f"{loaded.scenario.name} ({options.title()})")
 
 
 def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecord:

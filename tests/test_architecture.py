@@ -9,10 +9,10 @@ Layers, lowest first; a module imports only from its own layer or lower ones:
    library);
 2. `scenario.*`: the file format, and the core problem and options it describes;
 3. the outputs of one plan: `report.files`, `report.documents`, `report.records`, `report.tables`,
-   `plotting`, and the IK benchmark `bench`;
+   `report.motion`, `report.view`, `plotting`, and the IK benchmark `bench`;
 4. `runner`: plan, verify, time and write one scenario;
-5. many runs: `batch`, `executors`, and the batch's report formats `report.junit` and
-   `report.ompl_log` (they read batch records, so they sit beside `batch`, not with the other reports);
+5. many runs: `batch`, `executors`, and the batch's report formats `report.junit`, `report.ompl_log` and
+   `report.batch_html` (they read batch records, so they sit beside `batch`, not with the other reports);
 6. `api`, the Python API;
 7. `cli.*` and `__main__`;
 8. the package itself (`spacearm_cli/__init__.py`), which may re-export from anything.
@@ -53,6 +53,7 @@ LAYERS: list[tuple[str, ...]] = [
         "spacearm_cli.executors",
         "spacearm_cli.report.junit",
         "spacearm_cli.report.ompl_log",
+        "spacearm_cli.report.batch_html",
     ),
     ("spacearm_cli.api",),
     ("spacearm_cli.cli", "spacearm_cli.__main__"),

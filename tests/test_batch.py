@@ -372,6 +372,15 @@ def test_an_unreachable_expectation_exits_1_and_the_junit_report_names_it(tmp_pa
     assert "median iterations 1, required <= 1500" not in failure.get("message", "")  # that one is met
     assert "least clearance: no verified path" in failure.get("message", "")
     assert json.loads((out / "summary.json").read_text())["exit_code"] == 1
+    # report.html: both scenarios in the table, the failed one linked to its failed runs, each with the
+    # command that reproduces it; plotly.js in the page once, three figures drawn with it.
+    report = (out / "report.html").read_text()
+    assert "xie2020-case2" in report and ">failed<" in report and ">passed<" in report
+    assert '<a href="#unreachable">3 failed runs</a>' in report and '<h3 id="unreachable">' in report
+    for seed in (1, 2, 3):
+        assert f"spacearm plan {(folder / 'b_unreachable.yaml').as_posix()} --seed {seed}</code>" in report
+    assert report.count("Plotly.newPlot(") == 3 and report.count("plotly.js v") <= 2
+    assert "<script src=" not in report
 
 
 def test_a_bad_file_is_reported_the_others_run_and_the_exit_code_is_2(tmp_path: Path) -> None:

@@ -147,10 +147,12 @@ def test_plan_writes_path_json_and_the_four_figures(tmp_path: Path) -> None:
         "arm_path.png",
         "joint_angles.png",
         "joint_positions.png",
+        "motion.gif",
         "path.json",
         "trajectory.csv",
         "trajectory.png",
         "tree.png",
+        "view.html",
     ]
 
 

@@ -5,6 +5,7 @@ order `--help` lists them."""
 # isort: off
 from spacearm_cli.cli import plan_commands, study_commands, batch_command
 from spacearm_cli.cli import scenarios_command as scenarios_command
+from spacearm_cli.cli import view_command as view_command
 from spacearm_cli.cli import schema_command as schema_command
 from spacearm_cli.cli.app import app, main
 

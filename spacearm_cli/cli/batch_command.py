@@ -104,6 +104,7 @@ def batch(
 
     from spacearm_cli import batch as engine
     from spacearm_cli.executors import default_workers
+    from spacearm_cli.report.batch_html import batch_report_html
     from spacearm_cli.report.files import write_json_atomic, write_text_atomic
     from spacearm_cli.report.junit import junit_xml
     from spacearm_cli.report.ompl_log import write_ompl_logs
@@ -142,7 +143,7 @@ def batch(
     summaries = engine.summarise(entries, outcome.records)
     code = engine.exit_code(summaries, outcome.interrupted)
     junit_path = junit if junit is not None else out / "junit.xml"
-    written = [outcome.runs_path, out / "summary.json", junit_path]
+    written = [outcome.runs_path, out / "summary.json", junit_path, out / "report.html"]
     title = (
         f"{len(outcome.records)} runs ({seeds} seeds per scenario) in {outcome.wall_s:.1f} s on "
         f"{runner.description}"
@@ -160,6 +161,7 @@ def batch(
             },
         )
         write_text_atomic(junit_path, junit_xml(summaries, outcome.wall_s, started))
+        write_text_atomic(out / "report.html", batch_report_html(entries, summaries, outcome.records, title))
         if ompl_log is not None:
             written += write_ompl_logs(ompl_log, entries, outcome.records, time_limit, started)
     console.print(batch_table(summaries, title))
