@@ -218,3 +218,62 @@ def test_labels_never_pile_up(points: list[tuple[float, float, float]]) -> None:
                 assert np.linalg.norm(places[i] - places[j]) >= 0.07 - 1e-12
     for k in set(range(len(places))) - set(kept):  # each one left out would overlap one kept
         assert min(np.linalg.norm(places[k] - places[j]) for j in kept) < 0.07
+
+
+def _kept_figures(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
+    """Figures the plotting functions would save, by file name, drawn but not written."""
+    from spacearm_cli import plotting
+
+    kept: dict[str, Any] = {}
+
+    def keep(fig: Any, path: Path) -> None:
+        fig.canvas.draw()
+        kept[path.name] = fig
+
+    monkeypatch.setattr(plotting, "save_figure", keep)
+    return kept
+
+
+def test_arm_path_has_a_colour_bar_and_the_end_effectors_in_its_legend(
+    case2: Plan, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from spacearm_cli import plotting
+
+    kept = _kept_figures(monkeypatch)
+    plotting.plan_figures(case2.problem, case2.result, case2.path, tmp_path, case2.label)
+    fig = kept["arm_path.png"]
+    main, bar = fig.axes
+    assert "path progress" in bar.get_ylabel()
+    legend = [t.get_text() for t in main.get_legend().get_texts()]
+    assert "end-effector at the 12 poses drawn" in legend and "target $p_{Ed}$" in legend
+    assert "12 of the 46 path nodes" in main.get_title()
+    arms = [line for line in main.get_lines() if line.get_linestyle() == "-" and len(line.get_xdata()) == 8]
+    assert len(arms) == 12  # one 7-link polyline (8 points) per drawn pose
+
+
+def test_compare_png_has_no_offset_axes(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """Settings whose path lengths differ by micrometres: the ticks read 1.647…, not 1e-5 + 1.6471."""
+    import dataclasses
+
+    from spacearm_cli import plotting
+    from spacearm_cli.report.records import RunRecord
+
+    kept = _kept_figures(monkeypatch)
+    base = RunRecord(
+        algorithm="rrt", shortcut=False, goal_bias=0.01, goal_connect=True, base="fixed",
+        reaction_null_space=None, seed=0, success=True, status="exact_solution", iterations=300,
+        tree_nodes=200, path_nodes=40, planning_s=0.002, ee_path_length_m=1.6471, min_clearance_m=0.01,
+        best_distance_m=0.0, joint_path_length_rad=3.0, joint_path_length_before_shortcut_rad=None,
+        ee_path_length_before_shortcut_m=None, attitude_change_deg=None, base_displacement_m=None,
+    )  # fmt: skip
+    records = [
+        (label, dataclasses.replace(base, seed=k, ee_path_length_m=1.6471 + 1e-6 * k + d))
+        for label, d in (("a", 0.0), ("b", 3e-6))
+        for k in range(5)
+    ]
+    plotting.compare_figure(records, tmp_path / "compare.png", "offsets")
+    fig = kept["compare.png"]
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert any(ax.get_title() == "end-effector path [m]" for ax in panels)
+    for ax in panels:
+        assert ax.yaxis.get_offset_text().get_text() == "", ax.get_title()
