@@ -371,7 +371,9 @@ def test_plan_writes_a_timed_trajectory_within_the_limits(tmp_path: Path) -> Non
     assert traj["mode"] == "polyline" and traj["checks"]["passed"] and traj["file"] == "trajectory.csv"
     assert len(traj["node_times_s"]) == doc["stats"]["path_nodes"]
     rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
-    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    text = (out / "trajectory.csv").read_text()
+    header = text.splitlines()[0].split(",")
+    assert not re.search(r"(^|,)-0(,|$)", text, re.M)  # a zero is written 0, never -0
     assert (
         header[:2] == ["t_s", "q1_deg"]
         and header[-1] == "qdd7_deg_s2"

@@ -58,7 +58,9 @@ def write_trajectory_csv(path: Path, traj: Trajectory) -> None:
     header += [f"q{j + 1}_deg" for j in range(n)]
     header += [f"qd{j + 1}_deg_s" for j in range(n)]
     header += [f"qdd{j + 1}_deg_s2" for j in range(n)]
-    data = np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), np.degrees(traj.qdd)])
+    data = (
+        np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), np.degrees(traj.qdd)]) + 0.0
+    )  # no "-0"
     with replaced_atomically(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
         np.savetxt(fh, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
