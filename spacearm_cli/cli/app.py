@@ -11,6 +11,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.markup import escape
+from typer._click.exceptions import ClickException  # typer's own click: usage errors, bad parameters
 from typer.core import TyperCommand
 from typer.models import CommandFunctionType
 
@@ -51,6 +52,25 @@ class Command(TyperCommand):
                 canonical, *older = [o for o in param.opts if o.startswith("--")] or [""]
                 self.aliases.update(dict.fromkeys(older, canonical))
                 param.opts = [o for o in param.opts if o not in older]
+
+    def invoke(self, ctx: Any) -> Any:
+        """Run the command; an error it did not foresee (a bug) is one line naming a log file that holds
+        the traceback, and exit code 3. Bad input (`SpacearmError`) that no command caught is one line
+        and exit code 2; usage errors, Ctrl-C and `typer.Exit` pass through."""
+        try:
+            return super().invoke(ctx)
+        except (typer.Exit, typer.Abort, ClickException, KeyboardInterrupt):
+            raise
+        except SpacearmError as exc:
+            print_error(str(exc))
+            raise typer.Exit(2) from None
+        except Exception as exc:
+            log = crash_log(exc)
+            print_error(
+                f"internal error (a bug in spacearm, not in your input): {type(exc).__name__}: {exc}"
+                f" — the traceback is in {log}; please report it with that file"
+            )
+            raise typer.Exit(3) from None
 
     def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
         """Parse `args` with every older spelling of an option replaced by its canonical name."""
@@ -192,6 +212,28 @@ def user_errors() -> Iterator[None]:
     except SpacearmError as exc:
         print_error(str(exc))
         raise typer.Exit(2) from None
+
+
+def crash_log(exc: BaseException) -> str:
+    """Write `exc`'s traceback, the command line and the version to a new file in the temporary folder
+    (SPACEARM_LOG_DIR overrides it); its path, or a note when even that failed."""
+    import datetime as dt
+    import os
+    import sys
+    import tempfile
+    import traceback
+
+    folder = os.environ.get("SPACEARM_LOG_DIR") or tempfile.gettempdir()
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        fd, name = tempfile.mkstemp(prefix=f"spacearm-crash-{stamp}-", suffix=".log", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"spacearm {__version__}, Python {sys.version.split()[0]}\n")
+            fh.write("command: " + " ".join(sys.argv) + "\n\n")
+            fh.write("".join(traceback.format_exception(exc)))
+    except OSError as err:
+        return f"(no log: cannot write to {folder}: {err.strerror or err})"
+    return name
 
 
 def print_error(message: str) -> None:

@@ -123,19 +123,130 @@ def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
     return loc, message
 
 
-def load_scenario(path: Path | str) -> LoadedScenario:
-    """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks)."""
-    path = Path(path)
+# Limits no scenario a person writes comes near (docs/scenario-format.md, "Limits"): past them a file is
+# bad input, refused before it can take unbounded time or memory.
+MAX_FILE_BYTES = 8 * 1024 * 1024
+MAX_YAML_VALUES = 500_000  # values (mappings, lists, scalars), aliases counted as often as they are used
+MAX_NESTING = 64  # mappings and lists within each other
+
+# libyaml's parser where PyYAML was built with it (10-20x faster), else PyYAML's own.
+_Loader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def read_text_file(path: Path, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most `MAX_FILE_BYTES`; a FIFO, a device, a folder or a larger
+    file is a `ScenarioError` at once (nothing is read from it)."""
+    import stat
+
     try:
-        raw = path.read_bytes()
+        info = path.stat()
     except OSError as exc:
-        raise ScenarioError(path, f"cannot read file: {exc.strerror or exc}") from None
+        raise ScenarioError(path, f"cannot read {what}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a FIFO, device or socket)"
+        raise ScenarioError(path, f"cannot read {what}: {kind}")
+    if info.st_size > MAX_FILE_BYTES:
+        raise ScenarioError(
+            path, f"{what} of {info.st_size} bytes, more than the {MAX_FILE_BYTES} a scenario may have"
+        )
+    try:
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(path, f"cannot read {what}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(path, f"{what} of more than the {MAX_FILE_BYTES} bytes a scenario may have")
+    return raw
+
+
+def _check_size(node: yaml.Node, path: Path) -> None:
+    """Refuse a document that expands (through aliases: "billion laughs") to more than `MAX_YAML_VALUES`
+    values or nests deeper than `MAX_NESTING`; counted over the node graph, each node once."""
+    sizes: dict[int, int] = {}
+    depths: dict[int, int] = {}
+    visiting: set[int] = set()  # entered, not yet done
+    stack: list[tuple[yaml.Node, bool]] = [(node, False)]
+    while stack:  # iterative post-order: no recursion, whatever the depth
+        current, done = stack.pop()
+        key = id(current)
+        if key in sizes:
+            continue
+        children = []
+        if isinstance(current, yaml.MappingNode):
+            children = [n for pair in current.value for n in pair]
+        elif isinstance(current, yaml.SequenceNode):
+            children = list(current.value)
+        if not done:
+            if key in visiting:  # an alias of one of its own ancestors
+                raise ScenarioError(
+                    path,
+                    "a YAML alias refers to a value that contains it: not a scenario",
+                    line=current.start_mark.line + 1,
+                )
+            visiting.add(key)
+            stack.append((current, True))
+            stack.extend((child, False) for child in children if id(child) not in sizes)
+            continue
+        visiting.discard(key)
+        sizes[key] = 1 + sum(sizes.get(id(c), 0) for c in children)
+        depths[key] = (1 + max((depths.get(id(c), 0) for c in children), default=0)) if children else 0
+        if sizes[key] > MAX_YAML_VALUES:
+            raise ScenarioError(
+                path,
+                f"the YAML expands to more than {MAX_YAML_VALUES} values (through aliases?): not a scenario",
+                line=current.start_mark.line + 1,
+            )
+        if depths[key] > MAX_NESTING:
+            raise ScenarioError(
+                path,
+                f"mappings and lists nest deeper than {MAX_NESTING} levels: not a scenario",
+                line=current.start_mark.line + 1,
+            )
+
+
+def _bracket_depth(text: str) -> int:
+    """The deepest nesting of flow brackets ([ and {), quotes and comments ignored roughly: a cheap
+    guard run before the parser, whose composer recurses once per level."""
+    depth = deepest = 0
+    quote = ""
+    for ch in text:
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+        elif ch == "\n":
+            quote = ""
+    return deepest
+
+
+def load_scenario(path: Path | str) -> LoadedScenario:
+    """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks). The file
+    is parsed once, with libyaml where available, and refused past the limits above."""
+    path = Path(path)
+    raw = read_text_file(path)
     try:
         text = raw.decode("utf-8")
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        if _bracket_depth(text) > MAX_NESTING:
+            raise ScenarioError(
+                path, f"mappings and lists nest deeper than {MAX_NESTING} levels: not a scenario"
+            )
+        loader = _Loader(text)
+        try:
+            node = loader.get_single_node()
+            if node is not None:
+                _check_size(node, path)
+            data = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
     except UnicodeDecodeError:
         raise ScenarioError(path, "not a text file (expected UTF-8 YAML)") from None
+    except RecursionError:
+        raise ScenarioError(path, "mappings and lists nest too deep: not a scenario") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -237,6 +348,8 @@ def find_scenario(arg: Path | str, folders: bool = False) -> Path:
         return path
     if path.is_dir():
         raise ScenarioError(path, "is a folder, not a scenario file")
+    if path.exists():  # a FIFO, a device or a socket: refused at once, never read
+        read_text_file(path, "scenario")
     what = "no such file or folder" if folders else "no such file"
     parts = path.parts
     if path.is_absolute() or not parts or ".." in parts or (len(parts) > 1 and parts[0] != "scenarios"):

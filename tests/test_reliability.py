@@ -1,0 +1,109 @@
+"""What a user sees when something goes wrong: one line and an exit code, never a traceback."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from spacearm_cli.cli import app
+
+ROOT = Path(__file__).resolve().parent.parent
+CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"
+
+
+def _boom(*args: object, **kwargs: object) -> None:
+    raise RuntimeError("boom: an invariant broke")
+
+
+@pytest.mark.parametrize(
+    ("target", "argv"),
+    [
+        ("spacearm_cli.runner.run_plan", ["plan", str(CASE2), "--no-plots", "--out", "{out}"]),
+        ("spacearm_cli.report.tables.scenario_summary", ["validate", str(CASE2)]),
+        ("spacearm_cli.bench.table3", ["bench-ik", str(CASE2), "--targets", "1", "--out", "{out}"]),
+    ],
+)
+def test_a_bug_is_one_line_naming_a_log_of_its_traceback_and_exit_3(
+    target: str, argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    module, name = target.rsplit(".", 1)
+    monkeypatch.setattr(__import__(module, fromlist=[name]), name, _boom)
+    monkeypatch.setenv("SPACEARM_LOG_DIR", str(tmp_path))
+    result = CliRunner().invoke(app, [a.replace("{out}", str(tmp_path / "out")) for a in argv])
+    assert result.exit_code == 3, result.output
+    lines = [line for line in result.output.splitlines() if line.strip() and "compiled kernels" not in line]
+    assert len(lines) == 1 and "internal error" in lines[0] and "boom" in lines[0], result.output
+    assert "Traceback" not in result.output
+    logs = list(tmp_path.glob("spacearm-crash-*.log"))
+    assert len(logs) == 1 and str(logs[0]) in lines[0]
+    text = logs[0].read_text()
+    assert "Traceback" in text and "RuntimeError: boom" in text and "command:" in text
+
+
+def _bad_files(folder: Path) -> dict[str, Path]:
+    """Files no scenario loader may take unbounded time or memory on, each refused in one line."""
+    files = {}
+    levels = ["a: &a [" + ",".join(['"lol"'] * 9) + "]"]
+    for k, name in enumerate("bcdefghi"):
+        prev = levels[-1].split(":")[0] if k else "a"
+        levels.append(f"{name}: &{name} [" + ",".join([f"*{prev}"] * 9) + "]")
+    files["alias bomb"] = folder / "bomb.yaml"
+    files["alias bomb"].write_text("\n".join(levels) + "\n")  # 9^9 strings when expanded, 342 bytes
+    files["deep flow"] = folder / "deep.yaml"
+    files["deep flow"].write_text("a: " + "[" * 5000 + "]" * 5000 + "\n")
+    files["deep block"] = folder / "deepblock.yaml"
+    files["deep block"].write_text(
+        "".join(" " * (2 * k) + f"k{k}:\n" for k in range(300)) + " " * 600 + "x: 1\n"
+    )
+    files["recursive alias"] = folder / "recursive.yaml"
+    files["recursive alias"].write_text("name: x\nloop: &a [1, *a]\n")
+    files["too large"] = folder / "large.yaml"
+    with files["too large"].open("wb") as fh:
+        fh.truncate(9 * 1024 * 1024)  # sparse: no disk used
+    fifo = folder / "fifo.yaml"
+    os.mkfifo(fifo)
+    files["FIFO"] = fifo
+    return files
+
+
+EXPECTED = {
+    "alias bomb": "expands to more than",
+    "deep flow": "nest deeper than",
+    "deep block": "nest deeper than",
+    "recursive alias": "refers to a value that contains it",
+    "too large": "more than the 8388608",
+    "FIFO": "not a regular file",
+}
+
+
+@pytest.mark.parametrize("command", ["validate", "plan", "batch"])
+def test_hostile_files_are_refused_at_once_in_one_line(command: str, tmp_path: Path) -> None:
+    files = _bad_files(tmp_path)
+    for kind, path in files.items():
+        out = tmp_path / f"out-{command}-{kind.replace(' ', '-')}"
+        argv = [command, str(path)] + ([] if command == "validate" else ["--out", str(out)])
+        if command == "batch":
+            argv += ["--workers", "1", "--seeds", "1"]
+        started = time.perf_counter()
+        result = CliRunner().invoke(app, argv)
+        seconds = time.perf_counter() - started
+        lines = [
+            line for line in result.output.splitlines() if line.strip() and "compiled kernels" not in line
+        ]
+        assert result.exit_code == 2, (kind, result.output)
+        assert "Traceback" not in result.output, (kind, result.output)
+        assert any(EXPECTED[kind] in line for line in lines), (kind, result.output)
+        assert seconds < 10, (kind, seconds)
+        if command == "plan":
+            assert not out.exists(), kind
+
+
+def test_dev_zero_is_refused_without_reading(tmp_path: Path) -> None:
+    if not Path("/dev/zero").exists():
+        pytest.skip("no /dev/zero")
+    result = CliRunner().invoke(app, ["validate", "/dev/zero"])
+    assert result.exit_code == 2 and "not a regular file" in result.output
