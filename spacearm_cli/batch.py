@@ -32,9 +32,9 @@ from spacearm_cli.core.types import Problem
 from spacearm_cli.errors import BatchInputError, OutputError, ScenarioError, SpacearmError
 from spacearm_cli.executors import DaskExecutor, Executor, InlineExecutor, ProcessExecutor
 from spacearm_cli.executors import make_executor as _make_executor
-from spacearm_cli.report.files import write_jsonl_atomic
+from spacearm_cli.report.files import write_crash_log, write_jsonl_atomic
 from spacearm_cli.report.records import RunRecord
-from spacearm_cli.runner import run_record
+from spacearm_cli.runner import error_record, run_record
 from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, planner_options, to_problem
 
 __all__ = ["BatchInputError", "DaskExecutor", "Executor", "InlineExecutor", "ProcessExecutor"]
@@ -256,7 +256,12 @@ def run_job(job: Job) -> BatchRecord:
     warm_worker()
     problem, options = _setup(job.text, job.directory, job.time_limit, job.algorithm)
     t0 = time.perf_counter()
-    record = run_record(problem, options, job.seed)
+    try:
+        record = run_record(problem, options, job.seed)
+    except Exception as exc:  # a bug: recorded, and the other runs go on
+        log = write_crash_log(exc, f"batch run: {job.file}, seed {job.seed}")
+        message = f"{type(exc).__name__}: {exc} (traceback in {log})"
+        record = error_record(problem, options, job.seed, message)
     return BatchRecord(job.name, job.file, job.sha256, record, time.perf_counter() - t0)
 
 
@@ -444,15 +449,24 @@ def summarise(entries: Sequence[Entry], records: Sequence[BatchRecord]) -> list[
                 status, reason = PASSED, "met: " + "; ".join(c["text"] for c in checks)
             else:
                 status, reason = PASSED, f"no expectations declared; {stats['runs']} runs completed"
-            row.update(status=status, reason=reason, stats=stats, expectations=checks)
+            errors = [r for r in by_key.get(e.key, []) if r.error is not None]
+            if errors:  # runs that raised: a bug, reported before any expectation
+                status = ERROR
+                reason = (
+                    f"{len(errors)} of {stats['runs']} runs raised an error (a bug in spacearm; seed "
+                    f"{errors[0].seed}: {errors[0].error})"
+                )
+            row.update(status=status, reason=reason, stats=stats, expectations=checks, run_errors=len(errors))
         out.append(row)
     return out
 
 
 def exit_code(summaries: Sequence[dict[str, Any]], interrupted: bool) -> int:
-    """130 interrupted, 2 a bad scenario file, 1 a missed expectation, else 0."""
+    """130 interrupted, 3 a run raised (a bug), 2 a bad scenario file, 1 a missed expectation, else 0."""
     if interrupted:
         return 130
+    if any(s.get("run_errors") for s in summaries):
+        return 3
     statuses = {s["status"] for s in summaries}
     if ERROR in statuses:
         return 2

@@ -267,6 +267,41 @@ def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
     return view_html(problem, path, tree, traj, f"{loaded.scenario.name} ({options.title()})")
 
 
+def _record_head(problem: Problem, options: PlannerOptions, seed: int) -> dict[str, Any]:
+    """A record's setting: the planner, its options that records show, the base and the seed."""
+    return {
+        "algorithm": options.planner,
+        "shortcut": options.shortcut,
+        "goal_bias": getattr(options, "goal_bias", None),
+        "goal_connect": getattr(options, "goal_connect", None),
+        "base": "fixed" if problem.mass is None else "free-floating",
+        "reaction_null_space": getattr(options, "reaction_null_space", None),
+        "seed": seed,
+    }
+
+
+def error_record(problem: Problem, options: PlannerOptions, seed: int, error: str) -> RunRecord:
+    """The record of a run that raised (a bug): status "error", nothing measured, `error` the message."""
+    return RunRecord(
+        **_record_head(problem, options, seed),
+        success=False,
+        status="error",
+        iterations=0,
+        tree_nodes=0,
+        path_nodes=None,
+        planning_s=0.0,
+        ee_path_length_m=None,
+        min_clearance_m=None,
+        best_distance_m=None,
+        joint_path_length_rad=None,
+        joint_path_length_before_shortcut_rad=None,
+        ee_path_length_before_shortcut_m=None,
+        attitude_change_deg=None,
+        base_displacement_m=None,
+        error=error,
+    )
+
+
 def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecord:
     """One plan reduced to a `RunRecord` (no trajectory; the verification decides success)."""
     result = solve(problem, options, seed)
@@ -280,13 +315,7 @@ def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecor
         motion = math.degrees(attitude_change(final[:4])), float(np.linalg.norm(final[4:]))
     cut = result.shortcut if ok else None
     return RunRecord(
-        algorithm=result.algorithm,
-        shortcut=options.shortcut,
-        goal_bias=getattr(options, "goal_bias", None),
-        goal_connect=getattr(options, "goal_connect", None),
-        base="fixed" if problem.mass is None else "free-floating",
-        reaction_null_space=getattr(options, "reaction_null_space", None),
-        seed=seed,
+        **_record_head(problem, options, seed),
         success=ok,
         status=result.status.value,
         iterations=result.iterations,

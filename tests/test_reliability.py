@@ -107,3 +107,49 @@ def test_dev_zero_is_refused_without_reading(tmp_path: Path) -> None:
         pytest.skip("no /dev/zero")
     result = CliRunner().invoke(app, ["validate", "/dev/zero"])
     assert result.exit_code == 2 and "not a regular file" in result.output
+
+
+def test_a_run_that_raises_is_recorded_and_the_batch_goes_on(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """One run raises (a bug): the others still run; runs.jsonl, summary.json, junit.xml and report.html are
+    all written, the run is an error record naming the log of its traceback, and the exit code is 3."""
+    import json
+    import xml.etree.ElementTree as ET
+
+    from spacearm_cli import batch
+
+    real = batch.run_record
+
+    def flaky(problem: object, options: object, seed: int) -> object:
+        if seed == 2:
+            raise ZeroDivisionError("a bug on seed 2")
+        return real(problem, options, seed)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(batch, "run_record", flaky)
+    monkeypatch.setenv("SPACEARM_LOG_DIR", str(tmp_path))
+    out = tmp_path / "out"
+    case1 = ROOT / "scenarios" / "xie2020_case1.yaml"
+    result = CliRunner().invoke(
+        app, ["batch", str(case1), "--seeds", "3", "--workers", "1", "--out", str(out)]
+    )
+    assert result.exit_code == 3, result.output
+    assert "Traceback" not in result.output
+    records = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert [r["seed"] for r in records] == [1, 2, 3]
+    bad = records[1]
+    assert (
+        bad["status"] == "error"
+        and not bad["success"]
+        and "ZeroDivisionError: a bug on seed 2" in bad["error"]
+    )
+    assert all(r["error"] is None and r["status"] == "exact_solution" for r in (records[0], records[2]))
+    log = Path(bad["error"].split("traceback in ")[1].rstrip(")"))
+    assert log.is_file() and "Traceback" in log.read_text() and "seed 2" in log.read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    scenario = summary["scenarios"][0]
+    assert summary["exit_code"] == 3 and scenario["status"] == "error" and scenario["run_errors"] == 1
+    assert "1 of 3 runs raised an error" in scenario["reason"]
+    error = next(ET.parse(out / "junit.xml").getroot().iter("error"))
+    assert error.get("type") == "RunError"
+    assert "a bug on seed 2" in (out / "report.html").read_text()

@@ -65,7 +65,9 @@ class Command(TyperCommand):
             print_error(str(exc))
             raise typer.Exit(2) from None
         except Exception as exc:
-            log = crash_log(exc)
+            from spacearm_cli.report.files import write_crash_log
+
+            log = write_crash_log(exc)
             print_error(
                 f"internal error (a bug in spacearm, not in your input): {type(exc).__name__}: {exc}"
                 f" — the traceback is in {log}; please report it with that file"
@@ -212,28 +214,6 @@ def user_errors() -> Iterator[None]:
     except SpacearmError as exc:
         print_error(str(exc))
         raise typer.Exit(2) from None
-
-
-def crash_log(exc: BaseException) -> str:
-    """Write `exc`'s traceback, the command line and the version to a new file in the temporary folder
-    (SPACEARM_LOG_DIR overrides it); its path, or a note when even that failed."""
-    import datetime as dt
-    import os
-    import sys
-    import tempfile
-    import traceback
-
-    folder = os.environ.get("SPACEARM_LOG_DIR") or tempfile.gettempdir()
-    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    try:
-        fd, name = tempfile.mkstemp(prefix=f"spacearm-crash-{stamp}-", suffix=".log", dir=folder)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(f"spacearm {__version__}, Python {sys.version.split()[0]}\n")
-            fh.write("command: " + " ".join(sys.argv) + "\n\n")
-            fh.write("".join(traceback.format_exception(exc)))
-    except OSError as err:
-        return f"(no log: cannot write to {folder}: {err.strerror or err})"
-    return name
 
 
 def print_error(message: str) -> None:

@@ -141,7 +141,9 @@ def _failures(entries: Sequence[Entry], summaries: Sequence[dict[str, Any]], fai
             continue
         algorithm = f" --algorithm {e.planner}" if e.algorithm is not None else ""
         items = "".join(
-            f"<li>seed {r.seed}: {_e(r.status)}, closest {r.best_distance_m:.4f} m, {r.iterations} iterations"
+            f"<li>seed {r.seed}: {_e(r.error or r.status)}"
+            + ("" if r.best_distance_m is None else f", closest {r.best_distance_m:.4f} m")
+            + f", {r.iterations} iterations"
             f" — <code>spacearm plan {_e(e.file)} --seed {r.seed}{_e(algorithm)}</code></li>"
             for r in runs
         )

@@ -68,3 +68,27 @@ def write_trajectory_csv(path: Path, traj: Trajectory) -> None:
 def write_jsonl_atomic(path: Path, records: list[dict[str, Any]]) -> None:
     """Write one JSON object per line, atomically (see `replaced_atomically`)."""
     write_text_atomic(path, "".join(json.dumps(record, allow_nan=False) + "\n" for record in records))
+
+
+def write_crash_log(exc: BaseException, context: str = "") -> str:
+    """Write `exc`'s traceback, the command line, `context` and the version to a new file in the
+    temporary folder (SPACEARM_LOG_DIR overrides it); its path, or a note when even that failed. For
+    errors nothing foresaw (bugs): the user sees one line naming the file."""
+    import datetime as dt
+    import sys
+    import traceback
+
+    from spacearm_cli.version import __version__
+
+    folder = os.environ.get("SPACEARM_LOG_DIR") or tempfile.gettempdir()
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        fd, name = tempfile.mkstemp(prefix=f"spacearm-crash-{stamp}-", suffix=".log", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"spacearm {__version__}, Python {sys.version.split()[0]}\n")
+            fh.write("command: " + " ".join(sys.argv) + "\n")
+            fh.write(f"{context}\n\n" if context else "\n")
+            fh.write("".join(traceback.format_exception(exc)))
+    except OSError as err:
+        return f"(no log: cannot write to {folder}: {err.strerror or err})"
+    return name

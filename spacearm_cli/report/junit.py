@@ -71,7 +71,8 @@ def junit_xml(summaries: Sequence[dict[str, Any]], wall_s: float, timestamp: dt.
             failure = ET.SubElement(case, "failure", {"message": s["reason"], "type": "ExpectationMissed"})
             failure.text = "\n".join(missed) + "\n"
         elif s["status"] == ERROR:
-            error = ET.SubElement(case, "error", {"message": s["reason"], "type": "ScenarioError"})
+            kind = "RunError" if s.get("run_errors") else "ScenarioError"  # a run raised, or a bad file
+            error = ET.SubElement(case, "error", {"message": s["reason"], "type": kind})
             error.text = s["reason"] + "\n"
         elif s["status"] == SKIPPED:
             ET.SubElement(case, "skipped", {"message": s["reason"]})

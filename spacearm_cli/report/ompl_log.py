@@ -40,7 +40,7 @@ OMPL_STATUS = (
     "Infeasible",
 )
 # Our statuses as OMPL's: a budget (iterations or wall clock) ran out without a solution = Timeout.
-_STATUS = {"exact_solution": 6, "iteration_limit": 4, "time_limit": 4, "invalid_goal": 2}
+_STATUS = {"exact_solution": 6, "iteration_limit": 4, "time_limit": 4, "invalid_goal": 2, "error": 7}
 
 
 def _num(x: float | int | bool | None) -> str:
@@ -81,7 +81,7 @@ def _run_values(r: RunRecord) -> dict[str, str]:
         "approximate solution BOOLEAN": False if solved else None,
         "best distance REAL": r.best_distance_m,
         "correct solution BOOLEAN": ok if solved else None,
-        "graph motions INTEGER": r.tree_nodes - 1,
+        "graph motions INTEGER": max(r.tree_nodes - 1, 0),
         "graph states INTEGER": r.tree_nodes,
         "iterations INTEGER": r.iterations,
         "seed INTEGER": r.seed,

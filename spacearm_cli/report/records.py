@@ -13,6 +13,7 @@ class RunRecord:
 
     `success` is a path found *and* independently re-verified; the path figures are None without one.
     `goal_bias`, `goal_connect` and `reaction_null_space` are None for a planner without that option.
+    A run that raised has status "error", `error` set and every measured field 0 or None.
     """
 
     algorithm: str
@@ -30,12 +31,13 @@ class RunRecord:
     planning_s: float
     ee_path_length_m: float | None
     min_clearance_m: float | None
-    best_distance_m: float
+    best_distance_m: float | None
     joint_path_length_rad: float | None
     joint_path_length_before_shortcut_rad: float | None
     ee_path_length_before_shortcut_m: float | None
     attitude_change_deg: float | None
     base_displacement_m: float | None
+    error: str | None = None  # a run that raised (a bug): the exception, and the log of its traceback
 
     def to_json(self) -> dict[str, Any]:
         """The record as written (field names as keys, in order)."""
