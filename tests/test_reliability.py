@@ -153,3 +153,50 @@ def test_a_run_that_raises_is_recorded_and_the_batch_goes_on(
     error = next(ET.parse(out / "junit.xml").getroot().iter("error"))
     assert error.get("type") == "RunError"
     assert "a bug on seed 2" in (out / "report.html").read_text()
+
+
+@pytest.mark.parametrize(
+    "name", ["../../x", "/abs/path", "[red]bad[/]", "esc\x1b[31mred", "a b", ".hidden", ""]
+)
+def test_a_name_that_is_not_a_plain_file_name_is_refused(name: str, tmp_path: Path) -> None:
+    """A scenario's name names its output folder: a path, markup or a control character would write
+    outside out/ or garble the terminal and junit.xml."""
+    import json
+
+    text = CASE2.read_text().replace("name: xie2020-case2", f"name: {json.dumps(name)}", 1)
+    assert text != CASE2.read_text()
+    path = tmp_path / "named.yaml"
+    path.write_text(text)
+    for argv in (["validate", str(path)], ["plan", str(path)]):
+        result = CliRunner().invoke(app, argv)
+        assert result.exit_code == 2, result.output
+        assert "name:" in result.output and "Traceback" not in result.output
+        assert "\x1b" not in result.output  # the name is shown as a repr: a control character escaped
+
+
+def test_a_typo_in_a_top_level_key_is_named(tmp_path: Path) -> None:
+    path = tmp_path / "typo.yaml"
+    path.write_text(CASE2.read_text().replace("name: xie2020-case2", "nmae: xie2020-case2", 1))
+    result = CliRunner().invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2 and "nmae: unknown field (did you mean name?)" in result.output
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "--time-limit", "0"],
+        ["plan", "--time-limit", "inf"],
+        ["plan", "--time-limit", "nan"],
+        ["batch", str(CASE2), "--time-limit", "-1"],
+        ["compare", "--tolerance", "0"],
+        ["bench-ik", "--tolerance", "0"],
+        ["bench-ik", "--pose", "--angular-tolerance", "0"],
+    ],
+)
+def test_flags_take_only_what_the_file_would(argv: list[str], tmp_path: Path) -> None:
+    """A time limit or tolerance the scenario file refuses (zero, negative, inf, NaN) is refused as a flag
+    too, before any work."""
+    result = CliRunner().invoke(app, [*argv, "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2, result.output
+    assert "must be a positive, finite number" in result.output
+    assert not (tmp_path / "o").exists()

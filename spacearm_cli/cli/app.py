@@ -176,12 +176,23 @@ MaxIterationsOption = Annotated[
         show_default=False,
     ),
 ]
+
+
+def positive_finite(value: float | None) -> float | None:
+    """A float option's check, the scenario file's own: positive and finite (None: not given)."""
+    import math
+
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise typer.BadParameter(f"must be a positive, finite number, got {value:g}")
+    return value
+
+
 TimeLimitOption = Annotated[
     float | None,
     typer.Option(
         help="Wall-clock limit per run [s] (the output says when it fired; results then depend on the "
         "machine's speed) [default: the scenario's planner.time_limit, none].",
-        min=0,
+        callback=positive_finite,
         metavar="SECONDS",
         show_default=False,
     ),

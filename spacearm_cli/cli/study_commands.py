@@ -17,6 +17,7 @@ from spacearm_cli.cli.app import (
     app,
     choices,
     floats,
+    positive_finite,
     scenario_file,
     user_errors,
     warm_up_kernels,
@@ -47,7 +48,7 @@ def compare(
         typer.Option(
             help="Override goal.tolerance [m] (e.g. 0.1 for the paper-exact RRT) [default: the "
             "scenario's goal.tolerance].",
-            min=0,
+            callback=positive_finite,
             metavar="METRES",
             show_default=False,
         ),
@@ -184,7 +185,11 @@ def bench_ik(
     tolerance: Annotated[
         float,
         typer.Option(
-            "--tolerance", "--tol", help="Tolerance on |p_E - target| [m].", min=0, metavar="METRES"
+            "--tolerance",
+            "--tol",
+            help="Tolerance on |p_E - target| [m].",
+            callback=positive_finite,
+            metavar="METRES",
         ),
     ] = 1e-4,
     max_iterations: Annotated[
@@ -205,8 +210,8 @@ def bench_ik(
     angular_tolerance: Annotated[
         float,
         typer.Option(
-            help="With --pose: tolerance on the end-effector frame's angle [deg].",
-            min=0,
+            help="With --pose: tolerance on the end-effector frame's angle [deg], in (0, 180].",
+            callback=positive_finite,
             max=180,
             metavar="DEGREES",
         ),

@@ -7,6 +7,7 @@ parser knows it, the YAML line; the checks that need several fields, or the core
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 from importlib import resources
 from pathlib import Path
@@ -92,8 +93,16 @@ def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
     kind = error["type"]
     if kind == "extra_forbidden":
         allowed = _model_fields(loc[:-1])
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6) if allowed else []
+        if close:
+            return loc, f"unknown field (did you mean {close[0]}?)"
         hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
         return loc, f"unknown field{hint}"
+    if kind == "string_pattern_mismatch" and loc == ("name",):
+        return loc, (
+            "a scenario name is letters, digits, '-', '_' and '.', starting with a letter or digit (it "
+            f"names the output folder), got {error['input']!r}"
+        )
     if kind == "missing":
         return loc, "missing required field"
     if kind in ("too_short", "too_long") and loc == ("arm", "joints"):
@@ -279,7 +288,9 @@ def _validated(path: Path, data: dict[str, Any], sha256: str, lines: dict[Loc, i
     except ValidationError as exc:
         # The most specific error: for a union (a number or a list), the branch that got deepest.
         located = [(_data_loc(data, tuple(e["loc"]), e["type"]), e) for e in exc.errors()]
-        best = max(located, key=lambda pair: len(pair[0]))
+        # An unknown key beats a missing one at the same depth: "nmae:" is a typo of name, which is
+        # then missing.
+        best = max(located, key=lambda pair: (len(pair[0]), pair[1]["type"] == "extra_forbidden"))
         loc, message = _describe(best[1], best[0])
         raise ScenarioError(path, message, dotted(loc), line_of(lines, loc)) from None
     loaded = LoadedScenario(scenario, path, sha256, lines)

@@ -469,11 +469,19 @@ class Expect(_Model):
     )
 
 
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"  # a file name anywhere: no separators, markup or controls
+
+
 class Scenario(_Model):
     """One planning problem, as written in a scenario file (docs/scenario-format.md)."""
 
     schema_version: Literal[1]
-    name: str = Field(min_length=1)
+    name: str = Field(
+        pattern=NAME_PATTERN,
+        max_length=100,
+        description="letters, digits, '-', '_' and '.', starting with a letter or digit: it names output "
+        "folders (out/<name>) and appears in reports",
+    )
     description: str = ""
     arm: AnyArm
     start: Start
