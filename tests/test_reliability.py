@@ -200,3 +200,31 @@ def test_flags_take_only_what_the_file_would(argv: list[str], tmp_path: Path) ->
     assert result.exit_code == 2, result.output
     assert "must be a positive, finite number" in result.output
     assert not (tmp_path / "o").exists()
+
+
+def test_a_huge_budget_under_a_time_limit_keeps_a_bounded_resident_set(tmp_path: Path) -> None:
+    """10^9 iterations towards a target the RRT cannot meet (1 nm, no goal connection), stopped by a 3 s
+    time limit: the tree's rows grow with the nodes added, so the process stays far below what the
+    budget would take up front (10^9 rows, about 140 GB)."""
+    import subprocess
+    import sys
+
+    text = CASE2.read_text().replace("tolerance: 0.02", "tolerance: 1.0e-9", 1)
+    text = text.replace("goal_bias: 0.01", "goal_bias: 0.0\n  goal_connect: false", 1)
+    text = text.replace("max_iterations: 20000", "max_iterations: 1000000000", 1)
+    path = tmp_path / "unreachable.yaml"
+    path.write_text(text)
+    script = (
+        "import resource, sys\n"
+        "import spacearm_cli as sa\n"
+        f"run = sa.plan({str(path)!r}, time_limit=3.0)\n"
+        "rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024\n"
+        "print(run.status.value, run.result.iterations, round(rss))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
+    assert done.returncode == 0, done.stderr
+    status, iterations, rss_mb = done.stdout.split()
+    assert status == "time_limit" and int(iterations) > 1000
+    assert int(rss_mb) < 1500, f"peak resident set {rss_mb} MB"

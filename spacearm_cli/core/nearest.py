@@ -151,6 +151,37 @@ def new_index(
     return index
 
 
+def grown_index(index: NearestIndex, capacity: int) -> NearestIndex:
+    """`index` with room for `capacity` points (at least its current capacity): the cells and point links
+    in use copied into larger arrays, so that a tree's memory grows with the nodes it holds, not with
+    its iteration budget. Queries and inserts behave exactly as before."""
+    meta = index.meta.copy()
+    old_capacity, n_cells, leaf_size, max_depth = int(meta[2]), int(meta[1]), int(meta[4]), int(meta[5])
+    capacity = max(capacity, old_capacity)
+    max_cells = max_cells_for(capacity, leaf_size, max_depth)
+    if max_cells > _INT32_MAX or capacity > _INT32_MAX:
+        raise ValueError(f"capacity {capacity} too large for int32 cell and point indices")
+    meta[2], meta[3] = capacity, max_cells
+
+    def grown(a: np.ndarray, rows: int, used: int) -> np.ndarray:
+        out = np.empty((rows, *a.shape[1:]), dtype=a.dtype)
+        out[:used] = a[:used]
+        return out
+
+    n_points = int(meta[0])
+    return NearestIndex(
+        meta=meta,
+        root=index.root.copy(),
+        leaf_n=grown(index.leaf_n, max_cells, n_cells),
+        head=grown(index.head, max_cells, n_cells),
+        child=grown(index.child, max_cells, n_cells),
+        bbox=grown(index.bbox, max_cells, n_cells),
+        next=grown(index.next, max(capacity, 1), n_points),
+        stack_cell=index.stack_cell.copy(),
+        stack_d2=index.stack_d2.copy(),
+    )
+
+
 def index_nbytes(index: NearestIndex) -> int:
     """Bytes allocated by the index's arrays."""
     return int(sum(a.nbytes for a in index))

@@ -175,6 +175,29 @@ def test_interleaved_inserts_and_queries() -> None:
     check_invariants(index, points)
 
 
+def test_a_grown_index_is_the_index_built_at_full_size() -> None:
+    """Growing between inserts (as the RRT's tree does) gives the cells, links and answers of an index
+    allocated for every point up front."""
+    rng = np.random.default_rng(11)
+    points = random_walk(1200, rng, step=0.05)
+    qs = queries(rng, 100)
+    grown = new_index(CENTER, HALF, 50, leaf_size=4)
+    for k in range(len(points)):
+        if k == int(grown.meta[2]):
+            grown = NN.grown_index(grown, 2 * k)
+        index_insert(grown, points, k)
+    full = build(points, leaf_size=4)
+    check_invariants(grown, points)
+    for q in qs:
+        assert index_nearest(grown, points, q) == index_nearest(full, points, q)
+    m, n = int(full.meta[NN.N_CELLS]), len(points)
+    assert int(grown.meta[NN.N_CELLS]) == m
+    internal = full.leaf_n[:m] < 0
+    np.testing.assert_array_equal(grown.leaf_n[:m], full.leaf_n[:m])
+    np.testing.assert_array_equal(grown.child[:m][internal], full.child[:m][internal])
+    np.testing.assert_array_equal(grown.next[:n], full.next[:n])
+
+
 def test_clear_then_reuse_gives_the_answers_of_a_fresh_index() -> None:
     rng = np.random.default_rng(7)
     first = CENTER + rng.uniform(-HALF, HALF, size=(800, 3))

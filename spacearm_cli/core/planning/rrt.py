@@ -75,6 +75,7 @@ from spacearm_cli.core.planning.rrt_tree import (
     RNS_FALLBACK,
     RRTTree,
     add_node,
+    grown_tree,
     new_tree,
 )
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root
@@ -85,6 +86,7 @@ from spacearm_cli.core.types import PlanResult, Problem, Status
 _MIN_PROGRESS = 1e-9
 # Iterations per compiled chunk between progress reports / time-limit checks.
 CHUNK = 2048
+INITIAL_ROWS = 4 * CHUNK + 2  # tree rows allocated up front; the tree doubles from there as it grows
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -426,12 +428,19 @@ def plan_rrt(
     arm = chain.arrays
     # One node per iteration plus a connected goal node; reaction-null-space connections add chains of
     # nodes, so they get room for more (and the loop stops if the tree fills up).
-    capacity = options.max_iterations * (4 if options.reaction_null_space else 1) + 2
+    # The rows are allocated as the tree grows (doubling between chunks), so that memory follows the
+    # nodes actually added, not the budget: 10^9 iterations under a time limit cost nothing up front.
+    per_iteration = 4 if options.reaction_null_space else 1
+    capacity = options.max_iterations * per_iteration + 2
     start_points = chain.joint_positions(problem.q_start)
     # A drifting base can carry the end-effector slightly beyond the reach sphere: points outside the
     # root cube stay exact (see nearest.py), so the cube is only a hint.
     tree = new_tree(
-        capacity, problem.q_start, start_points[-1], start_points[0], chain.reach * (1.0 + 1e-9) + 1e-9
+        min(capacity, INITIAL_ROWS),
+        problem.q_start,
+        start_points[-1],
+        start_points[0],
+        chain.reach * (1.0 + 1e-9) + 1e-9,
     )
     tree.best[0] = float(np.linalg.norm(start_points[-1] - problem.target))
     box = options.sampling_box(problem)
@@ -457,6 +466,9 @@ def plan_rrt(
         counters[GOAL_NODE] = 0
     while not reached and counters[ITERATIONS] < options.max_iterations:
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+        need = int(counters[N_NODES]) + (stop_at - int(counters[ITERATIONS])) * per_iteration + 2
+        if need > tree.ee.shape[0] and tree.ee.shape[0] < capacity:
+            tree = grown_tree(tree, min(capacity, max(2 * tree.ee.shape[0], need)))
         reached = _rrt_chunk(arm, scene, goal, base, params, rng, tree, stop_at)
         if progress is not None:
             progress(int(counters[ITERATIONS]), int(counters[N_NODES]), float(tree.best[0]))

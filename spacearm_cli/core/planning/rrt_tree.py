@@ -9,7 +9,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
-from spacearm_cli.core.nearest import NearestIndex, index_insert, new_index
+from spacearm_cli.core.nearest import NearestIndex, grown_index, index_insert, new_index
 
 # counters[] slots shared between the compiled loop and Python.
 N_NODES = 0  # nodes in the tree
@@ -69,6 +69,32 @@ def new_tree(
     tree.counters[N_NODES] = 1
     tree.counters[GOAL_NODE] = -1
     return tree
+
+
+def grown_tree(tree: RRTTree, capacity: int) -> RRTTree:
+    """`tree` with room for `capacity` nodes: its rows and index copied into larger arrays (the
+    counters and best distance are the same arrays, so the planner's views of them stay valid)."""
+    k = int(tree.counters[N_NODES])
+    old = tree.ee.shape[0]
+    if capacity <= old:
+        return tree
+
+    def grown(a: np.ndarray, fill: object) -> np.ndarray:
+        out = np.full((capacity, *a.shape[1:]), fill, dtype=a.dtype)
+        out[:k] = a[:k]
+        return out
+
+    base = np.tile(IDENTITY_POSE, (capacity, 1))
+    base[:k] = tree.base[:k]
+    return RRTTree(
+        ee=grown(tree.ee, 0.0),
+        q=grown(tree.q, 0.0),
+        base=base,
+        parent=grown(tree.parent, -1),
+        octree=grown_index(tree.octree, capacity),
+        counters=tree.counters,
+        best=tree.best,
+    )
 
 
 @njit(cache=True)
