@@ -265,10 +265,73 @@ def run_job(job: Job) -> BatchRecord:
     return BatchRecord(job.name, job.file, job.sha256, record, time.perf_counter() - t0)
 
 
+def _die_with_parent() -> None:
+    """Linux: ask the kernel to kill this worker when its parent dies, so that a batch killed with
+    SIGKILL leaves no workers behind (elsewhere a no-op)."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _init_process_worker() -> None:
-    """A pool worker leaves Ctrl-C to the parent (which stops it) and loads the kernels."""
+    """A pool worker leaves Ctrl-C to the parent (which stops it), dies with the parent, and loads the
+    kernels."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
     warm_worker()
+
+
+# The files a batch writes into its folder besides runs.jsonl: an earlier batch's are removed at the
+# start, so that an interrupted re-run never leaves them beside the new records.
+BATCH_FILES = ("summary.json", "junit.xml", "report.html")
+LOCK_NAME = ".spacearm-batch.lock"
+
+
+def claim_folder(out_dir: Path) -> Any:
+    """Lock `out_dir` for this batch (an `OutputError` when another batch holds it) and remove an earlier
+    batch's summary, JUnit report and report.html; returns the open lock file, held until it is closed."""
+    import fcntl
+
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        lock = (out_dir / LOCK_NAME).open("a+")
+    except OSError as exc:
+        raise OutputError(out_dir, exc.strerror or str(exc)) from None
+    try:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        lock.close()
+        raise OutputError(
+            out_dir, "another spacearm batch is writing into this folder; give another --out"
+        ) from None
+    for name in BATCH_FILES:
+        try:
+            (out_dir / name).unlink(missing_ok=True)
+        except OSError as exc:
+            lock.close()
+            raise OutputError(
+                out_dir / name, f"cannot remove an earlier batch's file: {exc.strerror or exc}"
+            ) from None
+    return lock
+
+
+def check_output_path(path: Path) -> None:
+    """An `OutputError` now, before any run, when `path` could not be written later: a file where a
+    folder must be (an ancestor), or a folder where the file goes."""
+    if path.is_dir():
+        raise OutputError(path, "is a folder; expected a file name")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise OutputError(path, f"{parent} is a file, not a folder")
 
 
 def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:

@@ -419,7 +419,9 @@ def test_an_unknown_expectation_key_is_bad_input(tmp_path: Path) -> None:
     result = runner.invoke(app, ["validate", str(path)])
     assert result.exit_code == 2
     assert re.search(
-        r"s\.yaml:\d+: expect\.success_ratio: unknown field \(allowed here: success_rate", result.stderr
+        r"s\.yaml:\d+: expect\.success_ratio: unknown field \(did you mean success_rate\? allowed here: "
+        r"success_rate",
+        result.stderr,
     )
     path = _scenario(tmp_path, "t", CASE2, ("  success_rate: 0.9", "  success_rate: 1.5"))
     assert runner.invoke(app, ["validate", str(path)]).exit_code == 2

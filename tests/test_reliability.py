@@ -178,7 +178,7 @@ def test_a_typo_in_a_top_level_key_is_named(tmp_path: Path) -> None:
     path = tmp_path / "typo.yaml"
     path.write_text(CASE2.read_text().replace("name: xie2020-case2", "nmae: xie2020-case2", 1))
     result = CliRunner().invoke(app, ["validate", str(path)])
-    assert result.exit_code == 2 and "nmae: unknown field (did you mean name?)" in result.output
+    assert result.exit_code == 2 and "nmae: unknown field (did you mean name? allowed here:" in result.output
 
 
 @pytest.mark.parametrize(
@@ -228,3 +228,80 @@ def test_a_huge_budget_under_a_time_limit_keeps_a_bounded_resident_set(tmp_path:
     status, iterations, rss_mb = done.stdout.split()
     assert status == "time_limit" and int(iterations) > 1000
     assert int(rss_mb) < 1500, f"peak resident set {rss_mb} MB"
+
+
+def test_two_batches_never_share_a_folder_and_old_reports_go_first(tmp_path: Path) -> None:
+    from spacearm_cli import batch
+
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("summary.json", "junit.xml", "report.html"):
+        (out / name).write_text("an earlier batch's\n")
+    lock = batch.claim_folder(out)  # as a running batch holds it
+    try:
+        assert not any((out / n).exists() for n in ("summary.json", "junit.xml", "report.html"))
+        result = CliRunner().invoke(
+            app, ["batch", str(CASE2), "--seeds", "1", "--workers", "1", "--out", str(out)]
+        )
+        assert result.exit_code == 2 and "another spacearm batch is writing into this folder" in result.output
+        assert not (out / "runs.jsonl").exists()
+    finally:
+        lock.close()
+    result = CliRunner().invoke(
+        app, ["batch", str(CASE2), "--seeds", "1", "--workers", "1", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+
+
+def test_an_unwritable_ompl_log_is_refused_before_any_run(tmp_path: Path) -> None:
+    (tmp_path / "afile").write_text("x")
+    out = tmp_path / "out"
+    argv = ["batch", str(CASE2), "--seeds", "2", "--workers", "1", "--out", str(out)]
+    result = CliRunner().invoke(app, [*argv, "--ompl-log", str(tmp_path / "afile" / "bench.log")])
+    assert result.exit_code == 2 and "is a file, not a folder" in result.output
+    assert not (out / "runs.jsonl").exists()
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGKILL"])
+def test_a_killed_batch_leaves_no_process_behind(how: str, tmp_path: Path) -> None:
+    """SIGTERM stops the workers and keeps the finished records (exit 143), as Ctrl-C does; after SIGKILL
+    the workers die with their parent. Either way nothing of the batch's process group is left."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "spacearm_cli", "batch", str(CASE2), "--seeds", "400", "--workers", "2"]
+    proc = subprocess.Popen(
+        [*argv, "--out", str(out)],
+        cwd=ROOT,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    runs = out / "runs.jsonl"
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and not (runs.exists() and runs.read_text().count("\n") >= 2):
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.2)
+    assert runs.exists(), "no run finished in time"
+    proc.send_signal(getattr(signal, how))
+    code = proc.wait(timeout=60)
+    if how == "SIGTERM":
+        assert code == 143, proc.communicate()
+        assert runs.read_text().count("\n") >= 2  # the finished records are kept
+    deadline = time.monotonic() + 30
+    while _group_alive(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    alive = _group_alive(proc.pid)
+    if alive:
+        os.killpg(proc.pid, signal.SIGKILL)
+    assert not alive, "worker processes outlived the batch"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -114,6 +115,9 @@ def batch(
     planners = choices(algorithms, "--algorithms", tuple(PLANNERS))
     started = dt.datetime.now().astimezone()
     with user_errors():
+        junit_path = junit if junit is not None else out / "junit.xml"
+        for path in [junit_path, out / "summary.json"] + ([ompl_log] if ompl_log is not None else []):
+            engine.check_output_path(path)  # every output checked before any run
         entries = engine.prepare([find_scenario(p, folders=True) for p in paths], seeds, planners)
         for e in entries:
             if e.error is not None:
@@ -124,25 +128,37 @@ def batch(
         n_workers = workers if workers is not None else default_workers()
         runner = engine.make_executor(executor.value, n_workers, address)
         warm_up_kernels(list(PLANNERS), floating=True)
-        with batch_progress() as progress:
-            task = progress.add_task("runs", total=len(jobs), failed=0)
+        lock = engine.claim_folder(out)
+        terminated = []
 
-            def advance(record: engine.BatchRecord) -> None:
-                failed = progress.tasks[task].fields["failed"] + (not record.run.success)
-                progress.update(task, advance=1, failed=failed)
+        def on_sigterm(signum: int, frame: object) -> None:  # as Ctrl-C: stop the workers, keep records
+            terminated.append(signum)
+            raise KeyboardInterrupt
 
-            outcome = engine.execute(entries, jobs, runner, out, advance)
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+        try:
+            with batch_progress() as progress:
+                task = progress.add_task("runs", total=len(jobs), failed=0)
+
+                def advance(record: engine.BatchRecord) -> None:
+                    failed = progress.tasks[task].fields["failed"] + (not record.run.success)
+                    progress.update(task, advance=1, failed=failed)
+
+                outcome = engine.execute(entries, jobs, runner, out, advance)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     if outcome.interrupted:
+        lock.close()
+        how = "terminated (SIGTERM)" if terminated else "interrupted"
         err_console.print(
-            f"interrupted: {len(outcome.records)} of {outcome.total} runs finished, "
-            f"records in {outcome.runs_path}",
+            f"{how}: {len(outcome.records)} of {outcome.total} runs finished, records in "
+            f"{escape(str(outcome.runs_path))}",
             highlight=False,
             soft_wrap=True,
         )
-        raise typer.Exit(130)
+        raise typer.Exit(143 if terminated else 130)
     summaries = engine.summarise(entries, outcome.records)
     code = engine.exit_code(summaries, outcome.interrupted)
-    junit_path = junit if junit is not None else out / "junit.xml"
     written = [outcome.runs_path, out / "summary.json", junit_path, out / "report.html"]
     title = (
         f"{len(outcome.records)} runs ({seeds} seeds per scenario) in {outcome.wall_s:.1f} s on "
@@ -170,5 +186,6 @@ def batch(
             console.print(
                 f"[red]{escape(s['name'])}[/]: {escape(s['reason'])}", highlight=False, soft_wrap=True
             )
+    lock.close()
     console.print("wrote " + ", ".join(str(p) for p in written), highlight=False, soft_wrap=True)
     raise typer.Exit(code)

@@ -94,9 +94,8 @@ def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
     if kind == "extra_forbidden":
         allowed = _model_fields(loc[:-1])
         close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6) if allowed else []
-        if close:
-            return loc, f"unknown field (did you mean {close[0]}?)"
-        hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
+        guess = f"did you mean {close[0]}? " if close else ""
+        hint = f" ({guess}allowed here: {', '.join(allowed)})" if allowed else ""
         return loc, f"unknown field{hint}"
     if kind == "string_pattern_mismatch" and loc == ("name",):
         return loc, (
