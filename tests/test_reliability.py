@@ -305,3 +305,40 @@ def test_a_killed_batch_leaves_no_process_behind(how: str, tmp_path: Path) -> No
     if alive:
         os.killpg(proc.pid, signal.SIGKILL)
     assert not alive, "worker processes outlived the batch"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [
+        ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 1.0e+300}", "the arm's reach is"),
+        ("seed: 1", "seed: 1\ntrajectory: {max_velocity: 1.0e-9}", "the trajectory would take"),
+        ("seed: 1", "seed: 1\ntrajectory: {sample_dt: 1.0e-7}", "samples at trajectory.sample_dt"),
+    ],
+)
+def test_absurd_sizes_are_one_line_not_a_crash_or_a_memory_error(
+    old: str, new: str, expected: str, tmp_path: Path
+) -> None:
+    text = CASE2.read_text()
+    assert old in text
+    path = tmp_path / "absurd.yaml"
+    path.write_text(text.replace(old, new, 1))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["plan", str(path), "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert expected in result.output and "Traceback" not in result.output
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["batch", str(CASE2), "--seeds", "100000000"],
+        ["compare", "--seeds", "100000000"],
+        ["bench-ik", "--targets", "1000000000"],
+    ],
+)
+def test_counts_no_one_asks_for_by_mistake_are_refused_at_once(argv: list[str], tmp_path: Path) -> None:
+    started = time.perf_counter()
+    result = CliRunner().invoke(app, [*argv, "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2 and "less than or equal to" in result.output, result.output
+    assert time.perf_counter() - started < 5 and not (tmp_path / "o").exists()

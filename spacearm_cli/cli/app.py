@@ -197,6 +197,8 @@ TimeLimitOption = Annotated[
         show_default=False,
     ),
 ]
+MAX_SEEDS = 100_000  # seeds per scenario or setting: more is a typo, and the records would not fit in memory
+
 WorkersOption = Annotated[
     int | None,
     typer.Option(

@@ -11,6 +11,7 @@ import typer
 from rich.markup import escape
 
 from spacearm_cli.cli.app import (
+    MAX_SEEDS,
     PLANNER_LIST,
     PLANNERS,
     TimeLimitOption,
@@ -45,8 +46,9 @@ def batch(
         int,
         typer.Option(
             help="Runs per scenario, with seeds planner.seed .. planner.seed+N-1 "
-            "(`spacearm plan FILE --seed S` reproduces any run).",
+            "(`spacearm plan FILE --seed S` reproduces any run); at most 100000.",
             min=1,
+            max=MAX_SEEDS,
             metavar="N",
         ),
     ] = 20,

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from spacearm_cli.cli.app import (
+    MAX_SEEDS,
     PLANNER_LIST,
     PLANNERS,
     GoalConnectOption,
@@ -29,7 +30,12 @@ def compare(
     scenario: OptionalScenarioArg = None,
     seeds: Annotated[
         int,
-        typer.Option(help="Runs per setting, with seeds first-seed .. first-seed+N-1.", min=1, metavar="N"),
+        typer.Option(
+            help="Runs per setting, with seeds first-seed .. first-seed+N-1; at most 100000.",
+            min=1,
+            max=MAX_SEEDS,
+            metavar="N",
+        ),
     ] = 50,
     first_seed: Annotated[int, typer.Option(help="First seed.", min=0, metavar="N")] = 0,
     goal_bias: Annotated[
@@ -180,7 +186,13 @@ def bench_ik(
         ),
     ] = "fabrik-paper,fabrik,dls,ccd,jt",
     targets: Annotated[
-        int, typer.Option(help="Random reachable targets for the statistics (M).", min=1, metavar="M")
+        int,
+        typer.Option(
+            help="Random reachable targets for the statistics (M), at most 1000000.",
+            min=1,
+            max=1_000_000,
+            metavar="M",
+        ),
     ] = 1000,
     tolerance: Annotated[
         float,

@@ -36,9 +36,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.types import FloatArray, Problem
 
 MODES = ("spline", "polyline")
+MAX_SAMPLES = 2_000_000  # rows of trajectory.csv (about 1 GB for a 7-joint arm): more is a unit mistake
 SPLINE_LIMIT_FRACTION = 0.97  # of the limits TOPP-RA is asked for (see spline_trajectory)
 
 
@@ -81,6 +83,12 @@ def sample_times(duration: float, dt: float) -> FloatArray:
     last sample is the end (at rest) however dt divides the duration."""
     if duration <= 0.0:
         return np.zeros(1)
+    if not duration / dt <= MAX_SAMPLES:
+        raise InvalidInputError(
+            f"the trajectory would take {duration:.4g} s, {duration / dt:.3g} samples at "
+            f"trajectory.sample_dt = {dt:g} s (at most {MAX_SAMPLES:g}): raise sample_dt or the velocity "
+            "and acceleration limits"
+        )
     K = max(1, int(np.ceil(duration / dt)))
     while K > 1 and (K - 1) * dt >= duration:  # the quotient rounded up past an exact multiple
         K -= 1

@@ -20,6 +20,9 @@ _ALL_OWN = {name for names in OWN_OPTIONS.values() for name in names}
 _SECTIONS = {section_field(name): name for name in PLANNERS}
 
 
+MAX_REACH_M = 1e4  # a reach past 10 km is a unit mistake (millimetres?) or hostile, not an arm
+
+
 def check_semantics(loaded: LoadedScenario) -> None:
     """Checks that need more than one field: counts, the planner's keys and problem, limits, collisions,
     reach."""
@@ -42,6 +45,13 @@ def check_semantics(loaded: LoadedScenario) -> None:
         raise fail(loaded, ("arm", exc.field), str(exc)) from None
     chain = arm.chain
     n = chain.n_joints
+    size = max(chain.reach, float(np.max(np.abs(chain.arrays.trans))))  # no overflow in a norm
+    check(
+        bool(np.isfinite(size)) and size <= MAX_REACH_M,
+        ("arm",),
+        f"the arm's reach is {size:.4g} m, beyond the {MAX_REACH_M:g} m of any manipulator "
+        "(lengths are in metres)",
+    )
     if isinstance(s.base, FreeFloatingBase):
         if isinstance(s.base.links, list):
             check(
