@@ -181,8 +181,8 @@ def test_plan_failure_writes_reason_and_exits_1(tmp_path: Path) -> None:
 
 def test_plan_time_limit_is_stated(tmp_path: Path) -> None:
     result, out = _plan(
-        tmp_path, "t", "--time-limit", "0", "--no-goal-connect", "--goal-bias", "0", "--no-plots"
-    )
+        tmp_path, "t", "--time-limit", "1e-9", "--no-goal-connect", "--goal-bias", "0", "--no-plots"
+    )  # (0 is refused, as in the file: the limit is positive)
     doc = json.loads((out / "path.json").read_text())
     if doc["success"]:  # it may finish inside the first compiled chunk
         assert result.exit_code == 0

@@ -342,3 +342,29 @@ def test_counts_no_one_asks_for_by_mistake_are_refused_at_once(argv: list[str], 
     result = CliRunner().invoke(app, [*argv, "--out", str(tmp_path / "o")])
     assert result.exit_code == 2 and "less than or equal to" in result.output, result.output
     assert time.perf_counter() - started < 5 and not (tmp_path / "o").exists()
+
+
+def test_markup_and_control_characters_in_file_names_are_shown_as_written(tmp_path: Path) -> None:
+    """A file named [bold]bad.yaml is reported under that name (not styled as bad.yaml), an ESC in a file
+    name is written \\x1b on the terminal, and junit.xml stays well-formed XML."""
+    import shutil
+    import xml.etree.ElementTree as ET
+
+    markup = tmp_path / "[bold]bad.yaml"
+    shutil.copy(CASE2, markup)
+    result = CliRunner().invoke(app, ["validate", str(markup)])
+    assert result.exit_code == 0 and "[bold]bad.yaml" in result.output
+    escaped = tmp_path / "esc\x1b[31m.yaml"
+    escaped.write_text(CASE2.read_text().replace("max_iterations: 20000", "max_iteration: 20000", 1))
+    result = CliRunner().invoke(app, ["validate", str(escaped)])
+    assert result.exit_code == 2 and "\x1b" not in result.output and "esc\\x1b[31m.yaml" in result.output
+    folder = tmp_path / "suite"
+    folder.mkdir()
+    shutil.copy(escaped, folder / escaped.name)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app, ["batch", str(folder), "--seeds", "1", "--workers", "1", "--out", str(out)]
+    )
+    assert result.exit_code == 2 and "\x1b" not in result.output
+    root = ET.parse(out / "junit.xml").getroot()  # well-formed
+    assert "esc\\x1b[31m.yaml" in next(root.iter("system-out")).text

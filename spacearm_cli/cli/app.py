@@ -10,7 +10,6 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.markup import escape
 from typer._click.exceptions import ClickException  # typer's own click: usage errors, bad parameters
 from typer.core import TyperCommand
 from typer.models import CommandFunctionType
@@ -231,9 +230,9 @@ def user_errors() -> Iterator[None]:
 
 def print_error(message: str) -> None:
     """One line "error: ..." on stderr, the message as written (no markup, not wrapped)."""
-    from spacearm_cli.report.tables import err_console
+    from spacearm_cli.report.tables import err_console, shown
 
-    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
+    err_console.print(f"[bold red]error:[/] {shown(message)}", highlight=False, soft_wrap=True)
 
 
 def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = False) -> None:

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 
 from spacearm_cli.cli.app import (
     MAX_SEEDS,
@@ -111,7 +110,7 @@ def batch(
     from spacearm_cli.report.files import write_json_atomic, write_text_atomic
     from spacearm_cli.report.junit import junit_xml
     from spacearm_cli.report.ompl_log import write_ompl_logs
-    from spacearm_cli.report.tables import batch_progress, batch_table, console, err_console
+    from spacearm_cli.report.tables import batch_progress, batch_table, console, err_console, shown
     from spacearm_cli.scenario.loading import find_scenario
 
     planners = choices(algorithms, "--algorithms", tuple(PLANNERS))
@@ -125,7 +124,7 @@ def batch(
             if e.error is not None:
                 print_error(e.error)
             elif e.skipped is not None:
-                err_console.print(f"{escape(e.file)}: {escape(e.skipped)}", highlight=False, soft_wrap=True)
+                err_console.print(f"{shown(e.file)}: {shown(e.skipped)}", highlight=False, soft_wrap=True)
         jobs = engine.jobs_of(entries, time_limit)
         n_workers = workers if workers is not None else default_workers()
         runner = engine.make_executor(executor.value, n_workers, address)
@@ -154,7 +153,7 @@ def batch(
         how = "terminated (SIGTERM)" if terminated else "interrupted"
         err_console.print(
             f"{how}: {len(outcome.records)} of {outcome.total} runs finished, records in "
-            f"{escape(str(outcome.runs_path))}",
+            f"{shown(str(outcome.runs_path))}",
             highlight=False,
             soft_wrap=True,
         )
@@ -186,7 +185,7 @@ def batch(
     for s in summaries:
         if s["status"] in (engine.FAILED, engine.ERROR):
             console.print(
-                f"[red]{escape(s['name'])}[/]: {escape(s['reason'])}", highlight=False, soft_wrap=True
+                f"[red]{shown(s['name'])}[/]: {shown(s['reason'])}", highlight=False, soft_wrap=True
             )
     lock.close()
     console.print("wrote " + ", ".join(str(p) for p in written), highlight=False, soft_wrap=True)

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from spacearm_cli.batch import ERROR, FAILED, SKIPPED
+from spacearm_cli.report.tables import printable
 
 
 def _median_p95(v: dict[str, float] | None, unit: str) -> str:
@@ -77,5 +78,9 @@ def junit_xml(summaries: Sequence[dict[str, Any]], wall_s: float, timestamp: dt.
         elif s["status"] == SKIPPED:
             ET.SubElement(case, "skipped", {"message": s["reason"]})
         ET.SubElement(case, "system-out").text = _stats_text(s)
+    for element in root.iter():  # XML 1.0 has no control characters: a file name's ESC is written \x1b
+        element.text = None if element.text is None else printable(element.text)
+        for key, value in element.attrib.items():
+            element.attrib[key] = printable(value)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"

@@ -32,6 +32,17 @@ console = Console()
 err_console = Console(stderr=True)
 
 
+def printable(text: object) -> str:
+    """`text` with every control character (ESC, NUL, ...) written as its escape (\\x1b): a file name or
+    message can then neither drive the terminal nor break an XML report."""
+    return "".join(ch if ch.isprintable() or ch in "\n\t" else repr(ch)[1:-1] for ch in str(text))
+
+
+def shown(text: object) -> str:
+    """User text (a file name, a description) for rich: control characters escaped, markup not read."""
+    return escape(printable(text))
+
+
 def _vec(v: np.ndarray) -> str:
     return "(" + ", ".join(f"{x:.4f}" for x in v) + ") m"
 
@@ -56,10 +67,10 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
     contact = configuration_contact(problem, problem.q_start)
     limited = int(np.sum(np.isfinite(chain.limits).all(axis=1)))
     target_dist = float(np.linalg.norm(problem.target - points[0]))
-    table = Table(title=f"{s.name} — {loaded.path}", show_header=False, title_justify="left")
+    table = Table(title=shown(f"{s.name} — {loaded.path}"), show_header=False, title_justify="left")
     table.add_column(style="bold")
     table.add_column()
-    table.add_row("description", s.description or "—")
+    table.add_row("description", shown(s.description) or "—")
     urdf = resolve_arm(s.arm, loaded.directory).urdf
     if urdf is not None and isinstance(s.arm, UrdfArmSpec):
         table.add_row("arm", f"URDF {s.arm.urdf}, {s.arm.base_link} -> {s.arm.tip_link}")
@@ -388,11 +399,11 @@ def batch_table(summaries: Sequence[dict[str, Any]], title: str) -> Table:
     for s in summaries:
         st = s["stats"]
         if st is None:
-            table.add_row(escape(s["name"]), _VERDICT[s["status"]], *["—"] * 5)
+            table.add_row(shown(s["name"]), _VERDICT[s["status"]], *["—"] * 5)
             continue
         it, path, clearance = st["iterations"], st["ee_path_length_m"], st["min_clearance_m"]
         table.add_row(
-            escape(s["name"]),
+            shown(s["name"]),
             _VERDICT[s["status"]],
             f"{st['successes']}/{st['runs']}",
             _pair(st["planning_s"], 1e3, "{:.1f}"),
