@@ -21,7 +21,7 @@ import numpy as np
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FoundPath, Problem
-from spacearm_cli.report.motion import Motion, arm_mesh, merged, motion_of, place, shape_meshes
+from spacearm_cli.report.motion import Motion, arm_mesh, merged, motion_of, place, quat_matrix, shape_meshes
 
 DIV_ID = "spacearm-view"
 DATA_ID = "spacearm-data"
@@ -107,15 +107,9 @@ def _frame_traces(
         if body:
             v = place(pose, body[0])
             traces.append({"x": _r(v[:, 0]), "y": _r(v[:, 1]), "z": _r(v[:, 2])})
-        segs, _ = _axes_segments(pose[4:], _rotation(pose), axis_len)
+        segs, _ = _axes_segments(pose[4:], quat_matrix(pose[:4]), axis_len)
         traces.append(dict(zip("xyz", _r(segs.T), strict=True)))
     return traces
-
-
-def _rotation(pose: FloatArray) -> FloatArray:
-    from spacearm_cli.report.motion import quat_matrix
-
-    return quat_matrix(pose[:4])
 
 
 def _extent(
@@ -247,7 +241,7 @@ def view_figure(
                     "spacecraft body (moves with the base)", v, body[1], COLOURS["body"], 0.5, showlegend=True
                 )
             )
-        segs, colours = _axes_segments(motion.base[0, 4:], _rotation(motion.base[0]), axis_len)
+        segs, colours = _axes_segments(motion.base[0, 4:], quat_matrix(motion.base[0, :4]), axis_len)
         traces.append(_points("base frame", segs, "lines", line={"width": 5, "color": colours}))
     moving = list(range(first, len(traces)))
 
