@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import re
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from types import TracebackType
@@ -168,12 +169,20 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+# A scheduler's address as Dask writes it: [protocol://]host:port (an IPv6 host in brackets).
+DASK_ADDRESS = r"((tcp|tls|ucx|ws|wss)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):\d{1,5}"
+
+
 def make_executor(
     kind: str, workers: int, address: str | None = None, initializer: Callable[[], None] | None = None
 ) -> Executor:
     """`process` (one worker runs in this process) or `dask` (an existing cluster, or a local one); the
     local workers run `initializer` first."""
     if kind == "dask":
+        if address is not None and not re.fullmatch(DASK_ADDRESS, address):
+            raise BatchInputError(
+                f"--address {address!r} is not a Dask scheduler address such as tcp://HOST:8786 or HOST:8786"
+            )
         return DaskExecutor(workers, address)
     if address is not None:
         raise BatchInputError("--address is for --executor dask")

@@ -368,3 +368,21 @@ def test_markup_and_control_characters_in_file_names_are_shown_as_written(tmp_pa
     assert result.exit_code == 2 and "\x1b" not in result.output
     root = ET.parse(out / "junit.xml").getroot()  # well-formed
     assert "esc\\x1b[31m.yaml" in next(root.iter("system-out")).text
+
+
+def test_a_dask_address_that_is_not_one_is_one_line(tmp_path: Path) -> None:
+    argv = ["batch", str(CASE2), "--seeds", "1", "--executor", "dask", "--out", str(tmp_path / "o")]
+    for address in ("not a url", "localhost:8786x", "tcp://host"):
+        result = CliRunner().invoke(app, [*argv, "--address", address])
+        assert result.exit_code == 2 and "is not a Dask scheduler address" in result.output, result.output
+        assert "Traceback" not in result.output
+
+
+def test_more_workers_than_cpus_start_as_many_as_there_are_cpus(tmp_path: Path) -> None:
+    from spacearm_cli.executors import default_workers
+
+    argv = ["batch", str(CASE2), "--seeds", "2", "--workers", "64", "--out", str(tmp_path / "o")]
+    result = CliRunner().invoke(app, argv)
+    assert result.exit_code == 0, result.output
+    cpus = default_workers()
+    assert f"--workers 64 on {cpus} CPUs: starting {cpus} worker processes" in result.output

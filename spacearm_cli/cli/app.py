@@ -228,6 +228,21 @@ def user_errors() -> Iterator[None]:
         raise typer.Exit(2) from None
 
 
+def worker_count(workers: int | None, local: bool = True) -> int:
+    """The worker processes to start: `workers`, or the CPU count; local workers beyond the CPU count
+    only share the CPUs (each run is CPU-bound) and cost memory, so they are capped, with a note."""
+    from spacearm_cli.executors import default_workers
+    from spacearm_cli.report.tables import err_console
+
+    cpus = default_workers()
+    if workers is None:
+        return cpus
+    if local and workers > cpus:
+        err_console.print(f"note: --workers {workers} on {cpus} CPUs: starting {cpus} worker processes")
+        return cpus
+    return workers
+
+
 def print_error(message: str) -> None:
     """One line "error: ..." on stderr, the message as written (no markup, not wrapped)."""
     from spacearm_cli.report.tables import err_console, shown

@@ -20,6 +20,7 @@ from spacearm_cli.cli.app import (
     print_error,
     user_errors,
     warm_up_kernels,
+    worker_count,
 )
 
 
@@ -105,7 +106,6 @@ def batch(
     import datetime as dt
 
     from spacearm_cli import batch as engine
-    from spacearm_cli.executors import default_workers
     from spacearm_cli.report.batch_html import batch_report_html
     from spacearm_cli.report.files import write_json_atomic, write_text_atomic
     from spacearm_cli.report.junit import junit_xml
@@ -126,7 +126,7 @@ def batch(
             elif e.skipped is not None:
                 err_console.print(f"{shown(e.file)}: {shown(e.skipped)}", highlight=False, soft_wrap=True)
         jobs = engine.jobs_of(entries, time_limit)
-        n_workers = workers if workers is not None else default_workers()
+        n_workers = worker_count(workers, local=executor.value == "process" or address is None)
         runner = engine.make_executor(executor.value, n_workers, address)
         warm_up_kernels(list(PLANNERS), floating=True)
         lock = engine.claim_folder(out)

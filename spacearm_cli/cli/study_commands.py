@@ -22,6 +22,7 @@ from spacearm_cli.cli.app import (
     scenario_file,
     user_errors,
     warm_up_kernels,
+    worker_count,
 )
 
 
@@ -119,7 +120,7 @@ def compare(
     """
     import functools
 
-    from spacearm_cli.executors import default_workers, make_executor
+    from spacearm_cli.executors import make_executor
     from spacearm_cli.plotting import compare_figure
     from spacearm_cli.report.documents import compare_document, compare_summary
     from spacearm_cli.report.files import write_json_atomic
@@ -155,7 +156,7 @@ def compare(
         warm_up_kernels(list(planners), floating=floating)
     seed_list = list(range(first_seed, first_seed + seeds))
     total = len(settings) * len(seed_list)
-    n_workers = min(workers if workers is not None else default_workers(), total)
+    n_workers = min(worker_count(workers), total)
     start = None if n_workers == 1 else functools.partial(start_compare_worker, planners, floating)
     try:
         with user_errors(), compare_progress() as progress:
