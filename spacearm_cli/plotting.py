@@ -16,7 +16,7 @@ from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.errors import OutputError
 from spacearm_cli.report.files import replaced_atomically
-from spacearm_cli.report.motion import Motion, box_corners, merged, place, shape_meshes
+from spacearm_cli.report.motion import Motion, box_corners, evenly_spaced, merged, place, shape_meshes
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -150,7 +150,7 @@ ARM_POSES = 12  # arm_path.png draws at most this many poses: more overplot into
 
 def pose_nodes(nodes: int, limit: int = ARM_POSES) -> np.ndarray:
     """At most `limit` node indices, evenly spread over a path of `nodes`, the first and last included."""
-    return np.unique(np.round(np.linspace(0, nodes - 1, min(nodes, limit))).astype(np.int64))
+    return evenly_spaced(nodes, limit)
 
 
 def set_equal_axes(ax: Axes3D, points: FloatArray, pad: float = 0.1) -> None:

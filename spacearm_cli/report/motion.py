@@ -76,9 +76,10 @@ def place(pose: FloatArray, x_b: FloatArray) -> FloatArray:
     return np.asarray(x_b) @ quat_matrix(pose[:4]).T + pose[4:]
 
 
-def _frame_picks(n_samples: int, limit: int) -> np.ndarray:
-    """At most `limit` sample indices, evenly spread, the first and the last included."""
-    return np.unique(np.round(np.linspace(0, n_samples - 1, min(n_samples, limit))).astype(np.int64))
+def evenly_spaced(n: int, limit: int) -> np.ndarray:
+    """At most `limit` of the indices 0..n-1, evenly spread, the first and the last included (animation
+    frames among trajectory samples; the poses arm_path.png draws among path nodes)."""
+    return np.unique(np.round(np.linspace(0, n - 1, min(n, limit))).astype(np.int64))
 
 
 def _path_parameter(Q: FloatArray, q: FloatArray, edge: np.ndarray) -> FloatArray:
@@ -116,7 +117,7 @@ def motion_of(
     Q = path.q if path.nodes else problem.q_start[None, :]
     P = Q.shape[0]
     if traj is not None and P >= 2:
-        picks = _frame_picks(traj.t.shape[0], max_frames)
+        picks = evenly_spaced(traj.t.shape[0], max_frames)
         t = traj.t[picks]
         q = traj.q[picks]
         edge = np.clip(np.searchsorted(traj.node_times, t, side="right") - 1, 0, P - 2)
