@@ -14,6 +14,7 @@ from typer._click.exceptions import ClickException  # typer's own click: usage e
 from typer.core import TyperCommand
 from typer.models import CommandFunctionType
 
+from spacearm_cli.core.planning.options import DEFAULT_TIME_LIMIT_S
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.errors import OptionError, ScenarioError, SpacearmError, UnsupportedProblemError
 from spacearm_cli.version import __version__
@@ -190,7 +191,7 @@ TimeLimitOption = Annotated[
     float | None,
     typer.Option(
         help="Wall-clock limit per run [s] (the output says when it fired; results then depend on the "
-        "machine's speed) [default: the scenario's planner.time_limit, none].",
+        f"machine's speed) [default: the scenario's planner.time_limit, else {DEFAULT_TIME_LIMIT_S:g}].",
         callback=positive_finite,
         metavar="SECONDS",
         show_default=False,

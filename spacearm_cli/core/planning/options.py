@@ -69,6 +69,11 @@ def _check_value(planner: str, name: str, value: Any, meta: dict[str, Any]) -> N
             raise OptionError(planner, name, f"must be {text} {bound:g}, got {value!r}")
 
 
+# The wall-clock limit of a run when neither the file nor the command line gives one [s]: far above what
+# the default iteration budget takes on the shipped scenarios, so that it only ends a runaway run.
+DEFAULT_TIME_LIMIT_S = 60.0
+
+
 @dataclass(frozen=True, kw_only=True)
 class PlannerOptions:
     """Options every planner takes; each planner's class adds its own (and may change a default).
@@ -87,7 +92,10 @@ class PlannerOptions:
 
     max_iterations: int = option(20_000, "iteration budget (the deterministic limit)", ge=1)
     time_limit: float | None = option(
-        None, "wall-clock limit (0: stop after the first chunk); none by default", "s", ge=0
+        DEFAULT_TIME_LIMIT_S,
+        "wall-clock limit (0: stop after the first chunk), so that a target out of reach ends; None: none",
+        "s",
+        ge=0,
     )
     clearance_margin: float = option(
         1e-4, "an edge whose clearance falls to this or below is rejected", "m", gt=0
