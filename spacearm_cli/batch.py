@@ -113,17 +113,30 @@ class Job:
     time_limit: float | None
     algorithm: str | None = None
     directory: str = "."  # the scenario file's folder: a URDF it names is read relative to it
+    planner: str = "rrt"  # the planner it runs (`algorithm`, or the file's planner.algorithm)
+    limit_s: float | None = None  # the run's wall-clock limit [s] (`time_limit`, or the file's)
+
+    @property
+    def key(self) -> RunKey:
+        """What identifies the run's record: file, file hash, planner, seed and time limit."""
+        return self.file, self.sha256, self.planner, self.seed, self.limit_s
+
+
+# (file, sha256, planner, seed, time limit [s]): a run whose record is a function of these alone.
+RunKey = tuple[str, str, str, int, float | None]
 
 
 @dataclass(frozen=True, slots=True)
 class BatchRecord:
-    """One run of a batch: which scenario file and seed (`run.seed`), the run's `RunRecord`, and the
-    wall time of the whole run [s] (planning and re-verification)."""
+    """One run of a batch: which scenario file and seed (`run.seed`), the run's `RunRecord`, its
+    wall-clock limit [s] (None: none) and the wall time of the whole run [s] (planning and
+    re-verification)."""
 
     scenario: str
     file: str
     sha256: str
     run: RunRecord
+    time_limit_s: float | None
     run_s: float
 
     @property
@@ -131,15 +144,36 @@ class BatchRecord:
         """The (file, planner) entry the record belongs to."""
         return self.file, self.run.algorithm
 
+    @property
+    def run_key(self) -> RunKey:
+        """The key of the job that made it (`Job.key`)."""
+        return self.file, self.sha256, self.run.algorithm, self.run.seed, self.time_limit_s
+
     def to_json(self) -> dict[str, Any]:
-        """The record as runs.jsonl holds it: scenario, file, sha256, the run's fields, then run_s."""
+        """The record as runs.jsonl holds it: scenario, file, sha256, the run's fields, time_limit_s,
+        then run_s."""
         return {
             "scenario": self.scenario,
             "file": self.file,
             "sha256": self.sha256,
             **self.run.to_json(),
+            "time_limit_s": self.time_limit_s,
             "run_s": self.run_s,
         }
+
+    @classmethod
+    def from_json(cls, data: Any) -> BatchRecord:
+        """The record `to_json` wrote; a `ValueError` when `data` is not one."""
+        try:
+            limit = data["time_limit_s"]
+            if not (limit is None or isinstance(limit, (int, float))) or isinstance(limit, bool):
+                raise TypeError(f"time_limit_s: {limit!r}")
+            fields = (data["scenario"], data["file"], data["sha256"], data["run_s"])
+            if not all(isinstance(v, str) for v in fields[:3]) or not isinstance(fields[3], (int, float)):
+                raise TypeError("scenario, file, sha256 or run_s")
+            return cls(*fields[:3], RunRecord.from_json(data), limit, fields[3])
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"not a batch record ({type(exc).__name__}: {exc})") from None
 
 
 def discover(paths: Sequence[Path]) -> list[Path]:
@@ -219,11 +253,65 @@ def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ())
 def jobs_of(entries: Sequence[Entry], time_limit: float | None = None) -> list[Job]:
     """Every (scenario, seed) of the runnable entries, in batch order."""
     return [
-        Job(e.name, e.file, e.loaded.sha256, e.text, seed, time_limit, e.algorithm, str(e.loaded.directory))
+        Job(
+            e.name,
+            e.file,
+            e.loaded.sha256,
+            e.text,
+            seed,
+            time_limit,
+            e.algorithm,
+            str(e.loaded.directory),
+            e.planner,
+            e.options(time_limit).time_limit,
+        )
         for e in entries
         if e.runnable and e.loaded is not None and e.text is not None
         for seed in e.seeds
     ]
+
+
+@dataclass(frozen=True, slots=True)
+class Resumed:
+    """What `--resume` found in an earlier runs.jsonl: the records this batch keeps, the jobs still to
+    run, a torn last line (a batch killed mid-write), and the records dropped as not this batch's runs
+    (another file's bytes, seed, planner or time limit) or unreadable."""
+
+    done: list[BatchRecord]
+    pending: list[Job]
+    torn: bool
+    dropped: int
+
+
+def resume(jobs: Sequence[Job], runs_path: Path) -> Resumed:
+    """Keep each record of `runs_path` that one of `jobs` would write (the first, if twice), and leave
+    the other jobs to run; a missing file keeps nothing. A line without its newline is a torn write."""
+    try:
+        raw = runs_path.read_bytes()
+    except FileNotFoundError:
+        return Resumed([], list(jobs), False, 0)
+    except OSError as exc:
+        raise OutputError(runs_path, f"cannot read it to resume: {exc.strerror or exc}") from None
+    lines = raw.split(b"\n")
+    tail = lines.pop()  # b"" after a final newline, else the torn part of the last line
+    torn = bool(tail.strip())
+    wanted = {job.key: job for job in jobs}
+    found: dict[RunKey, BatchRecord] = {}
+    dropped = 0
+    for line in lines:
+        if not line.strip():
+            continue
+        try:
+            record = BatchRecord.from_json(json.loads(line))
+        except ValueError:  # JSONDecodeError and UnicodeDecodeError included
+            dropped += 1
+            continue
+        if record.run_key in wanted and record.run_key not in found:
+            found[record.run_key] = record
+        else:
+            dropped += 1
+    pending = [job for job in jobs if job.key not in found]
+    return Resumed(list(found.values()), pending, torn, dropped)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -262,7 +350,7 @@ def run_job(job: Job) -> BatchRecord:
         log = write_crash_log(exc, f"batch run: {job.file}, seed {job.seed}")
         message = f"{type(exc).__name__}: {exc} (traceback in {log})"
         record = error_record(problem, options, job.seed, message)
-    return BatchRecord(job.name, job.file, job.sha256, record, time.perf_counter() - t0)
+    return BatchRecord(job.name, job.file, job.sha256, record, options.time_limit, time.perf_counter() - t0)
 
 
 def _die_with_parent() -> None:
@@ -369,20 +457,22 @@ def execute(
     executor: Executor,
     out_dir: Path,
     on_record: Callable[[BatchRecord], None] | None = None,
+    done: Sequence[BatchRecord] = (),
 ) -> Outcome:
-    """Run `jobs` on `executor`, appending each record to `out_dir/runs.jsonl` as it arrives.
+    """Run `jobs` on `executor`, appending each record to `out_dir/runs.jsonl` as it arrives, after the
+    records `done` (an earlier batch's, kept by `resume`).
 
     Ctrl-C (a KeyboardInterrupt, wherever it is raised, `on_record` included) stops the executor's
     workers; the records that had arrived stay on disk. Either way the file is rewritten at the end,
     atomically, sorted by scenario and seed, so it does not depend on which worker finished first.
     """
     runs_path = out_dir / "runs.jsonl"
+    write_jsonl_atomic(runs_path, [r.to_json() for r in done])
     try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        partial = runs_path.open("w", encoding="utf-8")
+        partial = runs_path.open("a", encoding="utf-8")
     except OSError as exc:
         raise OutputError(runs_path, exc.strerror or str(exc)) from None
-    records: list[BatchRecord] = []
+    records: list[BatchRecord] = list(done)
     interrupted = False
     t0 = time.perf_counter()
     try:
@@ -399,7 +489,7 @@ def execute(
     records.sort(key=record_order(entries))
     write_jsonl_atomic(runs_path, [r.to_json() for r in records])
     failed = sum(not r.run.success for r in records)
-    return Outcome(records, len(jobs), interrupted, wall_s, runs_path, failed)
+    return Outcome(records, len(jobs) + len(done), interrupted, wall_s, runs_path, failed)
 
 
 def strip_timing(record: BatchRecord) -> dict[str, Any]:

@@ -307,6 +307,81 @@ def test_a_killed_batch_leaves_no_process_behind(how: str, tmp_path: Path) -> No
     assert not alive, "worker processes outlived the batch"
 
 
+def _records_without_timing(path: Path) -> list[dict[str, object]]:
+    import json
+
+    timing = ("planning_s", "run_s")
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    return [{k: v for k, v in row.items() if k not in timing} for row in rows]
+
+
+def test_a_batch_killed_with_sigkill_resumes_to_an_uninterrupted_batchs_records(tmp_path: Path) -> None:
+    """SIGKILL mid-batch leaves runs.jsonl readable (at most its last line torn); `--resume` runs only
+    the missing runs, and the final records equal an uninterrupted batch's, timing aside."""
+    import json
+    import signal
+    import subprocess
+    import sys
+
+    killed, whole = tmp_path / "killed", tmp_path / "whole"
+    argv = ["batch", str(CASE2), "--seeds", "60", "--out"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "spacearm_cli", *argv, str(killed), "--workers", "2"],
+        cwd=ROOT,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    runs = killed / "runs.jsonl"
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and not (runs.exists() and runs.read_bytes().count(b"\n") >= 3):
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait(timeout=60) == -signal.SIGKILL
+    lines = runs.read_bytes().split(b"\n")
+    lines.pop()  # b"", or the torn part of a last line cut by the kill: every complete line is a record
+    finished = [json.loads(line) for line in lines]
+    assert 3 <= len(finished) < 60, "the kill came after the batch had ended: give it more seeds"
+    with runs.open("ab") as fh:  # as if the kill had come mid-write
+        fh.write(b'{"scenario": "xie2020-case2", "file": "sce')
+    result = CliRunner().invoke(app, [*argv, str(killed), "--workers", "1", "--resume"])
+    assert result.exit_code == 0, result.output
+    assert f"resuming: {len(finished)} of 60 runs already in runs.jsonl (dropped a torn last line)" in (
+        result.output
+    )
+    result = CliRunner().invoke(app, [*argv, str(whole), "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    assert _records_without_timing(runs) == _records_without_timing(whole / "runs.jsonl")
+
+
+def test_resume_keeps_only_the_records_this_batch_would_write(tmp_path: Path) -> None:
+    """A record of another file's bytes, seed or time limit, a duplicate and a line that is not a record
+    are dropped and their runs run again."""
+    import dataclasses
+    import json
+
+    from spacearm_cli import batch
+
+    entries = batch.prepare([CASE2], 3)
+    jobs = batch.jobs_of(entries)
+    records = [batch.run_job(job) for job in jobs]
+    lines = [json.dumps(r.to_json()) for r in records]
+    other_limit = dataclasses.replace(records[1], time_limit_s=5.0)
+    other_file = dataclasses.replace(records[2], sha256="0" * 64)
+    runs = tmp_path / "runs.jsonl"
+    runs.write_text(
+        "\n".join([lines[0], lines[0], json.dumps(other_limit.to_json()), json.dumps(other_file.to_json())])
+        + '\n[1, 2]\n{"scenario": 3}\nnot json\n'
+    )
+    resumed = batch.resume(jobs, runs)
+    assert [r.run_key for r in resumed.done] == [jobs[0].key]
+    assert resumed.done[0].to_json() == records[0].to_json()
+    assert [j.seed for j in resumed.pending] == [jobs[1].seed, jobs[2].seed]
+    assert (resumed.torn, resumed.dropped) == (False, 6)
+    assert batch.resume(jobs, tmp_path / "missing.jsonl").pending == jobs
+
+
 @pytest.mark.parametrize(
     ("old", "new", "expected"),
     [

@@ -5,7 +5,7 @@ from __future__ import annotations
 import signal
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -22,6 +22,9 @@ from spacearm_cli.cli.app import (
     warm_up_kernels,
     worker_count,
 )
+
+if TYPE_CHECKING:
+    from spacearm_cli.batch import Resumed
 
 
 class ExecutorName(StrEnum):
@@ -100,6 +103,15 @@ def batch(
             metavar="tcp://HOST:PORT",
         ),
     ] = None,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            help="Keep the records in OUT/runs.jsonl that this batch would write (same file bytes, "
+            "planner, seed and time limit) and run only the missing runs: after an interrupted or killed "
+            "batch, the final records are an uninterrupted batch's, timing aside.",
+        ),
+    ] = False,
 ) -> None:
     """Run every scenario for N seeds in parallel; check each scenario's `expect:` block; write records,
     a summary and a JUnit report (exit 0 all expectations hold, 1 one is missed, 2 bad input, 130 Ctrl-C)."""
@@ -130,6 +142,20 @@ def batch(
         runner = engine.make_executor(executor.value, n_workers, address)
         warm_up_kernels(list(PLANNERS), floating=True)
         lock = engine.claim_folder(out)
+        resumed = engine.resume(jobs, out / "runs.jsonl")
+        if resume:
+            if resumed.done or resumed.torn or resumed.dropped:
+                err_console.print(_resume_note(resumed, len(jobs)), highlight=False, soft_wrap=True)
+            done, jobs = resumed.done, resumed.pending
+        else:
+            done = []
+            if resumed.done:
+                err_console.print(
+                    f"replacing {len(resumed.done)} records of an earlier batch in "
+                    f"{shown(str(out / 'runs.jsonl'))} (--resume keeps them)",
+                    highlight=False,
+                    soft_wrap=True,
+                )
         terminated = []
 
         def on_sigterm(signum: int, frame: object) -> None:  # as Ctrl-C: stop the workers, keep records
@@ -139,13 +165,15 @@ def batch(
         previous = signal.signal(signal.SIGTERM, on_sigterm)
         try:
             with batch_progress() as progress:
-                task = progress.add_task("runs", total=len(jobs), failed=0)
+                failed = sum(not r.run.success for r in done)
+                task = progress.add_task("runs", total=len(jobs) + len(done), failed=failed)
+                progress.update(task, advance=len(done))
 
                 def advance(record: engine.BatchRecord) -> None:
                     failed = progress.tasks[task].fields["failed"] + (not record.run.success)
                     progress.update(task, advance=1, failed=failed)
 
-                outcome = engine.execute(entries, jobs, runner, out, advance)
+                outcome = engine.execute(entries, jobs, runner, out, advance, done)
         finally:
             signal.signal(signal.SIGTERM, previous)
     if outcome.interrupted:
@@ -190,3 +218,14 @@ def batch(
     lock.close()
     console.print("wrote " + ", ".join(str(p) for p in written), highlight=False, soft_wrap=True)
     raise typer.Exit(code)
+
+
+def _resume_note(resumed: Resumed, total: int) -> str:
+    """One line: how many runs `--resume` keeps, and what it dropped."""
+    dropped = []
+    if resumed.torn:
+        dropped.append("a torn last line")
+    if resumed.dropped:
+        dropped.append(f"{resumed.dropped} records of other runs or unreadable")
+    note = f"resuming: {len(resumed.done)} of {total} runs already in runs.jsonl"
+    return note + (f" (dropped {', '.join(dropped)})" if dropped else "")

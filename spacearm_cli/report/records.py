@@ -42,3 +42,28 @@ class RunRecord:
     def to_json(self) -> dict[str, Any]:
         """The record as written (field names as keys, in order)."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> RunRecord:
+        """The record `to_json` wrote (extra keys ignored); a `KeyError` or `TypeError` when one is
+        missing or of the wrong type."""
+        values = {f.name: data[f.name] for f in dataclasses.fields(cls) if f.name != "error"}
+        record = cls(**values, error=data.get("error"))
+        for f in dataclasses.fields(cls):
+            if not _of_type(getattr(record, f.name), f.type):
+                raise TypeError(f"{f.name}: {getattr(record, f.name)!r} is not {f.type}")
+        return record
+
+
+def _of_type(value: Any, hint: Any) -> bool:
+    """Whether `value` as JSON gives it matches a field's annotation (a string: `from __future__`)."""
+    options = {t.strip() for t in str(hint).split("|")}
+    if value is None:
+        return "None" in options
+    if isinstance(value, bool):
+        return "bool" in options
+    if isinstance(value, int):
+        return bool(options & {"int", "float"})
+    if isinstance(value, float):
+        return "float" in options
+    return isinstance(value, str) and "str" in options
