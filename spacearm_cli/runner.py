@@ -25,7 +25,6 @@ from spacearm_cli.core.planning.tree import ProgressFn
 from spacearm_cli.core.trajectory import Trajectory, trajectory
 from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
 from spacearm_cli.core.verify import Verification, check_trajectory_np, verify_path
-from spacearm_cli.errors import OutputError
 from spacearm_cli.report.documents import finite_or_none, path_document
 from spacearm_cli.report.records import RunRecord
 from spacearm_cli.scenario import LoadedScenario, Scenario, to_problem
@@ -173,15 +172,25 @@ GIF_FRAMES = 40  # motion.gif: 40 frames at 10 per second, 4 s
 
 
 def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
-    """Write `out_dir/path.json`, `trajectory.csv` and (with `figures`) the PNGs; returns the files.
-    Files an earlier plan wrote into the folder and this one does not (`PLAN_FILES`) are removed, so
-    the folder never mixes two runs' outputs."""
+    """Write `out_dir/path.json`, `trajectory.csv` and (with `figures`) the figures; returns the files.
+    They are written into a staging folder that then replaces the outputs of an earlier plan in one step
+    (`report.files.replaced_folder`): a run killed at any moment leaves the earlier plan's complete
+    files or this one's, never a mix or a partial file."""
+    from spacearm_cli.report.files import replaced_folder
+
+    with replaced_folder(out_dir, PLAN_FILES) as stage:
+        names = [p.name for p in _write_plan_files(run, stage, figures)]
+    return [out_dir / name for name in names]
+
+
+def _write_plan_files(run: Plan, folder: Path, figures: bool) -> list[Path]:
+    """Write every output of `run` into `folder` (`write_plan`)."""
     from spacearm_cli.report.files import write_json_atomic, write_trajectory_csv
 
-    written = [out_dir / "path.json"]
+    written = [folder / "path.json"]
     write_json_atomic(written[0], run.document)
     if run.trajectory is not None:
-        written.append(out_dir / "trajectory.csv")
+        written.append(folder / "trajectory.csv")
         write_trajectory_csv(written[-1], run.trajectory)
     if figures:
         from spacearm_cli.plotting import motion_gif, plan_figures, trajectory_figure
@@ -189,32 +198,23 @@ def write_plan(run: Plan, out_dir: Path, figures: bool = True) -> list[Path]:
         from spacearm_cli.report.motion import motion_of
         from spacearm_cli.report.view import view_html
 
-        written += plan_figures(run.problem, run.result, run.path, out_dir, run.label)
+        written += plan_figures(run.problem, run.result, run.path, folder, run.label)
         if run.trajectory is not None:
             limits = run.loaded.scenario.trajectory.limits(run.problem.chain.n_joints)
-            written.append(out_dir / "trajectory.png")
+            written.append(folder / "trajectory.png")
             trajectory_figure(run.trajectory, limits, written[-1], run.label)
-        written.append(out_dir / "view.html")
+        written.append(folder / "view.html")
         write_text_atomic(
             written[-1], view_html(run.problem, run.path, run.result.tree_ee, run.trajectory, run.label)
         )
         if run.path.nodes >= 2:
-            written.append(out_dir / "motion.gif")
+            written.append(folder / "motion.gif")
             motion_gif(
                 run.problem,
                 motion_of(run.problem, run.path, run.trajectory, GIF_FRAMES),
                 written[-1],
                 run.label,
             )
-    for name in PLAN_FILES:
-        stale = out_dir / name
-        if stale not in written and stale.is_file():
-            try:
-                stale.unlink()
-            except OSError as exc:
-                raise OutputError(
-                    stale, f"cannot remove an earlier run's file: {exc.strerror or exc}"
-                ) from None
     return written
 
 

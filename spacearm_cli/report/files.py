@@ -1,11 +1,16 @@
-"""Writing output files atomically: a temporary file in the target folder, then a rename."""
+"""Writing outputs atomically: each file as a temporary file in its folder, then a rename; a plan's set
+of files as a staged folder that replaces the output folder in one step (`replaced_folder`)."""
 
 from __future__ import annotations
 
+import ctypes
+import errno
 import json
 import os
+import shutil
+import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -38,6 +43,97 @@ def replaced_atomically(path: Path) -> Iterator[str]:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+@contextmanager
+def replaced_folder(out_dir: Path, owned: Collection[str]) -> Iterator[Path]:
+    """Yield an empty staging folder beside `out_dir`; when the block succeeds, its files become
+    `out_dir`'s, and the files named in `owned` that it lacks are gone.
+
+    When `out_dir` holds only `owned` files (or does not exist) the two folders are swapped in one
+    rename (Linux `renameat2(RENAME_EXCHANGE)`), so a process killed at any moment leaves either the
+    previous complete set or the new one. A folder holding other files too keeps them: the files are
+    then moved in one by one, `path.json` (when owned) removed first and written last, so a complete
+    path.json always belongs to the files beside it. A staging folder left by a killed process is
+    removed by the next call.
+    """
+    target = out_dir.resolve() if out_dir.is_symlink() else out_dir
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        _remove_orphans(target)
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-{os.getpid()}-", dir=target.parent))
+    except OSError as exc:
+        raise OutputError(out_dir, exc.strerror or str(exc)) from None
+    try:
+        yield stage
+        _commit(stage, target, owned)
+    except OSError as exc:
+        raise OutputError(out_dir, exc.strerror or str(exc)) from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _remove_orphans(target: Path) -> None:
+    """Remove the staging folders of `target` whose process has ended (killed mid-write)."""
+    for folder in target.parent.glob(f".{target.name}.partial-*-*"):
+        try:
+            pid = int(folder.name[len(target.name) + 10 :].split("-")[0])
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            shutil.rmtree(folder, ignore_errors=True)
+        except (ValueError, PermissionError):  # not ours, or another user's live process
+            continue
+
+
+def _owned(name: str, owned: Collection[str]) -> bool:
+    """An output file, or the temporary file of one that a killed write left (`replaced_atomically`)."""
+    return name in owned or any(name.startswith(f".{o}.") and name.endswith(".tmp") for o in owned)
+
+
+def _commit(stage: Path, target: Path, owned: Collection[str]) -> None:
+    """Make `stage`'s files `target`'s (see `replaced_folder`)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    if not target.exists():
+        os.chmod(stage, 0o777 & ~mask)  # mkdtemp's folder is 0700
+        os.rename(stage, target)
+        return
+    if not target.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "is a file, not a folder")
+    if all(_owned(p.name, owned) and not p.is_dir() for p in target.iterdir()):
+        os.chmod(stage, target.stat().st_mode & 0o7777)
+        if _exchange(stage, target):
+            return  # stage now holds the previous outputs, removed by the caller
+    new = sorted(stage.iterdir(), key=lambda p: p.name == "path.json")  # path.json last
+    (target / "path.json").unlink(missing_ok=True)
+    for name in owned:
+        if not (stage / name).exists():
+            (target / name).unlink(missing_ok=True)
+    for path in new:
+        _move(path, target / path.name)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two folders in one step; False where the system or the file system cannot."""
+    if not sys.platform.startswith("linux"):
+        return False
+    renameat2 = getattr(ctypes.CDLL(None, use_errno=True), "renameat2", None)
+    if renameat2 is None:  # glibc < 2.28, musl
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    return renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0
+
+
+def _move(src: Path, dst: Path) -> None:
+    """Rename `src` onto `dst`, or copy it beside `dst` and rename that when they are on two file
+    systems (a staging folder outside a mount point)."""
+    try:
+        os.replace(src, dst)
+    except OSError as exc:
+        if exc.errno != errno.EXDEV:
+            raise
+        with replaced_atomically(dst) as tmp:
+            shutil.copyfile(src, tmp)
 
 
 def write_text_atomic(path: Path, text: str) -> None:
