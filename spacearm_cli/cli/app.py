@@ -10,8 +10,10 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from typer._click.exceptions import ClickException  # typer's own click: usage errors, bad parameters
-from typer.core import TyperCommand
+
+# typer's own click: usage errors, bad parameters, and the help that a bare `spacearm` prints
+from typer._click.exceptions import ClickException, NoArgsIsHelpError
+from typer.core import TyperCommand, TyperGroup
 from typer.models import CommandFunctionType
 
 from spacearm_cli.core.planning.options import DEFAULT_TIME_LIMIT_S
@@ -75,14 +77,24 @@ class Command(TyperCommand):
             raise typer.Exit(3) from None
 
     def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
-        """Parse `args` with every older spelling of an option replaced by its canonical name."""
+        """Parse `args` with every older spelling of an option replaced by its canonical name. An empty
+        value (``--out ""``, ``--out=``) is a usage error: it would mean "." or nothing, never what was
+        meant."""
+        options: list[Any] = [p for p in self.params if p.param_type_name == "option"]
+        takes_value = {o for p in options if not p.is_flag for o in p.opts}
         rewritten: list[str] = []
         for i, arg in enumerate(args):
             if arg == "--":
                 rewritten += args[i:]
                 break
             name, eq, value = arg.partition("=")
-            rewritten.append(self.aliases[name] + eq + value if name in self.aliases else arg)
+            name = self.aliases.get(name, name)
+            empty = (eq and not value.strip()) or (not eq and i + 1 < len(args) and not args[i + 1].strip())
+            if name in takes_value and empty:
+                raise typer.BadParameter(
+                    "an empty value; give one, or leave the option out", ctx=ctx, param_hint=name
+                )
+            rewritten.append(name + eq + value if eq else name)
         return super().parse_args(ctx, rewritten)
 
     def collect_usage_pieces(self, ctx: Any) -> list[str]:
@@ -112,8 +124,47 @@ class Command(TyperCommand):
                     formatter.write_dl(rows)
 
 
+class OneLineError(ClickException):
+    """A usage error (unknown option, missing argument, bad value) as one line on stderr, "error: ...
+    (spacearm plan -h for help)", rather than click's usage block; exit code 2 as bad input."""
+
+    def __init__(self, exc: ClickException, ctx: Any) -> None:
+        super().__init__(exc.format_message())
+        self.exit_code = exc.exit_code
+        self.ctx = getattr(exc, "ctx", None) or ctx
+
+    def show(self, file: Any = None) -> None:
+        hint = f" ({self.ctx.command_path} -h for help)" if self.ctx is not None else ""
+        print_error(self.format_message() + hint)
+
+
+def _one_line(exc: ClickException, ctx: Any) -> ClickException:
+    """`exc` as a `OneLineError`; help asked for by giving no arguments stays as it is."""
+    return exc if isinstance(exc, (OneLineError, NoArgsIsHelpError)) else OneLineError(exc, ctx)
+
+
+class Group(TyperGroup):
+    """The command group: every usage error of it or its commands becomes a `OneLineError`."""
+
+    def make_context(self, info_name: Any, args: Any, parent: Any = None, **extra: Any) -> Any:
+        try:
+            return super().make_context(info_name, args, parent, **extra)
+        except ClickException as exc:
+            raise _one_line(exc, None) from None
+
+    def invoke(self, ctx: Any) -> Any:
+        try:
+            return super().invoke(ctx)
+        except ClickException as exc:
+            raise _one_line(exc, ctx) from None
+
+
 class App(typer.Typer):
-    """A `typer.Typer` whose commands are `Command`s unless they name another class."""
+    """A `typer.Typer` whose group is a `Group` and whose commands are `Command`s unless they name
+    another class."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(cls=Group, **kwargs)
 
     def command(
         self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
