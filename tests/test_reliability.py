@@ -461,3 +461,120 @@ def test_more_workers_than_cpus_start_as_many_as_there_are_cpus(tmp_path: Path) 
     assert result.exit_code == 0, result.output
     cpus = default_workers()
     assert f"--workers 64 on {cpus} CPUs: starting {cpus} worker processes" in result.output
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "--bogus"],
+        ["plan", "--out", ""],
+        ["batch", str(CASE2), "--out="],
+        ["batch"],
+        ["nosuch"],
+        ["scenarios", "copy"],
+        ["compare", str(CASE2), "--algorithms", "foo"],
+        ["plan", str(CASE2), "--time-limit", "0"],
+        ["bench-ik", str(CASE2), "--targets", "x"],
+    ],
+)
+def test_a_usage_error_is_one_line_naming_the_help(argv: list[str]) -> None:
+    result = CliRunner().invoke(app, argv)
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert result.exit_code == 2 and len(lines) == 1, result.output
+    assert lines[0].startswith("error: ") and lines[0].endswith("-h for help)"), lines
+
+
+def test_no_arguments_still_prints_the_help() -> None:
+    result = CliRunner().invoke(app, [])
+    assert result.output.startswith("Usage: spacearm [OPTIONS] COMMAND [ARGS]...")
+
+
+def _plan_outputs(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def _is_complete_set(outputs: dict[str, bytes], sets: dict[int, dict[str, bytes]]) -> bool:
+    """Whether `outputs` are one plan's complete files: the names and the bytes of the reference plan of
+    its seed, path.json's timing aside."""
+    import json
+
+    doc = json.loads(outputs["path.json"])
+    reference = sets[doc["planner"]["seed"]]
+    if outputs.keys() != reference.keys():
+        return False
+    expected = json.loads(reference["path.json"])
+    doc["timing"] = expected["timing"] = None
+    rest = [
+        n for n in outputs if n not in ("path.json", "view.html", "motion.gif") and not n.endswith(".png")
+    ]
+    return doc == expected and all(outputs[n] == reference[n] for n in rest)
+
+
+def test_a_plan_killed_at_any_moment_leaves_one_complete_set_of_outputs(tmp_path: Path) -> None:
+    """SIGKILL at random moments of a plan over an earlier plan's folder: afterwards the folder holds
+    either the earlier plan's complete outputs or the new plan's, never a mix, a partial or a temporary
+    file; figures must decode. The next plan removes the staging folder a kill left."""
+    import random
+    import signal
+    import subprocess
+    import sys
+
+    import matplotlib.image
+
+    def plan(seed: int, out: Path, *extra: str) -> subprocess.Popen[bytes]:
+        argv = [sys.executable, "-m", "spacearm_cli", "plan", str(CASE2), "--seed", str(seed), "--out"]
+        return subprocess.Popen([*argv, str(out), *extra], cwd=ROOT, stdout=subprocess.DEVNULL)
+
+    # Seed 1 with figures, seed 2 without: two sets of different files and bytes.
+    sets = {}
+    for seed, extra in ((1, ()), (2, ("--no-plots",))):
+        assert plan(seed, tmp_path / f"ref{seed}", *extra).wait(timeout=300) in (0, 1)
+        sets[seed] = _plan_outputs(tmp_path / f"ref{seed}")
+    out = tmp_path / "out"
+    assert plan(1, out).wait(timeout=300) in (0, 1)
+    rng = random.Random(20261223)
+    killed = 0
+    for k in range(6):
+        seed, extra, longest = (2, ("--no-plots",), 3.0) if k % 2 == 0 else (1, (), 7.0)
+        proc = plan(seed, out, *extra)
+        time.sleep(rng.uniform(0.3, longest))
+        proc.send_signal(signal.SIGKILL)
+        killed += proc.wait(timeout=60) == -signal.SIGKILL
+        outputs = _plan_outputs(out)
+        assert _is_complete_set(outputs, sets), sorted(outputs)
+        for name in outputs:
+            if name.endswith(".png"):
+                matplotlib.image.imread(out / name)  # a truncated PNG does not decode
+        assert (
+            outputs["view.html" if "view.html" in outputs else "path.json"]
+            .rstrip()
+            .endswith(b"</html>" if "view.html" in outputs else b"}")
+        )
+    assert plan(2, out, "--no-plots").wait(timeout=300) in (0, 1)
+    assert _is_complete_set(_plan_outputs(out), sets)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "ref1", "ref2"], "a staging folder is left"
+    assert killed >= 3, f"only {killed} of 6 kills came before the plan ended"
+
+
+def test_a_folder_with_other_files_keeps_them_and_gets_a_consistent_path_json(tmp_path: Path) -> None:
+    """Where the output folder holds a user's files too, they stay; the earlier plan's figures go."""
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine\n")
+    (out / "tree.png").write_text("an earlier plan's\n")
+    (out / ".path.json.abc.tmp").write_text("a killed write's\n")
+    result = CliRunner().invoke(app, ["plan", str(CASE2), "--no-plots", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [".path.json.abc.tmp", "notes.txt", "path.json", "trajectory.csv"]
+    assert (out / "notes.txt").read_text() == "mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+
+
+def test_an_output_folder_that_is_a_symlink_stays_one(tmp_path: Path) -> None:
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "link").symlink_to(real)
+    result = CliRunner().invoke(app, ["plan", str(CASE2), "--no-plots", "--out", str(tmp_path / "link")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "link").is_symlink() and (real / "path.json").is_file()
