@@ -578,3 +578,33 @@ def test_an_output_folder_that_is_a_symlink_stays_one(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["plan", str(CASE2), "--no-plots", "--out", str(tmp_path / "link")])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "link").is_symlink() and (real / "path.json").is_file()
+
+
+@pytest.mark.parametrize(
+    ("section", "count", "row", "expected"),
+    [
+        (
+            "obstacles",
+            10_001,
+            "  - {center: [5, 5, 5], radius: 0.001}",
+            "obstacles: expected at most 10000 items",
+        ),
+        ("joints", 201, "    - {a: 0.01, alpha: 0, d: 0}", "arm.joints: expected at most 200 items"),
+    ],
+)
+def test_more_joints_or_obstacles_than_any_arm_or_scene_has_are_refused(
+    section: str, count: int, row: str, expected: str, tmp_path: Path
+) -> None:
+    lines = CASE2.read_text().splitlines()
+    at = next(k for k, line in enumerate(lines) if line.strip().startswith(f"{section}:"))
+    end = next(k for k in range(at + 1, len(lines)) if not lines[k].startswith(row[: row.index("-") + 1]))
+    lines[at + 1 : end] = [row] * count
+    if section == "joints":  # the start configuration, one angle per joint
+        lines = [
+            f"  joints: [{', '.join(['0'] * count)}]" if line.startswith("  joints: [") else line
+            for line in lines
+        ]
+    bad = tmp_path / "big.yaml"
+    bad.write_text("\n".join(lines) + "\n")
+    result = CliRunner().invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 2 and expected in result.output, result.output

@@ -104,7 +104,7 @@ def _describe(error: Any, loc: Loc) -> tuple[Loc, str]:
         )
     if kind == "missing":
         return loc, "missing required field"
-    if kind in ("too_short", "too_long") and loc == ("arm", "joints"):
+    if kind == "too_short" and loc == ("arm", "joints"):
         return loc, "the arm has no joints: give at least one DH row"
     if kind == "union_tag_invalid":
         ctx = error.get("ctx", {})

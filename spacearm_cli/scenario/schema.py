@@ -28,6 +28,11 @@ from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
 from spacearm_cli.core.planning.registry import PLANNERS
 
 SCHEMA_VERSION = 1
+# Sizes no scenario a person writes comes near (the shipped ones: 7 joints, 48 obstacles): past them a
+# file is refused rather than planned for minutes in gigabytes.
+MAX_JOINTS = 200
+MAX_OBSTACLES = 10_000
+MAX_BODY_SHAPES = 1_000
 
 # Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused.
 Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
@@ -81,7 +86,9 @@ class Arm(_Model):
     """The manipulator: DH rows, the fixed end-effector row, the capsule radius of each link and which
     link pairs are checked against each other."""
 
-    joints: list[JointRow] = Field(min_length=1, description="one modified-DH row per revolute joint")
+    joints: list[JointRow] = Field(
+        min_length=1, max_length=MAX_JOINTS, description="one modified-DH row per revolute joint"
+    )
     end_effector: EndEffectorRow = Field(default_factory=EndEffectorRow)
     link_radius: Positive | list[Positive] = Field(
         0.01, description="capsule radius r_Li [m]: one number for every link, or one per link"
@@ -364,7 +371,7 @@ class FixedBase(_Model):
     """The paper's simplification: the spacecraft does not move."""
 
     type: Literal["fixed"] = "fixed"
-    body: list[Shape] = Field(default_factory=list, description=_BODY)
+    body: list[Shape] = Field(default_factory=list, max_length=MAX_BODY_SHAPES, description=_BODY)
     mounted_links: list[LinkRef] = Field(default_factory=_first_link, description=_MOUNTED)
 
 
@@ -416,7 +423,7 @@ class FreeFloatingBase(_Model):
     rk4_steps: Annotated[int, Field(strict=True, gt=0, le=1000)] = Field(
         8, description="RK4 steps integrating the base pose along each edge (error ~1e-11 at 8, paper arm)"
     )
-    body: list[Shape] = Field(default_factory=list, description=_BODY)
+    body: list[Shape] = Field(default_factory=list, max_length=MAX_BODY_SHAPES, description=_BODY)
     mounted_links: list[LinkRef] = Field(default_factory=_first_link, description=_MOUNTED)
 
 
@@ -486,7 +493,7 @@ class Scenario(_Model):
     arm: AnyArm
     start: Start
     goal: Goal
-    obstacles: list[Obstacle] = Field(default_factory=list)
+    obstacles: list[Obstacle] = Field(default_factory=list, max_length=MAX_OBSTACLES)
     planner: Planner = Field(default_factory=Planner)
     base: FixedBase | FreeFloatingBase = Field(default_factory=FixedBase, discriminator="type")
     trajectory: TrajectorySettings = Field(default_factory=TrajectorySettings)

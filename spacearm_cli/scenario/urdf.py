@@ -32,6 +32,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.joints import next_origin_segments, z_aligned
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.world import rpy_matrix
+from spacearm_cli.scenario.schema import MAX_JOINTS
 
 
 class UrdfError(Exception):
@@ -417,6 +418,10 @@ def load_urdf_arm(
         T = np.eye(4)
     if not origins:
         raise UrdfError(f"the chain {base_link} -> {tip_link} has no revolute or continuous joint")
+    if len(origins) > MAX_JOINTS:
+        raise UrdfError(
+            f"the chain {base_link} -> {tip_link} has {len(origins)} joints, more than {MAX_JOINTS}"
+        )
     origins.append(T)
     aligned, turns = z_aligned(np.array(origins), np.array(axes))
     n = len(moving)
