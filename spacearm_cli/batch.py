@@ -463,7 +463,7 @@ def execute(
     records `done` (an earlier batch's, kept by `resume`).
 
     Ctrl-C (a KeyboardInterrupt, wherever it is raised, `on_record` included) stops the executor's
-    workers; the records that had arrived stay on disk. Either way the file is rewritten at the end,
+    workers; the records that had arrived stay on disk. Whatever happens the file is rewritten at the end,
     atomically, sorted by scenario and seed, so it does not depend on which worker finished first.
     """
     runs_path = out_dir / "runs.jsonl"
@@ -485,9 +485,10 @@ def execute(
                     on_record(record)
     except KeyboardInterrupt:
         interrupted = True
+    finally:  # also when the executor fails (a lost Dask cluster): the records that arrived, sorted
+        records.sort(key=record_order(entries))
+        write_jsonl_atomic(runs_path, [r.to_json() for r in records])
     wall_s = time.perf_counter() - t0
-    records.sort(key=record_order(entries))
-    write_jsonl_atomic(runs_path, [r.to_json() for r in records])
     failed = sum(not r.run.success for r in records)
     return Outcome(records, len(jobs) + len(done), interrupted, wall_s, runs_path, failed)
 
