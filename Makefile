@@ -36,8 +36,10 @@ browser:
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
 	else echo "no chromium + chromedriver: the browser test is skipped (apt-get install chromium chromium-driver)"; fi
 
+# The suite runs on TEST_JOBS processes (pytest-xdist; `make test TEST_JOBS=0` runs it in this one).
+TEST_JOBS ?= 2
 test: lint browser
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_JOBS)
 
 # The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).
 batch: $(VENV)/.installed

@@ -14,6 +14,11 @@ from hypothesis import settings
 from jsonschema import Draft202012Validator
 from jsonschema.exceptions import best_match
 
+# The terminal size comes from each test (CliRunner's env, or a console of a given width): pytest-xdist's
+# workers inherit COLUMNS=80 and LINES=24, which rich would fix at import time otherwise.
+for _name in ("COLUMNS", "LINES"):
+    os.environ.pop(_name, None)
+
 # CI runs a fixed set of hypothesis examples (derandomize), so a submission's result does not depend on
 # the draw; locally every run explores new examples (and keeps failures in .hypothesis/).
 settings.register_profile("ci", derandomize=True, print_blob=True)

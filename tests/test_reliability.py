@@ -427,7 +427,7 @@ def test_markup_and_control_characters_in_file_names_are_shown_as_written(tmp_pa
 
     markup = tmp_path / "[bold]bad.yaml"
     shutil.copy(CASE2, markup)
-    result = CliRunner().invoke(app, ["validate", str(markup)])
+    result = CliRunner().invoke(app, ["validate", str(markup)], env={"COLUMNS": "400"})  # the title whole
     assert result.exit_code == 0 and "[bold]bad.yaml" in result.output
     escaped = tmp_path / "esc\x1b[31m.yaml"
     escaped.write_text(CASE2.read_text().replace("max_iterations: 20000", "max_iteration: 20000", 1))
