@@ -151,8 +151,9 @@ def test_into_kernel_aliasing_and_outputs() -> None:
     pts, pf, frame = np.empty((n + 1, 3)), np.empty((n + 1, 3)), np.empty((5, 3))
     q_out = np.empty(n)
     fabrik_paper_operation_into(PAPER_ARM, PAPER_Q0, PAPER_TARGET, pts, pf, frame, q_out)
-    # pts holds FK(q_out); pf the forward stage (Eq. 19): p'_E = target, links of length l_k.
-    np.testing.assert_array_equal(pts, joint_positions(PAPER_ARM, q_out))
+    # pts holds FK(q_out) (kept by rotating the points as the joints turn: equal to rounding); pf the
+    # forward stage (Eq. 19): p'_E = target, links of length l_k.
+    np.testing.assert_allclose(pts, joint_positions(PAPER_ARM, q_out), rtol=0, atol=1e-14)
     np.testing.assert_array_equal(pf[-1], PAPER_TARGET)
     np.testing.assert_allclose(np.linalg.norm(np.diff(pf, axis=0), axis=1), lengths, atol=1e-12)
     q_alias = PAPER_Q0.copy()

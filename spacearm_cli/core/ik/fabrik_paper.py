@@ -218,8 +218,9 @@ def fabrik_paper_operation_into(
                 r1 = R[r, 1]
                 R[r, 0] = r0 * c + r1 * s
                 R[r, 1] = -r0 * s + r1 * c
-    # Eq. 30: joint positions are FK of the angles of the backward stage.
-    joint_positions_into(arm, q_out, pts)
+    # Eq. 30: the joint positions are FK of the backward stage's angles, which pts already holds: each
+    # turn rotated the points downstream of its joint by the angle applied (no second FK: a quarter of
+    # the operation's time; the positions agree with FK(q_out) to about 1e-15 m).
 
 
 @njit(cache=True)
