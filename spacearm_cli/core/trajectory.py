@@ -42,6 +42,10 @@ from spacearm_cli.core.types import FloatArray, Problem
 MODES = ("spline", "polyline")
 MAX_SAMPLES = 2_000_000  # rows of trajectory.csv (about 1 GB for a 7-joint arm): more is a unit mistake
 SPLINE_LIMIT_FRACTION = 0.97  # of the limits TOPP-RA is asked for (see spline_trajectory)
+# A spline whose timing takes longer than this many times the polyline (at rest at every node) through
+# the same nodes is refused for the polyline: measured only on near-duplicate nodes, where a knot interval
+# of 1e-12 makes TOPP-RA's timing stall.
+SPLINE_SLOWEST = 10.0
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -112,17 +116,11 @@ def _bang_coast_bang(
     return np.clip(s, 0.0, 1.0), sd, sdd
 
 
-def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float) -> Trajectory:
-    """Time-optimal rest-to-rest motion along each straight edge of Q (P, N) [rad], sampled every dt [s].
-
-    Edge k with ``Δq = Q[k+1] − Q[k]`` and parameter s in [0, 1]: ``ṡ <= V = min_j v_j/|Δq_j|``, ``s̈ <=
-    A = min_j a_j/|Δq_j|``; accelerate at A, coast at V, brake at A (a triangle when ``V² > A``). The
-    samples (see `sample_times`) are evaluated in closed form on the edge each falls on.
-    """
-    Q = np.asarray(Q, dtype=np.float64)
-    v_max = np.asarray(v_max, dtype=np.float64)
-    a_max = np.asarray(a_max, dtype=np.float64)
-    _check_limits(Q, v_max, a_max)
+def _edge_profiles(
+    Q: FloatArray, v_max: FloatArray, a_max: FloatArray
+) -> tuple[list[int], list[float], list[tuple[float, float, float, float, float]], list[float], float]:
+    """The polyline's moving edges, their start times [s] and bang-coast-bang profiles (t_acc, t_cruise,
+    A, V, T), every node's time [s] and the duration [s] (see `polyline_trajectory`)."""
     edges: list[int] = []  # the edges that move, with their profiles
     starts: list[float] = []
     profiles: list[tuple[float, float, float, float, float]] = []  # t_acc, t_cruise, A, V, T
@@ -149,6 +147,21 @@ def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt:
         profiles.append((t_acc, t_cruise, A, V, T))
         t0 += T
         node_times.append(t0)
+    return edges, starts, profiles, node_times, t0
+
+
+def polyline_trajectory(Q: FloatArray, v_max: FloatArray, a_max: FloatArray, dt: float) -> Trajectory:
+    """Time-optimal rest-to-rest motion along each straight edge of Q (P, N) [rad], sampled every dt [s].
+
+    Edge k with ``Δq = Q[k+1] − Q[k]`` and parameter s in [0, 1]: ``ṡ <= V = min_j v_j/|Δq_j|``, ``s̈ <=
+    A = min_j a_j/|Δq_j|``; accelerate at A, coast at V, brake at A (a triangle when ``V² > A``). The
+    samples (see `sample_times`) are evaluated in closed form on the edge each falls on.
+    """
+    Q = np.asarray(Q, dtype=np.float64)
+    v_max = np.asarray(v_max, dtype=np.float64)
+    a_max = np.asarray(a_max, dtype=np.float64)
+    _check_limits(Q, v_max, a_max)
+    edges, starts, profiles, node_times, t0 = _edge_profiles(Q, v_max, a_max)
     t = sample_times(t0, dt)
     q = np.tile(Q[-1], (t.shape[0], 1))  # the end at rest, from the duration on
     qd = np.zeros_like(q)
@@ -304,6 +317,17 @@ def spline_trajectory(
     k = max(1.0, v_peak, float(np.sqrt(a_peak)))
     k *= 1.0 + 1e-9 if k > 1.0 else 1.0  # so that rounding in the samples cannot cross a limit
     T = float(grid_times[-1]) * k
+    polyline_s = _edge_profiles(Q, v_max, a_max)[-1]
+    slowest_s = SPLINE_SLOWEST * polyline_s
+    if slowest_s < T:  # TOPP-RA's numerics on a sliver, not a property of the path
+        return _polyline_instead(
+            Q,
+            v_max,
+            a_max,
+            dt,
+            f"spline refused: TOPP-RA's timing takes {T:.3g} s, over {SPLINE_SLOWEST:g}x the "
+            f"{polyline_s:.3g} s of stopping at every node",
+        )
     node_t = grid_times[np.searchsorted(grid, knots)] * k  # the knots are gridpoints
     t = sample_times(T, dt)
     q = np.tile(Q[-1], (t.shape[0], 1))  # the end at rest, from the duration on

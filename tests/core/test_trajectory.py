@@ -351,3 +351,17 @@ def test_spline_on_random_arms_meets_limits_or_falls_back(chain: Chain, data: st
     v, a = np.full(n, 0.7), np.full(n, 1.5)
     traj = trajectory(problem_of(chain, np.array([[0.3, 0.3, 0.3, 0.05]])), Q, v, a, "spline")
     assert check(traj, Q, v, a) == []
+
+
+def test_a_spline_through_near_duplicate_nodes_falls_back_to_the_polyline() -> None:
+    """Nodes 1e-12 rad apart (hypothesis found them) made TOPP-RA's timing 7e6 s, past the sample limit;
+    such a spline is refused for the polyline, which takes them as one node."""
+    chain = Chain.unlimited([[0.0, 0.0, 0.0, 0.0]] * 5, [0.1, 0.0, 0.0, 0.0])
+    steps = np.full((4, 5), 1e-12)
+    steps[0, 0], steps[1, 0], steps[3, 0], steps[3, 2] = -0.398, -0.278, 0.358, 0.197
+    Q = np.cumsum(steps, axis=0)
+    v, a = np.full(5, 0.7), np.full(5, 1.5)
+    traj = trajectory(problem_of(chain, np.empty((0, 4))), Q, v, a, "spline")
+    assert traj.mode == "polyline" and "spline refused: TOPP-RA's timing takes" in traj.note
+    assert traj.duration == pytest.approx(polyline_trajectory(Q, v, a, 0.01).duration)
+    assert check(traj, Q, v, a) == []
