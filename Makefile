@@ -39,7 +39,7 @@ browser:
 # The suite runs on TEST_JOBS processes (pytest-xdist; `make test TEST_JOBS=0` runs it in this one).
 TEST_JOBS ?= 2
 test: lint browser
-	$(BIN)/python -m pytest -n $(TEST_JOBS)
+	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
 
 # The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).
 batch: $(VENV)/.installed

@@ -299,7 +299,7 @@ def print_error(message: str) -> None:
     """One line "error: ..." on stderr, the message as written (no markup, not wrapped)."""
     from spacearm_cli.report.tables import err_console, shown
 
-    err_console.print(f"[bold red]error:[/] {shown(message)}", highlight=False, soft_wrap=True)
+    err_console.print(f"[bold red]error:[/] {shown(message, one_line=True)}", highlight=False, soft_wrap=True)
 
 
 def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = False) -> None:

@@ -12,6 +12,9 @@ from rich.markup import escape
 from spacearm_cli.cli.app import app, scenario_file, user_errors, warm_up_kernels
 from spacearm_cli.errors import ScenarioError
 
+# A path.json larger than this is not one spacearm wrote (a 100 000-node tree is about 10 MB).
+MAX_PATH_JSON_BYTES = 256 * 1024 * 1024
+
 
 def _shipped_with_hash(sha256: str) -> Path | None:
     """The shipped scenario whose file has this SHA-256, if one has."""
@@ -68,12 +71,16 @@ def view(
     from spacearm_cli.report.tables import console, err_console
     from spacearm_cli.runner import view_of_document
     from spacearm_cli.scenario import load_scenario
+    from spacearm_cli.scenario.loading import read_text_file
 
     with user_errors():
+        raw = read_text_file(path_json, "path.json", MAX_PATH_JSON_BYTES)
         try:
-            doc = json.loads(path_json.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            doc = json.loads(raw.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ScenarioError(path_json, f"not a JSON file: {exc}") from None
+        except RecursionError:
+            raise ScenarioError(path_json, "not a path.json: its lists nest too deep") from None
         if not isinstance(doc, dict) or not isinstance(doc.get("scenario"), dict):
             raise ScenarioError(path_json, "not a path.json (no scenario block)")
         sha = doc["scenario"].get("sha256")

@@ -32,15 +32,17 @@ console = Console()
 err_console = Console(stderr=True)
 
 
-def printable(text: object) -> str:
+def printable(text: object, one_line: bool = False) -> str:
     """`text` with every control character (ESC, NUL, ...) written as its escape (\\x1b): a file name or
-    message can then neither drive the terminal nor break an XML report."""
-    return "".join(ch if ch.isprintable() or ch in "\n\t" else repr(ch)[1:-1] for ch in str(text))
+    message can then neither drive the terminal nor break an XML report. Newlines and tabs stay, unless
+    `one_line` (a message that must stay one line, whatever file name it quotes)."""
+    keep = "" if one_line else "\n\t"
+    return "".join(ch if ch.isprintable() or ch in keep else repr(ch)[1:-1] for ch in str(text))
 
 
-def shown(text: object) -> str:
+def shown(text: object, one_line: bool = False) -> str:
     """User text (a file name, a description) for rich: control characters escaped, markup not read."""
-    return escape(printable(text))
+    return escape(printable(text, one_line))
 
 
 def _vec(v: np.ndarray) -> str:

@@ -141,9 +141,9 @@ MAX_NESTING = 64  # mappings and lists within each other
 _Loader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def read_text_file(path: Path, what: str = "file") -> bytes:
-    """The bytes of a regular file of at most `MAX_FILE_BYTES`; a FIFO, a device, a folder or a larger
-    file is a `ScenarioError` at once (nothing is read from it)."""
+def read_text_file(path: Path, what: str = "file", limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes (a scenario's `MAX_FILE_BYTES` by default); a
+    FIFO, a device, a folder or a larger file is a `ScenarioError` at once (nothing is read from it)."""
     import stat
 
     try:
@@ -153,17 +153,16 @@ def read_text_file(path: Path, what: str = "file") -> bytes:
     if not stat.S_ISREG(info.st_mode):
         kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a FIFO, device or socket)"
         raise ScenarioError(path, f"cannot read {what}: {kind}")
-    if info.st_size > MAX_FILE_BYTES:
-        raise ScenarioError(
-            path, f"{what} of {info.st_size} bytes, more than the {MAX_FILE_BYTES} a scenario may have"
-        )
+    too_big = f"more than the {limit} bytes a {what} may have"
+    if info.st_size > limit:
+        raise ScenarioError(path, f"{what} of {info.st_size} bytes, {too_big}")
     try:
         with path.open("rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
+            raw = fh.read(limit + 1)
     except OSError as exc:
         raise ScenarioError(path, f"cannot read {what}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise ScenarioError(path, f"{what} of more than the {MAX_FILE_BYTES} bytes a scenario may have")
+    if len(raw) > limit:
+        raise ScenarioError(path, f"{what} of {too_big}")
     return raw
 
 
@@ -212,6 +211,22 @@ def _check_size(node: yaml.Node, path: Path) -> None:
             )
 
 
+def _count_values(text: str, path: Path) -> None:
+    """Refuse a document of more than `MAX_YAML_VALUES` values as written, from libyaml's event stream,
+    stopping at the limit: about a second for any file, where composing millions of nodes first would
+    take a minute (aliases are counted once here; `_check_size` counts their expansion)."""
+    counted = 0
+    for event in yaml.parse(text, Loader=_Loader):
+        if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent, yaml.AliasEvent)):
+            counted += 1
+            if counted > MAX_YAML_VALUES:
+                raise ScenarioError(
+                    path,
+                    f"the YAML has more than {MAX_YAML_VALUES} values: not a scenario",
+                    line=event.start_mark.line + 1 if event.start_mark is not None else None,
+                )
+
+
 def _bracket_depth(text: str) -> int:
     """The deepest nesting of flow brackets ([ and {), quotes and comments ignored roughly: a cheap
     guard run before the parser, whose composer recurses once per level."""
@@ -236,13 +251,14 @@ def load_scenario(path: Path | str) -> LoadedScenario:
     """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks). The file
     is parsed once, with libyaml where available, and refused past the limits above."""
     path = Path(path)
-    raw = read_text_file(path)
+    raw = read_text_file(path, "scenario")
     try:
         text = raw.decode("utf-8")
         if _bracket_depth(text) > MAX_NESTING:
             raise ScenarioError(
                 path, f"mappings and lists nest deeper than {MAX_NESTING} levels: not a scenario"
             )
+        _count_values(text, path)
         loader = _Loader(text)
         try:
             node = loader.get_single_node()
