@@ -74,7 +74,7 @@ def view(
     from spacearm_cli.scenario.loading import read_text_file
 
     with user_errors():
-        raw = read_text_file(path_json, "path.json", MAX_PATH_JSON_BYTES)
+        raw = read_text_file(path_json, "file", MAX_PATH_JSON_BYTES, "a path.json")
         try:
             doc = json.loads(raw.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:

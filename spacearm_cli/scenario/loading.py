@@ -141,9 +141,11 @@ MAX_NESTING = 64  # mappings and lists within each other
 _Loader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def read_text_file(path: Path, what: str = "file", limit: int = MAX_FILE_BYTES) -> bytes:
-    """The bytes of a regular file of at most `limit` bytes (a scenario's `MAX_FILE_BYTES` by default); a
-    FIFO, a device, a folder or a larger file is a `ScenarioError` at once (nothing is read from it)."""
+def read_text_file(
+    path: Path, what: str = "file", limit: int = MAX_FILE_BYTES, kind: str = "a scenario"
+) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes (`kind`, e.g. a scenario, may have no more);
+    a FIFO, a device, a folder or a larger file is a `ScenarioError` at once (nothing is read from it)."""
     import stat
 
     try:
@@ -153,7 +155,7 @@ def read_text_file(path: Path, what: str = "file", limit: int = MAX_FILE_BYTES) 
     if not stat.S_ISREG(info.st_mode):
         kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a FIFO, device or socket)"
         raise ScenarioError(path, f"cannot read {what}: {kind}")
-    too_big = f"more than the {limit} bytes a {what} may have"
+    too_big = f"more than the {limit} bytes {kind} may have"
     if info.st_size > limit:
         raise ScenarioError(path, f"{what} of {info.st_size} bytes, {too_big}")
     try:
@@ -251,7 +253,7 @@ def load_scenario(path: Path | str) -> LoadedScenario:
     """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks). The file
     is parsed once, with libyaml where available, and refused past the limits above."""
     path = Path(path)
-    raw = read_text_file(path, "scenario")
+    raw = read_text_file(path)
     try:
         text = raw.decode("utf-8")
         if _bracket_depth(text) > MAX_NESTING:
