@@ -24,6 +24,10 @@ from spacearm_cli.report.ompl_log import OMPL_STATUS, RUN_PROPERTIES, ompl_log_p
 from spacearm_cli.runner import solve
 from spacearm_cli.scenario import Expect, load_scenario, planner_options
 
+# One pytest-xdist worker runs the whole file (`make test` uses --dist loadgroup), so that the shipped
+# suite's batch, a module fixture, runs once rather than once per worker.
+pytestmark = pytest.mark.xdist_group("batch")
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
 CASE1 = SCENARIOS / "xie2020_case1.yaml"
