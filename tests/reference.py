@@ -9,7 +9,8 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.verify.geometry import clearance_np, segment_distance_np, segments_np
+from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
+from spacearm_cli.core.verify.geometry import clearance_np, segments_np
 
 DEG = np.pi / 180
 

@@ -16,6 +16,7 @@ from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
 from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.verify import distances as verify_distances
 from spacearm_cli.core.world import Shapes, box_row
 
 
@@ -48,6 +49,10 @@ def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, 
     problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)
     collision.configuration_contact(problem, q)
     collision.check_edge(problem, q, q + 0.1)
+    x = np.zeros((1, 3))  # the verifier's own compiled distances (gufuncs)
+    verify_distances.point_segment_distance(x, x, x + 1.0)
+    verify_distances.segment_segment_distance(x, x + 1.0, x, x - 1.0)
+    verify_distances.segment_box_distance(x, x + 1.0, obstacles.boxes)
     for spec in specs:
         plan(problem, spec.options.build({"max_iterations": 20, "shortcut": True}), np.random.default_rng(0))
     if floating:

@@ -12,7 +12,8 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core import collision as C
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.types import Chain
-from spacearm_cli.core.verify.geometry import certify_edge_np, segment_distance_np
+from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
+from spacearm_cli.core.verify.geometry import certify_edge_np
 from tests.reference import (
     PAPER_OBSTACLES,
     PAPER_Q_START,

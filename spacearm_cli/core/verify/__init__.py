@@ -1,4 +1,5 @@
-"""Independent re-verification of a returned path, in plain numpy: no compiled kernel is reused.
+"""Independent re-verification of a returned path, in numpy with compiled distances of its own (numba
+gufuncs in `distances`, each beside its numpy reference): no planner kernel is reused.
 
 Forward kinematics here is the paper's Eq. 2-3 as 4x4 matrix products, the distance is Eq. 10-11 as
 written, and edges are certified by a method of their own: interval bounds with a speed bound per link

@@ -1,15 +1,21 @@
-"""The verifier's distances between a link's axis and every shape, in plain numpy, broadcast.
+"""The verifier's distances between a link's axis and every shape, broadcast over any leading axes.
 
-The algorithms differ on purpose from the compiled kernels' (`core.shapes`): a segment pair is solved on
+The algorithms differ on purpose from the planners' kernels (`core.shapes`): a segment pair is solved on
 the infinite lines and falls back to the four end-point distances, and a segment is measured to a box
 through the box's 12 edges and the segment's two end points (see `segment_box_distance_np`). All
 distances are between the bare geometric sets (axes, box solids) [m]; a shape's and a link's radii are
 subtracted by the caller.
+
+Each is written twice, in plain numpy (``*_np``: the reference, read as the algorithm) and as a numba
+gufunc of the verifier's own (`point_segment_distance`, `segment_segment_distance`,
+`segment_box_distance`): the same steps per element, compiled, which the verifier calls; a test holds
+the two equal on random input. No planner kernel is called by either.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import float64, guvectorize, njit
 
 from spacearm_cli.core.arrays import FloatArray
 
@@ -109,3 +115,132 @@ def segment_box_distance_np(a: FloatArray, b: FloatArray, boxes: FloatArray) -> 
         e0, e1 = _CORNERS[i] * half, _CORNERS[j] * half
         best = np.minimum(best, segment_segment_distance_np(la, lb, e0, e1))
     return np.where(hits, 0.0, best)
+
+
+# ---------------------------------------------------------------------------------------------
+# The same algorithms, element by element, compiled (numba gufuncs broadcast like the numpy forms).
+
+
+@njit(cache=True, inline="always")
+def _point_segment(
+    cx: float, cy: float, cz: float, ax: float, ay: float, az: float, bx: float, by: float, bz: float
+) -> float:
+    """`point_segment_distance_np` for one point and one segment."""
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    uu = ux * ux + uy * uy + uz * uz
+    t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / (uu if uu > 0.0 else 1.0)
+    t = min(max(t, 0.0), 1.0)
+    dx, dy, dz = cx - (ax + t * ux), cy - (ay + t * uy), cz - (az + t * uz)
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, inline="always")
+def _segment_segment(
+    p0x: float,
+    p0y: float,
+    p0z: float,
+    p1x: float,
+    p1y: float,
+    p1z: float,
+    q0x: float,
+    q0y: float,
+    q0z: float,
+    q1x: float,
+    q1y: float,
+    q1z: float,
+) -> float:
+    """`segment_segment_distance_np` for one pair of segments p0-p1, q0-q1 (their coordinates)."""
+    ux, uy, uz = p1x - p0x, p1y - p0y, p1z - p0z
+    vx, vy, vz = q1x - q0x, q1y - q0y, q1z - q0z
+    wx, wy, wz = p0x - q0x, p0y - q0y, p0z - q0z
+    a = ux * ux + uy * uy + uz * uz
+    b = ux * vx + uy * vy + uz * vz
+    c = vx * vx + vy * vy + vz * vz
+    d = ux * wx + uy * wy + uz * wz
+    e = vx * wx + vy * wy + vz * wz
+    ends = min(
+        min(
+            _point_segment(p0x, p0y, p0z, q0x, q0y, q0z, q1x, q1y, q1z),
+            _point_segment(p1x, p1y, p1z, q0x, q0y, q0z, q1x, q1y, q1z),
+        ),
+        min(
+            _point_segment(q0x, q0y, q0z, p0x, p0y, p0z, p1x, p1y, p1z),
+            _point_segment(q1x, q1y, q1z, p0x, p0y, p0z, p1x, p1y, p1z),
+        ),
+    )
+    det = a * c - b * b
+    if det > 0.0:
+        s = (b * e - c * d) / det
+        t = (a * e - b * d) / det
+        if 0.0 < s < 1.0 and 0.0 < t < 1.0:
+            dx, dy, dz = wx + s * ux - t * vx, wy + s * uy - t * vy, wz + s * uz - t * vz
+            return min(np.sqrt(dx * dx + dy * dy + dz * dz), ends)
+    return ends
+
+
+@njit(cache=True, inline="always")
+def _to_box(box: FloatArray, x: FloatArray) -> tuple[float, float, float]:
+    """Rᵀ (x − c) for a box (16,) ``[c, R row-major, ...]``: the point in the box's frame."""
+    dx, dy, dz = x[0] - box[0], x[1] - box[1], x[2] - box[2]
+    return (
+        box[3] * dx + box[6] * dy + box[9] * dz,
+        box[4] * dx + box[7] * dy + box[10] * dz,
+        box[5] * dx + box[8] * dy + box[11] * dz,
+    )
+
+
+@njit(cache=True)
+def _segment_box(a: FloatArray, b: FloatArray, box: FloatArray) -> float:
+    """`segment_box_distance_np` for one segment a-b and one box (16,)."""
+    ax, ay, az = _to_box(box, a)
+    bx, by, bz = _to_box(box, b)
+    hx, hy, hz = box[12], box[13], box[14]
+    lo, hi = 0.0, 1.0  # slab clipping: does the segment meet the box?
+    for ak, bk, hk in ((ax, bx, hx), (ay, by, hy), (az, bz, hz)):
+        dk = bk - ak
+        if abs(dk) < 1e-300:
+            if abs(ak) > hk:
+                lo = np.inf
+        else:
+            t0, t1 = (-hk - ak) / dk, (hk - ak) / dk
+            lo, hi = max(lo, min(t0, t1)), min(hi, max(t0, t1))
+    if lo <= hi:
+        return 0.0
+    out_a = max(abs(ax) - hx, 0.0) ** 2 + max(abs(ay) - hy, 0.0) ** 2 + max(abs(az) - hz, 0.0) ** 2
+    out_b = max(abs(bx) - hx, 0.0) ** 2 + max(abs(by) - hy, 0.0) ** 2 + max(abs(bz) - hz, 0.0) ** 2
+    best = min(np.sqrt(out_a), np.sqrt(out_b))
+    for i, j in _EDGES_TUPLE:
+        ci, cj = _CORNERS_TUPLE[i], _CORNERS_TUPLE[j]
+        d = _segment_segment(
+            ax, ay, az, bx, by, bz, ci[0] * hx, ci[1] * hy, ci[2] * hz, cj[0] * hx, cj[1] * hy, cj[2] * hz
+        )
+        best = min(best, d)
+    return best
+
+
+_CORNERS_TUPLE = tuple(tuple(float(x) for x in row) for row in _CORNERS)
+_EDGES_TUPLE = tuple((int(i), int(j)) for i, j in _EDGES)
+
+
+@guvectorize([(float64[:], float64[:], float64[:], float64[:])], "(k),(k),(k)->()", cache=True)
+def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """Compiled `point_segment_distance_np`: points c to segments a-b (..., 3) [m]."""
+    out[0] = _point_segment(c[0], c[1], c[2], a[0], a[1], a[2], b[0], b[1], b[2])
+
+
+@guvectorize(
+    [(float64[:], float64[:], float64[:], float64[:], float64[:])], "(k),(k),(k),(k)->()", cache=True
+)
+def segment_segment_distance(
+    p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray, out: FloatArray
+) -> None:
+    """Compiled `segment_segment_distance_np`: segments p0-p1 to q0-q1 (..., 3) [m]."""
+    out[0] = _segment_segment(
+        p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2]
+    )
+
+
+@guvectorize([(float64[:], float64[:], float64[:], float64[:])], "(k),(k),(m)->()", cache=True)
+def segment_box_distance(a: FloatArray, b: FloatArray, boxes: FloatArray, out: FloatArray) -> None:
+    """Compiled `segment_box_distance_np`: segments a-b (..., 3) to solid boxes (..., 16) [m]."""
+    out[0] = _segment_box(a, b, boxes)

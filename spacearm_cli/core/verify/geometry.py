@@ -1,6 +1,7 @@
-"""The verifier's geometry in plain numpy: forward kinematics (Eq. 2-3, over the general joint model of
-`core.joints`), capsule distances (Eq. 10-11) and certificates of straight joint-space edges by
-interval bounds and bisection."""
+"""The verifier's geometry in numpy: forward kinematics (Eq. 2-3, over the general joint model of
+`core.joints`), capsule distances (Eq. 10-11; compiled element by element in `distances`, the
+verifier's own gufuncs) and certificates of straight joint-space edges by interval bounds and
+bisection."""
 
 from __future__ import annotations
 
@@ -11,8 +12,11 @@ from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
-from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
+from spacearm_cli.core.verify.distances import (
+    point_segment_distance,
+    segment_box_distance,
+    segment_segment_distance,
+)
 from spacearm_cli.core.verify.momentum import (
     base_twists_np,
     integrate_edge_np,
@@ -81,7 +85,7 @@ def clearance_np(S: FloatArray, radii: FloatArray, spheres: FloatArray) -> Float
     a = S[:, :, None, 0]
     b = S[:, :, None, 1]
     d = (
-        segment_distance_np(spheres[None, None, :, :3], a, b)
+        point_segment_distance(spheres[None, None, :, :3], a, b)
         - radii[None, :, None]
         - spheres[None, None, :, 3]
     )
@@ -94,14 +98,14 @@ def _shapes_clearance_np(a: FloatArray, b: FloatArray, radii: FloatArray, shapes
     a4, b4, r3 = a[:, :, None, :], b[:, :, None, :], radii[None, :, None]
     if shapes.spheres.shape[0]:
         sp = shapes.spheres[None, None]
-        out = np.minimum(out, (segment_distance_np(sp[..., :3], a4, b4) - r3 - sp[..., 3]).min(axis=2))
+        out = np.minimum(out, (point_segment_distance(sp[..., :3], a4, b4) - r3 - sp[..., 3]).min(axis=2))
     if shapes.capsules.shape[0]:
         cp = shapes.capsules[None, None]
-        d = segment_segment_distance_np(a4, b4, cp[..., :3], cp[..., 3:6]) - r3 - cp[..., 6]
+        d = segment_segment_distance(a4, b4, cp[..., :3], cp[..., 3:6]) - r3 - cp[..., 6]
         out = np.minimum(out, d.min(axis=2))
     if shapes.boxes.shape[0]:
         bx = shapes.boxes[None, None]
-        out = np.minimum(out, (segment_box_distance_np(a4, b4, bx) - r3 - bx[..., 15]).min(axis=2))
+        out = np.minimum(out, (segment_box_distance(a4, b4, bx) - r3 - bx[..., 15]).min(axis=2))
     return out
 
 
@@ -144,7 +148,7 @@ def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
     capsule axes P (K, C, 2, 3)."""
     radii = problem.chain.link_radii
     i, j = problem.pairs[:, 0], problem.pairs[:, 1]
-    return segment_segment_distance_np(P[:, i, 0], P[:, i, 1], P[:, j, 0], P[:, j, 1]) - radii[i] - radii[j]
+    return segment_segment_distance(P[:, i, 0], P[:, i, 1], P[:, j, 0], P[:, j, 1]) - radii[i] - radii[j]
 
 
 # `certify_np` refines an edge until its certified lower bound on the clearance is within BOUND_GAP [m]
