@@ -36,9 +36,11 @@ browser:
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
 	else echo "no chromium + chromedriver: the browser test is skipped (apt-get install chromium chromium-driver)"; fi
 
-# The suite runs on TEST_JOBS processes (pytest-xdist; `make test TEST_JOBS=0` runs it in this one).
+# The suite runs on TEST_JOBS processes (pytest-xdist; `make test TEST_JOBS=0` runs it in this one). The
+# kernels are compiled into numba's cache first, once, rather than by every worker at the same time.
 TEST_JOBS ?= 2
 test: lint browser
+	$(BIN)/python -c "from spacearm_cli.core.warmup import warm_up; print(f'kernels ready in {warm_up():.0f} s')"
 	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
 
 # The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).

@@ -32,12 +32,19 @@ from spacearm_cli.core.types import Problem
 from spacearm_cli.errors import BatchInputError, OutputError, ScenarioError, SpacearmError
 from spacearm_cli.executors import DaskExecutor, Executor, InlineExecutor, ProcessExecutor
 from spacearm_cli.executors import make_executor as _make_executor
-from spacearm_cli.report.files import write_crash_log, write_jsonl_atomic
+from spacearm_cli.report.files import check_output_path, write_crash_log, write_jsonl_atomic
 from spacearm_cli.report.records import RunRecord
 from spacearm_cli.runner import error_record, run_record
 from spacearm_cli.scenario import Expect, LoadedScenario, Scenario, load_scenario, planner_options, to_problem
 
-__all__ = ["BatchInputError", "DaskExecutor", "Executor", "InlineExecutor", "ProcessExecutor"]
+__all__ = [
+    "BatchInputError",
+    "DaskExecutor",
+    "Executor",
+    "InlineExecutor",
+    "ProcessExecutor",
+    "check_output_path",
+]
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 # Fields of a record that measure time; every other field is a function of (file bytes, seed).
@@ -408,18 +415,6 @@ def claim_folder(out_dir: Path) -> Any:
                 out_dir / name, f"cannot remove an earlier batch's file: {exc.strerror or exc}"
             ) from None
     return lock
-
-
-def check_output_path(path: Path) -> None:
-    """An `OutputError` now, before any run, when `path` could not be written later: a file where a
-    folder must be (an ancestor), or a folder where the file goes."""
-    if path.is_dir():
-        raise OutputError(path, "is a folder; expected a file name")
-    parent = path.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if parent.exists() and not parent.is_dir():
-        raise OutputError(path, f"{parent} is a file, not a folder")
 
 
 def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:

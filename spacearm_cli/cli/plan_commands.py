@@ -184,6 +184,7 @@ def plan(
     With a free-floating base the spacecraft moves with the arm (zero momentum): every node stores the
     base pose, collisions are checked with the arm placed by it, and base_motion.png shows it.
     """
+    from spacearm_cli.report.files import check_output_path
     from spacearm_cli.report.tables import console, err_console, plan_progress, plan_table
     from spacearm_cli.runner import TRAJECTORY_MODES, run_plan, write_plan
     from spacearm_cli.scenario import load_scenario
@@ -210,6 +211,7 @@ def plan(
         s = loaded.scenario
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
+        check_output_path(out_dir, folder=True)  # now, not after planning
         warm_up_kernels([options.planner], floating=s.base.type == "free_floating")
         with plan_progress() as progress:
             task = progress.add_task("planning", total=options.max_iterations, nodes=1, best=float("nan"))

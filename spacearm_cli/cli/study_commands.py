@@ -123,7 +123,7 @@ def compare(
     from spacearm_cli.executors import make_executor
     from spacearm_cli.plotting import compare_figure
     from spacearm_cli.report.documents import compare_document, compare_summary
-    from spacearm_cli.report.files import write_json_atomic
+    from spacearm_cli.report.files import check_output_path, write_json_atomic
     from spacearm_cli.report.tables import compare_progress, compare_table, console, err_console
     from spacearm_cli.runner import compare_runs, compare_settings, start_compare_worker
     from spacearm_cli.scenario import load_scenario
@@ -151,6 +151,7 @@ def compare(
         )
         s = loaded.scenario
         out_dir = out if out is not None else Path("out") / f"{s.name}-compare"
+        check_output_path(out_dir, folder=True)  # now, not after the runs
         planners = tuple(dict.fromkeys(o.planner for _, _, o in settings))
         floating = any(p.mass is not None for _, p, _ in settings)
         warm_up_kernels(list(planners), floating=floating)
@@ -247,7 +248,7 @@ def bench_ik(
     from spacearm_cli import bench
     from spacearm_cli.core.ik.solve import POSE_SOLVERS, SOLVERS
     from spacearm_cli.plotting import bench_figures
-    from spacearm_cli.report.files import write_json_atomic
+    from spacearm_cli.report.files import check_output_path, write_json_atomic
     from spacearm_cli.report.tables import bench_tables, console, count_progress, err_console
     from spacearm_cli.scenario import load_scenario
 
@@ -269,6 +270,7 @@ def bench_ik(
         loaded = load_scenario(scenario_file(scenario))
         problem = loaded.to_problem()
         out_dir = out if out is not None else Path("out") / f"{loaded.scenario.name}-bench-ik"
+        check_output_path(out_dir, folder=True)  # now, not after the benchmark
         warm_up_kernels([], ik=True)
     with err_console.status("Tables 3 and 4…"):
         t3 = bench.table3(problem)

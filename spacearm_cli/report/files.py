@@ -136,6 +136,20 @@ def _move(src: Path, dst: Path) -> None:
             shutil.copyfile(src, tmp)
 
 
+def check_output_path(path: Path, folder: bool = False) -> None:
+    """An `OutputError` now, before any work, when `path` could not be written later: a file where a
+    folder must be (an ancestor, or `path` itself with `folder`), or a folder where a file goes."""
+    if folder and path.exists() and not path.is_dir():
+        raise OutputError(path, "is a file, not a folder")
+    if not folder and path.is_dir():
+        raise OutputError(path, "is a folder; expected a file name")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise OutputError(path, f"{parent} is a file, not a folder")
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write `text` to `path` atomically (see `replaced_atomically`)."""
     with replaced_atomically(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
