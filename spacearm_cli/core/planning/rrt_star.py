@@ -48,6 +48,7 @@ from spacearm_cli.core.planning.shortcut import shortcut_path
 from spacearm_cli.core.planning.star_kernel import StarParams, rrt_star_gamma, star_chunk
 from spacearm_cli.core.planning.star_tree import (
     BEST_NODE,
+    CLEAR_UNKNOWN,
     EDGE_STEPS,
     FIRST_SOLUTION,
     ITERATIONS,
@@ -146,19 +147,35 @@ def plan_rrt_star(
     star_goals = StarGoals(goals, np.full(goals.shape[0], -1, dtype=np.int64), c_min, centres, C)
     best_cost = np.array([np.inf])
     counters = np.zeros(8, dtype=np.int64)
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
+    # Each node's clearances [m] to the shapes (per capsule) and of the self pairs, filled when needed.
+    end_links = np.zeros((capacity, arm.radii.shape[0]))
+    end_pairs = np.zeros((capacity, scene.self_pairs.shape[0]))
+    end_known = np.full(capacity, CLEAR_UNKNOWN, dtype=np.int8)
     tree_q[0] = problem.q_start
     counters[N_NODES] = 1
     counters[BEST_NODE] = counters[FIRST_SOLUTION] = -1
 
     def tree() -> StarTree:
         return StarTree(
-            tree_q, parent, cost, first_child, next_sibling, near_idx, near_sum, stack, best_cost, counters
+            tree_q,
+            parent,
+            cost,
+            first_child,
+            next_sibling,
+            near_idx,
+            near_sum,
+            stack,
+            best_cost,
+            counters,
+            end_links,
+            end_pairs,
+            end_known,
         )
 
     at_start = problem.meets_goal(problem.q_start)
     if seed.shape[0] and not at_start:  # (a start within the tolerance is the path: the seed is not used)
         seed_tree(problem.q_start, star_goals, seed, tree())
-    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     params = StarParams(
         float(step),
         float(gamma),
@@ -187,6 +204,8 @@ def plan_rrt_star(
             )
             cost, near_sum = doubled_rows(cost, 0.0), doubled_rows(near_sum, 0.0)
             near_idx, stack = doubled_rows(near_idx, 0), doubled_rows(stack, 0)
+            end_links, end_pairs = doubled_rows(end_links, 0.0), doubled_rows(end_pairs, 0.0)
+            end_known = doubled_rows(end_known, CLEAR_UNKNOWN)
         star_chunk(arm, scene, params, star_goals, rng, tree(), stop_at)
         if progress is not None:
             m = int(counters[N_NODES])

@@ -1,5 +1,11 @@
 """RRT*'s compiled loop: one chunk of iterations over the tree (the algorithm is in `rrt_star`'s
-docstring, the design in docs/planners.md), and the near-radius constant."""
+docstring, the design in docs/planners.md), and the near-radius constant.
+
+Nearly all of an iteration's time is certified edge checks (on the cluttered scene ~24 per iteration,
+~1 in 20 of the choose-parent and rewiring ones free); the brute-force near-set scan is ~1 % (with the
+radius cap of 4 η the near set holds ~97 % of the tree there). An edge that ends at a tree node uses that
+node's clearances, computed once and kept in the tree, and finer probes (`edge_to_node_free`).
+"""
 
 from __future__ import annotations
 
@@ -10,10 +16,15 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
+from spacearm_cli.core.kinematics import link_segments_into
 from spacearm_cli.core.planning.informed import StarGoals, informed_sample
 from spacearm_cli.core.planning.joint_space import counted_edge_free, distance_q, nearest_q, steer_into
 from spacearm_cli.core.planning.star_tree import (
     BEST_NODE,
+    CLEAR_FREE,
+    CLEAR_TOUCHING,
+    CLEAR_UNKNOWN,
     EDGE_CHECKS,
     EDGE_STEPS,
     FIRST_SOLUTION,
@@ -29,6 +40,13 @@ from spacearm_cli.core.planning.star_tree import (
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 
 _COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
+
+# Probes of an edge to a free node, in bisection order down to 1/8: `joint_space.edge_free` probes s = 1, 1/2,
+# 1/4, 3/4, but s = 1 is the node itself, and most edges tried by choose-parent and rewiring are blocked
+# (~20 of ~21 per iteration on the cluttered scene), by the finer probes in ~1 configuration instead of the
+# walk's several. A probe can only reject, and only an edge the certificate would reject as well (it cannot
+# certify past a configuration within the margin): the verdicts are edge_free's, in fewer configurations.
+_MID_PROBES = (0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875)
 
 
 class StarParams(NamedTuple):
@@ -50,6 +68,58 @@ def rrt_star_gamma(box_lo: FloatArray, box_hi: FloatArray) -> float:
     log_mu = float(np.sum(np.log(box_hi - box_lo)))
     log_zeta = 0.5 * d * math.log(math.pi) - math.lgamma(0.5 * d + 1.0)
     return 2.0 * (1.0 + 1.0 / d) ** (1.0 / d) * math.exp((log_mu - log_zeta) / d)
+
+
+@njit(cache=True)
+def node_clearances_known(
+    arm: ArmArrays, scene: SceneArrays, tree: StarTree, i: int, segments: FloatArray, nearest: np.ndarray
+) -> bool:
+    """True when node i's clearances (``tree.end_links[i]``, ``tree.end_pairs[i]`` [m]) are known and all
+    above the margin; computes them first (one configuration, counted in EDGE_STEPS) if not yet done.
+    `segments` (C, 2, 3) and `nearest` (C,) int64 are scratch."""
+    if tree.end_known[i] == CLEAR_UNKNOWN:
+        link_segments_into(arm, tree.q[i], segments)
+        touched = touches(arm, scene, segments, tree.end_links[i], nearest, tree.end_pairs[i])
+        tree.end_known[i] = CLEAR_TOUCHING if touched else CLEAR_FREE
+        tree.counters[EDGE_STEPS] += 1
+    return tree.end_known[i] == CLEAR_FREE
+
+
+@njit(cache=True)
+def edge_to_node_free(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    q0: FloatArray,
+    tree: StarTree,
+    j: int,
+    q: FloatArray,
+    segments: FloatArray,
+    per_link: FloatArray,
+    nearest: np.ndarray,
+    per_pair: FloatArray,
+) -> bool:
+    """`joint_space.counted_edge_free` for the edge q0 -> node j (N,) [rad] (its counters as well), using
+    node j's known clearances (`node_clearances_known`) for the end: the probes `_MID_PROBES`, then
+    `collision.edge_check_to_known`. The same verdict as `edge_free`'s, whose probe at s = 1 only repeats
+    what the node's clearances say (free: the tree's nodes are certified), in fewer configurations.
+    `q` (N,), `segments` (C, 2, 3), `per_link` (C,), `nearest` (C,) int64, `per_pair` (P,): scratch.
+    """
+    counters = tree.counters
+    q1 = tree.q[j]
+    if not node_clearances_known(arm, scene, tree, j, segments, nearest):
+        return counted_edge_free(arm, scene, q0, q1, counters, EDGE_CHECKS, EDGE_STEPS)
+    counters[EDGE_CHECKS] += 1
+    n = q0.shape[0]
+    for s in _MID_PROBES:
+        for k in range(n):
+            q[k] = q0[k] + s * (q1[k] - q0[k])
+        link_segments_into(arm, q, segments)
+        counters[EDGE_STEPS] += 1
+        if touches(arm, scene, segments, per_link, nearest, per_pair):
+            return False
+    status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, tree.end_links[j], tree.end_pairs[j])
+    counters[EDGE_STEPS] += steps
+    return status == EdgeStatus.FREE
 
 
 @njit(cache=True)
@@ -81,6 +151,13 @@ def star_chunk(
     weights = np.empty(k_goals)
     ball = np.empty(n)
     inv_d = 1.0 / n
+    end_known = tree.end_known
+    nc = arm.radii.shape[0]
+    q_probe = np.empty(n)
+    segments = np.empty((nc, 2, 3))
+    per_link = np.empty(nc)
+    nearest = np.empty(nc, dtype=np.int64)
+    per_pair = np.empty(scene.self_pairs.shape[0])
     while counters[ITERATIONS] < stop_at:
         if counters[N_NODES] + 1 + k_goals > tree_q.shape[0]:
             return  # an iteration adds at most 1 + K nodes: the caller grows the arrays and resumes
@@ -120,6 +197,9 @@ def star_chunk(
             counters[REJ_COLLISION] += 1
             continue
         d_near = distance_q(tree_q[near], q_new)
+        # q_new's row (the new node's): its clearances are computed when an edge to it is first checked.
+        tree_q[m, :] = q_new
+        end_known[m] = CLEAR_UNKNOWN
         # 3. near set within the shrinking radius.
         r = radius_cap
         if m > 1:
@@ -138,7 +218,8 @@ def star_chunk(
         # 4. choose the parent: cheapest certified candidate; the nearest one's edge is known free.
         p = near
         c_best = cost[near] + d_near
-        # Candidates in increasing cost + distance, found one at a time (the first usually certifies).
+        # Candidates in increasing cost + distance, found one at a time, stopping at the first certified
+        # one (no later one is cheaper); on the cluttered scene ~19 of the ~20 tried are blocked.
         while True:
             a_min = -1
             s_min = c_best
@@ -149,13 +230,14 @@ def star_chunk(
             if a_min < 0:
                 break
             x = near_idx[a_min]
-            if counted_edge_free(arm, scene, tree_q[x], q_new, counters, EDGE_CHECKS, EDGE_STEPS):
+            if edge_to_node_free(
+                arm, scene, tree_q[x], tree, m, q_probe, segments, per_link, nearest, per_pair
+            ):
                 p = x
                 c_best = s_min
                 break
             near_sum[a_min] = np.inf  # tried
         new = m
-        tree_q[new, :] = q_new
         cost[new] = c_best
         first_child[new] = -1
         next_sibling[new] = -1
@@ -167,8 +249,8 @@ def star_chunk(
             if x == p:
                 continue
             c_via = c_best + distance_q(q_new, tree_q[x])  # cost[x] may have fallen in this loop
-            if c_via < cost[x] - _COST_EPS and counted_edge_free(
-                arm, scene, q_new, tree_q[x], counters, EDGE_CHECKS, EDGE_STEPS
+            if c_via < cost[x] - _COST_EPS and edge_to_node_free(
+                arm, scene, q_new, tree, x, q_probe, segments, per_link, nearest, per_pair
             ):
                 delta = cost[x] - c_via
                 detach(parent, first_child, next_sibling, x)
@@ -189,6 +271,7 @@ def star_chunk(
             if counted_edge_free(arm, scene, q_new, goals[g], counters, EDGE_CHECKS, EDGE_STEPS):
                 j = counters[N_NODES]
                 tree_q[j, :] = goals[g]
+                end_known[j] = CLEAR_UNKNOWN
                 cost[j] = c_best + dg
                 first_child[j] = -1
                 next_sibling[j] = -1
