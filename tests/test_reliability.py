@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -206,8 +208,6 @@ def test_a_huge_budget_under_a_time_limit_keeps_a_bounded_resident_set(tmp_path:
     """10^9 iterations towards a target the RRT cannot meet (1 nm, no goal connection), stopped by a 3 s
     time limit: the tree's rows grow with the nodes added, so the process stays far below what the
     budget would take up front (10^9 rows, about 140 GB)."""
-    import subprocess
-    import sys
 
     text = CASE2.read_text().replace("tolerance: 0.02", "tolerance: 1.0e-9", 1)
     text = text.replace("goal_bias: 0.01", "goal_bias: 0.0\n  goal_connect: false", 1)
@@ -270,29 +270,45 @@ def _group_alive(pgid: int) -> bool:
     return True
 
 
+def _batch_with_records(out: Path, seeds: int, records: int) -> subprocess.Popen[bytes]:
+    """A batch of Case 2 over `seeds` seeds on 2 workers into `out`, in its own session, once its
+    runs.jsonl holds `records` records."""
+    argv = [
+        sys.executable,
+        "-m",
+        "spacearm_cli",
+        "batch",
+        str(CASE2),
+        "--seeds",
+        str(seeds),
+        "--workers",
+        "2",
+    ]
+    proc = subprocess.Popen(
+        [*argv, "--out", str(out)],
+        cwd=ROOT,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    runs = out / "runs.jsonl"
+    deadline = time.monotonic() + 240
+    while not (runs.exists() and runs.read_bytes().count(b"\n") >= records):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no run finished in time"
+        time.sleep(0.05)
+    return proc
+
+
 @pytest.mark.parametrize("how", ["SIGTERM", "SIGKILL"])
 def test_a_killed_batch_leaves_no_process_behind(how: str, tmp_path: Path) -> None:
     """SIGTERM stops the workers and keeps the finished records (exit 143), as Ctrl-C does; after SIGKILL
     the workers die with their parent. Either way nothing of the batch's process group is left."""
     import signal
-    import subprocess
-    import sys
 
     out = tmp_path / "out"
-    argv = [sys.executable, "-m", "spacearm_cli", "batch", str(CASE2), "--seeds", "400", "--workers", "2"]
-    proc = subprocess.Popen(
-        [*argv, "--out", str(out)],
-        cwd=ROOT,
-        start_new_session=True,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
+    proc = _batch_with_records(out, 400, 2)
     runs = out / "runs.jsonl"
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and not (runs.exists() and runs.read_text().count("\n") >= 2):
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.2)
-    assert runs.exists(), "no run finished in time"
     proc.send_signal(getattr(signal, how))
     code = proc.wait(timeout=60)
     if how == "SIGTERM":
@@ -320,23 +336,11 @@ def test_a_batch_killed_with_sigkill_resumes_to_an_uninterrupted_batchs_records(
     the missing runs, and the final records equal an uninterrupted batch's, timing aside."""
     import json
     import signal
-    import subprocess
-    import sys
 
     killed, whole = tmp_path / "killed", tmp_path / "whole"
     argv = ["batch", str(CASE2), "--seeds", "60", "--out"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "spacearm_cli", *argv, str(killed), "--workers", "2"],
-        cwd=ROOT,
-        start_new_session=True,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
+    proc = _batch_with_records(killed, 60, 3)
     runs = killed / "runs.jsonl"
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and not (runs.exists() and runs.read_bytes().count(b"\n") >= 3):
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     assert proc.wait(timeout=60) == -signal.SIGKILL
     lines = runs.read_bytes().split(b"\n")
@@ -516,8 +520,6 @@ def test_a_plan_killed_at_any_moment_leaves_one_complete_set_of_outputs(tmp_path
     file; figures must decode. The next plan removes the staging folder a kill left."""
     import random
     import signal
-    import subprocess
-    import sys
 
     import matplotlib.image
 
