@@ -57,7 +57,7 @@ def distance3(a: FloatArray, b: FloatArray) -> float:
 
 
 @njit(cache=True, inline="always")
-def _frame_step(
+def frame_step(
     F: tuple[float, float, float, float, float, float, float, float, float, float, float, float],
     rot: FloatArray,
     t: FloatArray,
@@ -96,7 +96,7 @@ def _frame_step(
     )
 
 
-_IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+IDENTITY_FRAME = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
 
 
 @njit(cache=True, inline="always")
@@ -106,10 +106,10 @@ def joint_positions_into(arm: ArmArrays, q: FloatArray, out: FloatArray) -> None
     A hot kernel (every FABRIK operation), so the frame lives in scalars (no allocation).
     """
     n = arm.lengths.shape[0]
-    F = _IDENTITY
+    F = IDENTITY_FRAME
     for i in range(n + 1):
         qi = q[i] if i < n else 0.0
-        F = _frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
+        F = frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
         out[i, 0] = F[9]
         out[i, 1] = F[10]
         out[i, 2] = F[11]
@@ -123,9 +123,9 @@ def link_segments_into(arm: ArmArrays, q: FloatArray, segments: FloatArray) -> N
     """
     n = arm.lengths.shape[0]
     seg, span = arm.segments, arm.link_span
-    F = _IDENTITY
+    F = IDENTITY_FRAME
     for i in range(n):
-        F = _frame_step(F, arm.rot[i], arm.trans[i], np.cos(q[i]), np.sin(q[i]))
+        F = frame_step(F, arm.rot[i], arm.trans[i], np.cos(q[i]), np.sin(q[i]))
         r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = F
         for c in range(span[i], span[i + 1]):
             for e in range(2):
@@ -178,10 +178,10 @@ def axes_and_positions_into(arm: ArmArrays, q: FloatArray, z_out: FloatArray, p_
     Joint i turns about the z axis of its own frame Σi, through its origin p_i (`core.joints`).
     """
     n = arm.lengths.shape[0]
-    F = _IDENTITY
+    F = IDENTITY_FRAME
     for i in range(n + 1):
         qi = q[i] if i < n else 0.0
-        F = _frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
+        F = frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
         if i < n:
             z_out[i, 0] = F[2]
             z_out[i, 1] = F[5]
@@ -196,10 +196,10 @@ def fk_frames(arm: ArmArrays, q: FloatArray) -> FloatArray:
     """Homogeneous transforms ``T_base_i`` of frames 1..N and ``T_base_E``, (N+1, 4, 4) (Eq. 3)."""
     n = arm.lengths.shape[0]
     out = np.zeros((n + 1, 4, 4))
-    F = _IDENTITY
+    F = IDENTITY_FRAME
     for i in range(n + 1):
         qi = q[i] if i < n else 0.0
-        F = _frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
+        F = frame_step(F, arm.rot[i], arm.trans[i], np.cos(qi), np.sin(qi))
         for r in range(3):
             for c in range(3):
                 out[i, r, c] = F[3 * r + c]

@@ -53,13 +53,15 @@ the classical fixed-step RK4 (quaternion renormalised after each step). The base
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.floating.mass import MassProperties
-from spacearm_cli.core.kinematics import fk_frames
+from spacearm_cli.core.kinematics import IDENTITY_FRAME, frame_step
 from spacearm_cli.core.records import ArmArrays, BaseArrays
 from spacearm_cli.core.types import Chain
 
@@ -91,72 +93,140 @@ def base_arrays(mass: MassProperties | None, n: int, rk4_steps: int) -> BaseArra
 
 
 # The compiled kernels write the small matrix products out: no BLAS call per 3x3 or 6x6 product, and
-# one fixed order of floating-point operations.
+# one fixed order of floating-point operations. An edge's integration evaluates the momentum matrices
+# 2·steps + 1 times, so their scratch is allocated once per edge (`MomentumWork`), not per evaluation.
+
+
+class MomentumWork(NamedTuple):
+    """Scratch of the momentum kernels for an N-joint arm (`momentum_work`): the link frames (N, 12) as
+    rows of (R row-major, p), the joint configuration of an edge node (N,), and the Cholesky factor
+    (6, 6) and vector (6,) of the general solve."""
+
+    frames: FloatArray
+    q: FloatArray
+    L: FloatArray
+    y: FloatArray
 
 
 @njit(cache=True)
-def _momentum_base_axes_nb(
-    arm: ArmArrays, base: BaseArrays, q: FloatArray, H_b: FloatArray, H_bm: FloatArray
+def momentum_work(n: int) -> MomentumWork:
+    """Scratch for the momentum kernels of an N-joint arm."""
+    return MomentumWork(np.empty((n, 12)), np.empty(n), np.empty((6, 6)), np.empty(6))
+
+
+# A 3 x 3 matrix held in scalars, row-major (no allocation in the hottest loop).
+Mat3 = tuple[float, float, float, float, float, float, float, float, float]
+
+
+@njit(cache=True, inline="always")
+def _mat_mul3(a: Mat3, b: Mat3) -> Mat3:
+    """A B of two 3 x 3 matrices held as row-major 9-tuples, each entry summed as ``0 + Σ_e`` in e order
+    (the operations of a loop accumulating from zero)."""
+    return (
+        0.0 + a[0] * b[0] + a[1] * b[3] + a[2] * b[6],
+        0.0 + a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+        0.0 + a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
+        0.0 + a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+        0.0 + a[3] * b[1] + a[4] * b[4] + a[5] * b[7],
+        0.0 + a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+        0.0 + a[6] * b[0] + a[7] * b[3] + a[8] * b[6],
+        0.0 + a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+        0.0 + a[6] * b[2] + a[7] * b[5] + a[8] * b[8],
+    )
+
+
+@njit(cache=True, inline="always")
+def _mat_mul3_bt(a: Mat3, b: Mat3) -> Mat3:
+    """A Bᵀ of two row-major 9-tuples, summed as `_mat_mul3` does."""
+    return (
+        0.0 + a[0] * b[0] + a[1] * b[1] + a[2] * b[2],
+        0.0 + a[0] * b[3] + a[1] * b[4] + a[2] * b[5],
+        0.0 + a[0] * b[6] + a[1] * b[7] + a[2] * b[8],
+        0.0 + a[3] * b[0] + a[4] * b[1] + a[5] * b[2],
+        0.0 + a[3] * b[3] + a[4] * b[4] + a[5] * b[5],
+        0.0 + a[3] * b[6] + a[4] * b[7] + a[5] * b[8],
+        0.0 + a[6] * b[0] + a[7] * b[1] + a[8] * b[2],
+        0.0 + a[6] * b[3] + a[7] * b[4] + a[8] * b[5],
+        0.0 + a[6] * b[6] + a[7] * b[7] + a[8] * b[8],
+    )
+
+
+@njit(cache=True)
+def momentum_base_axes_into(
+    arm: ArmArrays, base: BaseArrays, q: FloatArray, H_b: FloatArray, H_bm: FloatArray, work: MomentumWork
 ) -> None:
-    """Write H_b (6, 6) and H_bm (6, N) in base axes (Eq. 6); loops over links from the tip inwards."""
+    """Write H_b (6, 6) and H_bm (6, N) in base axes (Eq. 6); loops over links from the tip inwards.
+
+    The hottest kernel of a free-floating plan (2·steps + 1 evaluations per edge): it allocates nothing
+    (`work`, from `momentum_work`, holds the frames) and keeps the outboard sums in scalars."""
     link_m, link_r, link_I = base.link_mass, base.link_com, base.link_inertia
     mb, cb, Ib = base.base_mass, base.base_com, base.base_inertia
     n = arm.lengths.shape[0]
-    frames = fk_frames(arm, q)
+    frames = work.frames
+    F = IDENTITY_FRAME
+    for i in range(n):  # frames 1..N (Eq. 3), as `fk_frames` gives them
+        F = frame_step(F, arm.rot[i], arm.trans[i], np.cos(q[i]), np.sin(q[i]))
+        for e in range(12):
+            frames[i, e] = F[e]
     Msuf = 0.0
-    Csuf = np.zeros(3)
-    Jsuf = np.zeros((3, 3))
-    c = np.empty(3)
-    RI = np.empty((3, 3))
+    C0 = C1 = C2 = 0.0  # Σ m_k c_k over the outboard links
+    J = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # Σ (R I Rᵀ + m (|c|² E − c cᵀ)), row-major
     for j in range(n - 1, -1, -1):
         m = link_m[j]
-        for a in range(3):
-            c[a] = frames[j, a, 3]
-            for b in range(3):
-                c[a] += frames[j, a, b] * link_r[j, b]
-        for a in range(3):  # R I
-            for b in range(3):
-                acc = 0.0
-                for e in range(3):
-                    acc += frames[j, a, e] * link_I[j, e, b]
-                RI[a, b] = acc
-        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
-        for a in range(3):  # J_suf += R I Rᵀ + m (|c|² E − c cᵀ)
-            for b in range(3):
-                acc = 0.0
-                for e in range(3):
-                    acc += RI[a, e] * frames[j, b, e]
-                Jsuf[a, b] += acc - m * c[a] * c[b]
-            Jsuf[a, a] += m * cc
+        fr = frames[j]
+        R = (fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], fr[6], fr[7], fr[8])
+        px, py, pz = fr[9], fr[10], fr[11]
+        r0, r1, r2 = link_r[j, 0], link_r[j, 1], link_r[j, 2]
+        c0 = px + R[0] * r0 + R[1] * r1 + R[2] * r2
+        c1 = py + R[3] * r0 + R[4] * r1 + R[5] * r2
+        c2 = pz + R[6] * r0 + R[7] * r1 + R[8] * r2
+        Ij = link_I[j]
+        I_j = (Ij[0, 0], Ij[0, 1], Ij[0, 2], Ij[1, 0], Ij[1, 1], Ij[1, 2], Ij[2, 0], Ij[2, 1], Ij[2, 2])
+        RIRt = _mat_mul3_bt(_mat_mul3(R, I_j), R)
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        mc0, mc1, mc2 = m * c0, m * c1, m * c2
+        J = (
+            J[0] + (RIRt[0] - mc0 * c0) + m * cc,
+            J[1] + (RIRt[1] - mc0 * c1),
+            J[2] + (RIRt[2] - mc0 * c2),
+            J[3] + (RIRt[3] - mc1 * c0),
+            J[4] + (RIRt[4] - mc1 * c1) + m * cc,
+            J[5] + (RIRt[5] - mc1 * c2),
+            J[6] + (RIRt[6] - mc2 * c0),
+            J[7] + (RIRt[7] - mc2 * c1),
+            J[8] + (RIRt[8] - mc2 * c2) + m * cc,
+        )
         Msuf += m
-        for a in range(3):
-            Csuf[a] += m * c[a]
-        zx, zy, zz = frames[j, 0, 2], frames[j, 1, 2], frames[j, 2, 2]
-        px, py, pz = frames[j, 0, 3], frames[j, 1, 3], frames[j, 2, 3]
-        ux, uy, uz = Csuf[0] - Msuf * px, Csuf[1] - Msuf * py, Csuf[2] - Msuf * pz
+        C0 += mc0
+        C1 += mc1
+        C2 += mc2
+        zx, zy, zz = R[2], R[5], R[8]
+        ux, uy, uz = C0 - Msuf * px, C1 - Msuf * py, C2 - Msuf * pz
         H_bm[0, j] = zy * uz - zz * uy
         H_bm[1, j] = zz * ux - zx * uz
         H_bm[2, j] = zx * uy - zy * ux
         wx, wy, wz = zy * pz - zz * py, zz * px - zx * pz, zx * py - zy * px  # z × p
-        H_bm[3, j] = Jsuf[0, 0] * zx + Jsuf[0, 1] * zy + Jsuf[0, 2] * zz - (Csuf[1] * wz - Csuf[2] * wy)
-        H_bm[4, j] = Jsuf[1, 0] * zx + Jsuf[1, 1] * zy + Jsuf[1, 2] * zz - (Csuf[2] * wx - Csuf[0] * wz)
-        H_bm[5, j] = Jsuf[2, 0] * zx + Jsuf[2, 1] * zy + Jsuf[2, 2] * zz - (Csuf[0] * wy - Csuf[1] * wx)
+        H_bm[3, j] = J[0] * zx + J[1] * zy + J[2] * zz - (C1 * wz - C2 * wy)
+        H_bm[4, j] = J[3] * zx + J[4] * zy + J[5] * zz - (C2 * wx - C0 * wz)
+        H_bm[5, j] = J[6] * zx + J[7] * zy + J[8] * zz - (C0 * wy - C1 * wx)
     M = mb + Msuf
-    rho = (mb * cb + Csuf) / M
+    rho0 = (mb * cb[0] + C0) / M
+    rho1 = (mb * cb[1] + C1) / M
+    rho2 = (mb * cb[2] + C2) / M
     bb = cb[0] * cb[0] + cb[1] * cb[1] + cb[2] * cb[2]
     H_b[:, :] = 0.0
     for a in range(3):
         H_b[a, a] = M
         for b in range(3):
-            H_b[3 + a, 3 + b] = Ib[a, b] + Jsuf[a, b] - mb * cb[a] * cb[b]
+            H_b[3 + a, 3 + b] = Ib[a, b] + J[3 * a + b] - mb * cb[a] * cb[b]
         H_b[3 + a, 3 + a] += mb * bb
     # M S(rho) below-left, −M S(rho) above-right.
-    H_b[4, 0] = M * rho[2]
-    H_b[5, 0] = -M * rho[1]
-    H_b[3, 1] = -M * rho[2]
-    H_b[5, 1] = M * rho[0]
-    H_b[3, 2] = M * rho[1]
-    H_b[4, 2] = -M * rho[0]
+    H_b[4, 0] = M * rho2
+    H_b[5, 0] = -M * rho1
+    H_b[3, 1] = -M * rho2
+    H_b[5, 1] = M * rho0
+    H_b[3, 2] = M * rho1
+    H_b[4, 2] = -M * rho0
     for a in range(6):
         for b in range(a + 1, 6):
             if a < 3 and b < 3:
@@ -165,10 +235,18 @@ def _momentum_base_axes_nb(
 
 
 @njit(cache=True)
-def spd_solve_nb(A: FloatArray, b: FloatArray, out: FloatArray) -> None:
-    """out = A⁻¹ b for a symmetric positive-definite (n, n) A, by Cholesky (A is left unchanged)."""
+def _momentum_base_axes_nb(
+    arm: ArmArrays, base: BaseArrays, q: FloatArray, H_b: FloatArray, H_bm: FloatArray
+) -> None:
+    """`momentum_base_axes_into` with its own scratch (for one-off evaluations)."""
+    momentum_base_axes_into(arm, base, q, H_b, H_bm, momentum_work(arm.lengths.shape[0]))
+
+
+@njit(cache=True)
+def spd_solve_into(A: FloatArray, b: FloatArray, out: FloatArray, L: FloatArray, y: FloatArray) -> None:
+    """out = A⁻¹ b for a symmetric positive-definite (n, n) A, by Cholesky (A is left unchanged); L (n, n)
+    and y (n,) are scratch (only L's lower triangle is written and read)."""
     n = A.shape[0]
-    L = np.zeros((n, n))
     for i in range(n):
         for j in range(i + 1):
             acc = A[i, j]
@@ -178,7 +256,6 @@ def spd_solve_nb(A: FloatArray, b: FloatArray, out: FloatArray) -> None:
                 L[i, i] = np.sqrt(acc)
             else:
                 L[i, j] = acc / L[j, j]
-    y = np.empty(n)
     for i in range(n):
         acc = b[i]
         for k in range(i):
@@ -192,8 +269,58 @@ def spd_solve_nb(A: FloatArray, b: FloatArray, out: FloatArray) -> None:
 
 
 @njit(cache=True)
+def spd_solve_nb(A: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """out = A⁻¹ b for a symmetric positive-definite (n, n) A, by Cholesky (A is left unchanged)."""
+    n = A.shape[0]
+    spd_solve_into(A, b, out, np.empty((n, n)), np.empty(n))
+
+
+@njit(cache=True)
+def base_twist_into(H_b: FloatArray, H_bm: FloatArray, dq: FloatArray, out: FloatArray) -> None:
+    """out = −H_b⁻¹ H_bm dq (6,) (Eq. 7), H_b from `momentum_base_axes_into`.
+
+    `spd_solve_into`'s Cholesky, written out for H_b's structure (upper-left block M E, so the factor's
+    upper-left block is √M E): the terms it skips are exact zeros, so the result is the general solve's
+    to the last bit, without its loops and scratch."""
+    nq = H_bm.shape[1]
+    b0 = b1 = b2 = b3 = b4 = b5 = 0.0
+    for k in range(nq):
+        d = dq[k]
+        b0 -= H_bm[0, k] * d
+        b1 -= H_bm[1, k] * d
+        b2 -= H_bm[2, k] * d
+        b3 -= H_bm[3, k] * d
+        b4 -= H_bm[4, k] * d
+        b5 -= H_bm[5, k] * d
+    sm = np.sqrt(H_b[0, 0])  # L[a, a], a < 3
+    l30, l31, l32 = H_b[3, 0] / sm, H_b[3, 1] / sm, H_b[3, 2] / sm
+    l33 = np.sqrt(H_b[3, 3] - l30 * l30 - l31 * l31 - l32 * l32)
+    l40, l41, l42 = H_b[4, 0] / sm, H_b[4, 1] / sm, H_b[4, 2] / sm
+    l43 = (H_b[4, 3] - l40 * l30 - l41 * l31 - l42 * l32) / l33
+    l44 = np.sqrt(H_b[4, 4] - l40 * l40 - l41 * l41 - l42 * l42 - l43 * l43)
+    l50, l51, l52 = H_b[5, 0] / sm, H_b[5, 1] / sm, H_b[5, 2] / sm
+    l53 = (H_b[5, 3] - l50 * l30 - l51 * l31 - l52 * l32) / l33
+    l54 = (H_b[5, 4] - l50 * l40 - l51 * l41 - l52 * l42 - l53 * l43) / l44
+    l55 = np.sqrt(H_b[5, 5] - l50 * l50 - l51 * l51 - l52 * l52 - l53 * l53 - l54 * l54)
+    y0, y1, y2 = b0 / sm, b1 / sm, b2 / sm
+    y3 = (b3 - l30 * y0 - l31 * y1 - l32 * y2) / l33
+    y4 = (b4 - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3) / l44
+    y5 = (b5 - l50 * y0 - l51 * y1 - l52 * y2 - l53 * y3 - l54 * y4) / l55
+    x5 = y5 / l55
+    x4 = (y4 - l54 * x5) / l44
+    x3 = (y3 - l43 * x4 - l53 * x5) / l33
+    out[0] = (y0 - l30 * x3 - l40 * x4 - l50 * x5) / sm
+    out[1] = (y1 - l31 * x3 - l41 * x4 - l51 * x5) / sm
+    out[2] = (y2 - l32 * x3 - l42 * x4 - l52 * x5) / sm
+    out[3] = x3
+    out[4] = x4
+    out[5] = x5
+
+
+@njit(cache=True)
 def _base_twist_nb(H_b: FloatArray, H_bm: FloatArray, dq: FloatArray, out: FloatArray) -> None:
-    """out = −H_b⁻¹ H_bm dq (6,) (Eq. 7); H_b is symmetric positive definite."""
+    """out = −H_b⁻¹ H_bm dq (6,) (Eq. 7) by the general solve (`spd_solve_nb`): the reference of
+    `base_twist_into`."""
     rhs = np.zeros(6)
     for i in range(6):
         for k in range(H_bm.shape[1]):
@@ -201,10 +328,16 @@ def _base_twist_nb(H_b: FloatArray, H_bm: FloatArray, dq: FloatArray, out: Float
     spd_solve_nb(H_b, rhs, out)
 
 
-@njit(cache=True)
-def _rate_nb(qt: FloatArray, tw: FloatArray, dq_out: FloatArray, dr_out: FloatArray) -> None:
-    """Quaternion rate ½ quat ⊗ (0, ω^b) and position rate R(quat) v^b (quat assumed near unit)."""
-    w, x, y, z = qt[0], qt[1], qt[2], qt[3]
+@njit(cache=True, inline="always")
+def _rate_nb(
+    qt: FloatArray, h: float, kq: FloatArray, tw: FloatArray, dq_out: FloatArray, dr_out: FloatArray
+) -> None:
+    """Quaternion rate ½ quat ⊗ (0, ω^b) and position rate R(quat) v^b at the RK4 stage quat = qt + h kq
+    (the quaternion is near unit; h = 0 for the first stage)."""
+    if h == 0.0:
+        w, x, y, z = qt[0], qt[1], qt[2], qt[3]
+    else:
+        w, x, y, z = qt[0] + h * kq[0], qt[1] + h * kq[1], qt[2] + h * kq[2], qt[3] + h * kq[3]
     wx, wy, wz = tw[3], tw[4], tw[5]
     dq_out[0] = 0.5 * (-x * wx - y * wy - z * wz)
     dq_out[1] = 0.5 * (w * wx + y * wz - z * wy)
@@ -235,19 +368,29 @@ def _integrate_edge_nb(
     quats: FloatArray,
     pos: FloatArray,
 ) -> None:
-    """RK4 of `integrate_edge` into quats (steps+1, 4) and pos (steps+1, 3)."""
+    """RK4 of `integrate_edge` into quats (steps+1, 4) and pos (steps+1, 3): the base twist at the
+    2·steps + 1 half-step nodes of the edge, then the classical RK4 stages."""
     n = arm.lengths.shape[0]
     nodes = 2 * steps + 1
     twist = np.empty((nodes, 6))
     H_b = np.empty((6, 6))
     H_bm = np.empty((6, n))
+    work = momentum_work(n)
+    q = work.q
     for k in range(nodes):
-        _momentum_base_axes_nb(arm, base, q0 + (k / (nodes - 1)) * dq, H_b, H_bm)
-        _base_twist_nb(H_b, H_bm, dq, twist[k])
-    qt = quat0.copy()
-    r = r0.copy()
-    quats[0] = qt
-    pos[0] = r
+        s = k / (nodes - 1)
+        for j in range(n):
+            q[j] = q0[j] + s * dq[j]
+        momentum_base_axes_into(arm, base, q, H_b, H_bm, work)
+        base_twist_into(H_b, H_bm, dq, twist[k])
+    qt = np.empty(4)
+    r = np.empty(3)
+    for a in range(4):
+        qt[a] = quat0[a]
+        quats[0, a] = qt[a]
+    for a in range(3):
+        r[a] = r0[a]
+        pos[0, a] = r[a]
     h = 1.0 / steps
     k1q = np.empty(4)
     k2q = np.empty(4)
@@ -258,15 +401,21 @@ def _integrate_edge_nb(
     k3r = np.empty(3)
     k4r = np.empty(3)
     for k in range(steps):
-        _rate_nb(qt, twist[2 * k], k1q, k1r)
-        _rate_nb(qt + 0.5 * h * k1q, twist[2 * k + 1], k2q, k2r)
-        _rate_nb(qt + 0.5 * h * k2q, twist[2 * k + 1], k3q, k3r)
-        _rate_nb(qt + h * k3q, twist[2 * k + 2], k4q, k4r)
-        qt = qt + (h / 6.0) * (k1q + 2 * k2q + 2 * k3q + k4q)
-        qt /= np.sqrt(np.sum(qt * qt))
-        r = r + (h / 6.0) * (k1r + 2 * k2r + 2 * k3r + k4r)
-        quats[k + 1] = qt
-        pos[k + 1] = r
+        _rate_nb(qt, 0.0, k1q, twist[2 * k], k1q, k1r)
+        _rate_nb(qt, 0.5 * h, k1q, twist[2 * k + 1], k2q, k2r)
+        _rate_nb(qt, 0.5 * h, k2q, twist[2 * k + 1], k3q, k3r)
+        _rate_nb(qt, h, k3q, twist[2 * k + 2], k4q, k4r)
+        norm2 = 0.0
+        for a in range(4):
+            qt[a] = qt[a] + (h / 6.0) * (k1q[a] + 2 * k2q[a] + 2 * k3q[a] + k4q[a])
+            norm2 += qt[a] * qt[a]
+        norm = np.sqrt(norm2)
+        for a in range(4):
+            qt[a] /= norm
+            quats[k + 1, a] = qt[a]
+        for a in range(3):
+            r[a] = r[a] + (h / 6.0) * (k1r[a] + 2 * k2r[a] + 2 * k3r[a] + k4r[a])
+            pos[k + 1, a] = r[a]
 
 
 @njit(cache=True)
@@ -287,7 +436,7 @@ def base_edge_into(
     dq = np.empty(q0.shape[0])
     for k in range(q0.shape[0]):
         dq[k] = q1[k] - q0[k]
-    _integrate_edge_nb(arm, base, q0, dq, pose0[:4].copy(), pose0[4:].copy(), steps, quats, pos)
+    _integrate_edge_nb(arm, base, q0, dq, pose0[:4], pose0[4:], steps, quats, pos)
     for a in range(4):
         pose1[a] = quats[steps, a]
     for a in range(3):

@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.floating.momentum import _base_twist_nb, _momentum_base_axes_nb, spd_solve_nb
+from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, base_twist_into, spd_solve_nb
 from spacearm_cli.core.kinematics import position_jacobian_into
 from spacearm_cli.core.records import ArmArrays, BaseArrays
 
@@ -31,7 +31,7 @@ def _rns_step(arm: ArmArrays, base: BaseArrays, q_lin: FloatArray, dp: FloatArra
     unit = np.zeros(n)
     for j in range(n):
         unit[j] = 1.0
-        _base_twist_nb(H_b, H_bm, unit, col)  # = −T[:, j]
+        base_twist_into(H_b, H_bm, unit, col)  # = −T[:, j]
         unit[j] = 0.0
         for a in range(6):
             T[a, j] = -col[a]

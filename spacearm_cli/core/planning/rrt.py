@@ -233,6 +233,7 @@ def _rrt_chunk(
     quats = np.empty((base.rk4_steps + 1, 4))
     pos = np.empty((base.rk4_steps + 1, 3))
     edge_scene = edge_scene_of(scene)
+    near_scene = edge_scene_of(scene)  # floating: the obstacles as the nearest node's base sees them
     work = new_work(arm)  # our FABRIK's scratch (params.ours_fabrik)
     joint_positions_into(arm, tree_q[0], work.pts)
     eps2 = fabrik_eps2(arm, work.pts)
@@ -302,7 +303,19 @@ def _rrt_chunk(
         if not within:  # Eq. 17
             counters[REJ_LIMITS] += 1
             continue
-        if floating:  # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them
+        if floating:
+            # The end configuration against the obstacles as the nearest node's base sees them, before
+            # the base is integrated (most of a floating iteration's time): the edge's own check below
+            # places them the same way and only grows them, so an end that touches here is rejected
+            # there too, and the tree is the same without the integration.
+            quats[0, :] = pose_near[:4]
+            pos[0, :] = pose_near[4:]
+            scene_in_base_into(scene, quats[:1], pos[:1], near_scene)
+            link_segments_into(arm, q_new, segments)
+            if touches(arm, near_scene, segments, end_clearance, end_nearest, end_pairs):
+                counters[REJ_COLLISION] += 1
+                continue
+            # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them.
             base_edge_into(arm, base, q_near, q_new, pose_near, quats, pos, pose_new)
             scene_in_base_into(scene, quats, pos, edge_scene)
             place_points_into(pose_new, pts[n : n + 1], p_new)
@@ -315,7 +328,8 @@ def _rrt_chunk(
         # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16). Most
         # rejected extensions end in collision, and the certified check would creep up to the contact
         # in ~20 steps: the end configuration (in the frame of edge_scene) is tested first.
-        link_segments_into(arm, q_new, segments)
+        if not floating:  # (a floating iteration has them from its pre-check)
+            link_segments_into(arm, q_new, segments)
         if touches(arm, edge_scene, segments, end_clearance, end_nearest, end_pairs):
             counters[REJ_COLLISION] += 1
             continue
