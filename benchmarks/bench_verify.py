@@ -1,10 +1,12 @@
 """Re-verification against planning, per shipped scenario: what the independent verifier costs.
 
 For each shipped scenario (its own planner), plans seeds 0..N-1 and re-verifies each found path twice in
-this process: with the verifier's compiled distances (numba gufuncs, what `spacearm` runs) and, as the
-baseline, with their numpy reference (`core.verify.distances.*_np`, what it ran before). Prints the
-median planning time, the two median verification times, their ratio, and verification over planning.
-Both verifications must agree on the verdict and the least clearance (to the last bit).
+this process: with the verifier's compiled certificates (`core.verify.compiled.COMPILED`, what `spacearm`
+runs) and, as the baseline, with their numpy references (`core.verify.geometry.NUMPY`: numpy FK, momentum
+and bisection, the compiled distance gufuncs; what it ran before). Prints the median planning time, the
+two median verification times, their ratio, and verification over planning. Both verifications must
+agree on the verdict and the least clearances: to the last bit on a fixed base, to 1e-12 m free-floating
+(the compiled Eq. 7 is an elimination of its own, not LAPACK's).
 
     python benchmarks/bench_verify.py [--seeds 5] [--json FILE]
 """
@@ -12,35 +14,21 @@ Both verifications must agree on the verdict and the least clearance (to the las
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from benchlib import machine_line, write_json
 
-from spacearm_cli.core.verify import distances, geometry
+from spacearm_cli.core.verify import verify_path
+from spacearm_cli.core.verify.geometry import NUMPY
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.runner import solve, verify
 from spacearm_cli.scenario import load_scenario, planner_options
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
-
-
-@contextmanager
-def numpy_distances() -> Iterator[None]:
-    """The verifier with its numpy reference distances in place of the compiled ones (the baseline)."""
-    names = ("point_segment_distance", "segment_segment_distance", "segment_box_distance")
-    compiled = {name: getattr(geometry, name) for name in names}
-    for name in names:
-        setattr(geometry, name, getattr(distances, f"{name}_np"))
-    try:
-        yield
-    finally:
-        for name, fn in compiled.items():
-            setattr(geometry, name, fn)
 
 
 def measure(path: Path, seeds: int) -> dict[str, Any]:
@@ -56,11 +44,14 @@ def measure(path: Path, seeds: int) -> dict[str, Any]:
         t0 = time.perf_counter()
         fast = verify(problem, result, found)
         t1 = time.perf_counter()
-        with numpy_distances():
-            slow = verify(problem, result, found)
+        poses = found.base if problem.mass is not None else None
+        slow = verify_path(problem, found.q, found.points, poses, problem.rk4_steps, ev=NUMPY)
         t2 = time.perf_counter()
-        assert fast is not None and slow is not None
-        assert (fast.passed, fast.min_clearance) == (slow.passed, slow.min_clearance), path.name
+        assert fast is not None
+        tol = 0.0 if problem.mass is None else 1e-12
+        assert fast.passed == slow.passed, path.name
+        assert abs(fast.min_clearance - slow.min_clearance) <= tol, path.name
+        assert abs((fast.min_self_clearance or 0.0) - (slow.min_self_clearance or 0.0)) <= tol, path.name
         plan_s.append(result.planning_s)
         fast_s.append(t1 - t0)
         slow_s.append(t2 - t1)
@@ -85,6 +76,7 @@ def main() -> None:
     args = parser.parse_args()
     warm_up()
     print(machine_line())
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} (before)")
     rows = [measure(path, args.seeds) for path in sorted(SCENARIOS.glob("*.yaml"))]
     print(
         f"{'scenario':<30}{'paths':>6}{'plan ms':>9}{'verify ms':>11}{'numpy ms':>10}{'speed-up':>9}"
@@ -98,7 +90,9 @@ def main() -> None:
             f"{r['scenario']:<30}{r['paths']:>6}{1e3 * r['planning_s']:>9.1f}{1e3 * r['verify_s']:>11.1f}"
             f"{1e3 * r['verify_numpy_s']:>10.1f}{r['speedup']:>8.1f}x{r['verify_over_planning']:>11.1f}x"
         )
-    write_json(args.json, {"machine": machine_line(), "seeds": args.seeds, "scenarios": rows})
+    load = os.getloadavg()
+    print(f"load average {' '.join(f'{x:.2f}' for x in load)} (after)")
+    write_json(args.json, {"machine": machine_line(), "load": load, "seeds": args.seeds, "scenarios": rows})
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
 from spacearm_cli.core.types import Chain, Problem
+from spacearm_cli.core.verify import compiled as verify_compiled
 from spacearm_cli.core.verify import distances as verify_distances
 from spacearm_cli.core.world import Shapes, box_row
 
@@ -49,10 +50,18 @@ def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, 
     problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)
     collision.configuration_contact(problem, q)
     collision.check_edge(problem, q, q + 0.1)
-    x = np.zeros((1, 3))  # the verifier's own compiled distances (gufuncs)
+    x = np.zeros((1, 3))  # the verifier's own compiled distances (gufuncs) and certificates
     verify_distances.point_segment_distance(x, x, x + 1.0)
     verify_distances.segment_segment_distance(x, x + 1.0, x, x - 1.0)
     verify_distances.segment_box_distance(x, x + 1.0, obstacles.boxes)
+    three = Chain.unlimited(
+        [[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0]
+    )
+    checked = Problem(three, np.zeros(3), np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)  # with pairs
+    path = np.array([np.zeros(3), np.full(3, 0.1)])
+    verify_compiled.certify_fixed_edges(checked, path)
+    verify_compiled.certify_edge_parts(checked, path[0], path[1], np.array([1e-4, np.inf]))
+    verify_compiled.certify_pairs(checked, path[0], path[1])
     for spec in specs:
         plan(problem, spec.options.build({"max_iterations": 20, "shortcut": True}), np.random.default_rng(0))
     if floating:
@@ -61,6 +70,13 @@ def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, 
         )
         integrate_edge(chain, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
         moving = dataclasses.replace(problem, mass=mass)
+        floating_three = dataclasses.replace(
+            checked,
+            mass=slender_link_mass_properties(
+                three.segments, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
+            ),
+        )
+        verify_compiled.certify_floating_edges(floating_three, path, 2, 8, np.inf)
         for spec in specs:
             if spec.free_floating:
                 plan(moving, spec.options.build({"max_iterations": 20}), np.random.default_rng(0))

@@ -1,6 +1,6 @@
-"""The verifier's speed bounds for a fixed base (`link_speed_bounds_np`): per link and per link pair, each
-a bound on finite differences of dense-sampled points and distances, and the certified clearance of an
-edge never above a dense sample of it."""
+"""The verifier's speed bounds for a fixed base (`link_speed_bounds_np`, `pair_speed_bounds_np`): per link
+and per link pair (in either link's frame), each a bound on finite differences of dense-sampled points and
+distances, and the certified clearance of an edge never above a dense sample of it."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from spacearm_cli.core.verify.geometry import (
     clearance_parts_np,
     frames_np,
     link_speed_bounds_np,
+    pair_speed_bounds_np,
     segments_np,
 )
 from spacearm_cli.core.world import Shapes
@@ -42,20 +43,25 @@ def fd_speed(x: np.ndarray) -> np.ndarray:
 
 
 def check_link_bounds(chain: Chain, q0: np.ndarray, q1: np.ndarray) -> None:
-    """Every link's points, every link's points as every upstream link sees them, and every pair's
-    distance change no faster than the bounds."""
+    """Every link's points, every link's points as every upstream and every downstream link sees them,
+    and every pair's distance change no faster than the bounds."""
     n = chain.n_joints
     pairs = np.array(list(combinations(range(n), 2)), dtype=np.int64).reshape(-1, 2)
     F = dense_edge(chain, q0, q1)
     P = F[:, :, :3, 3]
     u, w = link_speed_bounds_np(chain, q1 - q0, pairs)
+    by_i, by_j = pair_speed_bounds_np(chain, q1 - q0, pairs)
+    np.testing.assert_array_equal(w, np.minimum(by_i, by_j))
     # Link k is the segment P[k]-P[k+1], rigid in DH frame k+1 (F[:, k]).
     segment = np.stack([P[:, :-1], (P[:, :-1] + P[:, 1:]) / 2, P[:, 1:]], axis=2)  # (K, N, 3, 3)
     assert np.all(fd_speed(segment).max(axis=1) <= u * (1 + REL) + ABS)
     for p, (i, j) in enumerate(pairs):
         R, o = F[:, i, :3, :3], F[:, i, :3, 3]
         seen = np.einsum("kba,kmb->kma", R, segment[:, j] - o[:, None, :])  # link j in link i's frame
-        assert fd_speed(seen).max() <= w[p] * (1 + REL) + ABS, (i, j)
+        assert fd_speed(seen).max() <= by_i[p] * (1 + REL) + ABS, (i, j)
+        R, o = F[:, j, :3, :3], F[:, j, :3, 3]
+        seen = np.einsum("kba,kmb->kma", R, segment[:, i] - o[:, None, :])  # link i in link j's frame
+        assert fd_speed(seen).max() <= by_j[p] * (1 + REL) + ABS, (i, j)
         d = segment_segment_distance_np(P[:, i], P[:, i + 1], P[:, j], P[:, j + 1])
         assert np.abs(np.diff(d)).max() * SAMPLES <= w[p] * (1 + REL) + ABS, (i, j)
     assert np.all(w <= u[pairs[:, 1]] * (1 + REL))  # never looser than link j's own speed
@@ -74,7 +80,9 @@ def test_link_speed_bounds_hold_on_random_edges(data: st.DataObject) -> None:
 
 def test_link_speed_bound_is_attained_by_a_straight_arm() -> None:
     """A straight planar arm (all z axes parallel) turning one joint: the far end of every link downstream
-    of it moves at exactly the bound, so the bound cannot be lowered."""
+    of it moves at exactly the bound, so the bound cannot be lowered; a pair's bound is the lesser lever
+    arm from the turning joint, to the far end of the downstream link or back to the near end of the
+    upstream one (0.3 m a link)."""
     n = 5
     dh = np.array([[0.0 if k == 0 else 0.3, 0.0, 0.0, 0.0] for k in range(n)])
     unlimited = np.tile([-np.inf, np.inf], (n, 1))
@@ -87,7 +95,9 @@ def test_link_speed_bound_is_attained_by_a_straight_arm() -> None:
         u, w = link_speed_bounds_np(chain, dq, pairs)
         speed = fd_speed(F[:, 1:, :3, 3])  # link k's far end
         np.testing.assert_allclose(speed, u, rtol=1e-6, atol=1e-15)
-        np.testing.assert_allclose(w, np.where(pairs[:, 0] < joint, u[pairs[:, 1]], 0.0), rtol=1e-12)
+        i, j = pairs[:, 0], pairs[:, 1]
+        lever = 0.3 * np.minimum(j + 1 - joint, joint - i)
+        np.testing.assert_allclose(w, np.where((i < joint) & (joint <= j), 1e-3 * lever, 0.0), rtol=1e-12)
 
 
 @st.composite

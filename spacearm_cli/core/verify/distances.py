@@ -6,13 +6,18 @@ through the box's 12 edges and the segment's two end points (see `segment_box_di
 distances are between the bare geometric sets (axes, box solids) [m]; a shape's and a link's radii are
 subtracted by the caller.
 
-Each is written twice, in plain numpy (``*_np``: the reference, read as the algorithm) and as a numba
-gufunc of the verifier's own (`point_segment_distance`, `segment_segment_distance`,
-`segment_box_distance`): the same steps per element, compiled, which the verifier calls; a test holds
-the two equal on random input. No planner kernel is called by either.
+Each is written twice, in plain numpy (``*_np``: the reference, read as the algorithm) and compiled, the
+verifier's own: the same steps per element (`_point_segment`, `_segment_segment`, `_segment_box`, which
+the compiled evaluations of `compiled` call), and as numba gufuncs broadcast like the numpy forms
+(`point_segment_distance`, `segment_segment_distance`, `segment_box_distance`, built on first use; the
+numpy reference path of `geometry` calls them). Tests hold compiled and numpy equal on random input.
+No planner kernel is called by either.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from functools import cache
 
 import numpy as np
 from numba import float64, guvectorize, njit
@@ -209,8 +214,22 @@ def _segment_box(a: FloatArray, b: FloatArray, box: FloatArray) -> float:
     out_a = max(abs(ax) - hx, 0.0) ** 2 + max(abs(ay) - hy, 0.0) ** 2 + max(abs(az) - hz, 0.0) ** 2
     out_b = max(abs(bx) - hx, 0.0) ** 2 + max(abs(by) - hy, 0.0) ** 2 + max(abs(bz) - hz, 0.0) ** 2
     best = min(np.sqrt(out_a), np.sqrt(out_b))
-    for i, j in _EDGES_TUPLE:
+    A, B, H = (ax, ay, az), (bx, by, bz), (hx, hy, hz)
+    for e in range(12):
+        i, j = _EDGES_TUPLE[e]
         ci, cj = _CORNERS_TUPLE[i], _CORNERS_TUPLE[j]
+        # The edge runs along axis k; seen along k it is a point, and the segment a 2-D segment, whose
+        # distance to it is a lower bound (a projection shortens every distance). Where that bound exceeds
+        # the least distance so far by far more than rounding, the edge cannot lower it: skipped, the
+        # result the same to the last bit.
+        _, u, v = _EDGE_AXES[e]
+        pu, pv = ci[u] * H[u], ci[v] * H[v]
+        du, dv = B[u] - A[u], B[v] - A[v]
+        dd = du * du + dv * dv
+        t = min(max(((pu - A[u]) * du + (pv - A[v]) * dv) / (dd if dd > 0.0 else 1.0), 0.0), 1.0)
+        gu, gv = A[u] + t * du - pu, A[v] + t * dv - pv
+        if np.sqrt(gu * gu + gv * gv) - SKIP_MARGIN >= best:
+            continue
         d = _segment_segment(
             ax, ay, az, bx, by, bz, ci[0] * hx, ci[1] * hy, ci[2] * hz, cj[0] * hx, cj[1] * hy, cj[2] * hz
         )
@@ -218,29 +237,58 @@ def _segment_box(a: FloatArray, b: FloatArray, box: FloatArray) -> float:
     return best
 
 
+# [m] far more than the rounding of distances of points within 1e5 m (~1e-11): a lower bound this much
+# above the least distance found means the exact distance is above it too (`_segment_box`).
+SKIP_MARGIN = 1e-9
+
+
 _CORNERS_TUPLE = tuple(tuple(float(x) for x in row) for row in _CORNERS)
 _EDGES_TUPLE = tuple((int(i), int(j)) for i, j in _EDGES)
+# Each edge's axis k (where its corners differ) and the other two axes u < v.
+_EDGE_AXES = tuple(
+    (k, *(a for a in range(3) if a != k))
+    for k in (int(np.flatnonzero(_CORNERS[i] != _CORNERS[j])[0]) for i, j in _EDGES)
+)
 
 
-@guvectorize([(float64[:], float64[:], float64[:], float64[:])], "(k),(k),(k)->()", cache=True)
-def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray, out: FloatArray) -> None:
-    """Compiled `point_segment_distance_np`: points c to segments a-b (..., 3) [m]."""
+def _point_segment_gu(c: FloatArray, a: FloatArray, b: FloatArray, out: FloatArray) -> None:
     out[0] = _point_segment(c[0], c[1], c[2], a[0], a[1], a[2], b[0], b[1], b[2])
 
 
-@guvectorize(
-    [(float64[:], float64[:], float64[:], float64[:], float64[:])], "(k),(k),(k),(k)->()", cache=True
-)
-def segment_segment_distance(
+def _segment_segment_gu(
     p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray, out: FloatArray
 ) -> None:
-    """Compiled `segment_segment_distance_np`: segments p0-p1 to q0-q1 (..., 3) [m]."""
     out[0] = _segment_segment(
         p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2]
     )
 
 
-@guvectorize([(float64[:], float64[:], float64[:], float64[:])], "(k),(k),(m)->()", cache=True)
-def segment_box_distance(a: FloatArray, b: FloatArray, boxes: FloatArray, out: FloatArray) -> None:
-    """Compiled `segment_box_distance_np`: segments a-b (..., 3) to solid boxes (..., 16) [m]."""
+def _segment_box_gu(a: FloatArray, b: FloatArray, boxes: FloatArray, out: FloatArray) -> None:
     out[0] = _segment_box(a, b, boxes)
+
+
+@cache
+def _gufuncs() -> tuple[Callable[..., FloatArray], Callable[..., FloatArray], Callable[..., FloatArray]]:
+    """The three gufuncs, built on first use: `guvectorize` with explicit signatures compiles (or loads
+    its cache) when applied, so at import it would cost ~150 ms that most imports never use."""
+    v3 = (float64[:], float64[:], float64[:], float64[:])
+    return (
+        guvectorize([v3], "(k),(k),(k)->()", cache=True)(_point_segment_gu),
+        guvectorize([(*v3, float64[:])], "(k),(k),(k),(k)->()", cache=True)(_segment_segment_gu),
+        guvectorize([v3], "(k),(k),(m)->()", cache=True)(_segment_box_gu),
+    )
+
+
+def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Compiled `point_segment_distance_np`: points c to segments a-b (..., 3) [m]."""
+    return _gufuncs()[0](c, a, b)
+
+
+def segment_segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> FloatArray:
+    """Compiled `segment_segment_distance_np`: segments p0-p1 to q0-q1 (..., 3) [m]."""
+    return _gufuncs()[1](p0, p1, q0, q1)
+
+
+def segment_box_distance(a: FloatArray, b: FloatArray, boxes: FloatArray) -> FloatArray:
+    """Compiled `segment_box_distance_np`: segments a-b (..., 3) to solid boxes (..., 16) [m]."""
+    return _gufuncs()[2](a, b, boxes)

@@ -1,11 +1,13 @@
 """The verifier's geometry in numpy: forward kinematics (Eq. 2-3, over the general joint model of
 `core.joints`), capsule distances (Eq. 10-11; compiled element by element in `distances`, the
 verifier's own gufuncs) and certificates of straight joint-space edges by interval bounds and
-bisection."""
+bisection. These are the references (`NUMPY`) of the compiled certificates that `verify_path` runs
+(`compiled.COMPILED`), written so that those can repeat their arithmetic (sums in index order)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,8 +21,8 @@ from spacearm_cli.core.verify.distances import (
 )
 from spacearm_cli.core.verify.momentum import (
     base_twists_np,
+    capsule_speed_bounds_np,
     integrate_edge_np,
-    point_speed_bounds_np,
     quat_matrices_np,
     rk4_step_np,
 )
@@ -29,22 +31,30 @@ from spacearm_cli.core.world import Shapes
 
 def frames_np(chain: Chain, Q: FloatArray) -> FloatArray:
     """``^0T_i`` (i = 1..N) and ``^0T_E`` for K configurations Q (K, N) [rad]: (K, N+1, 4, 4) (Eq. 3):
-    ``T_i = T_{i−1} · O_i · RotZ(q_i)`` over the chain's fixed transforms O (`core.joints`)."""
+    ``T_i = T_{i−1} · O_i · RotZ(q_i)`` over the chain's fixed transforms O (`core.joints`).
+
+    The products are written out, each entry's sum in the order of the matrix index (not `@`, whose BLAS
+    kernels fuse and reorder), so that the compiled forward kinematics (`compiled`) repeats them to the
+    last bit; the fixed transforms' bottom rows are [0, 0, 0, 1], so only the top three rows are formed."""
     Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
     k = Q.shape[0]
     origins = chain.origins
     n = origins.shape[0] - 1
-    turn = np.zeros((k, 4, 4))
-    turn[:, 2, 2] = turn[:, 3, 3] = 1.0
-    T = np.broadcast_to(np.eye(4), (k, 4, 4))
-    out = np.empty((k, n + 1, 4, 4))
+    c, s = np.cos(Q), np.sin(Q)
+    out = np.zeros((k, n + 1, 4, 4))
+    out[:, :, 3, 3] = 1.0
+    T = np.array(np.broadcast_to(origins[0, :3], (k, 3, 4)))  # (K, 3, 4): rows 0-2 of T_0 · O_0
     for i in range(n + 1):
-        T = T @ origins[i]
-        if i < n:
-            c, s = np.cos(Q[:, i]), np.sin(Q[:, i])
-            turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1] = c, -s, s, c
-            T = T @ turn
-        out[:, i] = T
+        if i:
+            Oi = origins[i]
+            p = T[:, :, 3].copy()
+            T = T[:, :, 0, None] * Oi[0] + T[:, :, 1, None] * Oi[1] + T[:, :, 2, None] * Oi[2]
+            T[:, :, 3] += p
+        if i < n:  # · RotZ(q_i): only columns 0 and 1 change
+            t0, t1 = T[:, :, 0].copy(), T[:, :, 1].copy()
+            T[:, :, 0] = t0 * c[:, i, None] + t1 * s[:, i, None]
+            T[:, :, 1] = t1 * c[:, i, None] - t0 * s[:, i, None]
+        out[:, i, :3] = T
     return out
 
 
@@ -54,11 +64,12 @@ def points_np(chain: Chain, Q: FloatArray) -> FloatArray:
 
 
 def segments_of_frames_np(chain: Chain, F: FloatArray) -> FloatArray:
-    """Each capsule's axis (K, C, 2, 3) [m], its end points placed by its link's frame in F (K, N+1, 4, 4)."""
-    links = chain.capsule_links
-    placed = F[:, links]  # (K, C, 4, 4): each capsule's link frame
-    R, p = placed[..., :3, :3], placed[..., :3, 3]
-    return np.einsum("kcab,ceb->kcea", R, chain.segments) + p[:, :, None, :]
+    """Each capsule's axis (K, C, 2, 3) [m], its end points placed by its link's frame in F (K, N+1, 4, 4):
+    ``R x + p``, the sum written out in index order (as `frames_np`, for the compiled twin)."""
+    placed = F[:, chain.capsule_links][:, :, None]  # (K, C, 1, 4, 4): each capsule's link frame
+    x = chain.segments[None, :, :, None, :]  # (1, C, 2, 1, 3)
+    R = placed[..., :3, :3]
+    return R[..., 0] * x[..., 0] + R[..., 1] * x[..., 1] + R[..., 2] * x[..., 2] + placed[..., :3, 3]
 
 
 def segments_np(chain: Chain, Q: FloatArray) -> FloatArray:
@@ -157,6 +168,10 @@ def pair_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
 # minimum grow as the inverse square root of the gap), so tighter costs seconds per path.
 BOUND_GAP = 1e-4
 BOUND_FRACTION = 0.01
+# The certificates of edges start from this many equal intervals, then halve only those not settled (most
+# edges settle on the first grid, so a finer one would only evaluate more configurations; the bounds'
+# soundness does not depend on it).
+EDGE_GRID = 16
 
 
 def certify_np(
@@ -244,8 +259,8 @@ def link_speed_bounds_np(
 ) -> tuple[FloatArray, FloatArray]:
     """Proven bounds on how fast a fixed-base arm's capsules move along any straight edge q0 -> q0 + dq,
     per unit of the edge parameter s: (each capsule axis's largest point speed (C,) [m], each capsule
-    pair (c, d) of `pairs` (P, 2), on links i < j: the largest speed of a point of d as link i sees it
-    (P,) [m]).
+    pair (c, d) of `pairs` (P, 2), on links i < j: the largest rate of change of their distance (P,) [m],
+    the lesser of `pair_speed_bounds_np`'s two).
 
     Only constants of the chain are used: the distances ℓ_k = |o_{k+1} − o_k| of consecutive joint
     origins, and how far each capsule's axis reaches from its link's joint origin o_i (`link_reaches_np`,
@@ -255,28 +270,59 @@ def link_speed_bounds_np(
       ℓ_k + … + ℓ_{i−1} + e_c``, so ``|ẋ| ≤ u_c = Σ_{k≤i} |Δq_k| (ℓ_k + … + ℓ_{i−1} + e_c)``. A distance
       from the capsule to a fixed shape is 1-Lipschitz in the motion of its points, so it changes at most
       u_c.
-    - In frame i (rigidly attached to link i, turned by joints 1..i), joints 1..i move nothing of link
-      j > i, so x on capsule d of link j moves there at ``Σ_{i<k≤j} Δq_k z_k × (x − o_k)``, at most
-      ``w_cd = Σ_{i<k≤j} |Δq_k| (ℓ_k + … + ℓ_{j−1} + e_d)``. The distance of two segments does not change
-      under a rigid motion of both, so it equals their distance in frame i, where link i stands still:
-      it changes at most w_cd.
+    - The pairs: see `pair_speed_bounds_np`.
 
     Each step is a triangle inequality, so the bounds hold in every configuration along the edge.
     """
-    ell = np.linalg.norm(chain.origins[1:-1, :3, 3], axis=1)  # ℓ_k, k = 1..N−1
-    e, _ = link_reaches_np(chain)
+    cum, far, _ = link_speed_constants_np(chain)
     links = chain.capsule_links
-    cum = np.concatenate([[0.0], np.cumsum(ell)])  # chain length from o_1 to o_1..o_N
     adq = np.abs(np.asarray(dq, dtype=np.float64))
-    k = np.arange(cum.shape[0])
-    # [c, k]: joint k's share of capsule c's speed, |Δq_k| × the chain length from o_k to its far end.
-    far = cum[links] + e
-    share = np.where(k[None, :] <= links[:, None], adq[None, :] * (far[:, None] - cum[None, :]), 0.0)
-    u = share.sum(axis=1)
-    i, j = links[pairs[:, 0]], links[pairs[:, 1]]
-    moving = (k[None, :] > i[:, None]) & (k[None, :] <= j[:, None])  # [pair, k]: joint k moves d in frame i
-    w = np.where(moving, share[pairs[:, 1]], 0.0).sum(axis=1)
-    return u, w
+    u = np.zeros(links.shape[0])
+    for k in range(cum.shape[0]):  # summed joint by joint, in joint order (as the compiled twin)
+        u = u + np.where(k <= links, adq[k] * (far - cum[k]), 0.0)  # joint k's share of each capsule's
+    return u, np.minimum(*pair_speed_bounds_np(chain, dq, pairs))
+
+
+def pair_speed_bounds_np(
+    chain: Chain, dq: FloatArray, pairs: NDArray[np.int64]
+) -> tuple[FloatArray, FloatArray]:
+    """Two proven bounds on how fast the distance of each capsule pair (c, d) of `pairs` (P, 2), on links
+    i < j, changes along the edge q0 -> q0 + dq, per unit s [m]: (the largest speed of a point of d as
+    link i sees it, the largest speed of a point of c as link j sees it) (P,) each.
+
+    The distance of two segments does not change under a rigid motion of both, so it equals their
+    distance in frame i, where c stands still, and in frame j, where d does; in either it changes at most
+    as fast as the other capsule's points move there (the distance is 1-Lipschitz in them). Only joints
+    i < k ≤ j move the two relative to each other, each about its axis through o_k:
+
+    - in frame i, x on d moves at ``Σ_{i<k≤j} Δq_k z_k × (x − o_k)``, and ``|x − o_k| ≤ ℓ_k + … + ℓ_{j−1}
+      + e_d``: at most ``w_cd = Σ_{i<k≤j} |Δq_k| (ℓ_k + … + ℓ_{j−1} + e_d)``;
+    - in frame j, x on c moves at minus that field, and ``|x − o_k| ≤ f_c + ℓ_{i+1} + … + ℓ_{k−1}``, f_c
+      the farthest of c's axis from o_{i+1} (`link_reaches_np`): at most ``Σ_{i<k≤j} |Δq_k| (f_c +
+      ℓ_{i+1} + … + ℓ_{k−1})``, the lesser where c is short and d long (a boom beside a short base link).
+    """
+    cum, far, start = link_speed_constants_np(chain)
+    links = chain.capsule_links
+    adq = np.abs(np.asarray(dq, dtype=np.float64))
+    c, d = pairs[:, 0], pairs[:, 1]
+    i, j = links[c], links[d]
+    seen_by_i, seen_by_j = np.zeros(pairs.shape[0]), np.zeros(pairs.shape[0])
+    for k in range(cum.shape[0]):  # summed joint by joint, in joint order (as the compiled twin)
+        moving = (k > i) & (k <= j)  # joint k moves the two relative to each other
+        seen_by_i = seen_by_i + np.where(moving, adq[k] * (far[d] - cum[k]), 0.0)
+        seen_by_j = seen_by_j + np.where(moving, adq[k] * (cum[k] - start[c]), 0.0)
+    return seen_by_i, seen_by_j
+
+
+def link_speed_constants_np(chain: Chain) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The chain's constants in `link_speed_bounds_np` [m]: (N,) the chain length ℓ_1 + … + ℓ_{k−1} from
+    o_1 to o_k; (C,) to the far end of each capsule's axis (o_i's plus e_c); (C,) o_{i+1}'s less f_c
+    (`pair_speed_bounds_np`; o_i's for the last link, which no pair's frame-j bound uses)."""
+    ell = np.linalg.norm(chain.origins[1:-1, :3, 3], axis=1)  # ℓ_k, k = 1..N−1
+    e, f = link_reaches_np(chain)
+    cum = np.concatenate([[0.0], np.cumsum(ell)])
+    links = chain.capsule_links
+    return cum, cum[links] + e, cum[np.minimum(links + 1, cum.shape[0] - 1)] - f
 
 
 def link_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
@@ -292,6 +338,16 @@ def link_clearances_np(problem: Problem, P: FloatArray) -> FloatArray:
     if not problem.pairs.shape[0]:
         return links
     return np.concatenate([links, pair_clearances_np(problem, P)], axis=1)
+
+
+def edge_clearances_np(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
+    """`link_clearances_np` (K, C + P) [m] at parameters s (K,) of the fixed-base edge q0 -> q1."""
+    return link_clearances_np(problem, segments_np(problem.chain, q0 + s[:, None] * (q1 - q0)))
+
+
+def edge_pair_clearances_np(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
+    """`pair_clearances_np` (K, P) [m] at parameters s (K,) of the edge q0 -> q1 (base frame)."""
+    return pair_clearances_np(problem, segments_np(problem.chain, q0 + s[:, None] * (q1 - q0)))
 
 
 def certify_edge_np(
@@ -325,10 +381,10 @@ def certify_edge_parts_np(
     gaps = np.concatenate([np.full(n + m, g[0]), [g[1]]])
 
     def clear(s: FloatArray) -> FloatArray:
-        c = link_clearances_np(problem, segments_np(chain, q0 + s[:, None] * (q1 - q0)))
+        c = edge_clearances_np(problem, q0, q1, s)
         return np.column_stack([c, c[:, n:].min(axis=1, initial=np.inf)])
 
-    free, bounds = certify_columns_np(clear, speeds, gap=gaps, decide=n + m)
+    free, bounds = certify_columns_np(clear, speeds, EDGE_GRID, gap=gaps, decide=n + m)
     pairs = max(float(bounds[n : n + m].min(initial=np.inf)), float(bounds[-1]))
     return free, np.array([float(bounds[: n + m].min()), pairs])
 
@@ -343,17 +399,19 @@ def certify_pairs_np(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[
     _, w = link_speed_bounds_np(chain, q1 - q0, problem.pairs)
 
     def per_pair(s: FloatArray) -> FloatArray:
-        return pair_clearances_np(problem, segments_np(chain, q0 + s[:, None] * (q1 - q0)))
+        return edge_pair_clearances_np(problem, q0, q1, s)
 
-    free, bounds = certify_columns_np(per_pair, w, decide=m)
+    free, bounds = certify_columns_np(per_pair, w, EDGE_GRID, decide=m)
     c, d = problem.pairs[int(np.argmin(per_pair(np.linspace(0.0, 1.0, 65)).min(axis=0)))]
     return free, float(bounds.min()), (int(chain.capsule_links[c]), int(chain.capsule_links[d]))
 
 
 def place_np(P_b: FloatArray, quats: FloatArray, r_b: FloatArray) -> FloatArray:
-    """Base-frame points P_b (K, ..., 3) into Σ_I by K base poses: ``R_b x + r_b`` (K, ..., 3) [m]."""
-    flat = P_b.reshape(P_b.shape[0], -1, 3)
-    placed = np.einsum("kab,kmb->kma", quat_matrices_np(quats), flat) + r_b[:, None, :]
+    """Base-frame points P_b (K, ..., 3) into Σ_I by K base poses: ``R_b x + r_b`` (K, ..., 3) [m], the sum
+    written out in index order (as `frames_np`)."""
+    flat = P_b.reshape(P_b.shape[0], -1, 1, 3)
+    R = quat_matrices_np(quats)[:, None]  # (K, 1, 3, 3)
+    placed = R[..., 0] * flat[..., 0] + R[..., 1] * flat[..., 1] + R[..., 2] * flat[..., 2] + r_b[:, None, :]
     return placed.reshape(P_b.shape)
 
 
@@ -370,41 +428,60 @@ def certify_floating_edge_np(
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
     frame; the base re-integrated here ([Free-floating base](docs/free-floating.md#verification)).
 
-    The base pose is integrated with numpy RK4 (`steps` steps, numpy FK and momentum, Eq. 6-7), and every
-    parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
+    The base pose is integrated with RK4 (`steps` steps, the verifier's FK and momentum, Eq. 6-7), and
+    every parameter s the bisection evaluates gets its pose from that integration too: one RK4 step of the
     exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
     interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
-    clearance margin when the base turns fast). The speed bounds are proven
-    (`momentum.point_speed_bounds_np`) and one per clearance: in Σ_I, against the obstacles, a point of
-    link i moves at most ``|ω| D_i + Σ m_k C_k / M + u_i`` per unit s; relative to the body at most u_i;
-    links i and j relative to each other at most u_i + u_j. What is certified is the motion as
-    integrated; the exact motion differs from it by the integration's error, which `verify_path` measures
-    against the planner's coarser one. Returns (free, lower bounds [m] of the clearance to everything,
-    within `gap` of the least evaluated or of `cap` (`certify_columns_np`), and of the links' to each
-    other, only bounded, as
-    `certify_edge_parts_np`'s; end pose (7,)).
+    clearance margin when the base turns fast). Each capsule's clearance to the obstacles, each capsule's
+    to the body and each checked pair's are columns of their own (`floating_columns_np`), with proven
+    speeds: in Σ_I, against the obstacles, a point of capsule c moves at most ``|ω| D_c + Σ m_k C_k / M +
+    u_c`` per unit s (`momentum.capsule_speed_bounds_np`); relative to the body at most u_c; a pair's
+    distance, the same in the base frame as in link i's, changes as a fixed-base arm's does, at most w_cd
+    (`link_speed_bounds_np`). So a capsule far from everything, or a pair that barely moves, is settled at
+    once (one speed for all, the fastest's, refined every column as if it were the fastest). What is
+    certified is the motion as integrated; the exact motion differs from it by the integration's error,
+    which `verify_path` measures against the planner's coarser one. Returns (free, lower bounds [m] of
+    the clearance to everything, within `gap` of the least evaluated or of `cap` (`certify_columns_np`),
+    and of the links' to each other, both deciding; end pose (7,)).
     """
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
+    dq = q1 - q0
     quats, pos, twist = integrate_edge_np(chain, mass, q0, q1, quat0, r0, steps, frames_np)
-    inertial, relative = point_speed_bounds_np(chain, link_reaches_np(chain), mass, q1 - q0)
-    unmounted = relative[~_mounted(problem)]
-    pairs = problem.pairs
-    speeds = np.array(
-        [
-            inertial,
-            float(unmounted.max()) if unmounted.size else 0.0,
-            float(np.max(relative[pairs[:, 0]] + relative[pairs[:, 1]])) if pairs.shape[0] else 0.0,
-        ]
-    )
+    inertial, relative = capsule_speed_bounds_np(chain, link_reaches_np(chain), mass, dq)
+    _, w = link_speed_bounds_np(chain, dq, problem.pairs)
+    speeds = np.concatenate([inertial, relative, w])
 
     def clear(s: FloatArray) -> FloatArray:
-        qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
-        return clearance_columns_np(problem, place_np(P_b, qt, rb), P_b)
+        return floating_columns_np(problem, q0, q1, quats, pos, twist, s)
 
-    free, bounds = certify_columns_np(clear, speeds, gap=gap, decide=3, cap=cap)
-    return free, np.array([bounds.min(), bounds[2]]), np.concatenate([quats[-1], pos[-1]])
+    free, bounds = certify_columns_np(clear, speeds, EDGE_GRID, gap=gap, decide=speeds.shape[0], cap=cap)
+    pairs = float(bounds[2 * inertial.shape[0] :].min(initial=np.inf))
+    return free, np.array([bounds.min(), pairs]), np.concatenate([quats[-1], pos[-1]])
+
+
+def floating_columns_np(
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    quats: FloatArray,
+    pos: FloatArray,
+    twist: FloatArray,
+    s: FloatArray,
+) -> FloatArray:
+    """(K, 2C + P) [m] at parameters s (K,) of a free-floating edge (`floating_poses_np`): each capsule's
+    least clearance to the obstacles (placed in Σ_I), each capsule's to the body (+inf for none and for
+    the mounted links'), each checked pair's (base frame)."""
+    qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
+    P_I = place_np(P_b, qt, rb)
+    radii = problem.chain.link_radii
+    obstacles = _shapes_clearance_np(P_I[:, :, 0], P_I[:, :, 1], radii, problem.obstacles)
+    body = np.full(obstacles.shape, np.inf)
+    if len(problem.body):
+        body = _shapes_clearance_np(P_b[:, :, 0], P_b[:, :, 1], radii, problem.body)
+        body[:, _mounted(problem)] = np.inf
+    return np.concatenate([obstacles, body, pair_clearances_np(problem, P_b)], axis=1)
 
 
 def floating_poses_np(
@@ -432,3 +509,57 @@ def floating_poses_np(
     t_s = base_twists_np(mass, F_s, dq)
     qt, rb = rk4_step_np(quats[k], pos[k], twist[k], t_m, t_s, h)
     return qt, rb, segments_of_frames_np(chain, F_s)
+
+
+IDENTITY_POSE = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
+
+
+def certify_fixed_edges_np(problem: Problem, Q: FloatArray) -> tuple[NDArray[np.bool_], FloatArray]:
+    """Each edge of a fixed-base path Q (P, N) certified, its bounds not tightened (`certify_edge_parts_np`
+    with gap ``inf``): (free (P−1,), bounds (P−1, 2) [m])."""
+    edges = max(Q.shape[0] - 1, 0)
+    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 2))
+    for k in range(edges):
+        free[k], parts[k] = certify_edge_parts_np(problem, Q[k], Q[k + 1], gap=np.inf)
+    return free, parts
+
+
+def certify_floating_edges_np(
+    problem: Problem, Q: FloatArray, base_steps: int, refined: int, cap: float
+) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]:
+    """Each edge of a free-floating path Q (P, N) from the identity pose: the base integrated with
+    `base_steps` RK4 steps an edge (the planner's; `integrate_edge_np`) and, on its own, with `refined`
+    steps, which `certify_floating_edge_np` certifies (towards `cap`). Returns (free (P−1,), bounds
+    (P−1, 2) [m], the end poses of both integrations (P−1, 7) each)."""
+    assert problem.mass is not None
+    edges = max(Q.shape[0] - 1, 0)
+    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 2))
+    coarse, fine = np.empty((edges, 7)), np.empty((edges, 7))
+    c = f = IDENTITY_POSE
+    for k in range(edges):
+        quats, pos, _ = integrate_edge_np(
+            problem.chain, problem.mass, Q[k], Q[k + 1], c[:4], c[4:], base_steps, frames_np
+        )
+        c = coarse[k] = np.concatenate([quats[-1], pos[-1]])
+        free[k], parts[k], f = certify_floating_edge_np(
+            problem, Q[k], Q[k + 1], f[:4], f[4:], refined, cap=cap
+        )
+        fine[k] = f
+    return free, parts, coarse, fine
+
+
+class Evaluations(NamedTuple):
+    """The certificates `verify_path` calls: `NUMPY` (the references here) or `compiled.COMPILED` (their
+    compiled twins, what it runs)."""
+
+    edge_parts: Callable[[Problem, FloatArray, FloatArray, float | FloatArray], tuple[bool, FloatArray]]
+    pairs: Callable[[Problem, FloatArray, FloatArray], tuple[bool, float, tuple[int, int]]]
+    fixed_edges: Callable[[Problem, FloatArray], tuple[NDArray[np.bool_], FloatArray]]
+    floating_edges: Callable[
+        [Problem, FloatArray, int, int, float], tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]
+    ]
+
+
+NUMPY = Evaluations(
+    certify_edge_parts_np, certify_pairs_np, certify_fixed_edges_np, certify_floating_edges_np
+)

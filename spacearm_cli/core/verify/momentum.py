@@ -10,8 +10,10 @@ along an edge (`point_speed_bounds_np`), which the certificate of a free-floatin
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.mass import MassProperties
@@ -205,9 +207,17 @@ def integrate_edge_np(
 def point_speed_bounds_np(
     chain: Chain, reaches: tuple[FloatArray, FloatArray], mass: MassProperties, dq: FloatArray
 ) -> tuple[float, FloatArray]:
+    """(The largest of `capsule_speed_bounds_np`'s speeds in Σ_I [m], each capsule's relative speed (C,))."""
+    inertial, u = capsule_speed_bounds_np(chain, reaches, mass, dq)
+    return float(np.max(inertial)), u
+
+
+def capsule_speed_bounds_np(
+    chain: Chain, reaches: tuple[FloatArray, FloatArray], mass: MassProperties, dq: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Proven bounds on how fast the arm moves along any straight edge q0 -> q0 + dq of a free-floating
-    base with zero momentum, per unit of the edge parameter s: (the largest speed of a point of any link
-    segment in Σ_I [m], each capsule's largest speed relative to the base (C,) [m]).
+    base with zero momentum, per unit of the edge parameter s: (each capsule's largest point speed in Σ_I
+    (C,) [m], each capsule's largest point speed relative to the base (C,) [m]).
 
     Only constants of the chain are used: o_1, the distances ℓ_i = |o_{i+1} − o_i| of consecutive joint
     origins, and `reaches` = (e, f) (N,) each, how far link i's segment reaches from o_i and from o_{i+1}
@@ -236,19 +246,49 @@ def point_speed_bounds_np(
     Each step is a triangle inequality, so the bound holds in every configuration (it is loose where the
     spacecraft is light: λ ignores the arm's parallel-axis terms).
     """
+    k = capsule_speed_constants_np(chain, reaches, mass)
+    adq = np.abs(np.asarray(dq, dtype=np.float64))
+    n = adq.shape[0]
+    u, C = np.zeros(k.reach.shape[0]), np.zeros(n)
+    for j in range(n):  # summed joint by joint, in joint order (as the compiled twin)
+        u = u + np.where(j <= k.links, adq[j] * (k.reach - k.cum[j]), 0.0)
+        C = C + np.where(j <= np.arange(n), adq[j] * (k.cum - k.cum[j] + k.rr), 0.0)
+    Om = np.cumsum(adq)
+    spin, drift = 0.0, 0.0
+    for i in range(n):
+        spin = spin + (k.lam_max[i] * Om[i] + k.m[i] * k.G[i] * C[i])
+        drift = drift + k.m[i] * C[i]
+    omega = spin / k.lam
+    return omega * k.D + drift / k.M + u, u
+
+
+class SpeedConstants(NamedTuple):
+    """The constants of a chain and its masses in `capsule_speed_bounds_np` (names as there)."""
+
+    links: NDArray[np.int64]  # (C,) each capsule's link
+    cum: FloatArray  # (N,) chain length from o_1 to o_1..o_N [m]
+    reach: FloatArray  # (C,) chain length from o_1 to the far end of each capsule's axis [m]
+    rr: FloatArray  # (N,) |r_i| [m]
+    m: FloatArray  # (N,) link masses [kg]
+    M: float  # the system's mass [kg]
+    G: FloatArray  # (N,) bounds on |c_i − ρ_G| [m]
+    D: FloatArray  # (C,) bounds on |x − ρ_G| over capsule c's axis [m]
+    lam_max: FloatArray  # (N,) λ_max(I_i) [kg m²]
+    lam: float  # λ_min(I_b) + Σ λ_min(I_i) [kg m²]
+
+
+def capsule_speed_constants_np(
+    chain: Chain, reaches: tuple[FloatArray, FloatArray], mass: MassProperties
+) -> SpeedConstants:
+    """What `capsule_speed_bounds_np` needs that does not depend on the edge (see there)."""
     steps = np.linalg.norm(chain.origins[1:, :3, 3], axis=1)  # ℓ_1..ℓ_N (ℓ_N: o_N to the end-effector)
     e, f = reaches
     n = steps.shape[0]
     cum = np.concatenate([[0.0], np.cumsum(steps[:-1])])  # chain length from o_1 to o_1..o_N
-    adq = np.abs(np.asarray(dq, dtype=np.float64))
     rr = np.linalg.norm(mass.link_coms, axis=1)  # |r_i|
     links = chain.capsule_links
-    up = np.arange(n)[None, :] <= np.arange(n)[:, None]  # [i, j]: joint j moves link i
     mine = np.arange(n)[None, :] <= links[:, None]  # [c, j]: joint j moves capsule c
     reach = cum[links] + e  # chain length from o_1 to the far end of each capsule's axis
-    u = np.sum(np.where(mine, adq[None, :] * (reach[:, None] - cum[None, :]), 0.0), axis=1)
-    C = np.sum(np.where(up, adq[None, :] * (cum[:, None] - cum[None, :] + rr[:, None]), 0.0), axis=1)
-    Om = np.cumsum(adq)
     m, mb = mass.link_masses, mass.base_mass
     M = mb + float(np.sum(m))
     eb = float(np.linalg.norm(mass.base_com - chain.origins[0, :3, 3]))  # |c_b − o_1|
@@ -262,6 +302,4 @@ def point_speed_bounds_np(
     D = (mb * (eb + reach) + xc @ m) / M
     lam_links = np.linalg.eigvalsh(mass.link_inertias)  # (N, 3) ascending
     lam = float(np.linalg.eigvalsh(mass.base_inertia)[0] + np.sum(lam_links[:, 0]))
-    omega = float(np.sum(lam_links[:, 2] * Om + m * G * C)) / lam
-    drift = float(np.sum(m * C)) / M
-    return float(np.max(omega * D + drift + u)), u
+    return SpeedConstants(links, cum, reach, rr, m, M, G, D, np.array(lam_links[:, 2], dtype=np.float64), lam)

@@ -11,15 +11,14 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import (
     BOUND_GAP,
-    certify_edge_parts_np,
-    certify_floating_edge_np,
-    certify_pairs_np,
+    IDENTITY_POSE,
+    Evaluations,
     frames_np,
     place_np,
     segments_of_frames_np,
     world_clearance_np,
 )
-from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_matrices_np
+from spacearm_cli.core.verify.momentum import quat_matrices_np
 
 
 def frame_angle_np(R_a: FloatArray, R_b: FloatArray) -> float:
@@ -69,6 +68,13 @@ def _tightened(bounds: list[float], tight: Callable[[int], float]) -> list[float
     return bounds
 
 
+def _compiled() -> Evaluations:
+    """The compiled certificates, imported on first use (their module defines the kernels)."""
+    from spacearm_cli.core.verify.compiled import COMPILED
+
+    return COMPILED
+
+
 def verify_path(
     problem: Problem,
     Q: FloatArray,
@@ -76,10 +82,13 @@ def verify_path(
     base_poses: FloatArray | None = None,
     base_steps: int = 8,
     fk_tol: float = 1e-9,
+    ev: Evaluations | None = None,
 ) -> Verification:
     """Re-check a path: Q (P, N) [rad], its stored joint positions (P, N+1, 3) [m] in Σ_I and, for a
     free-floating base (`problem.mass`), its stored base poses (P, 7) ``[w, x, y, z, r_b]``, integrated
-    by the planner with `base_steps` RK4 steps per edge."""
+    by the planner with `base_steps` RK4 steps per edge. `ev`: the certificates, compiled
+    (`compiled.COMPILED`, the default, imported on first use) or their numpy references (`geometry.NUMPY`)."""
+    certs = ev if ev is not None else _compiled()
     chain = problem.chain
     floating = problem.mass is not None
     failures: list[str] = []
@@ -97,20 +106,21 @@ def verify_path(
         f"stored joint positions equal FK of the joint angles (to {fk_tol:g} m)",
         "joint angles within limits at every node (hence along every linear edge)",
         f"clearance > 0 to {', '.join(against)} along every continuous edge (certified by interval bounds, "
-        "numpy; the minimum reported is a certified lower bound)",
+        "the verifier's own compiled FK and distances; the minimum reported is a certified lower bound)",
     )
     if floating:
         checks = (
             *checks[:2],
             f"stored joint positions equal FK placed by the stored base pose (to {fk_tol:g} m)",
             f"stored base poses equal an independent re-integration of the zero-momentum motion "
-            f"(numpy FK and momentum, {base_steps} RK4 steps per edge as planned; to {BASE_POSE_TOL:g}), "
+            f"(the verifier's own FK and momentum, {base_steps} RK4 steps per edge as planned; to "
+            f"{BASE_POSE_TOL:g}), "
             f"within {BASE_INTEGRATION_TOL:g} of a {VERIFY_REFINE}x finer integration",
             checks[3],
             f"clearance > 0 to {', '.join(against)} along every continuous edge, obstacles fixed in the "
             f"inertial frame and the arm placed by the base integrated {VERIFY_REFINE}x finer at every "
-            "evaluated point (interval bounds with proven speed bounds including the base's motion, numpy; "
-            "the minimum reported is a certified lower bound)",
+            "evaluated point (interval bounds with proven speed bounds including the base's motion, per "
+            "link and link pair; the minimum reported is a certified lower bound)",
         )
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
@@ -149,63 +159,56 @@ def verify_path(
         node, joint = bad[0]
         failures.append(f"node {node}: joint {joint + 1} outside its limits")
     lowest = float(world_clearance_np(problem, S, S_b).min())
-    identity = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # Σ_b(0) = Σ_I (the paper's inertial frame)
-    fine = coarse = identity
     if (
         floating
         and base_poses is not None
-        and not np.allclose(base_poses[0], identity, rtol=0.0, atol=BASE_POSE_TOL)
+        and not np.allclose(base_poses[0], IDENTITY_POSE, rtol=0.0, atol=BASE_POSE_TOL)
     ):
         failures.append("node 0: the base does not start at the identity pose")
-    pose_failed = False
     integration_error = 0.0
     self_lowest: float | None = None
     closest: tuple[int, int] | None = None
-    parts: list[FloatArray] = []  # per edge: lower bounds of [the clearance, the links' to each other]
-    refined = VERIFY_REFINE * base_steps
-    for k in range(Q.shape[0] - 1):
-        if floating:
-            assert base_poses is not None and problem.mass is not None
-            quats, pos, _ = integrate_edge_np(
-                chain, problem.mass, Q[k], Q[k + 1], coarse[:4], coarse[4:], base_steps, frames_np
-            )
-            coarse = np.concatenate([quats[-1], pos[-1]])
-            # Tight in one pass: bounds need only reach the least clearance at the nodes.
-            free, bounds, fine = certify_floating_edge_np(
-                problem, Q[k], Q[k + 1], fine[:4], fine[4:], refined, cap=lowest
-            )
-            integration_error = max(integration_error, float(np.max(np.abs(fine - coarse))))
-            off = np.abs(coarse - base_poses[k + 1])
-            off[4:] /= 1.0 + np.linalg.norm(coarse[4:])
-            if float(off.max()) > BASE_POSE_TOL and not pose_failed:
-                pose_failed = True  # later nodes inherit the difference: report the first only
-                failures.append(f"node {k + 1}: stored base pose is {off.max():.3g} off the re-integration")
-        else:
-            free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], gap=np.inf)
-        parts.append(bounds)
-        if not free:
-            failures.append(f"edge {k} -> {k + 1} collides (clearance {bounds[0]:.4g} m)")
+    if floating:
+        assert base_poses is not None
+        # Tight in one pass: bounds need only reach the least clearance at the nodes.
+        free, parts, coarse, fine = certs.floating_edges(
+            problem, Q, base_steps, VERIFY_REFINE * base_steps, lowest
+        )
+        if coarse.shape[0]:
+            integration_error = float(np.max(np.abs(fine - coarse)))
+        off = np.abs(coarse - base_poses[1:])
+        off[:, 4:] /= 1.0 + np.linalg.norm(coarse[:, 4:], axis=1, keepdims=True)
+        worst = off.max(axis=1, initial=0.0)
+        first_off = int(np.argmax(worst > BASE_POSE_TOL)) if np.any(worst > BASE_POSE_TOL) else -1
+    else:
+        free, parts = certs.fixed_edges(problem, Q)
+        first_off = -1
+    for k in range(parts.shape[0]):
+        if k == first_off:  # later nodes inherit the difference: report the first only
+            failures.append(f"node {k + 1}: stored base pose is {worst[k]:.3g} off the re-integration")
+        if not free[k]:
+            failures.append(f"edge {k} -> {k + 1} collides (clearance {parts[k, 0]:.4g} m)")
 
     only_first = np.array([BOUND_GAP, np.inf])  # tighten the clearance; the pairs' are tightened below
 
     def tight(k: int) -> float:
         """Edge k's clearance bound refined; the first pass's where the refinement ran out of budget
         (what it returns then is the least sample, not a bound)."""
-        free, bounds = certify_edge_parts_np(problem, Q[k], Q[k + 1], only_first)
+        free, bounds = certs.edge_parts(problem, Q[k], Q[k + 1], only_first)
         return float(bounds[0]) if free else float(parts[k][0])
 
     closest_of: dict[int, tuple[int, int]] = {}
 
     def tight_pairs(k: int) -> float:
-        free, bound, closest_of[k] = certify_pairs_np(problem, Q[k], Q[k + 1])
+        free, bound, closest_of[k] = certs.pairs(problem, Q[k], Q[k + 1])
         return bound if free else float(parts[k][1])
 
-    if parts and not failures and not floating:  # a free-floating path's bounds are tight already
-        lowest = min(lowest, *_tightened([float(b[0]) for b in parts], tight))
-    elif parts:
-        lowest = min(lowest, min(float(b[0]) for b in parts))
-    if problem.pairs.shape[0] and parts:
-        pair_bounds = _tightened([float(b[1]) for b in parts], tight_pairs)
+    if parts.shape[0] and not failures and not floating:  # a free-floating path's are tight already
+        lowest = min(lowest, *_tightened([float(b) for b in parts[:, 0]], tight))
+    elif parts.shape[0]:
+        lowest = min(lowest, float(parts[:, 0].min()))
+    if problem.pairs.shape[0] and parts.shape[0]:
+        pair_bounds = _tightened([float(b) for b in parts[:, 1]], tight_pairs)
         k = int(np.argmin(pair_bounds))
         self_lowest, closest = pair_bounds[k], closest_of[k]  # the least bound is a tightened one
     if floating and integration_error > BASE_INTEGRATION_TOL:
