@@ -13,27 +13,76 @@ The names below are the Python API (docs/api.md)::
     sa.write_outputs(run, "out/case2")
 """
 
-from spacearm_cli.api import plan, write_outputs
-from spacearm_cli.core.ik.solve import SOLVERS, IKResult, solve_ik
-from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
-from spacearm_cli.core.planning.registry import PLANNERS
-from spacearm_cli.core.planning.rrt import RRTOptions
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
-from spacearm_cli.core.planning.rrt_star import RRTStarOptions
-from spacearm_cli.core.types import Chain, FoundPath, PlanResult, Problem, Status
-from spacearm_cli.core.verify import Verification
-from spacearm_cli.errors import (
-    InvalidInputError,
-    OptionError,
-    OutputError,
-    ScenarioError,
-    SpacearmError,
-    UnknownNameError,
-    UnsupportedProblemError,
-)
-from spacearm_cli.runner import Plan
-from spacearm_cli.scenario import LoadedScenario, Scenario, load_scenario, scenario_from_dict
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from spacearm_cli.version import __version__
+
+if TYPE_CHECKING:
+    from spacearm_cli.api import plan, write_outputs
+    from spacearm_cli.core.ik.solve import SOLVERS, IKResult, solve_ik
+    from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
+    from spacearm_cli.core.planning.registry import PLANNERS
+    from spacearm_cli.core.planning.rrt import RRTOptions
+    from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
+    from spacearm_cli.core.planning.rrt_star import RRTStarOptions
+    from spacearm_cli.core.types import Chain, FoundPath, PlanResult, Problem, Status
+    from spacearm_cli.core.verify import Verification
+    from spacearm_cli.errors import (
+        InvalidInputError,
+        OptionError,
+        OutputError,
+        ScenarioError,
+        SpacearmError,
+        UnknownNameError,
+        UnsupportedProblemError,
+    )
+    from spacearm_cli.runner import Plan
+    from spacearm_cli.scenario import LoadedScenario, Scenario, load_scenario, scenario_from_dict
+
+# Where each name of the API lives. A name is imported at its first use (`__getattr__`), not with the
+# package: every `spacearm` command starts by importing `spacearm_cli`, and most need neither the
+# planners, numba, pydantic nor the verifier.
+_HOMES = {
+    "spacearm_cli.api": ("plan", "write_outputs"),
+    "spacearm_cli.core.ik.solve": ("SOLVERS", "IKResult", "solve_ik"),
+    "spacearm_cli.core.planning.options": ("PlannerOptions", "SamplingBox"),
+    "spacearm_cli.core.planning.registry": ("PLANNERS",),
+    "spacearm_cli.core.planning.rrt": ("RRTOptions",),
+    "spacearm_cli.core.planning.rrt_connect": ("RRTConnectOptions",),
+    "spacearm_cli.core.planning.rrt_star": ("RRTStarOptions",),
+    "spacearm_cli.core.types": ("Chain", "FoundPath", "PlanResult", "Problem", "Status"),
+    "spacearm_cli.core.verify": ("Verification",),
+    "spacearm_cli.errors": (
+        "InvalidInputError",
+        "OptionError",
+        "OutputError",
+        "ScenarioError",
+        "SpacearmError",
+        "UnknownNameError",
+        "UnsupportedProblemError",
+    ),
+    "spacearm_cli.runner": ("Plan",),
+    "spacearm_cli.scenario": ("LoadedScenario", "Scenario", "load_scenario", "scenario_from_dict"),
+}
+_HOME = {name: module for module, names in _HOMES.items() for name in names}
+
+
+def __getattr__(name: str) -> Any:
+    """An API name, imported from its module at first use (and kept here for the next)."""
+    module = _HOME.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
 
 __all__ = [
     "PLANNERS",

@@ -4,6 +4,7 @@ scenario, and the help layout (plain metavars, one canonical name per option).""
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -310,8 +311,35 @@ def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = Fals
 
     with err_console.status("compiling kernels (first run only, cached afterwards)…"):
         seconds = warm_up(planners, floating=floating, ik=ik)
+    end_start_up()
     if seconds > 1.0:
         err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)")
+
+
+# The console script starts without garbage collection (`main`): importing numba, pydantic and the
+# commands and loading the kernels creates some 200 000 objects that live until exit, and the collections
+# that would run meanwhile (0.1-0.2 s of a plan) find almost nothing to free (about 1 % of them). The
+# start-up ends when the command's kernels are loaded (`warm_up_kernels`, which every command that plans
+# calls before planning); what exists then is frozen (`gc.freeze`): no later collection looks at it again.
+# Commands that load no kernels (help, scenarios, schema, export-urdf) are short and run without.
+_starting = False
+
+
+def begin_start_up() -> None:
+    """No garbage collection until `end_start_up` (the console script's start-up)."""
+    global _starting
+    _starting = True
+    gc.disable()
+
+
+def end_start_up() -> None:
+    """The end of the start-up begun by `begin_start_up` (else nothing): freeze what exists, and collect
+    garbage from here on."""
+    global _starting
+    if _starting:
+        _starting = False
+        gc.freeze()
+        gc.enable()
 
 
 # Command-line flags of planner options, to name the flag when its value cannot be used.
@@ -384,5 +412,16 @@ def choices(text: str | None, name: str, allowed: tuple[str, ...]) -> list[str]:
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point: the command starts without garbage collection (`begin_start_up`).
+
+    On the way out, every object still alive is frozen (`gc.freeze`): the interpreter's exit then does
+    not search numba's and pydantic's long-lived objects for reference cycles and free them one by one
+    (0.3-0.6 s on the 2-core development machine once numba has loaded kernels). Nothing is left
+    unwritten: the outputs are closed and the executors shut down by then, and the `atexit` handlers
+    still run.
+    """
+    begin_start_up()
+    try:
+        app()
+    finally:
+        gc.freeze()

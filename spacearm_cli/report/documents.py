@@ -11,11 +11,11 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import DRIFT_FLOOR, DRIFT_SAFETY, attitude_change, roll_pitch_yaw
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
-from spacearm_cli.core.verify import Verification
-from spacearm_cli.scenario import LoadedScenario
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # types only: the verifier and the scenario's models load with the commands using them
+    from spacearm_cli.core.verify import Verification
     from spacearm_cli.report.records import RunRecord
+    from spacearm_cli.scenario import LoadedScenario
 
 
 def finite_or_none(x: float | None) -> float | None:
