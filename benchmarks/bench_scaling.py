@@ -1,34 +1,52 @@
-"""Scaling: time per RRT iteration against obstacles and joints, nearest-node query against tree size.
+"""Scaling: time per RRT iteration against obstacles, joints and tree size; nearest query against tree size.
 
 1. Obstacles: the paper arm from the paper's start, M = 1 .. 1000 random mixed shapes, a third each of
    spheres (radius 0.05 m), capsules (0.15 m long, radius 0.03 m) and boxes (edges 0.05-0.15 m, any
    orientation), uniform in the reach sphere around joint 1 but none within 0.05 m of the start
-   configuration's capsules (so the start is free). The target is put 10 m away (unreachable) so that
-   every run spends its whole fixed budget of 2000 iterations (p_goal 0.01, step 0.2 m, goal connection
-   off, the default sampling box): time per iteration = `planning_s` / 2000, median over 9 seeds run
-   round-robin over the points (so that load from other jobs spreads over all of them). Each scene runs
-   twice in the same process: with the obstacles' bounding-sphere tree (`core.broad_phase`, used from
-   24 obstacles on) and with every obstacle checked one by one (the baseline); the target is a time per
-   iteration at 1000 obstacles within 5x that at 30, with the tree. The fraction of iterations rejected
-   by a collision and the certified edge check's steps per iteration are printed too: with many
-   obstacles most extensions collide, and a colliding edge check stops early.
+   configuration's capsules (so the start is free). spacearm has no cylinder primitive: capsules stand in
+   for cylinders (a URDF cylinder is read as the capsule that contains it). The target is put 10 m away
+   (unreachable) so that every run spends its whole fixed budget of 2000 iterations (p_goal 0.01, step
+   0.2 m, goal connection off, the default sampling box): time per iteration = `planning_s` / 2000,
+   median over 9 seeds run round-robin over the points (so that load from other jobs spreads over all
+   of them). Each scene runs twice in the same process: with the obstacles' bounding-sphere tree
+   (`core.broad_phase`, used from 24 obstacles on) and with every obstacle checked one by one (the
+   baseline); the target is a time per iteration at 1000 obstacles within 5x that at 30, with the tree.
+   The fraction of iterations rejected by a collision and the certified edge check's steps per
+   iteration are printed too: with many obstacles most extensions collide, and a colliding edge check
+   stops early.
 2. Joints: generated arms of N = 3 .. 30 revolute joints with the paper arm's total reach (2.8 m):
    modified-DH rows ``a = 0, alpha = +90/-90 deg alternating, d = 2.8/N`` (joint 1 at the base, the
    end-effector row ``d = 2.8/N``), link radius 0.01 m, start q = 0.3 rad on every joint, 3 random
-   spheres of radius 0.1 m clear of the start; same fixed budget and unreachable target as above.
-3. Nearest node: the octree index of `core.nearest` on RRT-grown trees of 10^2 .. 10^5 nodes
+   spheres of radius 0.1 m clear of the start; same fixed budget and unreachable target as above. Each
+   arm runs twice: with self-collision checks (the default; its non-adjacent link pairs grow as N^2) and
+   without them.
+3. Tree size: the paper scene (its 3 obstacles) with the unreachable target, one run per budget
+   B = 1000, 2000, 4000 .. 128 000 iterations and seed (same options as above). A run's first B
+   iterations do not depend on its budget (the same seed grows the same tree), so the time per
+   iteration between budgets B and 2B is ``(planning_s(2B) - planning_s(B)) / B`` at the tree size
+   reached by then; median over the seeds (round-robin). The chunk's collision rejections and edge-check
+   steps per iteration come from the same differences.
+4. Nearest node: the octree index of `core.nearest` on RRT-grown trees of 10^2 .. 10^5 nodes
    (`bench_nearest.rrt_points`, the RRT's own growth), uniform queries in the root cube; median over
    repeats of a compiled loop of 20 000 queries, divided by the count; brute force in the same run;
    memory = the index's allocated and used bytes (the tree's own (K, 3) array not included).
 
-Writes `benchmarks/scaling_obstacles.png`, `scaling_joints.png`, `scaling_nearest.png` (log axes).
+Writes `scaling_obstacles.png`, `scaling_joints.png`, `scaling_tree.png` and `scaling_nearest.png` (log
+axes) into out/bench/, or into benchmarks/ (the committed copies) with `--update`, or into `--png-dir`.
+Other tools' curves (a `peers` series, say) go on the obstacle, joint and tree figures from
+`--extra-series FILE`, a JSON object ``{"obstacles" | "joints" | "tree": {name: [{x_key: x,
+"us_per_iteration": t}, ...]}}`` with x_key "obstacles", "joints" or "tree_nodes"; they are kept in
+the `--json` document under "extra_series". `--replot FILE` redraws the figures from such a document
+without measuring anything.
 
-    python benchmarks/bench_scaling.py [--seeds 5] [--json FILE] [--png-dir DIR]
+    python benchmarks/bench_scaling.py [--quick] [--seeds 9] [--json FILE] [--png-dir DIR | --update]
+        [--extra-series FILE] [--replot FILE]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 from pathlib import Path
@@ -53,6 +71,10 @@ BUDGET = 2000
 OBSTACLE_COUNTS = (1, 3, 10, 30, 100, 300, 1000)
 JOINT_COUNTS = (3, 5, 7, 10, 15, 20, 30)
 TREE_SIZES = (100, 1_000, 10_000, 100_000)
+TREE_BUDGETS = (1000, 2000, 4000, 8000, 16_000, 32_000, 64_000, 128_000)
+QUICK_TREE_BUDGETS = TREE_BUDGETS[:5]
+# The figures' x keys (the extra series' records give x under the same key).
+X_KEYS = {"obstacles": "obstacles", "joints": "joints", "tree": "tree_nodes"}
 REACH = 2.8  # [m], the paper arm's summed link lengths
 NEAREST_TARGET_US = 2.0
 OBSTACLE_RATIO_TARGET = 5.0  # time per iteration at 1000 obstacles over that at 30, with the tree
@@ -75,13 +97,18 @@ def random_free_spheres(
     return np.hstack([centers, np.full((m, 1), radius)])
 
 
+def rrt_options(budget: int) -> RRTOptions:
+    """The fixed-budget options of every scaling run (goal connection off, the target never reached)."""
+    return RRTOptions(step=0.2, goal_bias=0.01, max_iterations=budget, goal_connect=False)
+
+
 def per_iteration(problems: list[Problem], seeds: int) -> list[dict[str, float]]:
     """Per problem: median time per iteration over `seeds` runs of exactly BUDGET iterations, and counts
     per iteration. The runs go round-robin (seed 0 of every problem, then seed 1, ...) so that a burst of
     load from other jobs on the machine spreads over all the points instead of inflating one."""
     options = []
     for problem in problems:
-        options.append(RRTOptions(step=0.2, goal_bias=0.01, max_iterations=BUDGET, goal_connect=False))
+        options.append(rrt_options(BUDGET))
         plan_rrt(problem, options[-1], np.random.default_rng(999))  # warm (compiled for this array layout)
     runs: list[list[Any]] = [[] for _ in problems]
     for seed in range(seeds):
@@ -107,10 +134,11 @@ def per_iteration(problems: list[Problem], seeds: int) -> list[dict[str, float]]
     return out
 
 
-def unreachable(problem: Problem, obstacles: np.ndarray | Shapes) -> Problem:
+def unreachable(problem: Problem, obstacles: np.ndarray | Shapes, self_collision: bool = True) -> Problem:
     """The same arm and start with `obstacles`, the target 10 m from joint 1 (never reached)."""
     base = points_np(problem.chain, np.asarray(problem.q_start)[None, :])[0, 0]
-    return Problem(problem.chain, problem.q_start, base + np.array([10.0, 0.0, 0.0]), 0.02, obstacles)
+    target = base + np.array([10.0, 0.0, 0.0])
+    return Problem(problem.chain, problem.q_start, target, 0.02, obstacles, self_collision=self_collision)
 
 
 def generated_arm(n: int) -> Chain:
@@ -177,15 +205,78 @@ def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> lis
 
 
 def scale_joints(seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-    problems = []
+    """Per arm: the time per iteration with self-collision checks (the default) and without them (the
+    non-adjacent link pairs grow as N^2, the rest of an iteration more slowly)."""
+    problems, off = [], []
     for n in JOINT_COUNTS:
         chain = generated_arm(n)
         q0 = np.full(n, 0.3)
         obstacles = random_free_spheres(chain, q0, 3, 0.1, 0.05, rng)
-        problems.append(unreachable(Problem(chain, q0, np.zeros(3), 0.02, obstacles), obstacles))
-    out = [{"joints": n, **r} for n, r in zip(JOINT_COUNTS, per_iteration(problems, seeds), strict=True)]
+        arm = Problem(chain, q0, np.zeros(3), 0.02, obstacles)
+        problems.append(unreachable(arm, obstacles))
+        off.append(unreachable(arm, obstacles, self_collision=False))
+    timed = per_iteration(problems + off, seeds)
+    k = len(JOINT_COUNTS)
+    out = [
+        {"joints": n, **r, "self_collision_off": base}
+        for n, r, base in zip(JOINT_COUNTS, timed[:k], timed[k:], strict=True)
+    ]
     for r in out:
-        print(f"  joints {r['joints']:>3}: {r['us_per_iteration']:8.2f} µs/iteration", flush=True)
+        print(
+            f"  joints {r['joints']:>3}: {r['us_per_iteration']:8.2f} µs/iteration "
+            f"(self-collision off {r['self_collision_off']['us_per_iteration']:8.2f})",
+            flush=True,
+        )
+    return out
+
+
+def scale_tree(paper: Problem, seeds: int, budgets: tuple[int, ...]) -> list[dict[str, Any]]:
+    """Per budget chunk (B_prev, B]: median time per iteration over the seeds, from the differences of
+    runs of budgets B_prev and B with the same seed (see the module docstring), at the tree size reached
+    by iteration B; plus the chunk's collision rejections and edge-check steps per iteration."""
+    problem = unreachable(paper, paper.obstacles)
+    plan_rrt(problem, rrt_options(budgets[0]), np.random.default_rng(999))  # warm
+    runs: list[list[Any]] = [[] for _ in budgets]
+    for seed in range(seeds):
+        grown = np.empty((0, 3))
+        for k, budget in enumerate(budgets):
+            res = plan_rrt(problem, rrt_options(budget), np.random.default_rng(seed))
+            assert res.iterations == budget, "the run stopped before its budget"
+            # The differences below need the shorter run to be the start of the longer one.
+            assert np.array_equal(res.tree_ee[: grown.shape[0]], grown), "the tree depends on the budget"
+            grown = res.tree_ee
+            runs[k].append(
+                (res.planning_s, res.tree_ee.shape[0], res.rejected["collision"], res.edge_check_steps)
+            )
+    out = []
+    for k, budget in enumerate(budgets):
+        prev = runs[k - 1] if k else [(0.0, 1, 0, 0)] * seeds
+        width = budget - (budgets[k - 1] if k else 0)
+        chunk = [
+            [(b - a) / width for a, b in zip(r0, r1, strict=True)]
+            for r0, r1 in zip(prev, runs[k], strict=True)
+        ]
+        us = [1e6 * c[0] for c in chunk]
+        out.append(
+            {
+                "iterations": budget,
+                "chunk_iterations": width,
+                "tree_nodes": statistics.median(r[1] for r in runs[k]),
+                "tree_nodes_chunk_start": statistics.median(r[1] for r in prev),
+                "us_per_iteration": statistics.median(us),
+                "us_per_iteration_min": min(us),
+                "us_per_iteration_max": max(us),
+                "us_per_iteration_cumulative": statistics.median(1e6 * r[0] / budget for r in runs[k]),
+                "collision_rejected_fraction": statistics.median(c[2] for c in chunk),
+                "edge_steps_per_iteration": statistics.median(c[3] for c in chunk),
+                "nodes_per_iteration": statistics.median(c[1] for c in chunk),
+            }
+        )
+        print(
+            f"  iterations {budget:>7} (tree {out[-1]['tree_nodes']:>7.0f} nodes): "
+            f"{out[-1]['us_per_iteration']:8.2f} µs/iteration in the last {width}",
+            flush=True,
+        )
     return out
 
 
@@ -198,16 +289,18 @@ def scale_nearest(rng: np.random.Generator, repeat: int) -> list[dict[str, Any]]
     return out
 
 
-def plot(
-    obst: list[dict[str, Any]], joints: list[dict[str, Any]], near: list[dict[str, Any]], d: Path
-) -> list[Path]:
+def plot(doc: dict[str, Any], d: Path) -> list[Path]:
+    """The four figures of a `--json` document (`doc`) into folder `d`, with its "extra_series" drawn on
+    the obstacle, joint and tree figures' time panels."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    note = "median, warm; 2-core machine"
+    l0, l1 = doc["loadavg"][0][0], doc["loadavg"][1][0]
+    note = f"median of {doc['seeds']} seed(s), warm; {doc['machine']}; load average {l0:.2f} → {l1:.2f}"
+    extra: dict[str, dict[str, list[dict[str, Any]]]] = doc.get("extra_series") or {}
     files = []
     plain = FuncFormatter(lambda v, _: f"{v:g}")
 
@@ -224,29 +317,87 @@ def plot(
         ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
 
-    def two_panels(rows: list[dict[str, Any]], key: str, xlabel: str, title: str, name: str) -> None:
+    def save(fig: Any, title: str, detail: str, name: str, how: str | None = None) -> None:
+        where = note if how is None else f"{how}; " + note.split("; ", 1)[1]
+        fig.suptitle(f"{title}\n{detail}\n{where}", fontsize=9)
+        fig.tight_layout()
+        f = d / name
+        fig.savefig(f, dpi=110)
+        plt.close(fig)
+        files.append(f)
+
+    def extra_series(ax: Any, figure: str) -> list[float]:
+        """Draw the extra series of `figure` on `ax`; their times [µs] (for the axis limits)."""
+        key, ys = X_KEYS[figure], []
+        for k, (name, rows) in enumerate((extra.get(figure) or {}).items()):
+            xs, y = [r[key] for r in rows], [r["us_per_iteration"] for r in rows]
+            ax.plot(xs, y, marker="DPv<>"[k % 5], ls="--", color=f"C{k + 4}", label=name)
+            ys += y
+        return ys
+
+    def two_panels(
+        rows: list[dict[str, Any]], figure: str, xlabel: str, title: str, detail: str, name: str
+    ) -> None:
+        key = X_KEYS[figure]
         x = [r[key] for r in rows]
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.8))
         y = [r["us_per_iteration"] for r in rows]
         err = [
             [r["us_per_iteration"] - r["us_per_iteration_min"] for r in rows],
             [r["us_per_iteration_max"] - r["us_per_iteration"] for r in rows],
         ]
-        a1.errorbar(x, y, yerr=err, marker="o", capsize=3, label="time per RRT iteration (min-max bars)")
+        what = {
+            "obstacles": "with the broad phase",
+            "joints": "self-collision checks on (the default)",
+            "tree": "per iteration, in the chunk ending there",
+        }[figure]
+        a1.errorbar(x, y, yerr=err, marker="o", capsize=3, label=f"{what} (min-max bars)")
         if "one_by_one" in rows[0]:
             base = [r["one_by_one"]["us_per_iteration"] for r in rows]
             a1.plot(x, base, marker="s", color="0.4", label="every obstacle checked one by one")
             y = y + base
-        a1.plot(x, [y[-1] * v / x[-1] for v in x], color="0.5", ls=":", label=f"proportional to the {key}")
-        log_axes(a1, x)
-        a1.set_ylim(min(y) / 2, max(y) * 2)
+        if "self_collision_off" in rows[0]:
+            base = [r["self_collision_off"]["us_per_iteration"] for r in rows]
+            a1.plot(x, base, marker="s", color="0.4", label="self-collision checks off")
+            y = y + base
+        if figure == "tree":
+            cum = [r["us_per_iteration_cumulative"] for r in rows]
+            a1.plot(x, cum, marker="s", color="0.4", label="mean over the whole run so far")
+            near = doc.get("nearest") or []
+            if near:
+                nx, ny = [r["n"] for r in near], [r["query_uniform_us"] for r in near]
+                a1.plot(
+                    nx,
+                    ny,
+                    marker="^",
+                    color="C2",
+                    label="one nearest-node query alone (octree, RRT-grown tree)",
+                )
+                y = y + cum + ny
+        else:
+            a1.plot(
+                x, [y[-1] * v / x[-1] for v in x], color="0.5", ls=":", label=f"proportional to the {key}"
+            )
+        if figure == "joints":
+            top = rows[-1]["us_per_iteration"]
+            a1.plot(
+                x,
+                [top * (v / x[-1]) ** 2 for v in x],
+                color="0.5",
+                ls="--",
+                lw=1,
+                label="proportional to joints²",
+            )
+        y = y + extra_series(a1, figure) + [r[f"us_per_iteration_{m}"] for r in rows for m in ("min", "max")]
+        log_axes(a1, None if figure == "tree" else x)
+        a1.set_ylim(min(y) / 1.5, max(y) * 1.8)
         a1.set_xlabel(xlabel)
         a1.set_ylabel("time per RRT iteration [µs]")
-        a1.legend(fontsize=8)
+        a1.legend(fontsize=7.5)
         a2.plot(
             x, [r["edge_steps_per_iteration"] for r in rows], marker="s", label="edge-check steps / iteration"
         )
-        log_axes(a2, x, logy=False)
+        log_axes(a2, None if figure == "tree" else x, logy=False)
         a2.set_ylim(0, 1.2 * max(r["edge_steps_per_iteration"] for r in rows))
         a2.set_xlabel(xlabel)
         a2.set_ylabel("edge-check steps per iteration")
@@ -263,29 +414,38 @@ def plot(
         h1, l1 = a2.get_legend_handles_labels()
         h2, l2 = a3.get_legend_handles_labels()
         a2.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
-        fig.suptitle(f"{title} ({BUDGET} iterations per run, {note})", fontsize=10)
-        fig.tight_layout()
-        f = d / name
-        fig.savefig(f, dpi=110)
-        plt.close(fig)
-        files.append(f)
+        save(fig, title, detail, name)
 
+    budget = doc["budget_iterations"]
     two_panels(
-        obst,
+        doc["obstacles"],
         "obstacles",
-        "number of obstacles (spheres, capsules and boxes, ~0.1 m)",
-        "Paper arm (7 joints): RRT iteration vs obstacles",
+        "number of obstacles (mixed shapes, ~0.1 m)",
+        "Paper arm (7 joints): time per RRT iteration vs obstacles, broad phase (sphere tree) from 24",
+        f"a third each spheres, capsules, boxes; {budget} iterations per run, unreachable target",
         "scaling_obstacles.png",
     )
     two_panels(
-        joints,
+        doc["joints"],
         "joints",
-        "number of joints (total reach 2.8 m, 3 spheres)",
-        "Generated arms: RRT iteration vs joints",
+        "number of joints",
+        "Generated arms (3 to 30 revolute joints): time per RRT iteration vs joints",
+        f"total reach 2.8 m, 3 spheres; {budget} iterations per run, unreachable target",
         "scaling_joints.png",
     )
+    if doc.get("tree"):
+        two_panels(
+            doc["tree"],
+            "tree",
+            "tree nodes (at the end of each chunk of iterations)",
+            "Paper arm (Case 2 scene): time per RRT iteration vs tree size",
+            f"chunks between budgets 1000, 2000, 4000 .. {doc['tree'][-1]['iterations']} iterations, "
+            "unreachable target",
+            "scaling_tree.png",
+        )
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    near = doc["nearest"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.8))
     x = [r["n"] for r in near]
     a1.plot(x, [r["query_uniform_us"] for r in near], marker="o", label="octree index, uniform queries")
     a1.plot(x, [r["query_near_us"] for r in near], marker="o", label="octree index, queries near nodes")
@@ -304,52 +464,108 @@ def plot(
     a2.set_xlabel("tree nodes")
     a2.set_ylabel("memory [MB]")
     a2.legend(fontsize=8)
-    fig.suptitle(f"Nearest-node index vs tree size ({note})", fontsize=10)
-    fig.tight_layout()
-    f = d / "scaling_nearest.png"
-    fig.savefig(f, dpi=110)
-    plt.close(fig)
-    files.append(f)
+    save(
+        fig,
+        "Nearest-node index (octree) vs tree size",
+        "RRT-grown trees, 20 000 queries per timing",
+        "scaling_nearest.png",
+        f"median of {doc.get('repeat', '?')} repeats",
+    )
     return files
+
+
+def read_extra_series(path: Path) -> dict[str, dict[str, list[dict[str, Any]]]]:
+    """The `--extra-series` file, checked: figure -> series name -> records with the figure's x key and
+    "us_per_iteration"."""
+    doc = json.loads(path.read_text())
+    for figure, series in doc.items():
+        if figure not in X_KEYS:
+            raise SystemExit(f"{path}: unknown figure {figure!r}; one of {', '.join(X_KEYS)}")
+        for name, rows in series.items():
+            for r in rows:
+                if X_KEYS[figure] not in r or "us_per_iteration" not in r:
+                    raise SystemExit(
+                        f"{path}: {figure}/{name}: every record needs "
+                        f"{X_KEYS[figure]!r} and 'us_per_iteration'"
+                    )
+    return doc
+
+
+def print_table(rows: list[dict[str, Any]], key: str, baseline: str | None = None) -> None:
+    """One section's records as a table (with a `baseline` key: that variant's time and the ratio too)."""
+    print(f"{key:>10} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>7}")
+    for r in rows:
+        line = (
+            f"{r[key]:>10.0f} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
+            f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
+            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>7.0f}"
+        )
+        if baseline is not None:
+            base = r[baseline]["us_per_iteration"]
+            line += f"   {baseline} {base:>8.2f} µs/iter ({base / r['us_per_iteration']:.2f}x)"
+        print(line)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=9, help="runs per point (median)")
-    parser.add_argument("--repeat", type=int, default=7, help="repeats of each nearest-node timing")
+    parser.add_argument("--seeds", type=int, default=None, help="runs per point (median) [9; --quick: 1]")
+    parser.add_argument(
+        "--repeat", type=int, default=None, help="repeats of each nearest-node timing [7; --quick: 2]"
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="a smoke run: 1 seed, 2 repeats, tree budgets up to 16 000"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the obstacles and trees")
     parser.add_argument("--json", type=Path, help="also write the records here")
-    parser.add_argument("--png-dir", type=Path, default=ROOT / "benchmarks")
+    parser.add_argument(
+        "--png-dir", type=Path, default=None, help="folder of the PNGs [out/bench; --update: benchmarks]"
+    )
+    parser.add_argument(
+        "--update", action="store_true", help="write the committed PNGs in benchmarks/ (unless --png-dir)"
+    )
+    parser.add_argument(
+        "--extra-series", type=Path, help="JSON of other tools' curves to draw too (see the docstring)"
+    )
+    parser.add_argument(
+        "--replot", type=Path, help="redraw the figures from this --json document; measure nothing"
+    )
     args = parser.parse_args()
+    png_dir = args.png_dir or (ROOT / "benchmarks" if args.update else ROOT / "out" / "bench")
+    png_dir.mkdir(parents=True, exist_ok=True)
+    extra = read_extra_series(args.extra_series) if args.extra_series else None
+    if args.replot:
+        doc = json.loads(args.replot.read_text())
+        if extra:
+            doc["extra_series"] = {**doc.get("extra_series", {}), **extra}
+        files = plot(doc, png_dir)
+        print("wrote " + ", ".join(str(f) for f in files))
+        if args.json:
+            write_json(args.json, doc)
+        return
+    seeds = args.seeds or (1 if args.quick else 9)
+    repeat = args.repeat or (2 if args.quick else 7)
+    budgets = QUICK_TREE_BUDGETS if args.quick else TREE_BUDGETS
 
     warm_up()
     rng = np.random.default_rng(args.seed)
     paper = load_scenario(SCENARIO).to_problem()
     load_before = os.getloadavg()
-    print("spacearm scaling benchmark; " + machine_line())
+    print("spacearm scaling benchmark; " + machine_line() + f"; load average {load_before[0]:.2f}")
     print(f"1. time per RRT iteration vs obstacles (paper arm, {BUDGET} iterations, unreachable target)")
-    obst = scale_obstacles(paper, args.seeds, rng)
+    obst = scale_obstacles(paper, seeds, rng)
     print(f"2. time per RRT iteration vs joints (generated arms, {BUDGET} iterations, unreachable target)")
-    joints = scale_joints(args.seeds, rng)
-    print("3. nearest-node query vs tree size (RRT-grown trees, uniform queries)")
-    near = scale_nearest(rng, args.repeat)
+    joints = scale_joints(seeds, rng)
+    print(f"3. time per RRT iteration vs tree size (paper scene, up to {budgets[-1]} iterations)")
+    tree = scale_tree(paper, seeds, budgets)
+    print("4. nearest-node query vs tree size (RRT-grown trees, uniform queries)")
+    near = scale_nearest(rng, repeat)
     load_after = os.getloadavg()
 
     print(
         f"\nload average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
         "(2 cores; above 1, other jobs may inflate the times)"
     )
-    print(
-        f"{'obstacles':>9} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>6}"
-    )
-    for r in obst:
-        print(
-            f"{r['obstacles']:>9} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
-            f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
-            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}   "
-            f"one by one {r['one_by_one']['us_per_iteration']:>8.2f} µs/iter "
-            f"({r['one_by_one']['us_per_iteration'] / r['us_per_iteration']:.2f}x)"
-        )
+    print_table(obst, "obstacles", baseline="one_by_one")
     at = {r["obstacles"]: r for r in obst}
     ratio = at[1000]["us_per_iteration"] / at[30]["us_per_iteration"]
     base_ratio = at[1000]["one_by_one"]["us_per_iteration"] / at[30]["one_by_one"]["us_per_iteration"]
@@ -358,13 +574,13 @@ def main() -> None:
         f"{ratio:.2f}x "
         f"-> {'met' if ratio <= OBSTACLE_RATIO_TARGET else 'NOT met'} (one by one: {base_ratio:.1f}x)"
     )
-    print(f"{'joints':>9} {'µs/iter':>9} {'min-max':>15} {'rej. coll.':>10} {'steps/iter':>10} {'nodes':>6}")
-    for r in joints:
-        print(
-            f"{r['joints']:>9} {r['us_per_iteration']:>9.2f} {r['us_per_iteration_min']:>7.2f}-"
-            f"{r['us_per_iteration_max']:<7.2f} {r['collision_rejected_fraction']:>10.0%} "
-            f"{r['edge_steps_per_iteration']:>10.2f} {r['tree_nodes']:>6.0f}"
-        )
+    print_table(joints, "joints", baseline="self_collision_off")
+    print_table(tree, "iterations")
+    tree_ratio = tree[-1]["us_per_iteration"] / tree[0]["us_per_iteration"]
+    print(
+        f"tree: {tree_ratio:.2f}x the time per iteration at {tree[-1]['tree_nodes']:.0f} nodes "
+        f"as in the first {tree[0]['iterations']} iterations"
+    )
     print(f"{'nodes':>9} {'query µs':>9} {'near µs':>8} {'brute µs':>9} {'alloc MB':>9} {'used MB':>8}")
     for r in near:
         print(
@@ -378,24 +594,29 @@ def main() -> None:
         f"target: nearest query <= {NEAREST_TARGET_US:g} µs at {big['n']} nodes: "
         f"{big['query_uniform_us']:.3f} µs -> {'met' if met else 'NOT met'}"
     )
-    args.png_dir.mkdir(parents=True, exist_ok=True)
-    files = plot(obst, joints, near, args.png_dir)
+    doc = {
+        "machine": machine_line(),
+        "seed": args.seed,
+        "seeds": seeds,
+        "repeat": repeat,
+        "quick": args.quick,
+        "budget_iterations": BUDGET,
+        "obstacles": obst,
+        "joints": joints,
+        "tree": tree,
+        "tree_ratio_last_to_first_chunk": tree_ratio,
+        "nearest": near,
+        "nearest_target_met": met,
+        "obstacles_ratio_1000_to_30": ratio,
+        "obstacles_ratio_1000_to_30_one_by_one": base_ratio,
+        "obstacles_ratio_target_met": ratio <= OBSTACLE_RATIO_TARGET,
+        "loadavg": [load_before, load_after],
+        "extra_series": extra or {},
+    }
+    files = plot(doc, png_dir)
     print("wrote " + ", ".join(str(f) for f in files))
-    if args.json:
-        doc = {
-            "seed": args.seed,
-            "budget_iterations": BUDGET,
-            "obstacles": obst,
-            "joints": joints,
-            "nearest": near,
-            "nearest_target_met": met,
-            "obstacles_ratio_1000_to_30": ratio,
-            "obstacles_ratio_1000_to_30_one_by_one": base_ratio,
-            "obstacles_ratio_target_met": ratio <= OBSTACLE_RATIO_TARGET,
-            "loadavg": [load_before, load_after],
-            "pngs": [str(f.relative_to(ROOT)) if f.is_relative_to(ROOT) else str(f) for f in files],
-        }
-        write_json(args.json, doc)
+    doc["pngs"] = [str(f.relative_to(ROOT)) if f.is_relative_to(ROOT) else str(f) for f in files]
+    write_json(args.json, doc)
 
 
 if __name__ == "__main__":
