@@ -50,12 +50,23 @@ batch: $(VENV)/.installed
 # The baselines (roboticstoolbox-python, ompl) are the optional extra `bench`: where it does not install,
 # their rows are reported as skipped. run_all.py writes out/bench/results.json and the scaling PNGs;
 # `make bench UPDATE=1` writes the committed copies in benchmarks/ instead.
+# pyroboplan 1.3.1 pins pin==4.0.0, matplotlib==3.10.9 and drake, none of which its planner needs: it is
+# installed without its dependencies (the ones it imports are in the bench extra).
 $(VENV)/.installed-bench: pyproject.toml | $(VENV)/.installed
-	$(BIN)/python -m pip install --quiet -e '.[bench]' || echo "the bench extra did not install: baselines skipped"
+	$(BIN)/python -m pip install --quiet -e '.[bench,test]' || echo "the bench extra did not install: baselines skipped"
+	$(BIN)/python -m pip install --quiet --no-deps 'pyroboplan==1.3.1' || echo "pyroboplan did not install: skipped"
 	touch $@
 
-bench: $(VENV)/.installed $(VENV)/.installed-bench
-	$(BIN)/python benchmarks/run_all.py $(if $(UPDATE),--update)
+# MPlib needs numpy < 2 (pyproject.toml, extra peers-mplib): a venv of its own, with its own numba cache.
+MPLIB_VENV ?= .venv-mplib
+$(MPLIB_VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(MPLIB_VENV)
+	$(MPLIB_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(MPLIB_VENV)/bin/python -m pip install --quiet -e '.[peers-mplib]' || echo "mplib did not install: skipped"
+	touch $@
+
+bench: $(VENV)/.installed $(VENV)/.installed-bench $(MPLIB_VENV)/.installed
+	SPACEARM_MPLIB_PYTHON=$(MPLIB_VENV)/bin/python $(BIN)/python benchmarks/run_all.py $(if $(UPDATE),--update)
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .mypy_cache .hypothesis
+	rm -rf $(VENV) $(MPLIB_VENV) $(OUT) .pytest_cache .ruff_cache .mypy_cache .hypothesis

@@ -53,11 +53,25 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     "bench_planners": (["--scenarios", *PLANNER_SCENES], ["--seeds", "5"]),
     "bench_ik_baselines": ([], ["--targets", "200"]),
     "bench_ompl": ([], ["--seeds", "20", "--ompl-runs", "10"]),
-    "bench_scaling": ([], ["--seeds", "1", "--repeat", "2"]),
+    "bench_scaling": ([], ["--quick"]),
     "bench_collision": ([], ["--seeds", "10", "--rounds", "1"]),
     "bench_e2e": ([], ["--runs", "3"]),
+    "bench_cli": ([], ["--runs", "3"]),
+    "bench_verify": ([], ["--seeds", "2"]),
+    "bench_rrt_star": ([], ["--seeds", "5"]),
+    "bench_batch": ([], ["--quick"]),
+    "bench_peers": (
+        ["--peers", "pyroboplan"],
+        ["--peers", "pyroboplan", "--runs", "5", "--pyroboplan-runs", "2"],
+    ),
+    "bench_peers_mplib": (["--peers", "mplib"], ["--peers", "mplib", "--runs", "5"]),
     "profile_rrt": ([], ["--seeds", "20"]),
 }
+# Scripts run by another interpreter, named by an environment variable (skipped when it is not set), with
+# a numba cache of their own: MPlib needs numpy < 2 and so a venv of its own (`make bench` builds it).
+INTERPRETERS = {"bench_peers_mplib": ("SPACEARM_MPLIB_PYTHON", "bench_peers")}
+# Scripts that draw figures: they get `--png-dir` (out/bench/, or benchmarks/ with --update).
+PLOTTING = ("bench_scaling", "bench_batch")
 
 
 def _slim(x: Any) -> Any:
@@ -254,6 +268,7 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
                     success=runs[scene]["success"],
                 )
             )
+    rows.extend(_round_two_targets(res))
     e2e = _get(res, "bench_e2e")
     if e2e is not None:
         rows.append(
@@ -281,6 +296,103 @@ def judge(res: dict[str, Any]) -> list[dict[str, Any]]:
                 e2e["second_run_same_cache_s"],
                 "s",
                 e2e["cache_survives"],
+            )
+        )
+    return rows
+
+
+def _round_two_targets(res: dict[str, Any]) -> list[dict[str, Any]]:
+    """Free-floating planning, re-verification, RRT* at 1000 iterations, batch throughput and the
+    command line's start-up, each against its baseline in the same run."""
+    rows = []
+    ff = _get(res, "bench_floating", "summary")
+    if ff is not None:
+        ms = ff["free-floating"]["median_planning_ms"]
+        rows.append(
+            target(
+                "plan xie2020_free_floating.yaml (paper RRT): median planning time",
+                "<= 4 ms",
+                ms,
+                "ms",
+                ms <= 4.0,
+                baseline=ms / ff["free-floating"]["ratio_to_fixed"],
+                baseline_name="the same problem on a fixed base, same run",
+                ratio=ff["free-floating"]["ratio_to_fixed"],
+            )
+        )
+    for r in _get(res, "bench_verify", "scenarios") or []:
+        if not r.get("paths"):
+            continue
+        rows.append(
+            target(
+                f"{r['scenario']}: re-verification over planning (medians)",
+                "<= 1x",
+                r["verify_over_planning"],
+                "x",
+                r["verify_over_planning"] <= 1.0,
+                baseline=r["verify_numpy_s"],
+                baseline_name="the verifier's numpy references, same paths, same run [s]",
+                ratio=r["speedup"],
+            )
+        )
+    star = _get(res, "bench_rrt_star", "scenarios", "cluttered", "summary")
+    if star is not None:
+        rows.append(
+            target(
+                "RRT* at 1000 iterations on cluttered: median",
+                "<= 20 ms",
+                star["median_ms"],
+                "ms",
+                star["median_ms"] <= 20.0,
+                p95_ms=star["p95_ms"],
+            )
+        )
+    batch = _get(res, "bench_batch")
+    if batch is not None:
+        rows.append(
+            target(
+                "batch throughput: 2 worker processes over 1 (steady plans/s)",
+                "reported",
+                batch["steady_speedup_process_2_over_1"],
+                "x",
+                batch["records_equal"],
+            )
+        )
+    for key, peer in (("bench_peers_mplib", "mplib_no_simplify"), ("bench_peers", "pyroboplan")):
+        for scene in _get(res, key, "scenes") or []:
+            name = Path(scene["scenario"]).stem
+            mine, theirs = scene["results"]["spacearm"], scene["results"].get(peer)
+            ratio = _get(scene, "ratios_over_spacearm", peer)
+            if theirs is None:
+                continue
+            rows.append(
+                target(
+                    f"{name}: spacearm RRT-Connect over {peer} (median wall), every spacearm path certified",
+                    ">= 10x" if peer.startswith("mplib") else "reported",
+                    ratio,
+                    "x",
+                    None
+                    if ratio is None
+                    else (ratio >= 10.0 or not peer.startswith("mplib")) and mine["rejected"] == 0,
+                    baseline=theirs["median_ms"],
+                    baseline_name=f"{peer} median ms, same process, interleaved",
+                    peer_paths_rejected=theirs["path_rejected"],
+                    peer_splines_rejected=theirs.get("spline_rejected"),
+                    spacearm_paths_rejected=mine["rejected"],
+                    ratio_with_simplification=_get(scene, "ratios_over_spacearm", "mplib"),
+                )
+            )
+    cli = _get(res, "bench_cli")
+    if cli is not None:
+        rows.append(
+            target(
+                "spacearm plan xie2020_case2.yaml --no-plots, warm wall (bench_cli)",
+                "<= 1 s",
+                cli["wall_median_s"],
+                "s",
+                cli["met"],
+                cpu_median_s=cli["cpu_median_s"],
+                stages_median_s=cli["stages_median_s"],
             )
         )
     return rows
@@ -370,15 +482,25 @@ def main() -> None:
         for name in names:
             out = Path(tmp) / f"{name}.json"
             extra = SCRIPTS[name][1] if args.quick else SCRIPTS[name][0]
-            cmd = [sys.executable, str(HERE / f"{name}.py"), "--json", str(out), *extra]
-            if name == "bench_scaling":
+            python, script, env = sys.executable, name, None
+            if name in INTERPRETERS:
+                variable, script = INTERPRETERS[name]
+                python = os.environ.get(variable, "")
+                if not python:
+                    print(f"\n=== {name}: skipped ({variable} is not set; `make bench` sets it)", flush=True)
+                    scripts[name] = {"returncode": None, "skipped": f"{variable} not set", "args": extra}
+                    continue
+                venv = Path(python).absolute().parent.parent  # (not resolved: bin/python is a symlink)
+                env = {**os.environ, "NUMBA_CACHE_DIR": str(venv / "numba-cache")}
+            cmd = [python, str(HERE / f"{script}.py"), "--json", str(out), *extra]
+            if name in PLOTTING:
                 cmd += ["--png-dir", str(where)]
             print(
                 f"\n=== {name} ({' '.join(extra) or 'defaults'}); load average {os.getloadavg()[0]:.2f}",
                 flush=True,
             )
             t0 = time.perf_counter()
-            rc = subprocess.run(cmd, cwd=ROOT).returncode
+            rc = subprocess.run(cmd, cwd=ROOT, env=env).returncode
             wall = time.perf_counter() - t0
             doc = json.loads(out.read_text()) if rc == 0 and out.exists() else None
             scripts[name] = {"returncode": rc, "wall_s": wall, "args": extra}
@@ -409,7 +531,7 @@ def main() -> None:
         shown = "—" if m is None else (f"{m:.4g}" if isinstance(m, float) else str(m))
         met = r["met"] if isinstance(r["met"], str) else ("met" if r["met"] else "NOT met")
         print(f"  {r['name']:<62} {r['target']:>24}  measured {shown:>9} {r['unit']:<8} {met}")
-    failed = [n for n, s in scripts.items() if s["returncode"] != 0]
+    failed = [n for n, s in scripts.items() if s["returncode"] not in (0, None)]
     print(f"wrote {args.out}" + (f"; FAILED scripts: {', '.join(failed)}" if failed else ""))
     sys.exit(1 if failed else 0)
 
