@@ -9,7 +9,8 @@ every planner goes from the scenario's start to ONE goal configuration, spacearm
 spacearm's (1e-12), its collision primitives and checked pairs are spacearm's, and its collision verdict
 agrees with spacearm's clearance at 400 random configurations.
 
-Per scene, interleaved run by run (so that a change in the machine's load touches all alike):
+Per scene, interleaved run by run (so that a change in the machine's load touches all alike; `--blocks`
+runs each planner's runs one after the other instead, for a quiet machine):
 
 - spacearm `plan_rrt_connect` with the scenario's rrt-connect options (`planner_options`; ε = 1 rad,
   certified edges) and ``goals = [q_goal]``, seeds 0..N-1; also with its own IK goals (what `spacearm
@@ -287,7 +288,12 @@ def bench_scene(scene: str, args: argparse.Namespace, peers: dict[str, str], fol
         k: [] for k in runners
     }
     load_before = os.getloadavg()
-    for k in range(max([args.runs, *(n for n, _ in runners.values())])):
+    if args.blocks:  # each planner's runs one after the other: every planner runs with warm caches
+        recs["spacearm"] = [spacearm_once(problem, options, k, goals) for k in range(args.runs)]
+        recs["spacearm_own_goals"] = [spacearm_once(problem, options, k, None) for k in range(args.runs)]
+        for name, (n, fn) in runners.items():
+            recs[name] = [peer_once(problem, fn(k), k) for k in range(n)]
+    for k in range(0 if args.blocks else max([args.runs, *(n for n, _ in runners.values())])):
         if k < args.runs:
             recs["spacearm"].append(spacearm_once(problem, options, k, goals))
             recs["spacearm_own_goals"].append(spacearm_once(problem, options, k, None))
@@ -295,6 +301,7 @@ def bench_scene(scene: str, args: argparse.Namespace, peers: dict[str, str], fol
             if k < n:
                 recs[name].append(peer_once(problem, fn(k), k))
     doc["loadavg"] = [load_before, os.getloadavg()]
+    doc["order"] = "blocks" if args.blocks else "interleaved"
     doc["results"] = {name: summarise(r) for name, r in recs.items()}
     base = doc["results"]["spacearm"]["median_ms"]
     doc["ratios_over_spacearm"] = {
@@ -469,6 +476,12 @@ def main() -> None:
     )
     parser.add_argument(
         "--scaling", action="store_true", help="MPlib's time per plan against obstacles and joints (JSON)"
+    )
+    parser.add_argument(
+        "--blocks",
+        action="store_true",
+        help="run each planner's runs one after the other instead of interleaved (on a quiet machine: a "
+        "sub-millisecond plan run between a peer's plans finds the CPU's caches cold)",
     )
     parser.add_argument("--json", type=Path, help="also write the records here")
     args = parser.parse_args()
