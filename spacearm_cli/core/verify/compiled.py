@@ -36,6 +36,28 @@ from spacearm_cli.core.verify.geometry import (
 )
 from spacearm_cli.core.verify.momentum import capsule_speed_constants_np
 
+# The kernels' arguments, grouped as `_arrays` and `_mass` build them from a `Problem`:
+# the arm: (frame origins, capsule links, capsule segments, capsule radii);
+_Arm = tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray]
+# the world: (obstacle spheres, capsules, boxes, body spheres, capsules, boxes, capsules checked against
+# the body, checked capsule pairs);
+_World = tuple[
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    NDArray[np.bool_],
+    NDArray[np.int64],
+]
+# the chain's speed constants (`geometry.link_speed_constants_np`);
+_Consts = tuple[FloatArray, FloatArray, FloatArray]
+# a mass model (`_mass`), and the base along a free-floating edge: its RK4 nodes' quaternions, positions and
+# twists (`_no_grid`: a fixed base's placeholder).
+_Mass = tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray]
+_Grid = tuple[FloatArray, FloatArray, FloatArray]
+
 
 @njit(cache=True)
 def _fk(origins: FloatArray, c: FloatArray, s: FloatArray, F: FloatArray) -> None:
@@ -280,19 +302,10 @@ def _evaluate(
     s: FloatArray,
     q0: FloatArray,
     q1: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    grid: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    mass: _Mass,
+    grid: _Grid,
 ) -> FloatArray:
     """The columns of `kind` at parameters s (K,) of the edge q0 -> q1: FIXED (K, C + P + 1), each capsule's
     clearance to the obstacles and the body, each pair's, their least; PAIRS (K, P); FLOATING (K, 2C + P)
@@ -369,10 +382,7 @@ def _evaluate(
 
 @njit(cache=True)
 def _link_speeds(
-    dq: FloatArray,
-    consts: tuple[FloatArray, FloatArray, FloatArray],
-    links: NDArray[np.int64],
-    pairs: NDArray[np.int64],
+    dq: FloatArray, consts: _Consts, links: NDArray[np.int64], pairs: NDArray[np.int64]
 ) -> tuple[FloatArray, FloatArray]:
     """`geometry.link_speed_bounds_np` with its constants (`link_speed_constants_np`): (u (C,), w (P,))."""
     cum, far, start = consts
@@ -433,19 +443,10 @@ def _certify(
     kind: int,
     q0: FloatArray,
     q1: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    grid: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    mass: _Mass,
+    grid: _Grid,
     speeds: FloatArray,
     gaps: FloatArray,
     decide: int,
@@ -514,24 +515,15 @@ def _certify(
 def _edge_parts(
     q0: FloatArray,
     q1: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    consts: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    consts: _Consts,
     gap0: float,
     gap1: float,
     s0: FloatArray,
     fraction: float,
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    grid: tuple[FloatArray, FloatArray, FloatArray],
+    mass: _Mass,
+    grid: _Grid,
 ) -> tuple[bool, FloatArray]:
     """`geometry.certify_edge_parts_np`: (free, [bound to everything, the pairs' bound])."""
     links, pairs = arm[1], world[7]
@@ -554,22 +546,13 @@ def _edge_parts(
 @njit(cache=True)
 def _fixed_edges(
     Q: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    consts: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    consts: _Consts,
     s0: FloatArray,
     fraction: float,
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    grid: tuple[FloatArray, FloatArray, FloatArray],
+    mass: _Mass,
+    grid: _Grid,
 ) -> tuple[NDArray[np.bool_], FloatArray]:
     """`geometry.certify_fixed_edges_np`: each edge of Q certified with bounds not tightened."""
     edges = Q.shape[0] - 1
@@ -584,19 +567,10 @@ def _fixed_edges(
 @njit(cache=True)
 def _floating_edges(
     Q: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    lconsts: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    mass: _Mass,
+    lconsts: _Consts,
     sc: tuple[
         NDArray[np.int64],
         FloatArray,
@@ -647,7 +621,7 @@ def _floating_edges(
 def _integrate_edge(
     origins: FloatArray,
     n: int,
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
+    mass: _Mass,
     q0: FloatArray,
     dq: FloatArray,
     quat: FloatArray,
@@ -686,24 +660,15 @@ def _integrate_edge(
 def _pairs_certificate(
     q0: FloatArray,
     q1: FloatArray,
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray],
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ],
-    consts: tuple[FloatArray, FloatArray, FloatArray],
+    arm: _Arm,
+    world: _World,
+    consts: _Consts,
     s0: FloatArray,
     s_closest: FloatArray,
     gap: float,
     fraction: float,
-    mass: tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray],
-    grid: tuple[FloatArray, FloatArray, FloatArray],
+    mass: _Mass,
+    grid: _Grid,
 ) -> tuple[bool, float, int]:
     """`geometry.certify_pairs_np`: (certified, bound, the closest pair's index in `pairs`)."""
     links, pairs = arm[1], world[7]
@@ -725,18 +690,9 @@ def _pairs_certificate(
 
 
 class _Arrays(NamedTuple):
-    arm: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray]
-    world: tuple[
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        NDArray[np.bool_],
-        NDArray[np.int64],
-    ]
-    consts: tuple[FloatArray, FloatArray, FloatArray]  # `geometry.link_speed_constants_np`
+    arm: _Arm
+    world: _World
+    consts: _Consts  # `geometry.link_speed_constants_np`
 
 
 @lru_cache(maxsize=16)
@@ -774,10 +730,6 @@ def _q(x: FloatArray) -> FloatArray:
 def _ints(x: NDArray[np.int64]) -> NDArray[np.int64]:
     """A writable int64 copy (as `_q`)."""
     return np.array(x, dtype=np.int64)
-
-
-_Mass = tuple[FloatArray, FloatArray, FloatArray, float, FloatArray, FloatArray]
-_Grid = tuple[FloatArray, FloatArray, FloatArray]
 
 
 def _mass(mass: MassProperties | None) -> _Mass:
