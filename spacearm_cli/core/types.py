@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -265,17 +266,25 @@ class Problem:
         return ~np.isin(self.chain.capsule_links, list(self.mounted_links))
 
     def scene_arrays(self, margin: float, max_steps: int) -> SceneArrays:
-        """The scene as the edge checks take it (their own copies): rejected at `margin` [m], undecided
-        after `max_steps` steps."""
-        return scene_arrays(
-            self.obstacles.arrays,
-            self.body.arrays,
-            self.body_capsules,
-            self.pairs,
-            margin,
-            max_steps,
-            self.tree,
-        )
+        """The scene as the edge checks take it (their own writable copies, which the kernels only read):
+        rejected at `margin` [m], undecided after `max_steps` steps. Made once per problem, margin and
+        step limit (`_scene_arrays`): a sub-millisecond plan spent a tenth of its time building them."""
+        return _scene_arrays(self, float(margin), int(max_steps))
+
+
+@lru_cache(maxsize=32)
+def _scene_arrays(problem: Problem, margin: float, max_steps: int) -> SceneArrays:
+    """`Problem.scene_arrays`, cached: a `Problem` is immutable (its arrays are read-only) and hashes by
+    identity."""
+    return scene_arrays(
+        problem.obstacles.arrays,
+        problem.body.arrays,
+        problem.body_capsules,
+        problem.pairs,
+        margin,
+        max_steps,
+        problem.tree,
+    )
 
 
 class Status(Enum):
