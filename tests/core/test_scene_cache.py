@@ -42,7 +42,8 @@ def test_the_shared_scene_arrays_are_only_read(name: str, monkeypatch: pytest.Mo
     monkeypatch.setattr(types, "_scene_arrays", spy)
     ran = 0
     for planner in PLANNERS:
-        options = planner_options(loaded.scenario, planner, max_iterations=3000, shortcut=problem.mass is None)
+        shortcut = problem.mass is None  # (shortcutting is for a fixed base)
+        options = planner_options(loaded.scenario, planner, max_iterations=3000, shortcut=shortcut)
         for seed in range(2):
             try:
                 result = solve(problem, options, seed)
