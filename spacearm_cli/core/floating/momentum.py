@@ -138,17 +138,7 @@ def _mat_mul3(a: Mat3, b: Mat3) -> Mat3:
 @njit(cache=True, inline="always")
 def _mat_mul3_bt(a: Mat3, b: Mat3) -> Mat3:
     """A Bᵀ of two row-major 9-tuples, summed as `_mat_mul3` does."""
-    return (
-        0.0 + a[0] * b[0] + a[1] * b[1] + a[2] * b[2],
-        0.0 + a[0] * b[3] + a[1] * b[4] + a[2] * b[5],
-        0.0 + a[0] * b[6] + a[1] * b[7] + a[2] * b[8],
-        0.0 + a[3] * b[0] + a[4] * b[1] + a[5] * b[2],
-        0.0 + a[3] * b[3] + a[4] * b[4] + a[5] * b[5],
-        0.0 + a[3] * b[6] + a[4] * b[7] + a[5] * b[8],
-        0.0 + a[6] * b[0] + a[7] * b[1] + a[8] * b[2],
-        0.0 + a[6] * b[3] + a[7] * b[4] + a[8] * b[5],
-        0.0 + a[6] * b[6] + a[7] * b[7] + a[8] * b[8],
-    )
+    return _mat_mul3(a, (b[0], b[3], b[6], b[1], b[4], b[7], b[2], b[5], b[8]))
 
 
 @njit(cache=True)
