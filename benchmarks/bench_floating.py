@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from benchlib import machine_line, median_time
 
-from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into
+from spacearm_cli.core.floating.bounds import base_arrays
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.planning.rrt import plan_rrt
@@ -124,13 +125,13 @@ def main() -> None:
 
     chain = floating.chain
     assert floating.mass is not None
-    base = base_arrays(floating.mass, chain.n_joints, 8)
+    base = base_arrays(floating.mass, chain.arrays, floating.q_start, 8)
     q0 = np.array(floating.q_start)
     q1 = q0 + 0.1
-    quats, pos, pose1 = np.empty((9, 4)), np.empty((9, 3)), np.empty(7)
     pose0 = IDENTITY_POSE.copy()
     arm = chain.arrays
-    t_edge = median_time(lambda: base_edge_into(arm, base, q0, q1, pose0, quats, pos, pose1), number=200)
+    motion = edge_motion(base.rk4_steps)
+    t_edge = median_time(lambda: base_edge_into(arm, base, q0, q1, pose0, motion), number=200)
     dp = np.array([0.05, 0.0, 0.0])
     q_out = np.empty(chain.n_joints)
     t_rns = median_time(lambda: reaction_null_space_step_into(arm, base, q0, dp, 3, q_out), number=200)

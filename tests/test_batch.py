@@ -609,8 +609,8 @@ def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp
         "xie2020-case2 [rrt-connect]": "passed",
         "xie2020-case2 [rrt-star]": "passed",
         "xie2020-free-floating [rrt]": "passed",
-        "xie2020-free-floating [rrt-connect]": "skipped",
-        "xie2020-free-floating [rrt-star]": "skipped",
+        "xie2020-free-floating [rrt-connect]": "passed",
+        "xie2020-free-floating [rrt-star]": "passed",
     }
     records = _records(out / "runs.jsonl")
     assert sorted({r["algorithm"] for r in records if r["file"] == CASE2.as_posix()}) == [
@@ -622,5 +622,5 @@ def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp
     names = [p["name"] for p in parsed["planners"]]
     assert names == ["geometric_spacearm_RRT", "geometric_spacearm_RRTConnect", "geometric_spacearm_RRTstar"]
     assert all(len(p["runs"]) == 3 for p in parsed["planners"])
-    (only,) = check_ompl_log((out / "ompl.xie2020-free-floating.log").read_text())["planners"]
-    assert only["name"] == "geometric_spacearm_RRT"
+    floating_log = check_ompl_log((out / "ompl.xie2020-free-floating.log").read_text())["planners"]
+    assert [p["name"] for p in floating_log] == names

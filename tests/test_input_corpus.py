@@ -545,6 +545,37 @@ FILE_CASES: list[tuple[str, Maker, str]] = [
     ("allowed-collisions-no-link-99", data(lambda d: d["arm"].update(allowed_collisions=[[1, 99]])), "99"),
     ("mounted-links-zero", data(lambda d: d["base"].update(mounted_links=[0])), "mounted_links"),
     ("rk4-steps-1001", data(lambda d: d.update(base={**FLOATING, "rk4_steps": 1001})), "rk4_steps"),
+    *(
+        (
+            f"attitude-limit-{value}",
+            data(lambda d, v=value: d.update(base={**FLOATING, "max_attitude_change_deg": v})),
+            "max_attitude_change_deg",
+        )
+        for value in (0, -5, 180, 360, float("nan"), "ten")
+    ),
+    (
+        "body-inside-an-obstacle",
+        data(
+            lambda d: d.update(
+                base={**FLOATING, "body": [{"shape": "box", "center": [0, -1, 0], "size": [0.4, 0.4, 0.4]}]},
+                obstacles=[*d["obstacles"], {"center": [0.0, -1.0, 0.25], "radius": 0.1}],
+            )
+        ),
+        "overlaps the spacecraft's body shape 1 at the start",
+    ),
+    (
+        "body-within-the-margin-of-an-obstacle",
+        data(
+            lambda d: d.update(
+                base={
+                    "type": "fixed",
+                    "body": [{"shape": "box", "center": [0, -1, 0], "size": [0.4, 0.4, 0.4]}],
+                },
+                obstacles=[*d["obstacles"], {"center": [0.0, -1.0, 0.30005], "radius": 0.1}],
+            )
+        ),
+        "within planner.clearance_margin",
+    ),
     (
         "start-by-unknown-joint-name",
         data(lambda d: d["start"].update(joints={"elbow": 0})),
@@ -710,18 +741,6 @@ def _cases() -> Iterator[tuple[str, Case]]:
         ("bench-ik-targets-1000001", ("bench-ik", "--targets", "1000001", *OUT), "less than or equal to"),
         ("batch-seeds-100001", ("batch", str(CASE2), "--seeds", "100001", *OUT), "less than or equal to"),
         ("compare-seeds-100001", ("compare", "--seeds", "100001", *OUT), "less than or equal to"),
-        (
-            "plan-joint-space-planner-free-floating",
-            (
-                "plan",
-                str(ROOT / "scenarios" / "xie2020_free_floating.yaml"),
-                "--algorithm",
-                "rrt-connect",
-                *OUT,
-            ),
-            "--algorithm",
-        ),
-        ("plan-shortcut-free-floating", ("plan", "xie2020_free_floating", "--shortcut", *OUT), "--shortcut"),
         ("bench-ik-tolerance-0", ("bench-ik", "--tolerance", "0", *OUT), finite),
         ("bench-ik-tolerance-inf", ("bench-ik", "--tolerance", "inf", *OUT), finite),
         ("bench-ik-tolerance-nan", ("bench-ik", "--tolerance", "nan", *OUT), finite),

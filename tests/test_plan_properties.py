@@ -334,6 +334,12 @@ def _clear_of(world: World, Q: FloatArray) -> float:
     return float(world.least(P, P).min())
 
 
+def _apart(a: Shape, b: Shape) -> float:
+    """Clearance [m] of two shapes (coal's distance of the rounded cores; to ~1e-5 m for two boxes)."""
+    request = coal.DistanceRequest()
+    return float(coal.distance(*_coal_shape(a), *_coal_shape(b), request, coal.DistanceResult()))
+
+
 def _shape_near(rng: np.random.Generator, kind: str, anchor: FloatArray) -> dict[str, Any]:
     """A random shape of `kind` near the point `anchor` [m]."""
     center = anchor + rng.normal(scale=0.12, size=3)
@@ -449,6 +455,8 @@ def scenarios(draw: st.DrawFn, floating: bool = False) -> dict[str, Any]:
                 size = 0.7 * size
         elif (s := _free_shape(rng, world, kind, Q, body=True)) is not None:
             body.append(s)
+    # An obstacle inside the body is bad input: keep those clear of it at the start.
+    obstacles = [o for o in obstacles if all(_apart(Shape.of(o), Shape.of(b)) > FREE for b in body)]
     data["start"] = {"joints": np.degrees(q_start).tolist()}
     data["goal"] = {"position": ee[1].tolist(), "tolerance": 0.02}
     data["obstacles"] = obstacles

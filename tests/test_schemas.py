@@ -123,6 +123,16 @@ def _add_obstacle(shape: Doc) -> Edit:
     return lambda doc: doc["obstacles"].append(shape)
 
 
+def _both(first: Edit, second: Edit) -> Edit:
+    """The two edits, in order."""
+
+    def edit(doc: Doc) -> None:
+        first(doc)
+        second(doc)
+
+    return edit
+
+
 # Files the loader refuses for the type or the shape of a value: the schema refuses them too.
 TYPE_AND_SHAPE_ERRORS: dict[str, Edit] = {
     "a string for a number": _set(("planner", "step"), "fast"),
@@ -213,13 +223,18 @@ LOADER_ONLY: dict[str, Callable[[], Doc]] = {
     # the planner registry's rules
     "a flat key of another planner": _case2(_set(("planner", "joint_step"), 0.5)),
     "no section for the file's own planner": _case2(_set(("planner", "rrt"), {"step": 0.1})),
-    "a planner that can plan the problem": _floating(_set(("planner", "algorithm"), "rrt-connect")),
-    "shortcutting on a fixed base only": _floating(_set(("planner", "shortcut"), True)),
+    "an option of the file's planner": _floating(_set(("planner", "joint_step"), 0.5)),
     "the reaction null space on a free-floating base only": _case2(
         _set(("planner", "reaction_null_space"), True)
     ),
     # geometry of the problem
     "a start free of collisions": _case2(_add_obstacle({"center": [-0.2, 0.7, 0.43], "radius": 0.1})),
+    "a body clear of the obstacles": _case2(
+        _both(
+            _set(("base", "body"), [{"shape": "box", "center": [0, -1, 0], "size": [0.4, 0.4, 0.4]}]),
+            _add_obstacle({"center": [0.0, -1.0, 0.25], "radius": 0.1}),
+        )
+    ),
     "a target within reach": _case2(_set(("goal", "position"), [100.0, 0.0, 0.0])),
     # YAML numbers: `.inf`, and an integer written with a decimal point (JSON Schema's integers include 100.0)
     "finite numbers": _case2(_set(("goal", "tolerance"), float("inf"))),

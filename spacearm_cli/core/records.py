@@ -107,6 +107,27 @@ class SceneArrays(NamedTuple):
     tree: SphereTree
 
 
+class MotionConstants(NamedTuple):
+    """The constants of an arm and its masses in the proven bounds on a free-floating base's motion
+    (`floating.bounds`, which builds them: `motion_constants`).
+
+    Attributes:
+        lever: (N, N) ``ℓ(j, k) = L(j, k) + |r_k|`` for j ≤ k (0 below the diagonal) [m].
+        chain: (N, N) ``L(i, j)`` for i < j (0 elsewhere) [m].
+        lam_max: (N,) λ_max(I_k) [kg m²].
+        y_link: (N,) Y_k [m]; y_base: Y_b [m].
+        lam: Λ [kg m²]; total_mass: M [kg].
+    """
+
+    lever: FloatArray
+    chain: FloatArray
+    lam_max: FloatArray
+    y_link: FloatArray
+    y_base: float
+    lam: float
+    total_mass: float
+
+
 class BaseArrays(NamedTuple):
     """The spacecraft's mass model, for a free-floating base (Eq. 5-7); unit placeholders when fixed.
 
@@ -116,6 +137,10 @@ class BaseArrays(NamedTuple):
             link's centre of mass, frame-i axes.
         base_mass [kg], base_com (3,) [m] and base_inertia (3, 3) [kg m²], in the base frame.
         rk4_steps: RK4 steps integrating the base pose along an edge.
+        bound: the constants of the proven bounds on the base's motion (`floating.bounds`).
+        com: (3,) the system's centre of mass in Σ_I [m], fixed by zero linear momentum.
+        max_attitude: the largest rotation angle [rad] of the base from its start attitude allowed
+            anywhere along a motion (inf: no limit).
     """
 
     floating: bool
@@ -126,6 +151,28 @@ class BaseArrays(NamedTuple):
     base_com: FloatArray
     base_inertia: FloatArray
     rk4_steps: int
+    bound: MotionConstants
+    com: FloatArray
+    max_attitude: float
+
+
+class EdgeMotion(NamedTuple):
+    """A free-floating base along one edge, as the integration writes it (`floating.momentum`).
+
+    Attributes:
+        quats: (S+1, 4) the attitude at the RK4 nodes s = k/S ``(w, x, y, z)``.
+        pos: (S+1, 3) the base origin there, in Σ_I [m].
+        speeds: (S, 2) proven bounds over each interval between nodes on the base's turning rate [rad]
+            and on its centre of mass's speed in the base frame [m], per unit s (`floating.bounds`).
+        end: (7,) the pose at s = 1 (`floating.pose`'s layout).
+        error: (1,) an estimate of the end pose's integration error (`floating.momentum`).
+    """
+
+    quats: FloatArray
+    pos: FloatArray
+    speeds: FloatArray
+    end: FloatArray
+    error: FloatArray
 
 
 class GoalArrays(NamedTuple):

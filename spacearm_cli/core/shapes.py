@@ -202,3 +202,45 @@ def segment_box_distance(a: FloatArray, b: FloatArray, boxes: FloatArray, j: int
         mid = 0.5 * (lo + hi)
     f = _piece_value(t, mid, l0, d0, h0) + _piece_value(t, mid, l1, d1, h1) + _piece_value(t, mid, l2, d2, h2)
     return np.sqrt(f)
+
+
+@njit(cache=True, inline="always")
+def box_corner_into(boxes: FloatArray, j: int, corner: int, out: FloatArray) -> None:
+    """Corner `corner` (0-7; bit m: the sign along box axis m) of the box in row j of `boxes`, into out."""
+    for a in range(3):
+        v = boxes[j, a]
+        for m in range(3):
+            sign = 1.0 if (corner >> m) & 1 else -1.0
+            v += boxes[j, 3 + 3 * a + m] * sign * boxes[j, 12 + m]
+        out[a] = v
+
+
+@njit(cache=True)
+def _edges_to_box(edges: FloatArray, i: int, boxes: FloatArray, j: int, best: float) -> float:
+    """The least of `best` and the distances [m] from the 12 edges of box i of `edges` to box j of
+    `boxes`."""
+    p = np.empty(3)
+    q = np.empty(3)
+    for m in range(3):
+        for corner in range(8):
+            if (corner >> m) & 1:
+                continue
+            box_corner_into(edges, i, corner, p)
+            box_corner_into(edges, i, corner | (1 << m), q)
+            best = min(best, segment_box_distance(p, q, boxes, j))
+            if best <= 0.0:
+                return 0.0
+    return best
+
+
+@njit(cache=True)
+def box_box_distance(a: FloatArray, i: int, b: FloatArray, j: int) -> float:
+    """Distance [m] between the solid boxes in row i of `a` and row j of `b` (B, 16) each, 0 where they
+    meet: the least distance from an edge of either box to the other box.
+
+    Two disjoint convex polyhedra have a closest pair with a point on an edge of one of them (if both
+    points lie inside faces, the faces are parallel and the pair slides to a face's boundary). Where the
+    solids meet, an edge of one meets the other or one holds the other (a face crossing the other's
+    interior without either's edges would cut it in a polygon whose corners lie on the other's edges and
+    inside the face), and either way some edge is at distance 0."""
+    return _edges_to_box(b, j, a, i, _edges_to_box(a, i, b, j, np.inf))

@@ -16,12 +16,14 @@ from numpy.typing import NDArray
 from spacearm_cli.core.arrays import FloatArray, frozen
 from spacearm_cli.core.broad_phase import sphere_tree
 from spacearm_cli.core.errors import InvalidInputError
+from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.joints import dh_origins, next_origin_segments
 from spacearm_cli.core.kinematics import joint_positions, link_segments
 from spacearm_cli.core.records import (
     ArmArrays,
+    BaseArrays,
     GoalArrays,
     SceneArrays,
     SphereTree,
@@ -180,6 +182,8 @@ class Problem:
         self_collision: whether non-adjacent links are checked against each other.
         allowed_collisions: further link pairs (0-based) never checked against each other.
         mounted_links: links (0-based) attached to the body, never checked against it.
+        max_attitude_change: a free-floating base's largest rotation angle [rad] from its start attitude
+            allowed anywhere along a motion, in (0, π); None: no limit.
         link_pairs: (L, 2) the link pairs checked against each other (`world.self_pairs`), derived.
         pairs: (P, 2) the capsule pairs of those links (`world.capsule_pairs`), derived.
         tree: the obstacles' bounding-sphere hierarchy (`broad_phase.sphere_tree`), derived.
@@ -199,6 +203,7 @@ class Problem:
     mounted_links: tuple[int, ...] = (0,)
     target_rotation: FloatArray | None = None
     angular_tolerance: float = float(np.radians(1.0))
+    max_attitude_change: float | None = None
     link_pairs: np.ndarray = field(init=False, repr=False)
     pairs: np.ndarray = field(init=False, repr=False)
     tree: SphereTree = field(init=False, repr=False)
@@ -214,6 +219,9 @@ class Problem:
             object.__setattr__(self, "target_rotation", R)
         if not 0.0 < self.angular_tolerance < np.pi:
             raise InvalidInputError(f"angular_tolerance must be in (0, pi) rad, got {self.angular_tolerance}")
+        limit = self.max_attitude_change
+        if limit is not None and not 0.0 < limit < np.pi:
+            raise InvalidInputError(f"max_attitude_change must be in (0, pi) rad, got {limit}")
         if not isinstance(self.obstacles, Shapes):
             spheres = np.asarray(self.obstacles, dtype=np.float64).reshape(-1, 4)
             labels = tuple(f"obstacle {j + 1}" for j in range(spheres.shape[0]))
@@ -265,11 +273,24 @@ class Problem:
         """(C,) bool: the capsules checked against the body (all but the mounted links')."""
         return ~np.isin(self.chain.capsule_links, list(self.mounted_links))
 
+    def base_arrays(self) -> BaseArrays:
+        """The base as the kernels take it (`floating.momentum.base_arrays`: the mass model, its motion
+        bounds and the attitude limit; placeholders for a fixed base), made once per problem."""
+        return _base_arrays(self)
+
     def scene_arrays(self, margin: float, max_steps: int) -> SceneArrays:
         """The scene as the edge checks take it (their own writable copies, which the kernels only read):
         rejected at `margin` [m], undecided after `max_steps` steps. Made once per problem, margin and
         step limit (`_scene_arrays`): a sub-millisecond plan spent a tenth of its time building them."""
         return _scene_arrays(self, float(margin), int(max_steps))
+
+
+@lru_cache(maxsize=32)
+def _base_arrays(problem: Problem) -> BaseArrays:
+    """`Problem.base_arrays`, cached (a `Problem` is immutable and hashes by identity)."""
+    limit = np.inf if problem.max_attitude_change is None else float(problem.max_attitude_change)
+    arm = problem.chain.arrays
+    return base_arrays(problem.mass, arm, problem.q_start, problem.rk4_steps, limit)
 
 
 @lru_cache(maxsize=32)

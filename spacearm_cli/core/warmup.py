@@ -79,7 +79,8 @@ def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, 
         verify_compiled.certify_floating_edges(floating_three, path, 2, 8, np.inf)
         for spec in specs:
             if spec.free_floating:
-                plan(moving, spec.options.build({"max_iterations": 20}), np.random.default_rng(0))
+                options = spec.options.build({"max_iterations": 20, "shortcut": True})
+                plan(moving, options, np.random.default_rng(0))
     if ik:
         for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
             solve_many(code, arm, q, np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)

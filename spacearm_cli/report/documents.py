@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.floating.pose import DRIFT_FLOOR, DRIFT_SAFETY, attitude_change, roll_pitch_yaw
+from spacearm_cli.core.floating.pose import DRIFT_FLOOR, attitude_change, roll_pitch_yaw
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
 
@@ -51,8 +51,8 @@ def planner_block(problem: Problem, options: PlannerOptions, seed: int, result: 
     `goal_bias` are null for a planner without them."""
     floating = problem.mass is not None
     drift = (
-        "; obstacles seen from the base at the edge start, grown by their drift along the edge "
-        f"(x{DRIFT_SAFETY:g} + {DRIFT_FLOOR:g} m)"
+        "; obstacles seen from the base at the edge start, grown by a proven bound on their drift along "
+        f"the edge (+ {DRIFT_FLOOR:g} m); the spacecraft's body checked against them"
     )
     goals = result.goal_configurations
     return {
@@ -73,6 +73,9 @@ def planner_block(problem: Problem, options: PlannerOptions, seed: int, result: 
         },
         "base": "free-floating" if floating else "fixed",
         "base_rk4_steps_per_edge": problem.rk4_steps if floating else None,
+        "max_attitude_change_deg": None
+        if problem.max_attitude_change is None
+        else float(np.degrees(problem.max_attitude_change)),
     }
 
 
@@ -129,6 +132,8 @@ def path_document(
             "closest_link_pair": None
             if verification is None or verification.closest_pair is None
             else [k + 1 for k in verification.closest_pair],
+            "min_body_clearance_m": None if verification is None else verification.min_body_clearance,
+            "closest_body_obstacle": _body_obstacle(problem, verification),
             "final_distance_m": float(np.linalg.norm(P[-1, -1] - problem.target)) if len(P) else None,
             "final_angle_deg": final_angle_deg(problem, Q, B) if len(P) and problem.oriented else None,
             "best_distance_m": result.best_distance,
@@ -147,7 +152,7 @@ def path_document(
             if result.shortcut is None
             else {k: v for k, v in dataclasses.asdict(result.shortcut).items() if k != "shortcut_s"},
             "reaction_null_space_fallbacks": result.rns_fallbacks if rns else None,
-            "base": _base_stats(B) if floating and len(B) else None,
+            "base": _base_stats(B, verification) if floating and len(B) else None,
         },
         "verification": None
         if verification is None
@@ -183,15 +188,28 @@ def _base_entry(pose: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _base_stats(B: np.ndarray) -> dict[str, Any]:
-    """The spacecraft's motion from the start to the path's end (and its largest along the path nodes)."""
+def _base_stats(B: np.ndarray, verification: Verification | None) -> dict[str, Any]:
+    """The spacecraft's motion from the start to the path's end, its largest turn along the motion (the
+    verifier's, at its integration nodes; else at the path's nodes) and its largest displacement at a
+    node."""
     angles = [attitude_change(b[:4]) for b in B]
+    largest = max(angles)
+    if verification is not None and verification.max_attitude_change is not None:
+        largest = max(largest, verification.max_attitude_change)
     return {
         "attitude_change_deg": float(np.degrees(angles[-1])),
         "displacement_m": float(np.linalg.norm(B[-1, 4:])),
-        "max_attitude_change_deg": float(np.degrees(max(angles))),
+        "max_attitude_change_deg": float(np.degrees(largest)),
         "max_displacement_m": float(np.max(np.linalg.norm(B[:, 4:], axis=1))),
     }
+
+
+def _body_obstacle(problem: Problem, verification: Verification | None) -> dict[str, str] | None:
+    """The labels of the body shape and the obstacle that come closest (None without them)."""
+    if verification is None or verification.closest_body_obstacle is None:
+        return None
+    b, o = verification.closest_body_obstacle
+    return {"body": problem.body.labels[b], "obstacle": problem.obstacles.labels[o]}
 
 
 COMPARED = (

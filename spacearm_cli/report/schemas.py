@@ -230,6 +230,16 @@ def _planner() -> JSON:
         "base_rk4_steps_per_edge": _or_null(
             {**_count("free-floating: RK4 steps per edge; null for a fixed base", minimum=1), "maximum": 1000}
         ),
+        "max_attitude_change_deg": _or_null(
+            {
+                **_num(
+                    "free-floating: the limit on the spacecraft's rotation from its start attitude [deg]; "
+                    "null: none",
+                    exclusive=0,
+                ),
+                "exclusiveMaximum": 180,
+            }
+        ),
     }
     own = PLANNER_SETTINGS
     common = [k for k in properties if not any(k in keys for keys in own.values())]
@@ -280,6 +290,18 @@ def _stats() -> JSON:
             "closest_link_pair": _or_null(
                 _array({"type": "integer", "minimum": 1}, "the links (1-based) that come closest", size=2)
             ),
+            "min_body_clearance_m": _or_null(
+                _num(
+                    "certified lower bound of the spacecraft's body's clearance to the obstacles along the "
+                    "continuous path [m]; null without a verification, a body or obstacles"
+                )
+            ),
+            "closest_body_obstacle": _or_null(
+                _closed(
+                    {"body": STRING, "obstacle": STRING},
+                    "the body shape and the obstacle (their labels) that come closest; null as above",
+                )
+            ),
             "final_distance_m": _or_null(
                 _num("the last node's end-effector from the target [m]; null without a path", minimum=0)
             ),
@@ -297,7 +319,7 @@ def _stats() -> JSON:
             "rejected": _closed(
                 {
                     k: _count(f"extensions rejected: {k}")
-                    for k in ("collision", "joint_limits", "no_progress")
+                    for k in ("collision", "joint_limits", "no_progress", "attitude_limit")
                 },
                 "rejected extensions by reason",
             ),
@@ -341,7 +363,11 @@ def _stats() -> JSON:
                     {
                         "attitude_change_deg": _num("the spacecraft's turn, start to end [deg]", minimum=0),
                         "displacement_m": _num("its displacement, start to end [m]", minimum=0),
-                        "max_attitude_change_deg": _num("its largest turn at a node [deg]", minimum=0),
+                        "max_attitude_change_deg": _num(
+                            "its largest turn from the start attitude along the motion [deg], at the "
+                            "verifier's integration nodes (at the path's nodes without a verification)",
+                            minimum=0,
+                        ),
                         "max_displacement_m": _num("its largest displacement at a node [m]", minimum=0),
                     },
                     "free-floating base: the spacecraft's motion along the path; null for a fixed base or "

@@ -168,6 +168,11 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
             table.add_row(
                 "self-clearance", f"{st['min_self_clearance_m']:.4f} m (links {pair[0]} and {pair[1]})"
             )
+        near = st.get("closest_body_obstacle")
+        if near is not None:
+            table.add_row(
+                "body clearance", f"{st['min_body_clearance_m']:.4f} m ({near['body']} to {near['obstacle']})"
+            )
         table.add_row("final distance", f"{st['final_distance_m']:.4f} m from the target")
         if st.get("final_angle_deg") is not None:
             table.add_row("final angle", f"{st['final_angle_deg']:.4f} deg from the target orientation")
@@ -175,7 +180,11 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
         if base is not None:
             rns = " (reaction null space)" if doc["planner"].get("reaction_null_space") else ""
             turned, moved = base["attitude_change_deg"], base["displacement_m"] * 1e3
-            table.add_row("spacecraft motion", f"turned {turned:.3f}°, moved {moved:.1f} mm{rns}")
+            limit = doc["planner"].get("max_attitude_change_deg")
+            most = f"at most {base['max_attitude_change_deg']:.3f}°" + (
+                f" of {limit:g}° allowed" if limit is not None else ""
+            )
+            table.add_row("spacecraft motion", f"turned {turned:.3f}° ({most}), moved {moved:.1f} mm{rns}")
         table.add_row(
             "verification", f"passed, {len(doc['verification']['checks'])} independent checks (path.json)"
         )

@@ -30,6 +30,7 @@ from spacearm_cli.scenario.schema import (
     Arm,
     Box,
     Capsule,
+    FixedBase,
     FreeFloatingBase,
     Orientation,
     SamplingBounds,
@@ -151,7 +152,15 @@ def to_problem(s: Scenario, directory: Path | None = None, arm: ResolvedArm | No
         self_collision=s.arm.self_collision,
         allowed_collisions=tuple(sorted({(min(a, b), max(a, b)) for a, b in allowed})),
         mounted_links=tuple(sorted(mounted)),
+        max_attitude_change=_attitude_limit(s.base),
     )
+
+
+def _attitude_limit(base: FixedBase | FreeFloatingBase) -> float | None:
+    """A free-floating base's attitude limit [rad], None without one."""
+    if isinstance(base, FreeFloatingBase) and base.max_attitude_change_deg is not None:
+        return math.radians(base.max_attitude_change_deg)
+    return None
 
 
 def target_rotation(orientation: Orientation | None) -> FloatArray | None:

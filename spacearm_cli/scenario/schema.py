@@ -425,6 +425,13 @@ class FreeFloatingBase(_Model):
     )
     body: list[Shape] = Field(default_factory=list, max_length=MAX_BODY_SHAPES, description=_BODY)
     mounted_links: list[LinkRef] = Field(default_factory=_first_link, description=_MOUNTED)
+    max_attitude_change_deg: (
+        Annotated[float, Field(strict=True, gt=0.0, lt=180.0, allow_inf_nan=False)] | None
+    ) = Field(
+        None,
+        description="the largest rotation angle [deg] of the spacecraft from its start attitude allowed "
+        "anywhere along the motion, in (0, 180); absent: no limit (docs/free-floating.md)",
+    )
 
 
 DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]

@@ -8,7 +8,9 @@ import numpy as np
 from spacearm_cli.core.collision import configuration_contact
 from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
+from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
+from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.scenario.located import LoadedScenario, fail
 from spacearm_cli.scenario.problem import link_index, planner_options, resolve_arm, start_angles, to_problem
@@ -159,6 +161,8 @@ def check_semantics(loaded: LoadedScenario) -> None:
         f"start configuration is {c:.2e} m from {contact.label} ({link}), within "
         f"planner.clearance_margin = {margin:g} m, so no motion from it could be certified",
     )
+    if len(problem.body) and len(problem.obstacles):
+        _check_body_clear(loaded, problem, margin)
     for shapes, whose in ((problem.obstacles, ""), (problem.body, "the spacecraft's ")):
         inside = [(label, depth) for label, depth in _depths(shapes, problem.target) if depth >= 0.0]
         check(
@@ -172,6 +176,28 @@ def check_semantics(loaded: LoadedScenario) -> None:
         ("goal", "position"),
         f"target out of reach: {dist:.3f} m from joint 1, but the links add up to only {chain.reach:.3f} m",
     )
+
+
+def _check_body_clear(loaded: LoadedScenario, problem: Problem, margin: float) -> None:
+    """The spacecraft's body, at its start pose, clears every obstacle by more than the margin (else no
+    motion could be certified: the body moves with a free-floating base, and stays put on a fixed one)."""
+    matrix = body_obstacle_matrix_np(problem, IDENTITY_POSE[None, :4], IDENTITY_POSE[None, 4:])[0]
+    b, o = np.unravel_index(int(np.argmin(matrix)), matrix.shape)
+    c = float(matrix[b, o])
+    body, obstacle = problem.body.labels[b], problem.obstacles.labels[o]
+    if c <= 0.0:
+        raise fail(
+            loaded,
+            ("obstacles", int(o)),
+            f"{obstacle} overlaps the spacecraft's {body} at the start by {-c:.4f} m",
+        )
+    if c <= margin:
+        raise fail(
+            loaded,
+            ("obstacles", int(o)),
+            f"{obstacle} is {c:.2e} m from the spacecraft's {body} at the start, within "
+            f"planner.clearance_margin = {margin:g} m, so no motion of the base could be certified",
+        )
 
 
 def _depths(shapes: Shapes, x: np.ndarray) -> list[tuple[str, float]]:

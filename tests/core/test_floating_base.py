@@ -11,8 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, base_arrays, integrate_edge
+from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, integrate_edge
 from spacearm_cli.core.kinematics import position_jacobian
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.geometry import frames_np
@@ -458,7 +459,7 @@ def test_compiled_kernels_match_the_numpy_path(edge) -> None:
     chain, mass, q0, q1, quat0, r_b0 = edge
     n = chain.n_joints
     H_b, H_bm = np.empty((6, 6)), np.empty((6, n))
-    _momentum_base_axes_nb(chain.arrays, base_arrays(mass, n, 7), q0, H_b, H_bm)
+    _momentum_base_axes_nb(chain.arrays, base_arrays(mass, chain.arrays, q0, 7), q0, H_b, H_bm)
     H_b_np, H_bm_np, _ = momentum_base_axes(chain, mass, q0)
     np.testing.assert_allclose(H_b, H_b_np, atol=1e-12 * np.abs(H_b_np).max())
     np.testing.assert_allclose(H_bm, H_bm_np, atol=1e-12 * np.abs(H_b_np).max())

@@ -10,11 +10,13 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import configuration_clearance
+from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.planning import rrt_connect
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt import plan_rrt
 from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
 from spacearm_cli.core.types import Problem, Status
+from spacearm_cli.core.verify.path import verify_path
 from tests.core.joint_planning import (
     assert_valid_path,
     floating_paper_problem,
@@ -96,10 +98,17 @@ def test_no_goal_configuration_is_reported() -> None:
     assert len(result.path) == 0 and result.iterations == 0
 
 
-def test_free_floating_base_is_refused() -> None:
+def test_free_floating_base_plans_a_verified_path_and_an_unknown_planner_is_refused() -> None:
+    """On a free-floating base RRT-Connect grows one tree whose nodes carry their base poses: the path
+    starts at the identity pose, ends within the tolerance in Σ_I, and passes the verifier."""
     problem = floating_paper_problem()
-    with pytest.raises(ValueError, match="fixed base"):
-        plan(problem, options_for(problem, "rrt-connect"), np.random.default_rng(0))
+    result = plan(problem, options_for(problem, "rrt-connect"), np.random.default_rng(0))
+    assert result.status is Status.EXACT_SOLUTION
+    path = result.found_path(problem)
+    assert np.array_equal(path.base[0], IDENTITY_POSE) and not np.allclose(path.base[-1], IDENTITY_POSE)
+    assert np.linalg.norm(path.points[-1, -1] - problem.target) <= problem.tolerance
+    verification = verify_path(problem, path.q, path.points, path.base, problem.rk4_steps)
+    assert verification.passed, verification.failures
     with pytest.raises(ValueError, match="choose from rrt, rrt-connect, rrt-star"):
         plan(problem, options_for(problem, "prm"), np.random.default_rng(0))
 

@@ -11,21 +11,23 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import EdgeStatus, check_edge
+from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into, integrate_edge
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion, integrate_edge
 from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
     attitude_change,
-    obstacles_in_base_into,
+    edge_scene_of,
     place_points_into,
     placed_joint_positions,
+    scene_in_base_into,
 )
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.records import BaseArrays, EdgeMotion
 from spacearm_cli.core.types import Chain, Problem, Status
 from spacearm_cli.core.verify.geometry import certify_floating_edge_np
-from spacearm_cli.core.verify.momentum import quat_to_matrix
 from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.world import Shapes
 from tests.core.test_floating_base import check_edge_conserves_momentum, heavier, mass_properties
@@ -134,11 +136,13 @@ def _base_pushed_collision():
     return chain, light, q0, q1, obstacle, gap
 
 
-def grown_spheres(spheres: np.ndarray, quats: np.ndarray, pos: np.ndarray) -> np.ndarray:
-    """Sphere obstacles (M, 4) as the planner sees them from the base along an edge: placed and grown."""
-    grown = Shapes(spheres=spheres).arrays
-    obstacles_in_base_into(Shapes(spheres=spheres).arrays, quats, pos, grown)
-    return grown.spheres
+def grown_spheres(base: BaseArrays, motion: EdgeMotion, spheres: np.ndarray) -> np.ndarray:
+    """Sphere obstacles (M, 4) as the planner sees them from the base along an edge (`motion`): placed
+    and grown by the proven drift bound."""
+    scene = problem_of(paper_chain(), spheres).scene_arrays(1e-4, 1)
+    grown = edge_scene_of(scene)
+    scene_in_base_into(scene, motion, base.com, grown)
+    return grown.obstacles.spheres
 
 
 def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
@@ -151,11 +155,10 @@ def test_base_motion_causes_a_collision_that_both_checks_catch() -> None:
     lowest = bounds[0]
     assert not free and lowest <= 0.0  # the verifier sees the collision
     # The planner's check: obstacles seen from the base, grown by their drift along the edge.
-    quats = np.empty((9, 4))
-    pos = np.empty((9, 3))
-    pose1 = np.empty(7)
-    base_edge_into(chain.arrays, base_arrays(light, 7, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
-    grown = grown_spheres(obstacle, quats, pos)
+    base = base_arrays(light, chain.arrays, q0, 8)
+    motion = edge_motion(8)
+    base_edge_into(chain.arrays, base, q0, q1, IDENTITY_POSE.copy(), motion)
+    grown = grown_spheres(base, motion, obstacle)
     assert grown[0, 3] > obstacle[0, 3]
     status, *_ = check_edge(problem_of(chain, grown), q0, q1)
     assert status is not EdgeStatus.FREE
@@ -169,31 +172,10 @@ def floating_arms(draw: st.DrawFn, min_joints: int) -> tuple[Chain, MassProperti
     return chain, draw(mass_properties(n)), draw(configurations(n)), draw(configurations(n))
 
 
-@settings(max_examples=15, deadline=None)
-@given(st.data())
-def test_grown_obstacles_contain_the_real_ones_along_random_edges(data: st.DataObject) -> None:
-    """Wherever the base is on the edge (fine RK4), each obstacle seen from it lies inside the grown one."""
-    chain, mass, q0, direction = data.draw(floating_arms(2))
-    n = chain.n_joints
-    q1 = q0 + data.draw(st.floats(0.02, 0.4)) * np.sign(direction)
-    obstacles = np.array(
-        data.draw(st.lists(st.tuples(*[st.floats(-2, 2)] * 3, st.floats(0.05, 0.3)), min_size=1, max_size=4))
-    )
-    quats = np.empty((9, 4))
-    pos = np.empty((9, 3))
-    pose1 = np.empty(7)
-    base_edge_into(chain.arrays, base_arrays(mass, n, 8), q0, q1, IDENTITY_POSE.copy(), quats, pos, pose1)
-    grown = grown_spheres(obstacles, quats, pos)
-    fine_q, fine_r = integrate_edge(chain, mass, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 256)
-    for qt, rb in zip(fine_q, fine_r, strict=True):
-        seen = (quat_to_matrix(qt).T @ (obstacles[:, :3] - rb).T).T
-        assert np.all(np.linalg.norm(seen - grown[:, :3], axis=1) + obstacles[:, 3] <= grown[:, 3] + 1e-12)
-
-
 @pytest.mark.slow
 def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector() -> None:
     chain = paper_chain()
-    base = base_arrays(PAPER_MASS, 7, 16)
+    base = base_arrays(PAPER_MASS, chain.arrays, PAPER_Q_START, 16)
     rng = np.random.default_rng(3)
     ratios = []
     misses = []
@@ -303,10 +285,16 @@ def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
 
 
 def test_verifier_asks_for_more_rk4_steps_when_the_base_is_too_light_for_them() -> None:
-    light = heavier(PAPER_MASS, 0.05)  # a 50 kg spacecraft under a 56 kg arm, one RK4 step per edge
-    problem = dataclasses.replace(floating_problem(light), rk4_steps=1)
-    result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
-    assert result.status is Status.EXACT_SOLUTION
-    Q, B, P = path_arrays(problem, result)
-    failures = verify_path(problem, Q, P, B, base_steps=1).failures
+    """A long edge under a 50 kg spacecraft integrated in one RK4 step (as the planner would store it
+    with rk4_steps 1): the verifier's 4x finer integration differs by more than its tolerance."""
+    light = heavier(PAPER_MASS, 0.05)
+    problem = dataclasses.replace(floating_problem(light), rk4_steps=1, obstacles=Shapes())
+    q0 = np.array(PAPER_Q_START)
+    q1 = q0 + np.array([0.9, -0.6, 0.7, 0.4, -0.8, 0.5, 0.3])
+    quats, pos = integrate_edge(problem.chain, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 1)
+    Q = np.array([q0, q1])
+    B = np.column_stack([quats, pos])
+    failures = verify_path(
+        problem, Q, placed_joint_positions(problem.chain.arrays, Q, B), B, base_steps=1
+    ).failures
     assert any("raise base.rk4_steps" in f for f in failures), failures

@@ -17,6 +17,7 @@ from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt_star import WARM_START_ITERATIONS, rrt_star_gamma
 from spacearm_cli.core.types import Problem, Status
+from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.scenario import load_scenario
 from tests.core.joint_planning import (
     assert_valid_path,
@@ -225,10 +226,25 @@ def test_time_limit_keeps_the_best_path_and_says_so() -> None:
     assert_valid_path(problem, long)
 
 
-def test_free_floating_base_is_refused() -> None:
+def test_free_floating_base_plans_verified_paths_never_longer_than_its_warm_start() -> None:
+    """On a free-floating base RRT*'s tree carries base poses and its rewirings replay the subtrees they
+    move: the path verifies, ends within the tolerance in Σ_I, and is never longer than RRT-Connect's it
+    started from (the best cost never rises); more iterations never give a longer path."""
     problem = floating_paper_problem()
-    with pytest.raises(ValueError, match="fixed base"):
-        plan(problem, options_for(problem, "rrt-star"), np.random.default_rng(0))
+    lengths = []
+    for iterations in (100, 400):
+        result = plan(
+            problem, options_for(problem, "rrt-star", max_iterations=iterations), np.random.default_rng(1)
+        )
+        assert result.status is Status.EXACT_SOLUTION
+        path = result.found_path(problem)
+        verification = verify_path(problem, path.q, path.points, path.base, problem.rk4_steps)
+        assert verification.passed, verification.failures
+        assert np.linalg.norm(path.points[-1, -1] - problem.target) <= problem.tolerance
+        assert result.warm_start_length is not None
+        assert path.joint_length_rad <= result.warm_start_length + 1e-12
+        lengths.append(path.joint_length_rad)
+    assert lengths[1] <= lengths[0] + 1e-12
 
 
 @settings(max_examples=25, deadline=None)

@@ -13,7 +13,7 @@ from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.joint_space import ee_path_length, joint_path_length
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.shortcut import shortcut_path
-from spacearm_cli.core.types import Problem
+from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.core.joint_planning import (
     assert_valid_path,
@@ -80,10 +80,19 @@ def test_plan_applies_it_and_records_lengths() -> None:
         assert_valid_path(problem, short)
 
 
-def test_free_floating_base_is_refused() -> None:
+@pytest.mark.parametrize("algorithm", ["rrt", "rrt-connect"])
+def test_free_floating_shortcuts_replay_the_base_and_verify(algorithm: str) -> None:
+    """On a free-floating base a shortcut moves the base differently after it: the shortened path's
+    poses are its own re-integration (the verifier checks them against its own), it is no longer, it
+    still ends at the target in Σ_I; and `shortcut_path` (fixed base only) refuses it."""
     problem = floating_paper_problem()
-    with pytest.raises(ValueError, match="fixed base"):
-        plan(problem, options_for(problem, "rrt", shortcut=True), np.random.default_rng(0))
+    result = plan(problem, options_for(problem, algorithm, shortcut=True), np.random.default_rng(0))
+    assert result.status is Status.EXACT_SOLUTION and result.shortcut is not None
+    assert result.shortcut.joint_length_after <= result.shortcut.joint_length_before
+    path = result.found_path(problem)
+    assert np.linalg.norm(path.points[-1, -1] - problem.target) <= problem.tolerance
+    verification = verify_path(problem, path.q, path.points, path.base, problem.rk4_steps)
+    assert verification.passed, verification.failures
     with pytest.raises(ValueError, match="fixed base"):
         shortcut_path(problem, np.tile(problem.q_start, (3, 1)), np.random.default_rng(0))
 

@@ -56,7 +56,8 @@ def assert_equal(compiled: np.ndarray, reference: np.ndarray) -> None:
 
 @st.composite
 def worlds(draw: st.DrawFn, n: int) -> tuple[Shapes, Shapes]:
-    """Obstacles (spheres, capsules and turned boxes, each kind possibly absent) and a body box."""
+    """Obstacles (spheres, capsules and turned boxes, each kind possibly absent) and a body (a box, and
+    possibly a sphere, a capsule and a turned box more)."""
     box = st.floats(-1.5, 1.5, **finite)
     spheres = draw(
         hnp.arrays(np.float64, (draw(st.integers(0, 4)), 4), elements=st.floats(0.01, 1.0, **finite))
@@ -73,7 +74,13 @@ def worlds(draw: st.DrawFn, n: int) -> tuple[Shapes, Shapes]:
         for _ in range(draw(st.integers(0, 3)))
     ]
     boxes = np.array(rows).reshape(-1, 16)
-    body = Shapes(boxes=box_row([0.0, 0.0, -0.3], [0.4, 0.4, 0.4])[None, :])
+    body_boxes = [box_row([0.0, 0.0, -0.3], [0.4, 0.4, 0.4])]
+    body_spheres, body_capsules = np.empty((0, 4)), np.empty((0, 7))
+    if draw(st.booleans()):
+        body_spheres = np.array([[0.5, 0.0, -0.4, 0.15]])
+        body_capsules = np.array([[-0.6, 0.2, -0.2, -0.6, 0.2, 0.6, 0.05]])
+        body_boxes.append(box_row([0.3, 0.6, -0.2], [0.8, 0.05, 0.3], [0.3, 0.0, 0.2]))
+    body = Shapes(spheres=body_spheres, capsules=body_capsules, boxes=np.array(body_boxes))
     return Shapes(spheres=spheres, capsules=capsules, boxes=boxes), body
 
 
@@ -86,7 +93,10 @@ def scenes(draw: st.DrawFn, floating: bool = False) -> tuple[Problem, np.ndarray
     q0 = draw(configurations(n))
     q1 = q0 + draw(hnp.arrays(np.float64, n, elements=st.floats(-0.8, 0.8, **finite)))
     mass: MassProperties | None = draw(mass_properties(n)) if floating else None
-    problem = Problem(chain, q0, np.zeros(3), 0.01, obstacles, "random", mass, body=body)
+    limit = draw(st.sampled_from([None, 0.05, 1.0])) if floating else None
+    problem = Problem(
+        chain, q0, np.zeros(3), 0.01, obstacles, "random", mass, body=body, max_attitude_change=limit
+    )
     return problem, q0, q1
 
 
@@ -179,9 +189,13 @@ def test_verify_path_gives_the_numpy_references_verdict(data: st.DataObject) -> 
     got = verify_path(problem, Q, points, poses, 2, ev=C.COMPILED)
     want = verify_path(problem, Q, points, poses, 2, ev=G.NUMPY)
     assert got.closest_pair == want.closest_pair
+    assert got.closest_body_obstacle == want.closest_body_obstacle
     if floating:
         assert [f.split(" (")[0] for f in got.failures] == [f.split(" (")[0] for f in want.failures]
         np.testing.assert_allclose(got.min_clearance, want.min_clearance, rtol=0.0, atol=FLOATING_TOL)
+        np.testing.assert_allclose(got.max_attitude_change, want.max_attitude_change, rtol=0, atol=1e-12)
+        if want.min_body_clearance is not None:
+            np.testing.assert_allclose(got.min_body_clearance, want.min_body_clearance, rtol=0, atol=1e-12)
         if want.min_self_clearance is not None:
             np.testing.assert_allclose(got.min_self_clearance, want.min_self_clearance, rtol=0, atol=1e-12)
         return

@@ -60,37 +60,11 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import InvalidInputError
+from spacearm_cli.core.floating.bounds import base_arrays, edge_bounds, interval_speeds_into
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.kinematics import IDENTITY_FRAME, frame_step
-from spacearm_cli.core.records import ArmArrays, BaseArrays
+from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion
 from spacearm_cli.core.types import Chain
-
-
-def base_arrays(mass: MassProperties | None, n: int, rk4_steps: int) -> BaseArrays:
-    """The base record the compiled kernels take (copies of the mass properties), or unit placeholders
-    of the same types with ``floating=False`` for a fixed base (`mass` None); `n` joints."""
-    if mass is None:
-        return BaseArrays(
-            False,
-            np.ones(n),
-            np.zeros((n, 3)),
-            np.tile(np.eye(3), (n, 1, 1)),
-            1.0,
-            np.zeros(3),
-            np.eye(3),
-            int(rk4_steps),
-        )
-    return BaseArrays(
-        True,
-        np.array(mass.link_masses),
-        np.array(mass.link_coms),
-        np.array(mass.link_inertias),
-        float(mass.base_mass),
-        np.array(mass.base_com),
-        np.array(mass.base_inertia),
-        int(rk4_steps),
-    )
-
 
 # The compiled kernels write the small matrix products out: no BLAS call per 3x3 or 6x6 product, and
 # one fixed order of floating-point operations. An edge's integration evaluates the momentum matrices
@@ -346,6 +320,47 @@ def _rate_nb(
     )
 
 
+@njit(cache=True, inline="always")
+def _node_motion_into(H_b: FloatArray, tw: FloatArray, out: FloatArray) -> None:
+    """At one configuration, from H_b (6, 6) and the base twist tw (6,) per unit s (base axes): out (3,) =
+    (|h| = |I_G ω| [kg m² rad], λ_min(I_G) [kg m²], |ρ̇| [m]) with I_G the system's inertia about its
+    centre of mass ρ (H_b's angular block less M S(ρ)ᵀ S(ρ), ρ read off its M S(ρ) block) and ρ̇ = −v −
+    ω × ρ the centre of mass's velocity in the base frame (zero linear momentum). The smallest eigenvalue
+    by the trigonometric closed form of a symmetric 3 x 3 matrix, lowered by 1e-12 of the trace to stay
+    below it after rounding."""
+    M = H_b[0, 0]
+    g0, g1, g2 = H_b[5, 1] / M, H_b[3, 2] / M, H_b[4, 0] / M
+    gg = g0 * g0 + g1 * g1 + g2 * g2
+    a00 = H_b[3, 3] - M * (gg - g0 * g0)
+    a11 = H_b[4, 4] - M * (gg - g1 * g1)
+    a22 = H_b[5, 5] - M * (gg - g2 * g2)
+    a01 = H_b[3, 4] + M * g0 * g1
+    a02 = H_b[3, 5] + M * g0 * g2
+    a12 = H_b[4, 5] + M * g1 * g2
+    w0, w1, w2 = tw[3], tw[4], tw[5]
+    h0 = a00 * w0 + a01 * w1 + a02 * w2
+    h1 = a01 * w0 + a11 * w1 + a12 * w2
+    h2 = a02 * w0 + a12 * w1 + a22 * w2
+    out[0] = np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+    trace = a00 + a11 + a22
+    third = trace / 3.0
+    off = a01 * a01 + a02 * a02 + a12 * a12
+    p = np.sqrt(((a00 - third) ** 2 + (a11 - third) ** 2 + (a22 - third) ** 2 + 2.0 * off) / 6.0)
+    if p > 0.0:
+        b00, b11, b22 = (a00 - third) / p, (a11 - third) / p, (a22 - third) / p
+        b01, b02, b12 = a01 / p, a02 / p, a12 / p
+        det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02)
+        phi = np.arccos(min(1.0, max(-1.0, 0.5 * det))) / 3.0
+        lowest = third + 2.0 * p * np.cos(phi + 2.0 * np.pi / 3.0)
+    else:
+        lowest = third
+    out[1] = lowest - 1e-12 * abs(trace)
+    v0 = tw[0] + w1 * g2 - w2 * g1
+    v1 = tw[1] + w2 * g0 - w0 * g2
+    v2 = tw[2] + w0 * g1 - w1 * g0
+    out[2] = np.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+
+
 @njit(cache=True)
 def _integrate_edge_nb(
     arm: ArmArrays,
@@ -357,9 +372,13 @@ def _integrate_edge_nb(
     steps: int,
     quats: FloatArray,
     pos: FloatArray,
-) -> None:
+    node_motion: FloatArray,
+) -> float:
     """RK4 of `integrate_edge` into quats (steps+1, 4) and pos (steps+1, 3): the base twist at the
-    2·steps + 1 half-step nodes of the edge, then the classical RK4 stages."""
+    2·steps + 1 half-step nodes of the edge, then the classical RK4 stages. `node_motion` (2·steps + 1, 3)
+    receives what the speed bounds need at those nodes (`_node_motion_into`). Returns an estimate of the
+    end pose's integration error (largest component; Richardson's, from the same RK4 at half the steps,
+    ``|pose_S − pose_{S/2}| / 15``; 0 for an odd number of steps)."""
     n = arm.lengths.shape[0]
     nodes = 2 * steps + 1
     twist = np.empty((nodes, 6))
@@ -372,7 +391,9 @@ def _integrate_edge_nb(
         for j in range(n):
             q[j] = q0[j] + s * dq[j]
         momentum_base_axes_into(arm, base, q, H_b, H_bm, work)
-        base_twist_into(H_b, H_bm, dq, twist[k])
+        tw = twist[k]
+        base_twist_into(H_b, H_bm, dq, tw)
+        _node_motion_into(H_b, tw, node_motion[k])
     qt = np.empty(4)
     r = np.empty(3)
     for a in range(4):
@@ -381,56 +402,83 @@ def _integrate_edge_nb(
     for a in range(3):
         r[a] = r0[a]
         pos[0, a] = r[a]
-    h = 1.0 / steps
-    k1q = np.empty(4)
-    k2q = np.empty(4)
-    k3q = np.empty(4)
-    k4q = np.empty(4)
-    k1r = np.empty(3)
-    k2r = np.empty(3)
-    k3r = np.empty(3)
-    k4r = np.empty(3)
-    for k in range(steps):
-        _rate_nb(qt, 0.0, k1q, twist[2 * k], k1q, k1r)
-        _rate_nb(qt, 0.5 * h, k1q, twist[2 * k + 1], k2q, k2r)
-        _rate_nb(qt, 0.5 * h, k2q, twist[2 * k + 1], k3q, k3r)
-        _rate_nb(qt, h, k3q, twist[2 * k + 2], k4q, k4r)
-        norm2 = 0.0
+    stages = np.empty((8, 4))  # the four stages' quaternion and position rates
+    for i in range(steps):
+        _rk4_step(qt, r, twist, 2 * i, 1.0 / steps, stages)
         for a in range(4):
-            qt[a] = qt[a] + (h / 6.0) * (k1q[a] + 2 * k2q[a] + 2 * k3q[a] + k4q[a])
-            norm2 += qt[a] * qt[a]
-        norm = np.sqrt(norm2)
-        for a in range(4):
-            qt[a] /= norm
-            quats[k + 1, a] = qt[a]
+            quats[i + 1, a] = qt[a]
         for a in range(3):
-            r[a] = r[a] + (h / 6.0) * (k1r[a] + 2 * k2r[a] + 2 * k3r[a] + k4r[a])
-            pos[k + 1, a] = r[a]
+            pos[i + 1, a] = r[a]
+    if steps % 2:
+        return 0.0
+    # Richardson: the same RK4 at half the steps (its stages on the nodes already evaluated).
+    for a in range(4):
+        qt[a] = quat0[a]
+    for a in range(3):
+        r[a] = r0[a]
+    for i in range(steps // 2):
+        _rk4_step(qt, r, twist, 4 * i, 2.0 / steps, stages)
+    error = 0.0
+    for a in range(4):
+        error = max(error, abs(qt[a] - quats[steps, a]))
+    for a in range(3):
+        error = max(error, abs(r[a] - pos[steps, a]))
+    return error / 15.0
+
+
+@njit(cache=True, inline="always")
+def _rk4_step(qt: FloatArray, r: FloatArray, twist: FloatArray, first: int, h: float, k: FloatArray) -> None:
+    """One classical RK4 step of length h, in place on the quaternion qt (4,) (renormalised) and the
+    position r (3,), with the twists at ``twist[first]`` (start), ``twist[first + stride]`` (middle) and
+    ``twist[first + 2 stride]`` (end), stride = h / (twist spacing) / 2; `k` (8, 4) is scratch."""
+    stride = int(h * (twist.shape[0] - 1) / 2 + 0.5)
+    t0, tm, t1 = twist[first], twist[first + stride], twist[first + 2 * stride]
+    _rate_nb(qt, 0.0, k[0], t0, k[0], k[4, :3])
+    _rate_nb(qt, 0.5 * h, k[0], tm, k[1], k[5, :3])
+    _rate_nb(qt, 0.5 * h, k[1], tm, k[2], k[6, :3])
+    _rate_nb(qt, h, k[2], t1, k[3], k[7, :3])
+    norm2 = 0.0
+    for a in range(4):
+        qt[a] = qt[a] + (h / 6.0) * (k[0, a] + 2 * k[1, a] + 2 * k[2, a] + k[3, a])
+        norm2 += qt[a] * qt[a]
+    norm = np.sqrt(norm2)
+    for a in range(4):
+        qt[a] /= norm
+    for a in range(3):
+        r[a] = r[a] + (h / 6.0) * (k[4, a] + 2 * k[5, a] + 2 * k[6, a] + k[7, a])
+
+
+@njit(cache=True)
+def edge_motion(steps: int) -> EdgeMotion:
+    """Room for a base's motion along one edge of `steps` RK4 steps (`base_edge_into`)."""
+    return EdgeMotion(
+        np.empty((steps + 1, 4)), np.empty((steps + 1, 3)), np.empty((steps, 2)), np.empty(7), np.zeros(1)
+    )
 
 
 @njit(cache=True)
 def base_edge_into(
-    arm: ArmArrays,
-    base: BaseArrays,
-    q0: FloatArray,
-    q1: FloatArray,
-    pose0: FloatArray,
-    quats: FloatArray,
-    pos: FloatArray,
-    pose1: FloatArray,
+    arm: ArmArrays, base: BaseArrays, q0: FloatArray, q1: FloatArray, pose0: FloatArray, motion: EdgeMotion
 ) -> None:
-    """Integrate the base along the edge q0 -> q1 from pose0 (7,) with `base.rk4_steps` RK4 steps: quats
-    (steps+1, 4), pos (steps+1, 3) at s = k/steps, and the end pose into pose1 (7,) (`integrate_edge` on
-    plain arrays)."""
+    """Integrate the base along the edge q0 -> q1 from pose0 (7,) with `base.rk4_steps` RK4 steps into
+    `motion` (from `edge_motion`): its poses at s = k/steps, the end pose, and proven bounds on its
+    speeds over each interval between them (`floating.bounds`)."""
     steps = base.rk4_steps
-    dq = np.empty(q0.shape[0])
-    for k in range(q0.shape[0]):
+    n = q0.shape[0]
+    dq = np.empty(n)
+    for k in range(n):
         dq[k] = q1[k] - q0[k]
-    _integrate_edge_nb(arm, base, q0, dq, pose0[:4], pose0[4:], steps, quats, pos)
+    node_motion = np.empty((2 * steps + 1, 3))
+    quats, pos = motion.quats, motion.pos
+    motion.error[0] = _integrate_edge_nb(
+        arm, base, q0, dq, pose0[:4], pose0[4:], steps, quats, pos, node_motion
+    )
+    rates = edge_bounds(base.bound, base.link_mass, base.base_mass, dq)
+    interval_speeds_into(node_motion, rates, motion.speeds)
     for a in range(4):
-        pose1[a] = quats[steps, a]
+        motion.end[a] = quats[steps, a]
     for a in range(3):
-        pose1[4 + a] = pos[steps, a]
+        motion.end[4 + a] = pos[steps, a]
 
 
 def check_mass_inputs(chain: Chain, mass: MassProperties, q: FloatArray) -> FloatArray:
@@ -486,8 +534,10 @@ def integrate_edge(
 
     quats = np.empty((steps + 1, 4))
     pos = np.empty((steps + 1, 3))
-    base = base_arrays(mass, chain.n_joints, steps)
-    _integrate_edge_nb(chain.arrays, base, q0, np.ascontiguousarray(q1 - q0), quat, r, steps, quats, pos)
+    base = base_arrays(mass, chain.arrays, q0, steps)
+    node_motion = np.empty((2 * steps + 1, 3))
+    dq = np.ascontiguousarray(q1 - q0)
+    _integrate_edge_nb(chain.arrays, base, q0, dq, quat, r, steps, quats, pos, node_motion)
     return quats, pos
 
 

@@ -12,12 +12,13 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import refit_tree_into
+from spacearm_cli.core.floating.bounds import drift_speed
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.records import ArmArrays, SceneArrays, ShapeArrays, SphereTree
+from spacearm_cli.core.records import ArmArrays, EdgeMotion, SceneArrays, ShapeArrays, SphereTree
 
-# An edge's obstacle drift (obstacles seen from the moving base) is measured at the RK4 nodes and
-# inflated by this factor plus `DRIFT_FLOOR` [m] to cover the drift between nodes (it is smooth in s).
-DRIFT_SAFETY = 1.25
+# [m] added to every proven drift bound (`obstacles_in_base_into`): it covers the RK4 nodes' own error
+# (~1e-11 m at 8 steps on the shipped scenes; the verifier fails a path whose integration differs from
+# a 4x finer one by more than 1e-6) and the rounding of the transforms.
 DRIFT_FLOOR = 1e-6
 
 IDENTITY_POSE = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -62,11 +63,20 @@ def to_base_into(pose: FloatArray, x_I: FloatArray, out: FloatArray) -> None:
 
 
 @njit(cache=True, inline="always")
-def _in_base_drift(x: FloatArray, quats: FloatArray, pos: FloatArray, out: FloatArray) -> float:
-    """Inertial point x (3,) in the base frame at the first RK4 node (into `out`), and its largest
-    displacement in the base frame over the nodes [m]."""
+def _in_base_drift(
+    x: FloatArray,
+    quats: FloatArray,
+    pos: FloatArray,
+    speeds: FloatArray,
+    h: float,
+    com: FloatArray,
+    out: FloatArray,
+) -> float:
+    """Inertial point x (3,) in the base frame at the first RK4 node (into `out`), and a proven bound on
+    its displacement from there over the intervals that follow [m] (see `obstacles_in_base_into`)."""
     R = np.empty((3, 3))
-    drift = 0.0
+    worst = 0.0
+    before = 0.0
     for k in range(quats.shape[0]):
         quat_matrix_into(quats[k], R)
         d0, d1, d2 = x[0] - pos[k, 0], x[1] - pos[k, 1], x[2] - pos[k, 2]
@@ -76,40 +86,57 @@ def _in_base_drift(x: FloatArray, quats: FloatArray, pos: FloatArray, out: Float
             if k == 0:
                 out[a] = c
             e2 += (c - out[a]) ** 2
-        drift = max(drift, np.sqrt(e2))
-    return drift
+        e = np.sqrt(e2)
+        if k > 0:
+            speed = drift_speed(com, x, speeds[k - 1, 0], speeds[k - 1, 1])
+            worst = max(worst, 0.5 * (before + e + h * speed))
+        before = e
+    return worst
 
 
 @njit(cache=True)
 def obstacles_in_base_into(
-    obstacles: ShapeArrays, quats: FloatArray, pos: FloatArray, out: ShapeArrays
+    obstacles: ShapeArrays,
+    quats: FloatArray,
+    pos: FloatArray,
+    speeds: FloatArray,
+    h: float,
+    com: FloatArray,
+    out: ShapeArrays,
 ) -> None:
-    """Obstacles seen from the base at the edge start, grown to cover their drift along the edge.
+    """Obstacles seen from the base at the first RK4 node, grown by a proven bound on their drift over the
+    intervals that follow.
 
-    A point o fixed in Σ_I is at ``c_k = R_kᵀ (o − r_k)`` in the base frame at RK4 node k. Each shape is
-    placed as at node 0, and its radius grows by ``δ = DRIFT_SAFETY · max_k |c_k − c_0| + DRIFT_FLOOR``
-    with the maximum over the shape's extreme points (a sphere's centre, a capsule's two ends, a box's
-    eight corners: a rigid motion's displacement is affine in the point, so it is largest at a vertex of
-    the convex hull). An arm that keeps clear of the grown shape, moving as in a fixed base frame, keeps
-    clear of the real one (Eq. 13-14) as long as the drift between the RK4 nodes stays within the 25 %
-    allowance: empirical, not a proven bound (on extreme random edges the dense maximum reached 0.86 of
-    the grown value; a hypothesis test checks random arms against 256-step integrations).
+    A point x fixed in Σ_I is at ``c(s) = R(s)ᵀ (x − r_b(s))`` in the base frame. At the nodes s_k
+    (`quats`, `pos`, h apart in s; `speeds` (S, 2) the bounds on the base's turning rate and its centre of
+    mass's speed over each interval between them, per unit s) it is displaced by d_k = |c(s_k) − c(s_0)|,
+    and on interval k it moves at most ``S_k = ω_k |x − G| + v_k`` per unit s (`bounds.drift_speed`, G =
+    `com` the system's fixed centre of mass), so there
+    ``|c(s) − c(s_0)| ≤ min(d_k + (s − s_k) S_k, d_{k+1} + (s_{k+1} − s) S_k) ≤ (d_k + d_{k+1} + h S_k) / 2``.
+    Each shape is placed as at the first node and its radius grows by the largest of that over the
+    intervals and the shape's extreme points (a sphere's centre, a capsule's two ends, a box's eight
+    corners: a rigid motion moves each point of their convex hull by a convex combination of their
+    displacements), plus `DRIFT_FLOOR`. An arm that keeps clear of the grown shapes, moving as in a fixed
+    base frame, keeps clear of the real ones (Eq. 13-14) along the whole continuous motion; so does the
+    spacecraft's body (`floating.spacecraft`). With one node (no interval: the obstacles as a node's base
+    sees them) the growth is the floor alone.
     """
     c = np.empty(3)
     x = np.empty(3)
     R0 = np.empty((3, 3))
     quat_matrix_into(quats[0], R0)
     for j in range(obstacles.spheres.shape[0]):
-        drift = _in_base_drift(obstacles.spheres[j, :3], quats, pos, c)
+        row = obstacles.spheres[j]
+        drift = _in_base_drift(row[:3], quats, pos, speeds, h, com, c)
         out.spheres[j, :3] = c
-        out.spheres[j, 3] = obstacles.spheres[j, 3] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+        out.spheres[j, 3] = row[3] + drift + DRIFT_FLOOR
     for j in range(obstacles.capsules.shape[0]):
         row = obstacles.capsules[j]
-        drift = _in_base_drift(row[:3], quats, pos, c)
+        drift = _in_base_drift(row[:3], quats, pos, speeds, h, com, c)
         out.capsules[j, :3] = c
-        drift = max(drift, _in_base_drift(row[3:6], quats, pos, c))
+        drift = max(drift, _in_base_drift(row[3:6], quats, pos, speeds, h, com, c))
         out.capsules[j, 3:6] = c
-        out.capsules[j, 6] = row[6] + DRIFT_SAFETY * drift + DRIFT_FLOOR
+        out.capsules[j, 6] = row[6] + drift + DRIFT_FLOOR
     for j in range(obstacles.boxes.shape[0]):
         row = obstacles.boxes[j]
         drift = 0.0
@@ -119,8 +146,8 @@ def obstacles_in_base_into(
                 for m in range(3):
                     sign = 1.0 if (corner >> m) & 1 else -1.0
                     x[a] += row[3 + 3 * a + m] * sign * row[12 + m]
-            drift = max(drift, _in_base_drift(x, quats, pos, c))
-        drift_centre = _in_base_drift(row[:3], quats, pos, c)
+            drift = max(drift, _in_base_drift(x, quats, pos, speeds, h, com, c))
+        _in_base_drift(row[:3], quats, pos, speeds, h, com, c)
         out.boxes[j, :3] = c
         for a in range(3):  # axes in the base frame: R0ᵀ R_box
             for b in range(3):
@@ -129,7 +156,7 @@ def obstacles_in_base_into(
                     v += R0[m, a] * row[3 + 3 * m + b]
                 out.boxes[j, 3 + 3 * a + b] = v
         out.boxes[j, 12:15] = row[12:15]
-        out.boxes[j, 15] = row[15] + DRIFT_SAFETY * max(drift, drift_centre) + DRIFT_FLOOR
+        out.boxes[j, 15] = row[15] + drift + DRIFT_FLOOR
 
 
 @njit(cache=True)
@@ -151,10 +178,26 @@ def edge_scene_of(scene: SceneArrays) -> SceneArrays:
 
 
 @njit(cache=True)
-def scene_in_base_into(scene: SceneArrays, quats: FloatArray, pos: FloatArray, out: SceneArrays) -> None:
-    """`scene`'s obstacles as the base frame sees them along an edge (`obstacles_in_base_into`), written
-    into `out`'s (from `edge_scene_of`), with their tree refitted around them."""
-    obstacles_in_base_into(scene.obstacles, quats, pos, out.obstacles)
+def scene_in_base_into(scene: SceneArrays, motion: EdgeMotion, com: FloatArray, out: SceneArrays) -> None:
+    """`scene`'s obstacles as the base frame sees them along an edge whose base motion is `motion`
+    (`obstacles_in_base_into` over the whole edge; G = `com`), written into `out`'s (from
+    `edge_scene_of`), with their tree refitted around them."""
+    h = 1.0 / motion.speeds.shape[0]
+    obstacles_in_base_into(scene.obstacles, motion.quats, motion.pos, motion.speeds, h, com, out.obstacles)
+    refit_tree_into(out.tree, out.obstacles)
+
+
+_NO_INTERVALS = np.empty((0, 2))
+
+
+@njit(cache=True)
+def scene_at_pose_into(scene: SceneArrays, pose: FloatArray, out: SceneArrays) -> None:
+    """`scene`'s obstacles as a base at `pose` (7,) sees them (grown by `DRIFT_FLOOR` only), into `out`'s."""
+    quats = np.empty((1, 4))
+    pos = np.empty((1, 3))
+    quats[0, :] = pose[:4]
+    pos[0, :] = pose[4:]
+    obstacles_in_base_into(scene.obstacles, quats, pos, _NO_INTERVALS, 0.0, pose[4:], out.obstacles)
     refit_tree_into(out.tree, out.obstacles)
 
 

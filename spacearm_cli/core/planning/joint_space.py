@@ -20,7 +20,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
-from spacearm_cli.core.floating.pose import IDENTITY_POSE
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch, link_segments_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
@@ -153,11 +153,16 @@ def joint_path_length(Q: FloatArray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1)))
 
 
-def ee_path_length(problem: Problem, Q: FloatArray) -> float:
-    """End-effector polyline length through the nodes of Q (P, N) [m] (fixed base)."""
+def ee_path_length(problem: Problem, Q: FloatArray, B: FloatArray | None = None) -> float:
+    """End-effector polyline length through the nodes of Q (P, N) [m], placed by their base poses B (P, 7)
+    on a free-floating base (a fixed base without)."""
     if Q.shape[0] < 2:
         return 0.0
-    P = joint_positions_batch(problem.chain.arrays, np.ascontiguousarray(Q))[:, -1]
+    Q = np.ascontiguousarray(Q)
+    if B is None:
+        P = joint_positions_batch(problem.chain.arrays, Q)[:, -1]
+    else:
+        P = placed_joint_positions(problem.chain.arrays, Q, np.ascontiguousarray(B))[:, -1]
     return float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
 
 
@@ -177,11 +182,18 @@ def joint_plan_result(
     first_solution_iteration: int | None,
     time_limit_fired: bool,
     nearest_among: int | None = None,
+    tree_base: FloatArray | None = None,
+    rejected_attitude: int = 0,
 ) -> PlanResult:
-    """A joint-space planner's result: the tree's end-effectors by FK (fixed base: identity base poses)
-    and the best distance to the target, that of the path's last node, else the least over the first
-    `nearest_among` nodes (all by default)."""
-    tree_ee = joint_positions_batch(problem.chain.arrays, tree_q)[:, -1].copy()
+    """A joint-space planner's result: the tree's end-effectors by FK, placed by the nodes' base poses
+    `tree_base` (K, 7) on a free-floating base (identity poses by default, a fixed base), and the best
+    distance to the target, that of the path's last node, else the least over the first `nearest_among`
+    nodes (all by default)."""
+    if tree_base is None:
+        tree_base = np.tile(IDENTITY_POSE, (tree_q.shape[0], 1))
+        tree_ee = joint_positions_batch(problem.chain.arrays, tree_q)[:, -1].copy()
+    else:
+        tree_ee = placed_joint_positions(problem.chain.arrays, tree_q, tree_base)[:, -1].copy()
     d_ee = np.linalg.norm(tree_ee - problem.target, axis=1)
     best = float(d_ee[path[-1]]) if len(path) else float(np.min(d_ee[:nearest_among]))
     return PlanResult(
@@ -189,11 +201,16 @@ def joint_plan_result(
         iterations=iterations,
         tree_ee=tree_ee,
         tree_q=tree_q,
-        tree_base=np.tile(IDENTITY_POSE, (tree_q.shape[0], 1)),
+        tree_base=tree_base,
         tree_parent=tree_parent.astype(np.int64),
         path=path,
         best_distance=best,
-        rejected={"collision": collisions, "joint_limits": 0, "no_progress": 0},
+        rejected={
+            "collision": collisions,
+            "joint_limits": 0,
+            "no_progress": 0,
+            "attitude_limit": rejected_attitude,
+        },
         edge_check_steps=edge_check_steps,
         goal_connection_attempts=0,
         planning_s=planning_s,

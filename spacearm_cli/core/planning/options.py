@@ -106,7 +106,7 @@ class PlannerOptions:
         ge=1,
         in_file=False,
     )
-    shortcut: bool = option(False, "shorten the found path (random shortcuts, then a final pass; fixed base)")
+    shortcut: bool = option(False, "shorten the found path (random shortcuts, then a final pass)")
     shortcut_rounds: int = option(200, "random shortcut tries", ge=0)
 
     def __post_init__(self) -> None:
@@ -185,16 +185,6 @@ class PlannerSpec:
             raise TypeError(f"{self.name} takes {self.options.__name__}, got {type(options).__name__}")
         if problem.mass is not None and not self.free_floating:
             raise UnsupportedProblemError(
-                self.name,
-                f"{self.name} plans in joint space, which needs a fixed base: with a free-floating base "
-                "the spacecraft's pose at a goal configuration depends on the path that reaches it "
-                "(zero-momentum motion is non-holonomic); use rrt",
-            )
-        if problem.mass is not None and options.shortcut:
-            raise UnsupportedProblemError(
-                self.name,
-                "shortcutting needs a fixed base: with a free-floating base the spacecraft's pose along a "
-                "changed path changes too, so the planned base poses would no longer hold",
-                option="shortcut",
+                self.name, f"{self.name} plans with a fixed base only; use rrt or rrt-connect"
             )
         options.check_problem(problem)

@@ -3,7 +3,8 @@
 The options' class selects the planner (`registry.PLANNERS`):
 
 * `rrt.RRTOptions`: the paper's end-effector RRT (`planning.rrt`), fixed or free-floating base;
-* `rrt_connect.RRTConnectOptions`: joint-space RRT-Connect (`planning.rrt_connect`), fixed base;
+* `rrt_connect.RRTConnectOptions`: joint-space RRT-Connect (`planning.rrt_connect`), fixed or
+  free-floating base;
 * `rrt_star.RRTStarOptions`: joint-space informed RRT* (`planning.rrt_star`), cost = joint-space length,
   fixed base, warm-started from RRT-Connect's path (`rrt_star.run_rrt_star`).
 
@@ -21,11 +22,10 @@ import dataclasses
 
 import numpy as np
 
-from spacearm_cli.core.floating.pose import IDENTITY_POSE
-from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.registry import spec_of
-from spacearm_cli.core.planning.shortcut import shortcut_path
+from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
 from spacearm_cli.core.planning.tree import ProgressFn
 from spacearm_cli.core.types import PlanResult, Problem
 
@@ -35,9 +35,8 @@ def plan(
 ) -> PlanResult:
     """Run the planner of `options` (its class), then shortcut its path if `options.shortcut`.
 
-    Raises `UnsupportedProblemError` for a problem the planner or the options cannot handle (a
-    joint-space planner or shortcutting with a free-floating base, say), TypeError for options of no
-    registered planner.
+    Raises `UnsupportedProblemError` for a problem the planner or the options cannot handle (RRT* with a
+    free-floating base, say), TypeError for options of no registered planner.
     """
     spec = spec_of(options)
     result = spec.run(problem, options, rng, progress)
@@ -51,23 +50,28 @@ def plan(
 def shortcut_result(
     problem: Problem, options: PlannerOptions, result: PlanResult, rng: np.random.Generator
 ) -> PlanResult:
-    """`result` with its path shortened and appended to the tree as a chain from node 0 (fixed base)."""
+    """`result` with its path shortened and appended to the tree as a chain from node 0 (with the base
+    poses the shortened path gives on a free-floating base)."""
     Q = result.tree_q[result.path]
-    Q_short, stats = shortcut_path(
-        problem, Q, rng, options.shortcut_rounds, options.clearance_margin, options.edge_max_steps
-    )
+    settings = (options.shortcut_rounds, options.clearance_margin, options.edge_max_steps)
+    if problem.mass is None:
+        Q_short, stats = shortcut_path(problem, Q, rng, *settings)
+        B_short = np.tile(IDENTITY_POSE, (Q_short.shape[0], 1))
+    else:
+        Q_short, B_short, stats = shortcut_floating_path(
+            problem, Q, result.tree_base[result.path], rng, *settings
+        )
     k = result.tree_q.shape[0]
-    extra = Q_short[1:]  # Q_short[0] is the start, node 0
+    extra, extra_base = Q_short[1:], B_short[1:]  # Q_short[0] is the start, node 0
     m = extra.shape[0]
     parents = np.arange(k - 1, k + m - 1, dtype=np.int64)
     parents[0] = 0
-    chain = problem.chain
-    ee_extra = joint_positions_batch(chain.arrays, np.ascontiguousarray(extra))[:, -1]
+    ee_extra = placed_joint_positions(problem.chain.arrays, extra, extra_base)[:, -1]
     return dataclasses.replace(
         result,
         tree_q=np.concatenate([result.tree_q, extra]),
         tree_ee=np.concatenate([result.tree_ee, ee_extra]),
-        tree_base=np.concatenate([result.tree_base, np.tile(IDENTITY_POSE, (m, 1))]),
+        tree_base=np.concatenate([result.tree_base, extra_base]),
         tree_parent=np.concatenate([result.tree_parent, parents]),
         path=np.concatenate([[0], np.arange(k, k + m)]).astype(np.int64),
         shortcut=stats,

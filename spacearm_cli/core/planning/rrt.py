@@ -41,9 +41,21 @@ from numba import njit
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
 from spacearm_cli.core.errors import UnsupportedProblemError
-from spacearm_cli.core.floating.momentum import base_arrays, base_edge_into
-from spacearm_cli.core.floating.pose import edge_scene_of, place_points_into, scene_in_base_into, to_base_into
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
+from spacearm_cli.core.floating.pose import (
+    edge_scene_of,
+    place_points_into,
+    scene_at_pose_into,
+    scene_in_base_into,
+    to_base_into,
+)
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
+from spacearm_cli.core.floating.spacecraft import (
+    attitude_within,
+    body_clear,
+    integrated_closely,
+    spacecraft_clear,
+)
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik import fabrik_eps2, fabrik_iteration_into, new_work
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
@@ -68,6 +80,7 @@ from spacearm_cli.core.planning.rrt_tree import (
     GOAL_NODE,
     ITERATIONS,
     N_NODES,
+    REJ_ATTITUDE,
     REJ_COLLISION,
     REJ_LIMITS,
     REJ_STALL,
@@ -230,10 +243,10 @@ def _rrt_chunk(
     p_new = np.empty((1, 3))
     pose_new = np.empty(7)
     pose_goal = np.empty(7)
-    quats = np.empty((base.rk4_steps + 1, 4))
-    pos = np.empty((base.rk4_steps + 1, 3))
+    motion = edge_motion(base.rk4_steps)  # floating: the base along the edge being checked
     edge_scene = edge_scene_of(scene)
     near_scene = edge_scene_of(scene)  # floating: the obstacles as the nearest node's base sees them
+    body_scene = edge_scene_of(scene)  # floating: the body's check between RK4 nodes (scratch)
     work = new_work(arm)  # our FABRIK's scratch (params.ours_fabrik)
     joint_positions_into(arm, tree_q[0], work.pts)
     eps2 = fabrik_eps2(arm, work.pts)
@@ -308,16 +321,25 @@ def _rrt_chunk(
             # the base is integrated (most of a floating iteration's time): the edge's own check below
             # places them the same way and only grows them, so an end that touches here is rejected
             # there too, and the tree is the same without the integration.
-            quats[0, :] = pose_near[:4]
-            pos[0, :] = pose_near[4:]
-            scene_in_base_into(scene, quats[:1], pos[:1], near_scene)
+            scene_at_pose_into(scene, pose_near, near_scene)
             link_segments_into(arm, q_new, segments)
             if touches(arm, near_scene, segments, end_clearance, end_nearest, end_pairs):
                 counters[REJ_COLLISION] += 1
                 continue
-            # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them.
-            base_edge_into(arm, base, q_near, q_new, pose_near, quats, pos, pose_new)
-            scene_in_base_into(scene, quats, pos, edge_scene)
+            # Eq. 13-14: the base pose along the edge, and the obstacles as the base sees them; the
+            # spacecraft's own motion (its attitude, its body against the obstacles) must be allowed.
+            base_edge_into(arm, base, q_near, q_new, pose_near, motion)
+            if not integrated_closely(motion):
+                counters[REJ_COLLISION] += 1
+                continue
+            if not attitude_within(base, motion):
+                counters[REJ_ATTITUDE] += 1
+                continue
+            scene_in_base_into(scene, motion, base.com, edge_scene)
+            if not body_clear(scene, edge_scene, base, motion, body_scene):
+                counters[REJ_COLLISION] += 1
+                continue
+            pose_new[:] = motion.end
             place_points_into(pose_new, pts[n : n + 1], p_new)
         else:
             pose_new[:] = pose_near
@@ -362,18 +384,22 @@ def _rrt_chunk(
                 counters[RNS_FALLBACK] += 1  # then the plain connection below, the base free to turn
             if floating and goal.oriented:
                 err, angle = goal_pose_edge_floating(
-                    arm, base, q_new, pose_new, goal, q_goal, pose_goal, (quats, pos), dls_errors
+                    arm, base, q_new, pose_new, q_new, goal, q_goal, pose_goal, motion, dls_errors
                 )
                 if angle > goal.angular_tolerance:
                     err = np.inf
                 if err <= tol:
-                    scene_in_base_into(scene, quats, pos, edge_scene)
+                    scene_in_base_into(scene, motion, base.com, edge_scene)
+                    if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
+                        err = np.inf
             elif floating:
                 err = goal_edge_floating(
-                    arm, base, q_new, pose_new, target, q_goal, pose_goal, pts, (quats, pos), dls_errors
+                    arm, base, q_new, pose_new, q_new, target, q_goal, pose_goal, pts, motion, dls_errors
                 )
                 if err <= tol:
-                    scene_in_base_into(scene, quats, pos, edge_scene)
+                    scene_in_base_into(scene, motion, base.com, edge_scene)
+                    if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
+                        err = np.inf
             elif goal.oriented:  # a full pose: the 6-D solve, both tolerances
                 for k in range(n):
                     q_goal[k] = q_new[k]
@@ -471,7 +497,7 @@ def plan_rrt(
     )
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     goal = problem.goal_arrays()
-    base = base_arrays(problem.mass, chain.n_joints, problem.rk4_steps)
+    base = problem.base_arrays()
     counters = tree.counters
     t0 = time.perf_counter()
     status = Status.ITERATION_LIMIT

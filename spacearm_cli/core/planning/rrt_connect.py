@@ -26,6 +26,7 @@ connection of at most ``ceil(diag / ε) + 1`` steps, diag the box's diagonal), n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -35,7 +36,10 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.planning import rrt_connect_floating as floating
+from spacearm_cli.core.planning.floating_edges import floating_work
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
     edge_free,
@@ -45,6 +49,11 @@ from spacearm_cli.core.planning.joint_space import (
     steer_into,
 )
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
+from spacearm_cli.core.planning.rrt_connect_floating import (
+    FloatingConnect,
+    FloatingTree,
+    floating_connect_chunk,
+)
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
@@ -178,9 +187,11 @@ def plan_rrt_connect(
     `goals` (K, N) [rad] overrides the goal configurations (default: `goal_configurations` with
     `options.goal_configurations` solutions, drawn from `rng` first). `progress(iterations, nodes of both
     trees, best distance [m])` is called between compiled chunks; the distance is that of the nearest
-    start-tree end-effector to the target. Fixed base only (`UnsupportedProblemError` otherwise).
+    start-tree end-effector to the target. A free-floating base runs `plan_floating`.
     """
     SPEC.validate(problem, options)
+    if problem.mass is not None:
+        return plan_floating(problem, options, rng, progress, goals)
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
@@ -263,11 +274,93 @@ def plan_rrt_connect(
     )
 
 
+def plan_floating(
+    problem: Problem,
+    options: RRTConnectOptions,
+    rng: np.random.Generator,
+    progress: ProgressFn | None = None,
+    goals: FloatArray | None = None,
+) -> PlanResult:
+    """RRT-Connect on a free-floating base (`rrt_connect_floating`): one tree from the start, its nodes
+    carrying their base poses, CONNECT aiming at goal seeds re-solved on each node's pose. The seeds are
+    `goals` if given, else `goal_configurations` with the base at its start pose (`planner_goals` on the
+    problem as if fixed)."""
+    chain = problem.chain
+    arm = chain.arrays
+    n = chain.n_joints
+    t0 = time.perf_counter()
+    seeds = planner_goals(dataclasses.replace(problem, mass=None), options, rng, goals)
+    box_lo, box_hi = sampling_box(problem)
+    step = float(options.joint_step)
+    max_connect = math.ceil(float(np.linalg.norm(box_hi - box_lo)) / step) + 1
+    capacity = max(MIN_CAPACITY, 2 * max_connect + 8)
+    tree = FloatingTree(np.zeros((capacity, n)), np.tile(IDENTITY_POSE, (capacity, 1)), np.full(capacity, -1))
+    tree.q[0] = problem.q_start
+    counters = np.zeros(floating.N_COUNTERS, dtype=np.int64)
+    counters[floating.N_NODES] = 1
+    counters[floating.GOAL_NODE] = -1
+    at_start = problem.meets_goal(problem.q_start)  # the base starts at the identity pose
+    status = Status.INVALID_GOAL if seeds.shape[0] == 0 and not at_start else Status.ITERATION_LIMIT
+    reached = at_start
+    time_fired = False
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
+    base = problem.base_arrays()
+    goal = problem.goal_arrays()
+    params = FloatingConnect(step, box_lo, box_hi, int(max_connect), seeds)
+    work = floating_work(scene, base, n)
+    while status is not Status.INVALID_GOAL and not reached:
+        if counters[floating.ITERATIONS] >= options.max_iterations:
+            break
+        stop_at = min(options.max_iterations, int(counters[floating.ITERATIONS]) + CHUNK)
+        reached = floating_connect_chunk(arm, scene, base, goal, params, rng, work, tree, counters, stop_at)
+        if counters[floating.FULL]:
+            counters[floating.FULL] = 0
+            tree = FloatingTree(
+                doubled_rows(tree.q, 0.0), doubled_rows(tree.base, 0.0), doubled_rows(tree.parent, -1)
+            )
+        m = int(counters[floating.N_NODES])
+        if progress is not None:
+            placed = placed_joint_positions(arm, tree.q[:m], tree.base[:m])[:, -1]
+            progress(
+                int(counters[floating.ITERATIONS]),
+                m,
+                float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
+            )
+        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
+            status, time_fired = Status.TIME_LIMIT, True
+            break
+    planning_s = time.perf_counter() - t0
+    m = int(counters[floating.N_NODES])
+    path = np.empty(0, dtype=np.int64)
+    if reached:
+        status = Status.EXACT_SOLUTION
+        end = 0 if at_start else int(counters[floating.GOAL_NODE])
+        path = np.array(chain_to_root(tree.parent, end)[::-1], dtype=np.int64)
+    return joint_plan_result(
+        problem,
+        algorithm="rrt-connect",
+        status=status,
+        tree_q=tree.q[:m].copy(),
+        tree_parent=tree.parent[:m].copy(),
+        path=path,
+        goals=seeds,
+        iterations=int(counters[floating.ITERATIONS]),
+        collisions=int(counters[floating.REJ_COLLISION]),
+        edge_check_steps=int(counters[floating.EDGE_STEPS]),
+        planning_s=planning_s,
+        first_solution_iteration=int(counters[floating.ITERATIONS]) if reached else None,
+        time_limit_fired=time_fired,
+        tree_base=tree.base[:m].copy(),
+        rejected_attitude=int(counters[floating.REJ_ATTITUDE]),
+    )
+
+
 SPEC = PlannerSpec(
     name="rrt-connect",
-    summary="joint-space RRT-Connect to IK solutions of the target (fixed base)",
+    summary="joint-space RRT-Connect to IK solutions of the target (a free-floating base: one tree, "
+    "greedy connection to the goal re-solved on each node's base pose)",
     options=RRTConnectOptions,
     run=plan_rrt_connect,
-    free_floating=False,
+    free_floating=True,
     ompl_name="geometric_spacearm_RRTConnect",
 )

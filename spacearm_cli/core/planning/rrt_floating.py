@@ -13,7 +13,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check
-from spacearm_cli.core.floating.momentum import base_edge_into
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     edge_scene_of,
     place_points_into,
@@ -22,11 +22,12 @@ from spacearm_cli.core.floating.pose import (
     to_base_into,
 )
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
+from spacearm_cli.core.floating.spacecraft import spacecraft_clear
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into, end_frame_into, rotation_vector
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.rrt_tree import EDGE_STEPS, N_NODES, RRTTree, add_node
-from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
+from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays
 
 # Goal connection: DLS iterations per attempt, and the accuracy it aims at (well inside any tolerance).
 CONNECT_ITERS = 100
@@ -49,32 +50,34 @@ def goal_edge_floating(
     base: BaseArrays,
     q_from: FloatArray,
     pose_from: FloatArray,
+    q_seed: FloatArray,
     target: FloatArray,
     q_goal: FloatArray,
     pose_goal: FloatArray,
     pts: FloatArray,
-    edge_poses: tuple[FloatArray, FloatArray],
+    motion: EdgeMotion,
     dls_errors: FloatArray,
 ) -> float:
-    """Goal connection with a moving base: solve for the target in the base frame, integrate the edge,
-    and correct the base-frame aim by the miss in Σ_I until it converges (the base's reaction to the
-    connecting motion is a few millimetres, so a handful of rounds suffice). Returns the miss [m].
+    """Goal connection with a moving base: solve for the target in the base frame of `pose_from`, from
+    `q_seed`, integrate the edge from `q_from`, and correct the base-frame aim by the miss in Σ_I until
+    it converges (the base's reaction to the connecting motion is a few millimetres, so a handful of
+    rounds suffice). Returns the miss [m].
 
-    `edge_poses` = (quats (steps+1, 4), pos (steps+1, 3)) receive the base along the last edge tried;
-    `pts` (N+1, 3) and `dls_errors` (CONNECT_ITERS,) are scratch."""
-    quats, pos = edge_poses
+    `motion` receives the base along the last edge tried (`floating.momentum.base_edge_into`), and its
+    end `pose_goal`; `pts` (N+1, 3) and `dls_errors` (CONNECT_ITERS,) are scratch."""
     n = arm.lengths.shape[0]
     aim = np.empty(3)
     to_base_into(pose_from, target, aim)
     for k in range(n):
-        q_goal[k] = q_from[k]
+        q_goal[k] = q_seed[k]
     p_I = np.empty((1, 3))
     miss = np.inf
     for _ in range(_CONNECT_ROUNDS):
         dls_solve_into(
             arm, q_goal, aim, CONNECT_ITERS, CONNECT_AIM, DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_errors
         )
-        base_edge_into(arm, base, q_from, q_goal, pose_from, quats, pos, pose_goal)
+        base_edge_into(arm, base, q_from, q_goal, pose_from, motion)
+        pose_goal[:] = motion.end
         joint_positions_into(arm, q_goal, pts)
         place_points_into(pose_goal, pts[n : n + 1], p_I)
         miss = distance3(p_I[0], target)
@@ -96,16 +99,16 @@ def goal_pose_edge_floating(
     base: BaseArrays,
     q_from: FloatArray,
     pose_from: FloatArray,
+    q_seed: FloatArray,
     goal: GoalArrays,
     q_goal: FloatArray,
     pose_goal: FloatArray,
-    edge_poses: tuple[FloatArray, FloatArray],
+    motion: EdgeMotion,
     dls_errors: FloatArray,
 ) -> tuple[float, float]:
-    """`goal_edge_floating` for a full pose: the 6-D solve aims at the target position and rotation in
-    the base frame of the current guess of the goal's base pose, and both aims are corrected by the
-    misses in Σ_I after each integration. Returns (position miss [m], angle [rad])."""
-    quats, pos = edge_poses
+    """`goal_edge_floating` for a full pose (from `q_seed` too): the 6-D solve aims at the target position
+    and rotation in the base frame of the current guess of the goal's base pose, and both aims are
+    corrected by the misses in Σ_I after each integration. Returns (position miss [m], angle [rad])."""
     n = arm.lengths.shape[0]
     target, rotation = goal.target, goal.rotation
     aim = np.empty(3)
@@ -114,7 +117,7 @@ def goal_pose_edge_floating(
     quat_matrix_into(pose_from, R_b)
     aim_R = R_b.T @ rotation
     for k in range(n):
-        q_goal[k] = q_from[k]
+        q_goal[k] = q_seed[k]
     z, p, R_e = np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3))
     w = np.empty(3)
     miss, angle = np.inf, np.inf
@@ -122,7 +125,8 @@ def goal_pose_edge_floating(
         dls_pose_solve_into(
             arm, q_goal, aim, aim_R, CONNECT_ITERS, CONNECT_AIM, CONNECT_ANGLE_AIM, goal.length, dls_errors
         )
-        base_edge_into(arm, base, q_from, q_goal, pose_from, quats, pos, pose_goal)
+        base_edge_into(arm, base, q_from, q_goal, pose_from, motion)
+        pose_goal[:] = motion.end
         end_frame_into(arm, q_goal, z, p, R_e)
         quat_matrix_into(pose_goal, R_b)
         miss = 0.0
@@ -174,9 +178,9 @@ def rns_connect(
     q1 = np.empty(n)
     pose1 = np.empty(7)
     p_I = np.empty((1, 3))
-    quats = np.empty((base.rk4_steps + 1, 4))
-    pos = np.empty((base.rk4_steps + 1, 3))
+    motion = edge_motion(base.rk4_steps)
     grown = edge_scene_of(scene)
+    body_work = edge_scene_of(scene)
     miss = distance3(tree.ee[node], target)
     for _ in range(_RNS_CONNECT_STEPS):
         if counters[N_NODES] + 1 >= tree.ee.shape[0]:
@@ -202,8 +206,11 @@ def rns_connect(
                 aim[a] *= 0.5
         if not fits:
             return -1, miss
-        base_edge_into(arm, base, q0, q1, pose0, quats, pos, pose1)
-        scene_in_base_into(scene, quats, pos, grown)
+        base_edge_into(arm, base, q0, q1, pose0, motion)
+        pose1[:] = motion.end
+        scene_in_base_into(scene, motion, base.com, grown)
+        if not spacecraft_clear(scene, grown, base, motion, body_work):
+            return -1, miss
         status, _, _, steps = edge_check(arm, grown, q0, q1)
         counters[EDGE_STEPS] += steps
         if status != EdgeStatus.FREE:

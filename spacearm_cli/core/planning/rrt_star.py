@@ -38,13 +38,26 @@ from typing import Any, ClassVar
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.planning import rrt_star_floating as fs
+from spacearm_cli.core.planning.floating_edges import floating_work
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.informed import StarGoals, informed_frames
-from spacearm_cli.core.planning.joint_space import joint_path_length, joint_plan_result, sampling_box
+from spacearm_cli.core.planning.joint_space import (
+    distance_q,
+    joint_path_length,
+    joint_plan_result,
+    sampling_box,
+)
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
-from spacearm_cli.core.planning.shortcut import shortcut_path
+from spacearm_cli.core.planning.rrt_star_floating import (
+    FloatingStarParams,
+    FloatingStarTree,
+    floating_star_chunk,
+)
+from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
 from spacearm_cli.core.planning.star_kernel import StarParams, rrt_star_gamma, star_chunk
 from spacearm_cli.core.planning.star_tree import (
     BEST_NODE,
@@ -116,11 +129,15 @@ def plan_rrt_star(
     from its first iteration and its result is never longer (the warm start of `run_rrt_star`). `started`
     (a `time.perf_counter()` reading) is when the time budget began, if before this call: `planning_s`
     and the time limit count from it. `progress(iterations, tree nodes, best distance [m])` is called
-    between chunks; the distance is the nearest end-effector's to the target. Fixed base only
-    (`UnsupportedProblemError` otherwise; ValueError for an initial path that does not run from the start
-    to a goal).
+    between chunks; the distance is the nearest end-effector's to the target. A free-floating base runs
+    `plan_floating_star` (ValueError with an `initial_path`: a floating one needs its base poses too; and
+    for an initial path that does not run from the start to a goal).
     """
     SPEC.validate(problem, options)
+    if problem.mass is not None:
+        if initial_path is not None:
+            raise ValueError("a free-floating initial path needs its base poses: use plan_floating_star")
+        return plan_floating_star(problem, options, rng, progress, seeds=goals, started=started)
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
@@ -264,6 +281,8 @@ def run_rrt_star(
     equal to ~1e-15 relative). Without a first path RRT* runs cold.
     """
     SPEC.validate(problem, options)
+    if problem.mass is not None:
+        return _run_floating(problem, options, rng, progress)
     if not options.warm_start:
         return plan_rrt_star(problem, options, rng, progress)
     started = time.perf_counter()
@@ -312,11 +331,205 @@ def run_rrt_star(
     )
 
 
+def _run_floating(
+    problem: Problem, options: RRTStarOptions, rng: np.random.Generator, progress: ProgressFn | None
+) -> PlanResult:
+    """`run_rrt_star` on a free-floating base: warm-started, when `options.warm_start`, from the path of
+    RRT-Connect on the free-floating base (shortened when `options.shortcut`), as on a fixed base."""
+    started = time.perf_counter()
+    if not options.warm_start:
+        return plan_floating_star(problem, options, rng, progress, started=started)
+    connect = RRTConnectOptions(
+        max_iterations=max(options.max_iterations, WARM_START_ITERATIONS),
+        time_limit=options.time_limit,
+        clearance_margin=options.clearance_margin,
+        edge_max_steps=options.edge_max_steps,
+        goal_configurations=options.goal_configurations,
+    )
+    warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
+    first = plan_rrt_connect(problem, connect, rng, warm_progress)
+    seeds = first.goal_configurations
+    if first.status is Status.INVALID_GOAL or (first.status.success and len(first.path) < 2):
+        return plan_floating_star(problem, options, rng, progress, seeds=seeds, started=started)
+    initial = None
+    if first.status.success:
+        initial = (first.tree_q[first.path], first.tree_base[first.path])
+        in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
+        if options.shortcut and in_time:
+            q, b, _ = shortcut_floating_path(
+                problem,
+                *initial,
+                rng,
+                options.shortcut_rounds,
+                options.clearance_margin,
+                options.edge_max_steps,
+            )
+            initial = (q, b)
+    result = plan_floating_star(
+        problem, options, rng, progress, seeds=seeds, initial_path=initial, started=started
+    )
+    return dataclasses.replace(
+        result,
+        warm_start_iterations=first.iterations,
+        warm_start_length=None if initial is None else joint_path_length(initial[0]),
+    )
+
+
+def plan_floating_star(
+    problem: Problem,
+    options: RRTStarOptions,
+    rng: np.random.Generator,
+    progress: ProgressFn | None = None,
+    seeds: FloatArray | None = None,
+    initial_path: tuple[FloatArray, FloatArray] | None = None,
+    started: float | None = None,
+) -> PlanResult:
+    """RRT* on a free-floating base (`rrt_star_floating`) for `options.max_iterations` (or until
+    `options.time_limit`): the cheapest path to a goal node. `seeds` (K, N) [rad] are the goal seeds
+    (default: `goal_configurations` with the base at its start pose); `initial_path` = (Q (P, N), its base
+    poses (P, 7)), a path certified from the start to the goal, seeds the tree as a chain ending in a goal
+    node; `started` as in `plan_rrt_star`."""
+    chain = problem.chain
+    arm = chain.arrays
+    n = chain.n_joints
+    t0 = time.perf_counter() if started is None else started
+    seeds = planner_goals(dataclasses.replace(problem, mass=None), options, rng, seeds)
+    step = float(options.joint_step)
+    box_lo, box_hi = sampling_box(problem)
+    path_rows = 0 if initial_path is None else initial_path[0].shape[0]
+    capacity = min(options.max_iterations, MIN_CAPACITY) + seeds.shape[0] + 2 + path_rows
+    tree = _floating_tree(capacity, n)
+    tree.q[0] = problem.q_start
+    tree.counters[fs.N_NODES] = 1
+    tree.counters[fs.BEST_NODE] = tree.counters[fs.FIRST_SOLUTION] = -1
+    at_start = problem.meets_goal(problem.q_start)  # the base starts at the identity pose
+    if initial_path is not None and not at_start:
+        _seed_floating(tree, *initial_path, seeds)
+    frames = StarGoals(
+        seeds, np.full(seeds.shape[0], -1, dtype=np.int64), *informed_frames(problem.q_start, seeds)
+    )
+    params = FloatingStarParams(
+        step, float(rrt_star_gamma(box_lo, box_hi)), float(RADIUS_CAP * step), float(options.goal_bias),
+        box_lo, box_hi, frames,
+    )  # fmt: skip
+    scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
+    base, goal = problem.base_arrays(), problem.goal_arrays()
+    work = floating_work(scene, base, n)
+    status, time_fired = Status.ITERATION_LIMIT, False
+    if seeds.shape[0] == 0 and not at_start:
+        status = Status.INVALID_GOAL
+    counters = tree.counters
+    while (
+        status is not Status.INVALID_GOAL
+        and not at_start
+        and counters[fs.ITERATIONS] < options.max_iterations
+    ):
+        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
+            time_fired = True
+            break
+        if counters[fs.N_NODES] + 1 + seeds.shape[0] > tree.q.shape[0]:
+            tree = _grown(tree)
+            counters = tree.counters
+        stop_at = min(options.max_iterations, int(counters[fs.ITERATIONS]) + CHUNK)
+        floating_star_chunk(arm, scene, base, goal, params, rng, work, tree, stop_at)
+        if progress is not None:
+            m = int(counters[fs.N_NODES])
+            placed = placed_joint_positions(arm, tree.q[:m], tree.base[:m])[:, -1]
+            progress(
+                int(counters[fs.ITERATIONS]),
+                m,
+                float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
+            )
+    planning_s = time.perf_counter() - t0
+    m = int(counters[fs.N_NODES])
+    path = np.empty(0, dtype=np.int64)
+    best_node = int(counters[fs.BEST_NODE])
+    if at_start:
+        status, path = Status.EXACT_SOLUTION, np.zeros(1, dtype=np.int64)
+    elif best_node >= 0:
+        status = Status.EXACT_SOLUTION
+        path = np.array(chain_to_root(tree.parent, best_node)[::-1], dtype=np.int64)
+    elif time_fired:
+        status = Status.TIME_LIMIT
+    first = int(counters[fs.FIRST_SOLUTION])
+    return joint_plan_result(
+        problem,
+        algorithm="rrt-star",
+        status=status,
+        tree_q=tree.q[:m].copy(),
+        tree_parent=tree.parent[:m].copy(),
+        path=path,
+        goals=seeds,
+        iterations=int(counters[fs.ITERATIONS]),
+        collisions=int(counters[fs.REJ_COLLISION]),
+        edge_check_steps=int(counters[fs.EDGE_STEPS]),
+        planning_s=planning_s,
+        first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
+        time_limit_fired=time_fired,
+        tree_base=tree.base[:m].copy(),
+        rejected_attitude=int(counters[fs.REJ_ATTITUDE]),
+    )
+
+
+def _floating_tree(capacity: int, n: int) -> FloatingStarTree:
+    """An empty floating RRT* tree of `capacity` rows for an N-joint arm."""
+    return FloatingStarTree(
+        q=np.zeros((capacity, n)),
+        base=np.tile(IDENTITY_POSE, (capacity, 1)),
+        parent=np.full(capacity, -1, dtype=np.int64),
+        cost=np.zeros(capacity),
+        first_child=np.full(capacity, -1, dtype=np.int64),
+        next_sibling=np.full(capacity, -1, dtype=np.int64),
+        is_goal=np.zeros(capacity, dtype=np.int8),
+        near_idx=np.empty(capacity, dtype=np.int64),
+        near_sum=np.empty(capacity),
+        stack=np.empty(capacity, dtype=np.int64),
+        order=np.empty(capacity, dtype=np.int64),
+        replayed=np.empty((capacity, 7)),
+        best_cost=np.array([np.inf]),
+        slack=np.zeros(1),
+        counters=np.zeros(fs.N_COUNTERS, dtype=np.int64),
+    )
+
+
+def _grown(tree: FloatingStarTree) -> FloatingStarTree:
+    """`tree` with twice the rows (the counters and the best cost carried over)."""
+    fill = {"parent": -1, "first_child": -1, "next_sibling": -1, "base": 0.0}
+    return FloatingStarTree(
+        **{
+            name: value
+            if name in ("best_cost", "slack", "counters")
+            else doubled_rows(value, fill.get(name, 0))
+            for name, value in tree._asdict().items()
+        }
+    )
+
+
+def _seed_floating(tree: FloatingStarTree, Q: FloatArray, B: FloatArray, seeds: FloatArray) -> None:
+    """Put the path Q (P, N) with its base poses B (P, 7), from the start to a goal, in the tree as a
+    chain ending in a goal node, its best path (its distance from the nearest of `seeds` the slack)."""
+    p = Q.shape[0]
+    tree.q[:p], tree.base[:p] = Q, B
+    tree.parent[1:p] = np.arange(p - 1)
+    tree.first_child[: p - 1] = np.arange(1, p)
+    tree.cost[0] = 0.0
+    for i in range(1, p):  # the compiled loop's own distance, summed in path order
+        tree.cost[i] = tree.cost[i - 1] + distance_q(Q[i - 1], Q[i])
+    tree.is_goal[p - 1] = 1
+    tree.best_cost[0] = tree.cost[p - 1]
+    if seeds.shape[0]:
+        tree.slack[0] = float(np.min(np.linalg.norm(seeds - Q[-1], axis=1)))
+    tree.counters[fs.N_NODES] = p
+    tree.counters[fs.BEST_NODE] = p - 1
+    tree.counters[fs.FIRST_SOLUTION] = 0
+
+
 SPEC = PlannerSpec(
     name="rrt-star",
-    summary="joint-space informed RRT*, anytime, cost the joint-space path length (fixed base)",
+    summary="joint-space informed RRT*, anytime, cost the joint-space path length (a free-floating base: "
+    "the tree carries its base poses, and a rewiring replays the subtree it moves)",
     options=RRTStarOptions,
     run=run_rrt_star,
-    free_floating=False,
+    free_floating=True,
     ompl_name="geometric_spacearm_RRTstar",
 )

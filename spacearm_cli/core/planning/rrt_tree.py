@@ -22,8 +22,14 @@ REJ_STALL = 6  # ... the end-effector did not move
 EDGE_STEPS = 7  # configurations the certified edge checks evaluated
 CONNECTS = 8  # goal connections tried
 RNS_FALLBACK = 9  # reaction-null-space steps that fell back to the plain step
-N_COUNTERS = 10
-REJECTION_NAMES = {REJ_COLLISION: "collision", REJ_LIMITS: "joint_limits", REJ_STALL: "no_progress"}
+REJ_ATTITUDE = 10  # extensions rejected: the base would turn beyond its attitude limit
+N_COUNTERS = 11
+REJECTION_NAMES = {
+    REJ_COLLISION: "collision",
+    REJ_LIMITS: "joint_limits",
+    REJ_STALL: "no_progress",
+    REJ_ATTITUDE: "attitude_limit",
+}
 
 
 class RRTTree(NamedTuple):

@@ -30,13 +30,21 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import UnsupportedProblemError
+from spacearm_cli.core.planning.floating_edges import (
+    EDGE_FREE,
+    FloatingWork,
+    floating_edge_free,
+    floating_goal_into,
+    floating_meets_goal,
+    floating_work,
+)
 from spacearm_cli.core.planning.joint_space import (
     counted_edge_free,
     distance_q,
     ee_path_length,
     joint_path_length,
 )
-from spacearm_cli.core.records import ArmArrays, SceneArrays
+from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
 from spacearm_cli.core.types import Problem, ShortcutStats
 
 _GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
@@ -136,6 +144,142 @@ def _shortcut_kernel(
     return m
 
 
+@njit(cache=True)
+def _replay(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    base: BaseArrays,
+    goal: GoalArrays,
+    Q: FloatArray,
+    B: FloatArray,
+    first: int,
+    m: int,
+    stats: np.ndarray,
+    work: FloatingWork,
+) -> bool:
+    """A changed free-floating path ``Q[:m]`` from node `first` on (its poses B up to `first` known):
+    integrate and certify every edge after it with the base poses it now gives (into B), and re-aim the
+    last node at the goal if the new poses carry its end-effector out of the tolerance. False when an
+    edge fails or the goal cannot be re-aimed."""
+    for e in range(first, m - 1):
+        status, steps = floating_edge_free(arm, scene, base, Q[e], Q[e + 1], B[e], work)
+        stats[EDGE_CHECKS] += 1
+        stats[EDGE_STEPS] += steps
+        if status != EDGE_FREE:
+            return False
+        B[e + 1, :] = work.motion.end
+    if floating_meets_goal(arm, goal, Q[m - 1], B[m - 1]):
+        return True
+    q_goal = np.empty(Q.shape[1])
+    pose_goal = np.empty(7)
+    status, steps = floating_goal_into(
+        arm, scene, base, goal, Q[m - 2], B[m - 2], Q[m - 1], work, q_goal, pose_goal
+    )
+    stats[EDGE_CHECKS] += 1
+    stats[EDGE_STEPS] += steps
+    if status != EDGE_FREE:
+        return False
+    Q[m - 1, :] = q_goal
+    B[m - 1, :] = pose_goal
+    return True
+
+
+@njit(cache=True)
+def _length(Q: FloatArray, m: int) -> float:
+    """Joint-space length [rad] of ``Q[:m]``."""
+    total = 0.0
+    for k in range(m - 1):
+        total += distance_q(Q[k], Q[k + 1])
+    return total
+
+
+@njit(cache=True)
+def _floating_shortcut_kernel(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    base: BaseArrays,
+    goal: GoalArrays,
+    Q: FloatArray,
+    B: FloatArray,
+    rounds: int,
+    rng: np.random.Generator,
+    buf: tuple[FloatArray, FloatArray],
+    trial: tuple[FloatArray, FloatArray],
+    stats: np.ndarray,
+) -> int:
+    """`_shortcut_kernel` on a free-floating base: each candidate is the path with the stretch replaced
+    (or the node dropped), replayed from the change on (`_replay`), and taken when it certifies and is
+    shorter (the final pass: no longer). Writes ``buf[:m]`` (configurations, base poses); returns m."""
+    buf_q, buf_b = buf
+    try_q, try_b = trial
+    p_in, n = Q.shape[0], Q.shape[1]
+    work = floating_work(scene, base, n)
+    buf_q[:p_in] = Q
+    buf_b[:p_in] = B
+    m = p_in
+    seg = np.empty(buf_q.shape[0])
+    for _ in range(rounds):
+        if m < 3:
+            break
+        total = 0.0
+        for k in range(m - 1):
+            seg[k] = distance_q(buf_q[k], buf_q[k + 1])
+            total += seg[k]
+        t1, t2 = rng.random() * total, rng.random() * total
+        if t1 > t2:
+            t1, t2 = t2, t1
+        i, acc_i = 0, 0.0
+        while i < m - 2 and acc_i + seg[i] <= t1:
+            acc_i += seg[i]
+            i += 1
+        j, acc_j = i, acc_i
+        while j < m - 2 and acc_j + seg[j] <= t2:
+            acc_j += seg[j]
+            j += 1
+        if j == i or seg[i] <= 0.0 or seg[j] <= 0.0:
+            continue
+        s1, s2 = (t1 - acc_i) / seg[i], (t2 - acc_j) / seg[j]
+        if not (0.0 < s1 < 1.0 and 0.0 < s2 < 1.0):
+            continue
+        # The trial path: rows 0..i, a, b, rows j+1..m-1, replayed from row i.
+        try_q[: i + 1] = buf_q[: i + 1]
+        try_b[: i + 1] = buf_b[: i + 1]
+        for k in range(n):
+            try_q[i + 1, k] = buf_q[i, k] + s1 * (buf_q[i + 1, k] - buf_q[i, k])
+            try_q[i + 2, k] = buf_q[j, k] + s2 * (buf_q[j + 1, k] - buf_q[j, k])
+        tail = m - (j + 1)
+        try_q[i + 3 : i + 3 + tail] = buf_q[j + 1 : m]
+        c = i + 3 + tail
+        if not _length(try_q, c) < _length(buf_q, m) - _GAIN:
+            continue
+        if not _replay(arm, scene, base, goal, try_q, try_b, i, c, stats, work):
+            continue
+        if not _length(try_q, c) < _length(buf_q, m) - _GAIN:  # (a re-aimed goal moved the end)
+            continue
+        buf_q[:c] = try_q[:c]
+        buf_b[:c] = try_b[:c]
+        m = c
+        stats[SHORTCUTS] += 1
+    k = 1
+    while k < m - 1:
+        try_q[:k] = buf_q[:k]
+        try_b[:k] = buf_b[:k]
+        try_q[k : m - 1] = buf_q[k + 1 : m]
+        before = _length(buf_q, m)
+        if (
+            _length(try_q, m - 1) <= before
+            and _replay(arm, scene, base, goal, try_q, try_b, k - 1, m - 1, stats, work)
+            and _length(try_q, m - 1) <= before  # (a re-aimed goal moved the end)
+        ):
+            buf_q[: m - 1] = try_q[: m - 1]
+            buf_b[: m - 1] = try_b[: m - 1]
+            m -= 1
+            stats[REMOVED] += 1
+            continue
+        k += 1
+    return m
+
+
 def shortcut_path(
     problem: Problem,
     Q: FloatArray,
@@ -168,16 +312,61 @@ def shortcut_path(
     before, after = joint_path_length(Q), joint_path_length(out)
     if after > before:  # rounding only (see the module docstring): keep the original
         out, after = Q.copy(), before
-    return out, ShortcutStats(
-        joint_length_before=before,
-        joint_length_after=after,
-        ee_length_before=ee_path_length(problem, Q),
-        ee_length_after=ee_path_length(problem, out),
+    return out, _stats(problem, Q, out, None, None, stats, time.perf_counter() - t0)
+
+
+def shortcut_floating_path(
+    problem: Problem,
+    Q: FloatArray,
+    B: FloatArray,
+    rng: np.random.Generator,
+    rounds: int = 200,
+    margin: float = 1e-4,
+    max_steps: int = 100_000,
+) -> tuple[FloatArray, FloatArray, ShortcutStats]:
+    """`shortcut_path` on a free-floating base: Q (P, N) [rad] with its base poses B (P, 7); returns (Q',
+    B', stats). A change moves the base differently from there on, so the rest of the path is integrated
+    again and every edge after the change certified with the poses it now gives; where the new poses
+    carry the last end-effector out of the tolerance, the last node is solved again from the one before
+    (docs/free-floating.md). Q'[0] = Q[0]; Q'[-1] meets the goal; the joint-space length never grows."""
+    t0 = time.perf_counter()
+    Q = np.ascontiguousarray(Q, dtype=np.float64)
+    B = np.ascontiguousarray(B, dtype=np.float64)
+    rows = Q.shape[0] + max(rounds, 0) + 3
+    buf = (np.empty((rows, Q.shape[1])), np.empty((rows, 7)))
+    trial = (np.empty((rows, Q.shape[1])), np.empty((rows, 7)))
+    stats = np.zeros(4, dtype=np.int64)
+    scene = problem.scene_arrays(margin, max_steps)
+    m = _floating_shortcut_kernel(
+        problem.chain.arrays, scene, problem.base_arrays(), problem.goal_arrays(), Q, B, max(rounds, 0), rng,
+        buf, trial, stats,
+    )  # fmt: skip
+    out_q, out_b = buf[0][:m].copy(), buf[1][:m].copy()
+    if joint_path_length(out_q) > joint_path_length(Q):  # rounding only: keep the original
+        out_q, out_b = Q.copy(), B.copy()
+    return out_q, out_b, _stats(problem, Q, out_q, B, out_b, stats, time.perf_counter() - t0)
+
+
+def _stats(
+    problem: Problem,
+    Q: FloatArray,
+    out: FloatArray,
+    B: FloatArray | None,
+    out_b: FloatArray | None,
+    stats: np.ndarray,
+    seconds: float,
+) -> ShortcutStats:
+    """What shortcutting did, the end-effector lengths placed by the base poses B, out_b where given."""
+    return ShortcutStats(
+        joint_length_before=joint_path_length(Q),
+        joint_length_after=joint_path_length(out),
+        ee_length_before=ee_path_length(problem, Q, B),
+        ee_length_after=ee_path_length(problem, out, out_b),
         nodes_before=int(Q.shape[0]),
         nodes_after=int(out.shape[0]),
         shortcuts=int(stats[SHORTCUTS]),
         removed=int(stats[REMOVED]),
         edge_checks=int(stats[EDGE_CHECKS]),
         edge_check_steps=int(stats[EDGE_STEPS]),
-        shortcut_s=time.perf_counter() - t0,
+        shortcut_s=seconds,
     )

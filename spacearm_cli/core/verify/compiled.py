@@ -26,21 +26,28 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import geometry
-from spacearm_cli.core.verify.distances import SKIP_MARGIN, _point_segment, _segment_box, _segment_segment
+from spacearm_cli.core.verify.distances import (
+    _CORNERS_TUPLE,
+    _EDGES_TUPLE,
+    SKIP_MARGIN,
+    _point_segment,
+    _segment_box,
+    _segment_segment,
+)
 from spacearm_cli.core.verify.geometry import (
     BOUND_GAP,
     EDGE_GRID,
     Evaluations,
-    link_reaches_np,
+    FloatingEdges,
     link_speed_constants_np,
+    speed_constants_np,
 )
-from spacearm_cli.core.verify.momentum import capsule_speed_constants_np
 
 # The kernels' arguments, grouped as `_arrays` and `_mass` build them from a `Problem`:
 # the arm: (frame origins, capsule links, capsule segments, capsule radii);
 _Arm = tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray]
 # the world: (obstacle spheres, capsules, boxes, body spheres, capsules, boxes, capsules checked against
-# the body, checked capsule pairs);
+# the body, checked capsule pairs, the attitude limit [rad] (inf: none));
 _World = tuple[
     FloatArray,
     FloatArray,
@@ -50,6 +57,7 @@ _World = tuple[
     FloatArray,
     NDArray[np.bool_],
     NDArray[np.int64],
+    float,
 ]
 # the chain's speed constants (`geometry.link_speed_constants_np`);
 _Consts = tuple[FloatArray, FloatArray, FloatArray]
@@ -149,6 +157,87 @@ def _pair_clearance(S: FloatArray, radii: FloatArray, i: int, j: int) -> float:
         S[j, 0, 0], S[j, 0, 1], S[j, 0, 2], S[j, 1, 0], S[j, 1, 1], S[j, 1, 2],
     )  # fmt: skip
     return d - radii[i] - radii[j]
+
+
+@njit(cache=True)
+def _box_corners(box: FloatArray, out: FloatArray) -> None:
+    """`geometry.box_corners_np` of one box (16,) into out (8, 3)."""
+    for e in range(8):
+        l0 = _CORNERS_TUPLE[e][0] * box[12]
+        l1 = _CORNERS_TUPLE[e][1] * box[13]
+        l2 = _CORNERS_TUPLE[e][2] * box[14]
+        for a in range(3):
+            out[e, a] = box[3 + 3 * a] * l0 + box[4 + 3 * a] * l1 + box[5 + 3 * a] * l2 + box[a]
+
+
+@njit(cache=True)
+def _box_shapes_clearance(
+    box: FloatArray, spheres: FloatArray, capsules: FloatArray, boxes: FloatArray, v: float = np.inf
+) -> float:
+    """`geometry._boxes_to_shapes_np` of one (rounded) box (16,): its least clearance to the shapes [m],
+    or `v` if less."""
+    r = box[15]
+    for m in range(spheres.shape[0]):
+        sp = spheres[m]
+        v = min(v, _segment_box(sp[:3], sp[:3], box) - r - sp[3])
+    for m in range(capsules.shape[0]):
+        cp = capsules[m]
+        v = min(v, _segment_box(cp[:3], cp[3:6], box) - r - cp[6])
+    if boxes.shape[0] == 0:
+        return v
+    mine = np.empty((8, 3))
+    theirs = np.empty((8, 3))
+    _box_corners(box, mine)
+    for m in range(boxes.shape[0]):
+        other = boxes[m]
+        _box_corners(other, theirs)
+        d = np.inf
+        for e in range(12):
+            i, j = _EDGES_TUPLE[e]
+            d = min(d, _segment_box(mine[i], mine[j], other))
+        for e in range(12):
+            i, j = _EDGES_TUPLE[e]
+            d = min(d, _segment_box(theirs[i], theirs[j], box))
+        v = min(v, d - r - other[15])
+    return v
+
+
+@njit(cache=True)
+def _body_clearances(
+    body: tuple[FloatArray, FloatArray, FloatArray],
+    obstacles: tuple[FloatArray, FloatArray, FloatArray],
+    R: FloatArray,
+    rb: FloatArray,
+    out: FloatArray,
+) -> None:
+    """`geometry.body_obstacle_clearances_np` at one base pose (R (3, 3), r_b (3,)): each body shape's
+    least clearance to the obstacles into out (B,), the body placed as `geometry.placed_body_np` does."""
+    a, b = np.empty(3), np.empty(3)
+    box = np.empty(16)
+    spheres, capsules, boxes = body
+    k = 0
+    for m in range(spheres.shape[0]):
+        for e in range(3):
+            a[e] = R[e, 0] * spheres[m, 0] + R[e, 1] * spheres[m, 1] + R[e, 2] * spheres[m, 2] + rb[e]
+        out[k] = _shapes_clearance(a, a, spheres[m, 3], obstacles[0], obstacles[1], obstacles[2])
+        k += 1
+    for m in range(capsules.shape[0]):
+        c = capsules[m]
+        for e in range(3):
+            a[e] = R[e, 0] * c[0] + R[e, 1] * c[1] + R[e, 2] * c[2] + rb[e]
+            b[e] = R[e, 0] * c[3] + R[e, 1] * c[4] + R[e, 2] * c[5] + rb[e]
+        out[k] = _shapes_clearance(a, b, c[6], obstacles[0], obstacles[1], obstacles[2])
+        k += 1
+    for m in range(boxes.shape[0]):
+        row = boxes[m]
+        for e in range(3):
+            box[e] = R[e, 0] * row[0] + R[e, 1] * row[1] + R[e, 2] * row[2] + rb[e]
+            for f in range(3):
+                box[3 + 3 * e + f] = R[e, 0] * row[3 + f] + R[e, 1] * row[6 + f] + R[e, 2] * row[9 + f]
+        for e in range(12, 16):
+            box[e] = row[e]
+        out[k] = _box_shapes_clearance(box, obstacles[0], obstacles[1], obstacles[2])
+        k += 1
 
 
 # ---------------------------------------------------------------------------------------------
@@ -292,8 +381,9 @@ def _rk4(
 # ---------------------------------------------------------------------------------------------
 # One batch of configurations of an edge: the columns a certificate bisects.
 
-FIXED, PAIRS, FLOATING = 0, 1, 2  # what `_evaluate` computes (`geometry.edge_clearances_np` and its
-# pairs' least, `geometry.edge_pair_clearances_np`, `geometry.floating_columns_np`)
+FIXED, PAIRS, FLOATING, ATTITUDE = 0, 1, 2, 3  # what `_evaluate` computes (`geometry.edge_clearances_np`
+# and its pairs' least, `geometry.edge_pair_clearances_np`, `geometry.floating_columns_np`, the column of
+# `geometry.certify_attitude_np`)
 
 
 @njit(cache=True)
@@ -308,16 +398,25 @@ def _evaluate(
     grid: _Grid,
 ) -> FloatArray:
     """The columns of `kind` at parameters s (K,) of the edge q0 -> q1: FIXED (K, C + P + 1), each capsule's
-    clearance to the obstacles and the body, each pair's, their least; PAIRS (K, P); FLOATING (K, 2C + P)
-    with the base poses from `grid` (the RK4 nodes' quats, r_b, twists)."""
+    clearance to the obstacles and the body, each pair's, their least; PAIRS (K, P); FLOATING (K, 2C + P +
+    B), then each body shape's to the obstacles, with the base poses from `grid` (the RK4 nodes' quats,
+    r_b, twists); ATTITUDE (K, 1), the attitude limit less the base's rotation angle."""
     origins, links, segs, radii = arm
     obstacles = (world[0], world[1], world[2])
     body = (world[3], world[4], world[5])
     checked, pairs = world[6], world[7]
     n = origins.shape[0] - 1
     C, P = links.shape[0], pairs.shape[0]
+    B = body[0].shape[0] + body[1].shape[0] + body[2].shape[0]
     dq = q1 - q0
-    width = C + P + 1 if kind == FIXED else (P if kind == PAIRS else 2 * C + P)
+    if kind == FIXED:
+        width = C + P + 1
+    elif kind == PAIRS:
+        width = P
+    elif kind == FLOATING:
+        width = 2 * C + P + B
+    else:
+        width = 1
     out = np.empty((s.shape[0], width))
     F = np.empty((n + 1, 3, 4))
     S = np.empty((C, 2, 3))
@@ -329,7 +428,7 @@ def _evaluate(
     quats, pos, twist = grid
     steps = quats.shape[0] - 1
     for k in range(s.shape[0]):
-        if kind == FLOATING:  # `geometry.floating_poses_np`
+        if kind >= FLOATING:  # FLOATING, ATTITUDE: `geometry.floating_poses_np`
             node = min(max(int(np.floor(s[k] * steps)), 0), steps - 1)
             h = s[k] - node / steps
             u = node / steps + h / 2
@@ -340,6 +439,12 @@ def _evaluate(
         for j in range(n):
             cs[j], sn[j] = np.cos(q0[j] + s[k] * dq[j]), np.sin(q0[j] + s[k] * dq[j])
         _fk(origins, cs, sn, F)
+        if kind == ATTITUDE:
+            _twist(F, mass[0], mass[1], mass[2], mass[3], mass[4], mass[5], dq, t_s)
+            _rk4(quats[node], pos[node], twist[node], t_m, t_s, h, qt, rb)
+            v = np.sqrt(qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
+            out[k, 0] = world[8] - 2.0 * np.arctan2(v, abs(qt[0]))
+            continue
         _axes(F, links, segs, S)
         first = 0
         if kind == FIXED:
@@ -365,6 +470,7 @@ def _evaluate(
                 out[k, C + c] = np.inf
                 if checked[c]:
                     out[k, C + c] = _shapes_clearance(S[c, 0], S[c, 1], radii[c], body[0], body[1], body[2])
+            _body_clearances(body, obstacles, R, rb, out[k, 2 * C + P :])
             first = 2 * C
         least = np.inf
         for p in range(P):
@@ -414,8 +520,9 @@ def _capsule_speeds(
     D: FloatArray,
     lam_max: FloatArray,
     lam: float,
-) -> tuple[FloatArray, FloatArray]:
-    """`momentum.capsule_speed_bounds_np` with its constants (`SpeedConstants`): (Σ_I (C,), relative (C,))."""
+) -> tuple[FloatArray, FloatArray, float, float]:
+    """`momentum.capsule_speed_bounds_np` with its constants (`SpeedConstants`): (Σ_I (C,), relative (C,)),
+    and `momentum.base_speeds_np`'s bounds on |ω| and on the centre of mass's speed."""
     n = dq.shape[0]
     u, Cs = np.zeros(links.shape[0]), np.zeros(n)
     for j in range(n):
@@ -431,7 +538,7 @@ def _capsule_speeds(
         spin += lam_max[i] * om + m[i] * G[i] * Cs[i]
         drift += m[i] * Cs[i]
     omega = spin / lam
-    return omega * D + drift / M + u, u
+    return omega * D + drift / M + u, u, omega, drift / M
 
 
 # ---------------------------------------------------------------------------------------------
@@ -564,6 +671,22 @@ def _fixed_edges(
     return free, parts
 
 
+# The speed constants of a free-floating problem as `_floating_edges` takes them (`SpeedConstants`'s fields).
+_SpeedConsts = tuple[
+    NDArray[np.int64],
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    float,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    float,
+    FloatArray,
+]
+
+
 @njit(cache=True)
 def _floating_edges(
     Q: FloatArray,
@@ -571,50 +694,70 @@ def _floating_edges(
     world: _World,
     mass: _Mass,
     lconsts: _Consts,
-    sc: tuple[
-        NDArray[np.int64],
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        float,
-        FloatArray,
-        FloatArray,
-        FloatArray,
-        float,
-    ],
+    sc: _SpeedConsts,
     base_steps: int,
     refined: int,
     gap: float,
     cap: float,
     s0: FloatArray,
     fraction: float,
-) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]:
-    """`geometry.certify_floating_edges_np`: (free (E,), bounds (E, 2), coarse and fine end poses (E, 7))."""
+) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    """`geometry.certify_floating_edges_np`: (free (E,), bounds (E, 3), coarse and fine end poses (E, 7),
+    the largest rotation angle at the fine nodes (E,), the attitude certified (E,))."""
     origins, links, pairs = arm[0], arm[1], world[7]
     n, C, m = origins.shape[0] - 1, links.shape[0], pairs.shape[0]
     edges = max(Q.shape[0] - 1, 0)
-    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 2))
+    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 3))
+    angles, attitude_ok = np.empty(edges), np.ones(edges, dtype=np.bool_)
     coarse, fine = np.zeros((edges + 1, 7)), np.zeros((edges + 1, 7))
     coarse[0, 0] = fine[0, 0] = 1.0  # Σ_b(0) = Σ_I
-    gaps = np.full(2 * C + m, gap)
+    B = sc[10].shape[0]
+    gaps = np.full(2 * C + m + B, gap)
     for k in range(edges):
         q0, q1 = Q[k], Q[k + 1]
         dq = q1 - q0
         quats, pos, _ = _integrate_edge(origins, n, mass, q0, dq, coarse[k, :4], coarse[k, 4:], base_steps)
         coarse[k + 1, :4], coarse[k + 1, 4:] = quats[-1], pos[-1]
         grid = _integrate_edge(origins, n, mass, q0, dq, fine[k, :4], fine[k, 4:], refined)
-        inertial, relative = _capsule_speeds(
+        inertial, relative, omega, drift = _capsule_speeds(
             dq, sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8], sc[9]
         )
         _, w = _link_speeds(dq, lconsts, links, pairs)
-        speeds = np.concatenate((inertial, relative, w))
+        speeds = np.concatenate((inertial, relative, w, omega * sc[10] + drift))
         free[k], bounds = _certify(
-            FLOATING, q0, q1, arm, world, mass, grid, speeds, gaps, 2 * C + m, cap, s0, 60, 100_000, fraction
+            FLOATING,
+            q0,
+            q1,
+            arm,
+            world,
+            mass,
+            grid,
+            speeds,
+            gaps,
+            speeds.shape[0],
+            cap,
+            s0,
+            60,
+            100_000,
+            fraction,
         )
-        parts[k, 0], parts[k, 1] = bounds.min(), bounds[2 * C :].min() if m else np.inf
+        parts[k, 0] = bounds.min()
+        parts[k, 1] = bounds[2 * C : 2 * C + m].min() if m else np.inf
+        parts[k, 2] = bounds[2 * C + m :].min() if B else np.inf
         fine[k + 1, :4], fine[k + 1, 4:] = grid[0][-1], grid[1][-1]
-    return free, parts, coarse[1:], fine[1:]
+        top = 0.0
+        for e in range(grid[0].shape[0]):
+            qe = grid[0][e]
+            top = max(
+                top, 2.0 * np.arctan2(np.sqrt(qe[1] * qe[1] + qe[2] * qe[2] + qe[3] * qe[3]), abs(qe[0]))
+            )
+        angles[k] = top
+        if np.isfinite(world[8]):
+            attitude_ok[k], _ = _certify(
+                ATTITUDE, q0, q1, arm, world, mass, grid, np.full(1, omega), np.full(1, np.inf), 1, np.inf,
+                s0, 60, 100_000, fraction,
+            )  # fmt: skip
+    return free, parts, coarse[1:], fine[1:], angles, attitude_ok
 
 
 @njit(cache=True)
@@ -717,6 +860,7 @@ def _arrays(problem: Problem) -> _Arrays:
             f(b.boxes),
             checked,
             i(problem.pairs),
+            np.inf if problem.max_attitude_change is None else float(problem.max_attitude_change),
         ),
         (f(cum), f(far), f(start)),
     )
@@ -859,11 +1003,11 @@ def certify_fixed_edges(problem: Problem, Q: FloatArray) -> tuple[NDArray[np.boo
 
 def certify_floating_edges(
     problem: Problem, Q: FloatArray, base_steps: int, refined: int, cap: float
-) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]:
+) -> FloatingEdges:
     """Compiled `geometry.certify_floating_edges_np` (to rounding: its own elimination for Eq. 7)."""
     a, chain = _arrays(problem), problem.chain
     assert problem.mass is not None
-    k = capsule_speed_constants_np(chain, link_reaches_np(chain), problem.mass)
+    k = speed_constants_np(problem)
     sc = (
         _ints(k.links),
         _q(k.cum),
@@ -875,12 +1019,15 @@ def certify_floating_edges(
         _q(k.D),
         _q(k.lam_max),
         float(k.lam),
+        _q(k.D_body),
     )
     Q = _q(Q).reshape(-1, chain.n_joints)
     mass = _mass(problem.mass)
     gap, fraction = BOUND_GAP, geometry.BOUND_FRACTION  # read at each call, as `certify_columns_np` does
-    return _floating_edges(
-        Q, a.arm, a.world, mass, a.consts, sc, base_steps, refined, gap, float(cap), _S0, fraction
+    return FloatingEdges(
+        *_floating_edges(
+            Q, a.arm, a.world, mass, a.consts, sc, base_steps, refined, gap, float(cap), _S0, fraction
+        )
     )
 
 

@@ -15,13 +15,18 @@ from numpy.typing import NDArray
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import (
+    _CORNERS,
+    _EDGES,
     point_segment_distance,
     segment_box_distance,
     segment_segment_distance,
 )
 from spacearm_cli.core.verify.momentum import (
+    SpeedConstants,
+    base_speeds_np,
     base_twists_np,
-    capsule_speed_bounds_np,
+    body_speed_bounds_np,
+    capsule_speed_constants_np,
     integrate_edge_np,
     quat_matrices_np,
     rk4_step_np,
@@ -147,6 +152,137 @@ def clearance_columns_np(problem: Problem, P_I: FloatArray, P_b: FloatArray | No
     if problem.pairs.shape[0]:
         out[:, 2] = pair_clearances_np(problem, P_b).min(axis=1)
     return out
+
+
+def body_extremes_np(body: Shapes) -> tuple[FloatArray, FloatArray]:
+    """Each body shape's extreme points (B, 8, 3) [m], its own frame's (a sphere's centre and a capsule's
+    two ends repeated to 8, a box's corners), and its radius (B,) (a box's rounding): the shape is the
+    points within the radius of their convex hull."""
+    out, radius = [], []
+    for row in body.spheres:
+        out.append(np.repeat(row[None, :3], 8, axis=0))
+        radius.append(row[3])
+    for row in body.capsules:
+        out.append(np.repeat(row[None, :6].reshape(2, 3), 4, axis=0))
+        radius.append(row[6])
+    for row in body.boxes:
+        out.append(box_corners_np(row))
+        radius.append(row[15])
+    return np.array(out, dtype=np.float64).reshape(-1, 8, 3), np.array(radius, dtype=np.float64)
+
+
+def box_corners_np(box: FloatArray) -> FloatArray:
+    """The 8 corners (..., 8, 3) [m] of boxes (..., 16), in the order of `distances._CORNERS`: ``c + R (±h)``,
+    the sum written out in index order."""
+    local = _CORNERS * box[..., None, 12:15]  # (..., 8, 3)
+    R = box[..., None, 3:12].reshape(*box.shape[:-1], 1, 3, 3)
+    return (
+        R[..., 0] * local[..., 0, None]
+        + R[..., 1] * local[..., 1, None]
+        + R[..., 2] * local[..., 2, None]
+        + box[..., None, :3]
+    )
+
+
+def placed_body_np(
+    body: Shapes, quats: FloatArray, r_b: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The body's shapes (base frame) placed in Σ_I by K base poses: spheres (K, S, 4), capsules (K, C, 7),
+    boxes (K, B, 16) [m] (a box's axes turned by the attitude: ``R_b R_box``)."""
+    R = quat_matrices_np(quats)  # (K, 3, 3)
+    k = quats.shape[0]
+
+    def place(x: FloatArray) -> FloatArray:  # (M, 3) points -> (K, M, 3), summed in index order
+        return (
+            R[:, None, :, 0] * x[None, :, 0, None]
+            + R[:, None, :, 1] * x[None, :, 1, None]
+            + R[:, None, :, 2] * x[None, :, 2, None]
+            + r_b[:, None, :]
+        )
+
+    spheres = np.empty((k, body.spheres.shape[0], 4))
+    spheres[..., :3] = place(body.spheres[:, :3])
+    spheres[..., 3] = body.spheres[:, 3]
+    capsules = np.empty((k, body.capsules.shape[0], 7))
+    capsules[..., :3] = place(body.capsules[:, :3])
+    capsules[..., 3:6] = place(body.capsules[:, 3:6])
+    capsules[..., 6] = body.capsules[:, 6]
+    boxes = np.empty((k, body.boxes.shape[0], 16))
+    boxes[..., :3] = place(body.boxes[:, :3])
+    axes = body.boxes[:, 3:12].reshape(-1, 3, 3)  # (B, 3, 3)
+    turned = (
+        R[:, None, :, 0, None] * axes[None, :, None, 0]
+        + R[:, None, :, 1, None] * axes[None, :, None, 1]
+        + R[:, None, :, 2, None] * axes[None, :, None, 2]
+    )
+    boxes[..., 3:12] = turned.reshape(k, -1, 9)
+    boxes[..., 12:] = body.boxes[:, 12:]
+    return spheres, capsules, boxes
+
+
+def _segments_to_shapes_np(a: FloatArray, b: FloatArray, r: FloatArray, shapes: Shapes) -> FloatArray:
+    """Clearance (..., O) [m] of segments a-b (..., 3) of radii r (...) to each of `shapes` (O, in
+    shape-index order), cores' distance less both radii."""
+    a5, b5, r4 = a[..., None, :], b[..., None, :], r[..., None]
+    parts = []
+    if shapes.spheres.shape[0]:
+        sp = shapes.spheres
+        parts.append(point_segment_distance(sp[:, :3], a5, b5) - r4 - sp[:, 3])
+    if shapes.capsules.shape[0]:
+        cp = shapes.capsules
+        parts.append(segment_segment_distance(a5, b5, cp[:, :3], cp[:, 3:6]) - r4 - cp[:, 6])
+    if shapes.boxes.shape[0]:
+        bx = shapes.boxes
+        parts.append(segment_box_distance(a5, b5, bx) - r4 - bx[:, 15])
+    if not parts:
+        return np.empty((*a.shape[:-1], 0))
+    return np.concatenate(parts, axis=-1)
+
+
+def _boxes_to_shapes_np(boxes: FloatArray, shapes: Shapes) -> FloatArray:
+    """Clearance (..., O) [m] of solid boxes (..., 16) (rounded by their radius) to each of `shapes`: a
+    sphere's centre or a capsule's axis to the box; another box through the 12 edges of each against the
+    other (a closest pair of two convex polyhedra has a point on an edge of one of them, and solids that
+    meet have an edge of one meeting the other)."""
+    lead = boxes.shape[:-1]
+    bx = boxes[..., None, :]
+    rb = boxes[..., 15, None]
+    parts = []
+    if shapes.spheres.shape[0]:
+        sp = shapes.spheres
+        parts.append(segment_box_distance(sp[:, :3], sp[:, :3], bx) - rb - sp[:, 3])
+    if shapes.capsules.shape[0]:
+        cp = shapes.capsules
+        parts.append(segment_box_distance(cp[:, :3], cp[:, 3:6], bx) - rb - cp[:, 6])
+    if shapes.boxes.shape[0]:
+        other = shapes.boxes
+        mine = box_corners_np(boxes)[..., _EDGES, :]  # (..., 12, 2, 3)
+        theirs = box_corners_np(other)[:, _EDGES, :]  # (O, 12, 2, 3)
+        d_mine = segment_box_distance(mine[..., None, :, 0, :], mine[..., None, :, 1, :], other[:, None, :])
+        d_theirs = segment_box_distance(theirs[..., 0, :], theirs[..., 1, :], bx[..., None, :])
+        d = np.minimum(d_mine.min(axis=-1), d_theirs.min(axis=-1))
+        parts.append(d - rb - other[:, 15])
+    if not parts:
+        return np.empty((*lead, 0))
+    return np.concatenate(parts, axis=-1)
+
+
+def body_obstacle_matrix_np(problem: Problem, quats: FloatArray, r_b: FloatArray) -> FloatArray:
+    """Clearance (K, B, O) [m] of each body shape, placed by K base poses, to each obstacle (Σ_I)."""
+    spheres, capsules, boxes = placed_body_np(problem.body, quats, r_b)
+    o = problem.obstacles
+    parts = [
+        _segments_to_shapes_np(spheres[..., :3], spheres[..., :3], spheres[..., 3], o),
+        _segments_to_shapes_np(capsules[..., :3], capsules[..., 3:6], capsules[..., 6], o),
+        _boxes_to_shapes_np(boxes, o),
+    ]
+    return np.concatenate(parts, axis=1)
+
+
+def body_obstacle_clearances_np(problem: Problem, quats: FloatArray, r_b: FloatArray) -> FloatArray:
+    """(K, B) [m]: each body shape's least clearance to the obstacles at K base poses (+inf with none)."""
+    matrix = body_obstacle_matrix_np(problem, quats, r_b)
+    return matrix.min(axis=2, initial=np.inf)
 
 
 def _mounted(problem: Problem) -> NDArray[np.bool_]:
@@ -424,7 +560,7 @@ def certify_floating_edge_np(
     steps: int = 32,
     gap: float = BOUND_GAP,
     cap: float = np.inf,
-) -> tuple[bool, FloatArray, FloatArray]:
+) -> tuple[bool, FloatArray, tuple[FloatArray, FloatArray, FloatArray]]:
     """Certify an edge of a free-floating arm: obstacles fixed in Σ_I, the body and the links in the base
     frame; the base re-integrated here ([Free-floating base](docs/free-floating.md#verification)).
 
@@ -433,32 +569,76 @@ def certify_floating_edge_np(
     exact length from the grid node below s, with the base twist evaluated at s and half-way (not an
     interpolation between nodes, whose error of order h² times the pose's second derivative exceeds the
     clearance margin when the base turns fast). Each capsule's clearance to the obstacles, each capsule's
-    to the body and each checked pair's are columns of their own (`floating_columns_np`), with proven
-    speeds: in Σ_I, against the obstacles, a point of capsule c moves at most ``|ω| D_c + Σ m_k C_k / M +
-    u_c`` per unit s (`momentum.capsule_speed_bounds_np`); relative to the body at most u_c; a pair's
-    distance, the same in the base frame as in link i's, changes as a fixed-base arm's does, at most w_cd
-    (`link_speed_bounds_np`). So a capsule far from everything, or a pair that barely moves, is settled at
-    once (one speed for all, the fastest's, refined every column as if it were the fastest). What is
-    certified is the motion as integrated; the exact motion differs from it by the integration's error,
-    which `verify_path` measures against the planner's coarser one. Returns (free, lower bounds [m] of
-    the clearance to everything, within `gap` of the least evaluated or of `cap` (`certify_columns_np`),
-    and of the links' to each other, both deciding; end pose (7,)).
+    to the body, each checked pair's and each body shape's to the obstacles are columns of their own
+    (`floating_columns_np`), with proven speeds: in Σ_I, against the obstacles, a point of capsule c moves
+    at most ``|ω| D_c + Σ m_k C_k / M + u_c`` per unit s (`momentum.capsule_speed_bounds_np`); relative to
+    the body at most u_c; a pair's distance, the same in the base frame as in link i's, changes as a
+    fixed-base arm's does, at most w_cd (`link_speed_bounds_np`); a body shape, fixed in the base frame,
+    moves in Σ_I at most ``|ω| D_b + Σ m_k C_k / M`` (`momentum.body_speed_bounds_np`). So a capsule far
+    from everything, or a pair that barely moves, is settled at once (one speed for all, the fastest's,
+    refined every column as if it were the fastest). What is certified is the motion as integrated; the
+    exact motion differs from it by the integration's error, which `verify_path` measures against the
+    planner's coarser one. Returns (free, lower bounds [m] of the clearance to everything, within `gap` of
+    the least evaluated or of `cap` (`certify_columns_np`), of the links' to each other and of the body's
+    to the obstacles, all deciding; the base's integration (quats (steps+1, 4), r_b (steps+1, 3), node
+    twists (steps+1, 6)), its end pose the last node's).
     """
     chain = problem.chain
     assert problem.mass is not None
     mass = problem.mass
     dq = q1 - q0
     quats, pos, twist = integrate_edge_np(chain, mass, q0, q1, quat0, r0, steps, frames_np)
-    inertial, relative = capsule_speed_bounds_np(chain, link_reaches_np(chain), mass, dq)
+    k = speed_constants_np(problem)
+    omega, drift, relative = base_speeds_np(k, dq)
+    inertial = omega * k.D + drift + relative
     _, w = link_speed_bounds_np(chain, dq, problem.pairs)
-    speeds = np.concatenate([inertial, relative, w])
+    speeds = np.concatenate([inertial, relative, w, body_speed_bounds_np(k, dq)])
 
     def clear(s: FloatArray) -> FloatArray:
         return floating_columns_np(problem, q0, q1, quats, pos, twist, s)
 
     free, bounds = certify_columns_np(clear, speeds, EDGE_GRID, gap=gap, decide=speeds.shape[0], cap=cap)
-    pairs = float(bounds[2 * inertial.shape[0] :].min(initial=np.inf))
-    return free, np.array([bounds.min(), pairs]), np.concatenate([quats[-1], pos[-1]])
+    c2, m = 2 * inertial.shape[0], problem.pairs.shape[0]
+    parts = np.array(
+        [bounds.min(), bounds[c2 : c2 + m].min(initial=np.inf), bounds[c2 + m :].min(initial=np.inf)]
+    )
+    return free, parts, (quats, pos, twist)
+
+
+def rotation_angles_np(quats: FloatArray) -> FloatArray:
+    """The rotation angle [rad] of attitude quaternions (K, 4) from the identity, in [0, π]."""
+    return np.asarray(2.0 * np.arctan2(np.linalg.norm(quats[:, 1:], axis=1), np.abs(quats[:, 0])))
+
+
+def certify_attitude_np(
+    problem: Problem,
+    q0: FloatArray,
+    q1: FloatArray,
+    grid: tuple[FloatArray, FloatArray, FloatArray],
+    limit: float,
+) -> bool:
+    """The base's rotation angle from its start attitude stays below `limit` [rad] along the edge q0 -> q1,
+    its base integrated on `grid` (`certify_floating_edge_np`'s): the column ``limit − θ(s)``, θ evaluated
+    at every parameter as the clearances are (`floating_poses_np`), certified with the proven spin bound
+    (the angle to a fixed attitude changes no faster than the base turns: `momentum.base_speeds_np`)."""
+    omega, _, _ = base_speeds_np(speed_constants_np(problem), q1 - q0)
+
+    def margin(s: FloatArray) -> FloatArray:
+        qt, _, _ = floating_poses_np(problem, q0, q1, *grid, s)
+        return (limit - rotation_angles_np(qt))[:, None]
+
+    free, _ = certify_columns_np(margin, omega, EDGE_GRID, gap=np.inf)
+    return free
+
+
+def speed_constants_np(problem: Problem) -> SpeedConstants:
+    """The speed bounds' constants of a free-floating problem (`momentum.capsule_speed_constants_np`),
+    with its body's."""
+    assert problem.mass is not None
+    chain = problem.chain
+    return capsule_speed_constants_np(
+        chain, link_reaches_np(chain), problem.mass, body_extremes_np(problem.body)
+    )
 
 
 def floating_columns_np(
@@ -470,9 +650,10 @@ def floating_columns_np(
     twist: FloatArray,
     s: FloatArray,
 ) -> FloatArray:
-    """(K, 2C + P) [m] at parameters s (K,) of a free-floating edge (`floating_poses_np`): each capsule's
-    least clearance to the obstacles (placed in Σ_I), each capsule's to the body (+inf for none and for
-    the mounted links'), each checked pair's (base frame)."""
+    """(K, 2C + P + B) [m] at parameters s (K,) of a free-floating edge (`floating_poses_np`): each
+    capsule's least clearance to the obstacles (placed in Σ_I), each capsule's to the body (+inf for none
+    and for the mounted links'), each checked pair's (base frame), each body shape's to the obstacles
+    (the body placed in Σ_I)."""
     qt, rb, P_b = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
     P_I = place_np(P_b, qt, rb)
     radii = problem.chain.link_radii
@@ -481,7 +662,8 @@ def floating_columns_np(
     if len(problem.body):
         body = _shapes_clearance_np(P_b[:, :, 0], P_b[:, :, 1], radii, problem.body)
         body[:, _mounted(problem)] = np.inf
-    return np.concatenate([obstacles, body, pair_clearances_np(problem, P_b)], axis=1)
+    spacecraft = body_obstacle_clearances_np(problem, qt, rb)
+    return np.concatenate([obstacles, body, pair_clearances_np(problem, P_b), spacecraft], axis=1)
 
 
 def floating_poses_np(
@@ -524,28 +706,54 @@ def certify_fixed_edges_np(problem: Problem, Q: FloatArray) -> tuple[NDArray[np.
     return free, parts
 
 
+class FloatingEdges(NamedTuple):
+    """`certify_floating_edges_np`'s result, per edge of a path (E edges).
+
+    Attributes:
+        free: (E,) bool, every clearance certified positive.
+        parts: (E, 3) certified lower bounds [m] of the clearance to everything, of the links' to each
+            other and of the body's to the obstacles (+inf where there is nothing).
+        coarse, fine: (E, 7) the end poses of the planner's integration and of the finer one.
+        angles: (E,) the base's largest rotation angle from its start attitude at the finer integration's
+            nodes [rad].
+        attitude_ok: (E,) bool, the rotation angle certified below the problem's limit (True without one).
+    """
+
+    free: NDArray[np.bool_]
+    parts: FloatArray
+    coarse: FloatArray
+    fine: FloatArray
+    angles: FloatArray
+    attitude_ok: NDArray[np.bool_]
+
+
 def certify_floating_edges_np(
     problem: Problem, Q: FloatArray, base_steps: int, refined: int, cap: float
-) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]:
+) -> FloatingEdges:
     """Each edge of a free-floating path Q (P, N) from the identity pose: the base integrated with
     `base_steps` RK4 steps an edge (the planner's; `integrate_edge_np`) and, on its own, with `refined`
-    steps, which `certify_floating_edge_np` certifies (towards `cap`). Returns (free (P−1,), bounds
-    (P−1, 2) [m], the end poses of both integrations (P−1, 7) each)."""
+    steps, which `certify_floating_edge_np` certifies (towards `cap`) and `certify_attitude_np` holds to
+    the problem's attitude limit."""
     assert problem.mass is not None
     edges = max(Q.shape[0] - 1, 0)
-    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 2))
+    free, parts = np.zeros(edges, dtype=np.bool_), np.empty((edges, 3))
     coarse, fine = np.empty((edges, 7)), np.empty((edges, 7))
+    angles, attitude_ok = np.empty(edges), np.ones(edges, dtype=np.bool_)
+    limit = problem.max_attitude_change
     c = f = IDENTITY_POSE
     for k in range(edges):
         quats, pos, _ = integrate_edge_np(
             problem.chain, problem.mass, Q[k], Q[k + 1], c[:4], c[4:], base_steps, frames_np
         )
         c = coarse[k] = np.concatenate([quats[-1], pos[-1]])
-        free[k], parts[k], f = certify_floating_edge_np(
+        free[k], parts[k], grid = certify_floating_edge_np(
             problem, Q[k], Q[k + 1], f[:4], f[4:], refined, cap=cap
         )
-        fine[k] = f
-    return free, parts, coarse, fine
+        f = fine[k] = np.concatenate([grid[0][-1], grid[1][-1]])
+        angles[k] = rotation_angles_np(grid[0]).max()
+        if limit is not None:
+            attitude_ok[k] = certify_attitude_np(problem, Q[k], Q[k + 1], grid, limit)
+    return FloatingEdges(free, parts, coarse, fine, angles, attitude_ok)
 
 
 class Evaluations(NamedTuple):
@@ -555,9 +763,7 @@ class Evaluations(NamedTuple):
     edge_parts: Callable[[Problem, FloatArray, FloatArray, float | FloatArray], tuple[bool, FloatArray]]
     pairs: Callable[[Problem, FloatArray, FloatArray], tuple[bool, float, tuple[int, int]]]
     fixed_edges: Callable[[Problem, FloatArray], tuple[NDArray[np.bool_], FloatArray]]
-    floating_edges: Callable[
-        [Problem, FloatArray, int, int, float], tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray]
-    ]
+    floating_edges: Callable[[Problem, FloatArray, int, int, float], FloatingEdges]
 
 
 NUMPY = Evaluations(

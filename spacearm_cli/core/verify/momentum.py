@@ -247,6 +247,14 @@ def capsule_speed_bounds_np(
     spacecraft is light: λ ignores the arm's parallel-axis terms).
     """
     k = capsule_speed_constants_np(chain, reaches, mass)
+    omega, drift, u = base_speeds_np(k, dq)
+    return omega * k.D + drift + u, u
+
+
+def base_speeds_np(k: SpeedConstants, dq: FloatArray) -> tuple[float, float, FloatArray]:
+    """The parts of `capsule_speed_bounds_np` along the edge with joint step dq: (the bound on |ω| [rad],
+    on the centre of mass's speed relative to the base Σ m_i C_i / M [m], each capsule's relative speed u
+    (C,) [m]), per unit s."""
     adq = np.abs(np.asarray(dq, dtype=np.float64))
     n = adq.shape[0]
     u, C = np.zeros(k.reach.shape[0]), np.zeros(n)
@@ -258,8 +266,16 @@ def capsule_speed_bounds_np(
     for i in range(n):
         spin = spin + (k.lam_max[i] * Om[i] + k.m[i] * k.G[i] * C[i])
         drift = drift + k.m[i] * C[i]
-    omega = spin / k.lam
-    return omega * k.D + drift / k.M + u, u
+    return spin / k.lam, drift / k.M, u
+
+
+def body_speed_bounds_np(k: SpeedConstants, dq: FloatArray) -> FloatArray:
+    """Proven bounds (B,) [m per unit s] on how fast each shape of the spacecraft's body moves in Σ_I along
+    the edge with joint step dq: a body point x is fixed in the base frame, so it moves at ``|ω × (x −
+    ρ_G) − ρ̇_G| ≤ |ω| D_b + Σ m_i C_i / M`` (`capsule_speed_bounds_np`'s proof without the relative term),
+    D_b bounding ``|x − ρ_G|`` over the shape (`SpeedConstants.D_body`)."""
+    omega, drift, _ = base_speeds_np(k, dq)
+    return omega * k.D_body + drift
 
 
 class SpeedConstants(NamedTuple):
@@ -275,12 +291,18 @@ class SpeedConstants(NamedTuple):
     D: FloatArray  # (C,) bounds on |x − ρ_G| over capsule c's axis [m]
     lam_max: FloatArray  # (N,) λ_max(I_i) [kg m²]
     lam: float  # λ_min(I_b) + Σ λ_min(I_i) [kg m²]
+    D_body: FloatArray  # (B,) bounds on |x − ρ_G| over each shape of the spacecraft's body [m]
 
 
 def capsule_speed_constants_np(
-    chain: Chain, reaches: tuple[FloatArray, FloatArray], mass: MassProperties
+    chain: Chain,
+    reaches: tuple[FloatArray, FloatArray],
+    mass: MassProperties,
+    body: tuple[FloatArray, FloatArray] | None = None,
 ) -> SpeedConstants:
-    """What `capsule_speed_bounds_np` needs that does not depend on the edge (see there)."""
+    """What `capsule_speed_bounds_np` and `body_speed_bounds_np` need that does not depend on the edge
+    (see there); `body` = (each body shape's extreme points (B, 8, 3) in the base frame, repeated to 8
+    where fewer, and its radius (B,)) [m] (`geometry.body_extremes_np`), none by default."""
     steps = np.linalg.norm(chain.origins[1:, :3, 3], axis=1)  # ℓ_1..ℓ_N (ℓ_N: o_N to the end-effector)
     e, f = reaches
     n = steps.shape[0]
@@ -302,4 +324,15 @@ def capsule_speed_constants_np(
     D = (mb * (eb + reach) + xc @ m) / M
     lam_links = np.linalg.eigvalsh(mass.link_inertias)  # (N, 3) ascending
     lam = float(np.linalg.eigvalsh(mass.base_inertia)[0] + np.sum(lam_links[:, 0]))
-    return SpeedConstants(links, cum, reach, rr, m, M, G, D, np.array(lam_links[:, 2], dtype=np.float64), lam)
+    # A body point x to c_k: |x − o_1| + the chain length from o_1 to o_k + |r_k|; to c_b directly. The
+    # bound is convex in x, so its largest over a shape is at an extreme point, plus the radius.
+    D_body = np.zeros(0)
+    if body is not None and body[0].shape[0]:
+        x, radius = body
+        o1 = chain.origins[0, :3, 3]
+        to_links = np.linalg.norm(x - o1, axis=2)[..., None] + (cum + rr)  # (B, 8, N)
+        to_base = np.linalg.norm(x - mass.base_com, axis=2)  # (B, 8)
+        D_body = np.max((mb * to_base + to_links @ m) / M, axis=1) + radius
+    return SpeedConstants(
+        links, cum, reach, rr, m, M, G, D, np.array(lam_links[:, 2], dtype=np.float64), lam, D_body
+    )

@@ -13,12 +13,15 @@ from spacearm_cli.core.verify.geometry import (
     BOUND_GAP,
     IDENTITY_POSE,
     Evaluations,
+    body_obstacle_clearances_np,
+    body_obstacle_matrix_np,
+    floating_poses_np,
     frames_np,
     place_np,
     segments_of_frames_np,
     world_clearance_np,
 )
-from spacearm_cli.core.verify.momentum import quat_matrices_np
+from spacearm_cli.core.verify.momentum import integrate_edge_np, quat_matrices_np
 
 
 def frame_angle_np(R_a: FloatArray, R_b: FloatArray) -> float:
@@ -38,6 +41,12 @@ class Verification:
     base_integration_error: float | None = None  # free-floating: planner's RK4 vs 4x finer, largest node
     min_self_clearance: float | None = None  # between the checked link pairs, a certified lower bound [m]
     closest_pair: tuple[int, int] | None = None  # the link pair (0-based) that comes closest
+    # The spacecraft's body against the obstacles: a certified lower bound [m] (None without a body or
+    # obstacles), and the (body shape, obstacle) pair that comes closest (their shape indices).
+    min_body_clearance: float | None = None
+    closest_body_obstacle: tuple[int, int] | None = None
+    max_attitude_change: float | None = None  # free-floating: the largest rotation angle [rad] of the
+    # base from its start attitude at the verifier's integration nodes
 
     @property
     def passed(self) -> bool:
@@ -95,6 +104,7 @@ def verify_path(
     against = ["the obstacles"]
     if len(problem.body):
         against.append("the spacecraft's body (links not mounted on it)")
+    body_check = len(problem.body) > 0 and len(problem.obstacles) > 0
     if problem.pairs.shape[0]:
         against.append(f"each other ({problem.link_pairs.shape[0]} link pairs)")
     ends = "ends within goal tolerance" + (
@@ -122,6 +132,22 @@ def verify_path(
             "evaluated point (interval bounds with proven speed bounds including the base's motion, per "
             "link and link pair; the minimum reported is a certified lower bound)",
         )
+        if body_check:
+            checks = (
+                *checks,
+                "the spacecraft's body clear of the obstacles along every continuous edge, placed by the "
+                f"base integrated {VERIFY_REFINE}x finer (interval bounds with a proven bound on the body's "
+                "speed, per body shape)",
+            )
+        if problem.max_attitude_change is not None:
+            checks = (
+                *checks,
+                "the base's rotation from its start attitude below "
+                f"{np.degrees(problem.max_attitude_change):g} deg along every continuous edge (interval "
+                "bounds with the proven bound on its turning rate)",
+            )
+    elif body_check:
+        checks = (*checks, "the spacecraft's body clear of the obstacles (a fixed base: one pose)")
     if Q.shape[0] == 0:
         return Verification(["empty path"], np.inf, checks)
     if not np.array_equal(Q[0], problem.q_start):
@@ -159,6 +185,17 @@ def verify_path(
         node, joint = bad[0]
         failures.append(f"node {node}: joint {joint + 1} outside its limits")
     lowest = float(world_clearance_np(problem, S, S_b).min())
+    body_lowest: float | None = None
+    body_pair: tuple[int, int] | None = None
+    if body_check:  # the body against the obstacles at the nodes (one pose on a fixed base)
+        poses = base_poses if floating and base_poses is not None else IDENTITY_POSE[None, :]
+        at_nodes = body_obstacle_clearances_np(problem, poses[:, :4], poses[:, 4:])
+        body_lowest = float(at_nodes.min())
+        lowest = min(lowest, body_lowest)
+        if not floating:
+            body_pair = _closest_body_obstacle(problem, IDENTITY_POSE[None, :])
+            if body_lowest <= 0.0:
+                failures.append(f"the spacecraft's body touches an obstacle (clearance {body_lowest:.4g} m)")
     if (
         floating
         and base_poses is not None
@@ -168,18 +205,31 @@ def verify_path(
     integration_error = 0.0
     self_lowest: float | None = None
     closest: tuple[int, int] | None = None
+    max_attitude: float | None = None
     if floating:
         assert base_poses is not None
         # Tight in one pass: bounds need only reach the least clearance at the nodes.
-        free, parts, coarse, fine = certs.floating_edges(
-            problem, Q, base_steps, VERIFY_REFINE * base_steps, lowest
-        )
+        edges = certs.floating_edges(problem, Q, base_steps, VERIFY_REFINE * base_steps, lowest)
+        free, parts, coarse, fine = edges.free, edges.parts, edges.coarse, edges.fine
         if coarse.shape[0]:
             integration_error = float(np.max(np.abs(fine - coarse)))
         off = np.abs(coarse - base_poses[1:])
         off[:, 4:] /= 1.0 + np.linalg.norm(coarse[:, 4:], axis=1, keepdims=True)
         worst = off.max(axis=1, initial=0.0)
         first_off = int(np.argmax(worst > BASE_POSE_TOL)) if np.any(worst > BASE_POSE_TOL) else -1
+        max_attitude = float(edges.angles.max(initial=0.0))
+        if body_check and parts.shape[0]:
+            k = int(np.argmin(parts[:, 2]))
+            body_lowest = min(float(body_lowest or np.inf), float(parts[k, 2]))
+            start = fine[k - 1] if k else IDENTITY_POSE
+            body_pair = _closest_body_obstacle(
+                problem, _edge_poses(problem, Q[k], Q[k + 1], start, base_steps)
+            )
+        for e in np.flatnonzero(~edges.attitude_ok):
+            limit = np.degrees(problem.max_attitude_change or 0.0)
+            failures.append(
+                f"edge {e} -> {e + 1}: the base turns beyond {limit:g} deg from its start attitude"
+            )
     else:
         free, parts = certs.fixed_edges(problem, Q)
         first_off = -1
@@ -188,7 +238,6 @@ def verify_path(
             failures.append(f"node {k + 1}: stored base pose is {worst[k]:.3g} off the re-integration")
         if not free[k]:
             failures.append(f"edge {k} -> {k + 1} collides (clearance {parts[k, 0]:.4g} m)")
-
     only_first = np.array([BOUND_GAP, np.inf])  # tighten the clearance; the pairs' are tightened below
 
     def tight(k: int) -> float:
@@ -217,5 +266,34 @@ def verify_path(
             f"{integration_error:.3g} (> {BASE_INTEGRATION_TOL:g}): raise base.rk4_steps"
         )
     return Verification(
-        failures, lowest, checks, integration_error if floating else None, self_lowest, closest
+        failures,
+        lowest,
+        checks,
+        integration_error if floating else None,
+        self_lowest,
+        closest,
+        body_lowest,
+        body_pair,
+        max_attitude,
     )
+
+
+def _edge_poses(
+    problem: Problem, q0: FloatArray, q1: FloatArray, start: FloatArray, steps: int
+) -> FloatArray:
+    """65 base poses (65, 7) evenly along the edge q0 -> q1 from `start`, for reports: the verifier's RK4
+    with the planner's steps refined `VERIFY_REFINE` times, read at 65 evenly spaced parameters."""
+    assert problem.mass is not None
+    refined = VERIFY_REFINE * steps
+    quats, pos, twist = integrate_edge_np(
+        problem.chain, problem.mass, q0, q1, start[:4], start[4:], refined, frames_np
+    )
+    qt, rb, _ = floating_poses_np(problem, q0, q1, quats, pos, twist, np.linspace(0.0, 1.0, 65))
+    return np.concatenate([qt, rb], axis=1)
+
+
+def _closest_body_obstacle(problem: Problem, poses: FloatArray) -> tuple[int, int]:
+    """The (body shape, obstacle) pair, by shape index, that comes closest at the base poses (K, 7)."""
+    matrix = body_obstacle_matrix_np(problem, poses[:, :4], poses[:, 4:]).min(axis=0)
+    b, o = np.unravel_index(int(np.argmin(matrix)), matrix.shape)
+    return int(b), int(o)
