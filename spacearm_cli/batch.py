@@ -217,7 +217,7 @@ def prepare(paths: Sequence[Path], n_seeds: int, algorithms: Sequence[str] = ())
     """Find and validate every scenario; a bad file becomes an `Entry` with its error (the rest still run).
 
     With `algorithms`, every valid scenario becomes one entry per planner, named ``name [planner]``; a
-    planner that cannot plan the scenario (a joint-space one on a free-floating base, say) is skipped
+    planner that cannot plan the scenario (options the problem refuses, say) is skipped
     with the reason.
     """
     entries: list[Entry] = []

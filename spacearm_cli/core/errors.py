@@ -34,7 +34,8 @@ class OptionError(InvalidInputError):
 
 
 class UnsupportedProblemError(InvalidInputError):
-    """A problem the chosen planner cannot plan for, such as a joint-space planner on a free-floating base.
+    """A problem the chosen planner or its options cannot plan for, such as the reaction null space on a
+    fixed base.
 
     Attributes:
         planner: the planner's name.

@@ -185,6 +185,6 @@ class PlannerSpec:
             raise TypeError(f"{self.name} takes {self.options.__name__}, got {type(options).__name__}")
         if problem.mass is not None and not self.free_floating:
             raise UnsupportedProblemError(
-                self.name, f"{self.name} plans with a fixed base only; use rrt or rrt-connect"
+                self.name, f"{self.name} plans with a fixed base only, not a free-floating one"
             )
         options.check_problem(problem)

@@ -297,8 +297,8 @@ def shortcut_path(
     if problem.mass is not None:
         raise UnsupportedProblemError(
             "shortcut",
-            "shortcutting needs a fixed base: a changed path moves a free-floating spacecraft "
-            "differently, so the planned base poses would no longer hold",
+            "shortcut_path takes a fixed base: a free-floating path's base poses change with it, so "
+            "shorten it with shortcut_floating_path",
             option="shortcut",
         )
     t0 = time.perf_counter()
