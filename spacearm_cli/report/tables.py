@@ -22,6 +22,7 @@ from rich.progress import (
 from rich.table import Table
 
 from spacearm_cli.core.collision import configuration_contact
+from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
 from spacearm_cli.core.world import Shapes, roll_pitch_yaw_of
 from spacearm_cli.report.documents import COMPARED
 from spacearm_cli.scenario import LoadedScenario
@@ -95,6 +96,13 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
         )
     else:
         table.add_row("start clearance", "nothing to collide with")
+    if len(problem.body) and len(problem.obstacles):
+        gaps = body_obstacle_matrix_np(problem, IDENTITY_POSE[None, :4], IDENTITY_POSE[None, 4:])[0]
+        b, o = np.unravel_index(int(np.argmin(gaps)), gaps.shape)
+        table.add_row(
+            "body clearance",
+            f"{gaps[b, o]:.4f} m at the start ({problem.body.labels[b]} – {problem.obstacles.labels[o]})",
+        )
     table.add_row("target", f"{_vec(problem.target)}, tolerance {problem.tolerance:g} m")
     if problem.target_rotation is not None:
         rpy = np.degrees(roll_pitch_yaw_of(problem.target_rotation))
@@ -112,7 +120,12 @@ def scenario_summary(loaded: LoadedScenario) -> Table:
         table.add_row(
             "base",
             f"free-floating: spacecraft {mass.base_mass:g} kg, arm {arm:.1f} kg "
-            f"({100 * arm / mass.base_mass:.1f} % of the spacecraft)",
+            f"({100 * arm / mass.base_mass:.1f} % of the spacecraft)"
+            + (
+                ""
+                if problem.max_attitude_change is None
+                else f"; its attitude within {np.degrees(problem.max_attitude_change):g} deg of the start"
+            ),
         )
     table.add_row("sha256", loaded.sha256[:16] + "…")
     return table
