@@ -286,13 +286,7 @@ def run_rrt_star(
     if not options.warm_start:
         return plan_rrt_star(problem, options, rng, progress)
     started = time.perf_counter()
-    connect = RRTConnectOptions(
-        max_iterations=max(options.max_iterations, WARM_START_ITERATIONS),
-        time_limit=options.time_limit,
-        clearance_margin=options.clearance_margin,
-        edge_max_steps=options.edge_max_steps,
-        goal_configurations=options.goal_configurations,
-    )
+    connect = _warm_start_options(options)
     # Progress counts RRT*'s iterations (its budget); during the warm start it shows nodes and distance.
     warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
     first = plan_rrt_connect(problem, connect, rng, warm_progress)
@@ -331,6 +325,18 @@ def run_rrt_star(
     )
 
 
+def _warm_start_options(options: RRTStarOptions) -> RRTConnectOptions:
+    """The warm start's RRT-Connect options: its own step, RRT*'s common options and goal count, at least
+    `WARM_START_ITERATIONS` iterations."""
+    return RRTConnectOptions(
+        max_iterations=max(options.max_iterations, WARM_START_ITERATIONS),
+        time_limit=options.time_limit,
+        clearance_margin=options.clearance_margin,
+        edge_max_steps=options.edge_max_steps,
+        goal_configurations=options.goal_configurations,
+    )
+
+
 def _run_floating(
     problem: Problem, options: RRTStarOptions, rng: np.random.Generator, progress: ProgressFn | None
 ) -> PlanResult:
@@ -339,13 +345,7 @@ def _run_floating(
     started = time.perf_counter()
     if not options.warm_start:
         return plan_floating_star(problem, options, rng, progress, started=started)
-    connect = RRTConnectOptions(
-        max_iterations=max(options.max_iterations, WARM_START_ITERATIONS),
-        time_limit=options.time_limit,
-        clearance_margin=options.clearance_margin,
-        edge_max_steps=options.edge_max_steps,
-        goal_configurations=options.goal_configurations,
-    )
+    connect = _warm_start_options(options)
     warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
     first = plan_rrt_connect(problem, connect, rng, warm_progress)
     seeds = first.goal_configurations

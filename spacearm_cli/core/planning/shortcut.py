@@ -54,6 +54,38 @@ SHORTCUTS, REMOVED, EDGE_CHECKS, EDGE_STEPS = range(4)
 
 
 @njit(cache=True)
+def _draw(Q: FloatArray, m: int, seg: FloatArray, rng: np.random.Generator) -> tuple[int, int, float, float]:
+    """A random shortcut of the path ``Q[:m]``: two parameters drawn uniformly along its length, on edges
+    i < j at s1, s2 in (0, 1) along them; i = -1 when they fall on one edge or an end (`seg` (>= m,) is
+    scratch: the edges' lengths)."""
+    total = 0.0
+    for k in range(m - 1):
+        seg[k] = distance_q(Q[k], Q[k + 1])
+        total += seg[k]
+    t1 = rng.random() * total
+    t2 = rng.random() * total
+    if t1 > t2:
+        t1, t2 = t2, t1
+    i = 0
+    acc_i = 0.0
+    while i < m - 2 and acc_i + seg[i] <= t1:
+        acc_i += seg[i]
+        i += 1
+    j = i
+    acc_j = acc_i
+    while j < m - 2 and acc_j + seg[j] <= t2:
+        acc_j += seg[j]
+        j += 1
+    if j == i or seg[i] <= 0.0 or seg[j] <= 0.0:
+        return -1, -1, 0.0, 0.0
+    s1 = (t1 - acc_i) / seg[i]
+    s2 = (t2 - acc_j) / seg[j]
+    if not (0.0 < s1 < 1.0 and 0.0 < s2 < 1.0):
+        return -1, -1, 0.0, 0.0
+    return i, j, s1, s2
+
+
+@njit(cache=True)
 def _shortcut_kernel(
     arm: ArmArrays,
     scene: SceneArrays,
@@ -75,30 +107,8 @@ def _shortcut_kernel(
     for _ in range(rounds):
         if m < 3:
             break
-        total = 0.0
-        for k in range(m - 1):
-            seg[k] = distance_q(buf[k], buf[k + 1])
-            total += seg[k]
-        t1 = rng.random() * total
-        t2 = rng.random() * total
-        if t1 > t2:
-            t1, t2 = t2, t1
-        # Edges i and j holding t1 and t2, and the parameters s1, s2 on them.
-        i = 0
-        acc_i = 0.0
-        while i < m - 2 and acc_i + seg[i] <= t1:
-            acc_i += seg[i]
-            i += 1
-        j = i
-        acc_j = acc_i
-        while j < m - 2 and acc_j + seg[j] <= t2:
-            acc_j += seg[j]
-            j += 1
-        if j == i or seg[i] <= 0.0 or seg[j] <= 0.0:
-            continue
-        s1 = (t1 - acc_i) / seg[i]
-        s2 = (t2 - acc_j) / seg[j]
-        if not (0.0 < s1 < 1.0 and 0.0 < s2 < 1.0):
+        i, j, s1, s2 = _draw(buf, m, seg, rng)
+        if i < 0:
             continue
         for k in range(n):
             a[k] = buf[i, k] + s1 * (buf[i + 1, k] - buf[i, k])
@@ -221,25 +231,8 @@ def _floating_shortcut_kernel(
     for _ in range(rounds):
         if m < 3:
             break
-        total = 0.0
-        for k in range(m - 1):
-            seg[k] = distance_q(buf_q[k], buf_q[k + 1])
-            total += seg[k]
-        t1, t2 = rng.random() * total, rng.random() * total
-        if t1 > t2:
-            t1, t2 = t2, t1
-        i, acc_i = 0, 0.0
-        while i < m - 2 and acc_i + seg[i] <= t1:
-            acc_i += seg[i]
-            i += 1
-        j, acc_j = i, acc_i
-        while j < m - 2 and acc_j + seg[j] <= t2:
-            acc_j += seg[j]
-            j += 1
-        if j == i or seg[i] <= 0.0 or seg[j] <= 0.0:
-            continue
-        s1, s2 = (t1 - acc_i) / seg[i], (t2 - acc_j) / seg[j]
-        if not (0.0 < s1 < 1.0 and 0.0 < s2 < 1.0):
+        i, j, s1, s2 = _draw(buf_q, m, seg, rng)
+        if i < 0:
             continue
         # The trial path: rows 0..i, a, b, rows j+1..m-1, replayed from row i.
         try_q[: i + 1] = buf_q[: i + 1]
