@@ -1,12 +1,15 @@
 """The independent free-floating oracle (`tests.oracle_floating`): its pinocchio model against the
-verifier's numpy kinematics and momentum, its integration against the verifier's RK4, coal against
-closed forms, its prefilter's soundness, and its verdicts on planned and hand-made paths."""
+verifier's numpy kinematics and momentum, its integration (and its dense output) against the verifier's
+RK4 and finer steps, coal against closed forms, its clearance bounds' soundness, its branch and bound
+against evaluating every sample, and its verdicts on planned and hand-made paths."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -19,11 +22,18 @@ from spacearm_cli.core.world import Shapes, box_row, rpy_matrix
 from spacearm_cli.runner import Plan, run_plan
 from spacearm_cli.scenario import load_scenario, planner_options
 from tests.oracle_floating import (
+    _REQUEST,
     MAX_MOTION,
+    PRUNE_TOL,
     FloatingModel,
     _box_solid,
+    _category,
+    _Counter,
     _exact,
-    _lower_bound,
+    _exp6,
+    _inverse,
+    _Motions,
+    _path_steps,
     _pose_vector,
     _segment_solid,
     _Solid,
@@ -132,7 +142,45 @@ def test_magnus_integration_is_fourth_order_and_matches_the_verifiers_rk4() -> N
     assert 10.0 < coarse / finer < 25.0
 
 
-# --- coal and the prefilter -----------------------------------------------------------------------
+def test_exp6_equals_pinocchios() -> None:
+    """The batched SE(3) exponential of the dense output equals `pinocchio.exp6`, across its Taylor
+    series' switch (θ = 0.1) and for large turns."""
+    rng = np.random.default_rng(8)
+    for scale in (1e-9, 1e-4, 0.03, 0.0999, 0.1001, 0.5, 3.0):
+        xi = rng.normal(size=(40, 6)) * scale
+        ours = _exp6(xi)
+        np.testing.assert_allclose(
+            ours, np.stack([pin.exp6(x).homogeneous for x in xi]), rtol=0.0, atol=1e-14
+        )
+
+
+def test_dense_output_equals_fine_magnus_steps() -> None:
+    """Light spacecraft turning up to ~80 deg on an edge: the steps' start poses are `integrate_path`'s,
+    and the dense output inside every step equals 64 Gauss-Magnus steps from the step's start as closely
+    as the step's own (fourth-order) end pose does, to 1e-9."""
+    chain = _problem("xie2020_free_floating").chain
+    rng = np.random.default_rng(12)
+    dense = step = turned = 0.0
+    for _ in range(3):
+        mass = _random_mass(rng, 7)
+        problem = Problem(chain, np.zeros(7), np.zeros(3), 0.01, Shapes(), mass=mass)
+        model = FloatingModel(problem)
+        Q = rng.uniform(-2.0, 2.0, (3, 7))
+        steps = _path_steps(model, Q)
+        nodes = np.array([_pose_vector(T) for T in steps.starts[steps.first]])
+        np.testing.assert_allclose(nodes, integrate_path(problem, Q), rtol=0.0, atol=1e-14)
+        u = np.linspace(0.0, 1.0, 65)
+        for g in range(steps.h.shape[0] - 1):
+            e = int(steps.edge[g])
+            fine = model.integrate(Q[e], Q[e + 1] - Q[e], steps.starts[g], steps.s0[g] + u * steps.h[g])
+            dense = max(dense, float(np.abs(steps.at(np.full(u.shape[0], g), u) - fine).max()))
+            step = max(step, float(np.abs(steps.starts[g + 1] - fine[-1]).max()))
+        turned = max(turned, float(np.degrees(2.0 * np.arccos(min(1.0, abs(nodes[-1, 0]))))))
+    assert turned > 40.0
+    assert dense < 3.0 * step + 1e-14 and dense < 1e-9
+
+
+# --- coal and the clearance bounds ------------------------------------------------------------------
 
 
 def _frames(*transforms: np.ndarray) -> np.ndarray:
@@ -200,32 +248,113 @@ def _random_solid(rng: np.random.Generator, frame: int) -> _Solid:
     return _box_solid(row, frame, "box")
 
 
-def test_the_prefilters_lower_bounds_are_sound_and_tight() -> None:
-    """Random pairs of spheres, capsules and boxes (often overlapping, one inside another): the numpy
-    lower bound is never above coal's signed clearance, and within the covers' balls of it for a pair
-    apart by more than those (all but box-box, which only needs to be sound)."""
+def _moving_frames(
+    rng: np.random.Generator, S: int, frames: int, spread: float = 0.3, speed: float = 0.3
+) -> np.ndarray:
+    """Frames (S, frames, 4, 4) of S samples: the inertial frame, then frames moving along random smooth
+    motions ``T0 exp(t ξ + t² η)``, t in [0, 1], ξ and η of about `speed`."""
+    out = np.empty((S, frames, 4, 4))
+    out[:, 0] = np.eye(4)
+    t = np.linspace(0.0, 1.0, S)
+    for f in range(1, frames):
+        T0 = _random_transform(rng, spread)
+        xi, eta = rng.normal(scale=speed, size=(2, 6))
+        out[:, f] = T0 @ _exp6(t[:, None] * xi + (t * t)[:, None] * eta)
+    return out
+
+
+def _motions(frames: np.ndarray) -> _Motions:
+    """`_Motions` of frames (S, F, 4, 4) (frame 1 the base: the others' in it are its chain)."""
+    return _Motions(frames, _inverse(frames[:, 1])[:, None] @ frames[:, 2:], {})
+
+
+def test_the_clearance_bounds_are_sound_and_tight() -> None:
+    """Random pairs of spheres, capsules and boxes (often overlapping, one inside another) in moving frames
+    (or one in the inertial frame): the clearance changes between any two samples by at most the cones'
+    spread, the separation along any unit vector bounds it below at every sample between two others, and
+    along coal's normal at a sample it is the clearance there."""
     rng = np.random.default_rng(4)
     inside = 0
-    for _ in range(300):
-        A, B = _random_solid(rng, 1), _random_solid(rng, 2)
-        frames = np.stack([_frames(_random_transform(rng), _random_transform(rng))[0] for _ in range(8)])
-        lb = _lower_bound(A, B, frames)
-        boxes = (A.kind, B.kind).count("box")
-        for k in range(frames.shape[0]):
-            exact = _exact(A, B, frames[k, 1], frames[k, 2])
-            assert lb[k] <= exact + 1e-9, (A.kind, B.kind)
-            slack = max(s.cover_radii.max() for s in (A, B) if s.kind != "box") if boxes < 2 else 0.0
-            if exact > slack and boxes < 2:
-                assert lb[k] >= exact - slack - 1e-9, (A.kind, B.kind)
-            inside += bool(exact < 0.0)
-    assert inside > 100
-    # A capsule and a small box deep inside a big box: the bound sees both.
-    big = _box_solid(box_row([0.0, 0.0, 0.0], [2.0, 2.0, 2.0]), 1, "big")
-    small = _box_solid(box_row([0.1, 0.0, 0.0], [0.2, 0.2, 0.2], [0.3, 0.2, 0.1]), 2, "small")
-    capsule = _segment_solid(np.array([-0.2, 0.0, 0.0]), np.array([0.2, 0.1, 0.0]), 0.01, 2, "capsule")
-    for inner in (small, capsule):
-        for first, second in ((big, inner), (inner, big)):
-            assert _lower_bound(first, second, _frames(np.eye(4), np.eye(4)))[0] <= 0.0
+    for _ in range(150):
+        S = 40
+        frames = _moving_frames(rng, S, 3)
+        fa, fb = (int(f) for f in rng.choice(3, 2, replace=False))
+        A, B = _random_solid(rng, fa), _random_solid(rng, fb)
+        d = np.array([_exact(A, B, frames[k, fa], frames[k, fb]) for k in range(S)])
+        inside += int(np.sum(d < 0.0))
+        cone = _motions(frames).cone(A, B)
+        assert np.all(d[None, :] >= d[:, None] - np.abs(cone.C[None, :] - cone.C[:, None]) - 1e-9)
+        for _ in range(4):
+            i, k = sorted(int(x) for x in rng.choice(S, 2, replace=False))
+            n = rng.normal(size=3)
+            n /= np.linalg.norm(n)
+            lb = cone.directional(n, cone.reach(n), i, k)
+            assert np.all(d[i + 1 : k] >= lb - 1e-9)
+        # Coal's normal at a sample, in the fixed solid's frame: the separation along it is the clearance.
+        for k in range(0, S, 13):
+            MA, MB = frames[k, fa] @ A.placement, frames[k, fb] @ B.placement
+            result = coal.DistanceResult()
+            coal.distance(
+                A.geometry,
+                coal.Transform3s(MA[:3, :3], MA[:3, 3]),
+                B.geometry,
+                coal.Transform3s(MB[:3, :3], MB[:3, 3]),
+                _REQUEST,
+                result,
+            )
+            n = result.normal @ frames[k, cone.fixed.frame, :3, :3]
+            n *= 1.0 if cone.fixed_first else -1.0
+            if d[k] > 1e-6:  # apart: the normal is the nearest points' direction
+                assert cone.directional(n, cone.reach(n), k, k) == pytest.approx(d[k], abs=1e-9)
+    assert inside > 300
+
+
+def _brute_force(
+    first: list[_Solid], second: list[_Solid], pairs: list[tuple[int, int]], frames: np.ndarray
+) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """Every (sample, pair) clearance (S, P) and the first contact in sample order (sample, what)."""
+    d = np.array(
+        [
+            [
+                _exact(first[i], second[j], frames[k, first[i].frame], frames[k, second[j].frame])
+                for i, j in pairs
+            ]
+            for k in range(frames.shape[0])
+        ]
+    )
+    hits = np.argwhere(d <= 0.0)
+    if hits.shape[0] == 0:
+        return d, None
+    k, p = (int(x) for x in hits[0])  # row-major: the first sample, then the first pair
+    return d, (k, f"{first[pairs[p][0]].label} vs {second[pairs[p][1]].label}")
+
+
+def test_the_branch_and_bound_equals_evaluating_every_sample() -> None:
+    """Random scenes of moving and fixed spheres, capsules and boxes: `_category`'s least clearance is the
+    least over all (sample, pair) entries (to PRUNE_TOL), at an entry that has it, and its first contact
+    is the first in sample order, with coal evaluating a fraction of the entries."""
+    rng = np.random.default_rng(6)
+    calls = entries = contacts = later = 0
+    for _ in range(40):
+        S = 300
+        frames = _moving_frames(rng, S, 4, spread=1.2, speed=1.5)
+        first = [dataclasses.replace(_random_solid(rng, f), label=f"a{k}") for k, f in enumerate((2, 3, 3))]
+        second = [dataclasses.replace(_random_solid(rng, f), label=f"b{k}") for k, f in enumerate((0, 1, 0))]
+        pairs = [(i, j) for i in range(3) for j in range(3)]
+        counter = _Counter()
+        least, contact = _category(first, second, pairs, _motions(frames), counter)
+        d, expected = _brute_force(first, second, pairs, frames)
+        assert least is not None
+        value, k, p = least
+        assert value <= d.min() + PRUNE_TOL
+        assert value == pytest.approx(d[k, p], abs=1e-12)
+        assert contact == expected
+        contacts += contact is not None
+        later += contact is not None and contact[0] > 0
+        calls += counter.calls
+        entries += d.size
+    assert 5 < contacts < 35 and later > 3
+    assert calls < 0.2 * entries
 
 
 # --- planned paths --------------------------------------------------------------------------------
