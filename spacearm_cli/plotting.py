@@ -368,6 +368,9 @@ def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Pat
         ax2.plot(t, pos[:, a] * 1e3, label=f"{name}")
     ax2.set_ylabel("base-frame origin [mm]")
     ax2.set_xlabel("path node (between nodes: the base integrated along the edge)")
+    from matplotlib.ticker import MaxNLocator
+
+    ax2.xaxis.set_major_locator(MaxNLocator(integer=True))  # the nodes, not fractions of edges
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=8, ncol=3)
     ax1.set_title(f"{label}: spacecraft attitude and position (zero momentum, Eq. 7)")

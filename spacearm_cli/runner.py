@@ -330,6 +330,7 @@ def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecor
         ee_path_length_before_shortcut_m=None if cut is None else cut.ee_length_before,
         attitude_change_deg=None if motion is None else motion[0],
         base_displacement_m=None if motion is None else motion[1],
+        min_body_clearance_m=verification.min_body_clearance if verification is not None and ok else None,
     )
 
 

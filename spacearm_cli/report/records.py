@@ -38,6 +38,10 @@ class RunRecord:
     attitude_change_deg: float | None
     base_displacement_m: float | None
     error: str | None = None  # a run that raised (a bug): the exception, and the log of its traceback
+    # The spacecraft's body: its least clearance to the obstacles along the verified path, a certified
+    # lower bound [m] (None without a body or obstacles, or without a path); records written before it
+    # had the field read as None.
+    min_body_clearance_m: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The record as written (field names as keys, in order)."""
@@ -47,8 +51,9 @@ class RunRecord:
     def from_json(cls, data: dict[str, Any]) -> RunRecord:
         """The record `to_json` wrote (extra keys ignored); a `KeyError` or `TypeError` when one is
         missing or of the wrong type."""
-        values = {f.name: data[f.name] for f in dataclasses.fields(cls) if f.name != "error"}
-        record = cls(**values, error=data.get("error"))
+        optional = {f.name for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING}
+        values = {f.name: data[f.name] for f in dataclasses.fields(cls) if f.name not in optional}
+        record = cls(**values, **{name: data.get(name) for name in optional})
         for f in dataclasses.fields(cls):
             if not _of_type(getattr(record, f.name), f.type):
                 raise TypeError(f"{f.name}: {getattr(record, f.name)!r} is not {f.type}")

@@ -194,6 +194,12 @@ def _with_base_link(body: Shapes, capsules: FloatArray, arm: Arm | UrdfArmSpec) 
     return Shapes(body.spheres, np.vstack([body.capsules, capsules]), body.boxes, labels)
 
 
+def file_order(shapes: Sequence[Sphere | Box | Capsule]) -> list[int]:
+    """Each core shape index's place in the file's list (`shapes_of` groups the shapes by kind: spheres,
+    capsules, boxes)."""
+    return [k for kind in (Sphere, Capsule, Box) for k, shape in enumerate(shapes) if isinstance(shape, kind)]
+
+
 def shapes_of(shapes: Sequence[Sphere | Box | Capsule], label: str) -> Shapes:
     """Core `Shapes` of a list of scenario shapes, each labelled "`label` N" by its place in the file."""
     kinds: dict[type, list[tuple[int, list[float]]]] = {Sphere: [], Capsule: [], Box: []}

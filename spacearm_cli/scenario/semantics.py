@@ -13,7 +13,14 @@ from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_
 from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.scenario.located import LoadedScenario, fail
-from spacearm_cli.scenario.problem import link_index, planner_options, resolve_arm, start_angles, to_problem
+from spacearm_cli.scenario.problem import (
+    file_order,
+    link_index,
+    planner_options,
+    resolve_arm,
+    start_angles,
+    to_problem,
+)
 from spacearm_cli.scenario.schema import COMMON_OPTIONS, OWN_OPTIONS, Arm, FreeFloatingBase, section_field
 from spacearm_cli.scenario.urdf import UrdfError
 
@@ -185,16 +192,18 @@ def _check_body_clear(loaded: LoadedScenario, problem: Problem, margin: float) -
     b, o = np.unravel_index(int(np.argmin(matrix)), matrix.shape)
     c = float(matrix[b, o])
     body, obstacle = problem.body.labels[b], problem.obstacles.labels[o]
+    where = ("obstacles", file_order(loaded.scenario.obstacles)[int(o)])
     if c <= 0.0:
+        depth = f"overlaps the spacecraft's {body} at the start by {-c:.4f} m" if c < 0.0 else "touches"
         raise fail(
             loaded,
-            ("obstacles", int(o)),
-            f"{obstacle} overlaps the spacecraft's {body} at the start by {-c:.4f} m",
+            where,
+            f"{obstacle} {depth}" + ("" if c < 0.0 else f" the spacecraft's {body} at the start"),
         )
     if c <= margin:
         raise fail(
             loaded,
-            ("obstacles", int(o)),
+            where,
             f"{obstacle} is {c:.2e} m from the spacecraft's {body} at the start, within "
             f"planner.clearance_margin = {margin:g} m, so no motion of the base could be certified",
         )

@@ -631,6 +631,29 @@ def certify_attitude_np(
     return free
 
 
+def certify_body_np(
+    problem: Problem, q0: FloatArray, q1: FloatArray, start: FloatArray, steps: int
+) -> tuple[bool, float]:
+    """The body's least clearance to the obstacles along the free-floating edge q0 -> q1 from the base
+    pose `start` (7,), tightened on its own (`certify_floating_edge_np` tightens every column towards the
+    least of all, so a body farther off than the arm keeps a loose bound there): the base integrated with
+    `steps` RK4 steps, each body shape a column with its proven speed (`momentum.body_speed_bounds_np`),
+    certified to within `BOUND_GAP` (or `BOUND_FRACTION`) of the least evaluated. Returns (certified, the
+    lower bound [m])."""
+    assert problem.mass is not None
+    quats, pos, twist = integrate_edge_np(
+        problem.chain, problem.mass, q0, q1, start[:4], start[4:], steps, frames_np
+    )
+    speeds = body_speed_bounds_np(speed_constants_np(problem), q1 - q0)
+
+    def clear(s: FloatArray) -> FloatArray:
+        qt, rb, _ = floating_poses_np(problem, q0, q1, quats, pos, twist, s)
+        return body_obstacle_clearances_np(problem, qt, rb)
+
+    free, bounds = certify_columns_np(clear, speeds, EDGE_GRID, decide=speeds.shape[0])
+    return free, float(bounds.min())
+
+
 def speed_constants_np(problem: Problem) -> SpeedConstants:
     """The speed bounds' constants of a free-floating problem (`momentum.capsule_speed_constants_np`),
     with its body's."""

@@ -15,6 +15,7 @@ from spacearm_cli.core.verify.geometry import (
     Evaluations,
     body_obstacle_clearances_np,
     body_obstacle_matrix_np,
+    certify_body_np,
     floating_poses_np,
     frames_np,
     place_np,
@@ -219,11 +220,19 @@ def verify_path(
         first_off = int(np.argmax(worst > BASE_POSE_TOL)) if np.any(worst > BASE_POSE_TOL) else -1
         max_attitude = float(edges.angles.max(initial=0.0))
         if body_check and parts.shape[0]:
-            k = int(np.argmin(parts[:, 2]))
-            body_lowest = min(float(body_lowest or np.inf), float(parts[k, 2]))
-            start = fine[k - 1] if k else IDENTITY_POSE
+            starts = np.concatenate([IDENTITY_POSE[None, :], fine[:-1]])
+            refined = VERIFY_REFINE * base_steps
+
+            def tight_body(k: int) -> float:
+                """Edge k's body bound tightened on its own (the first pass's where that ran out)."""
+                free, bound = certify_body_np(problem, Q[k], Q[k + 1], starts[k], refined)
+                return bound if free else float(parts[k, 2])
+
+            body_bounds = _tightened([float(b) for b in parts[:, 2]], tight_body)
+            k = int(np.argmin(body_bounds))
+            body_lowest = min(float(body_lowest or np.inf), body_bounds[k])
             body_pair = _closest_body_obstacle(
-                problem, _edge_poses(problem, Q[k], Q[k + 1], start, base_steps)
+                problem, _edge_poses(problem, Q[k], Q[k + 1], starts[k], base_steps)
             )
         for e in np.flatnonzero(~edges.attitude_ok):
             limit = np.degrees(problem.max_attitude_change or 0.0)
