@@ -116,3 +116,23 @@ def pytest_runtest_call(item: pytest.Item) -> Generator[None, object, object]:
     for root in roots:
         check_path_documents(root, validate)
     return outcome
+
+
+TALLY = "tally"  # a test's `record_property` key for counts it reports in the terminal summary
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    """The counts tests recorded (`record_property(TALLY, line)`), from every xdist worker too: how many
+    plans the property tests ran and how many paths were verified."""
+    lines = [
+        value
+        for reports in terminalreporter.stats.values()
+        for report in reports
+        if isinstance(report, pytest.TestReport) and report.when == "call"
+        for key, value in report.user_properties
+        if key == TALLY
+    ]
+    if lines:
+        terminalreporter.section("tallies")
+        for line in sorted(lines):
+            terminalreporter.line(line)
