@@ -124,7 +124,7 @@ def base_arrays(
 
 def system_com(arm: ArmArrays, mass: MassProperties, q: FloatArray) -> FloatArray:
     """The system's centre of mass ρ (3,) [m] in the base frame at configuration q (N,) [rad]."""
-    F = fk_frames(arm, np.ascontiguousarray(q, dtype=np.float64))[:-1]
+    F = fk_frames(arm, np.array(q, dtype=np.float64))[:-1]  # a writable copy: one compiled signature
     c = F[:, :3, 3] + np.einsum("kab,kb->ka", F[:, :3, :3], mass.link_coms)
     return np.asarray(
         (mass.base_mass * mass.base_com + mass.link_masses @ c) / mass.total_mass, dtype=np.float64

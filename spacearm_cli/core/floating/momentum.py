@@ -426,7 +426,7 @@ def _integrate_edge_nb(
     return error / 15.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rk4_step(qt: FloatArray, r: FloatArray, twist: FloatArray, first: int, h: float, k: FloatArray) -> None:
     """One classical RK4 step of length h, in place on the quaternion qt (4,) (renormalised) and the
     position r (3,), with the twists at ``twist[first]`` (start), ``twist[first + stride]`` (middle) and

@@ -62,7 +62,7 @@ def to_base_into(pose: FloatArray, x_I: FloatArray, out: FloatArray) -> None:
         out[a] = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _in_base_drift(
     x: FloatArray,
     quats: FloatArray,
@@ -187,9 +187,6 @@ def scene_in_base_into(scene: SceneArrays, motion: EdgeMotion, com: FloatArray, 
     refit_tree_into(out.tree, out.obstacles)
 
 
-_NO_INTERVALS = np.empty((0, 2))
-
-
 @njit(cache=True)
 def scene_at_pose_into(scene: SceneArrays, pose: FloatArray, out: SceneArrays) -> None:
     """`scene`'s obstacles as a base at `pose` (7,) sees them (grown by `DRIFT_FLOOR` only), into `out`'s."""
@@ -197,7 +194,8 @@ def scene_at_pose_into(scene: SceneArrays, pose: FloatArray, out: SceneArrays) -
     pos = np.empty((1, 3))
     quats[0, :] = pose[:4]
     pos[0, :] = pose[4:]
-    obstacles_in_base_into(scene.obstacles, quats, pos, _NO_INTERVALS, 0.0, pose[4:], out.obstacles)
+    none = np.empty((0, 2))  # no interval (a global array would be a read-only type: a second compile)
+    obstacles_in_base_into(scene.obstacles, quats, pos, none, 0.0, pose[4:], out.obstacles)
     refit_tree_into(out.tree, out.obstacles)
 
 

@@ -388,18 +388,10 @@ def _rrt_chunk(
                 )
                 if angle > goal.angular_tolerance:
                     err = np.inf
-                if err <= tol:
-                    scene_in_base_into(scene, motion, base.com, edge_scene)
-                    if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
-                        err = np.inf
             elif floating:
                 err = goal_edge_floating(
                     arm, base, q_new, pose_new, q_new, target, q_goal, pose_goal, pts, motion, dls_errors
                 )
-                if err <= tol:
-                    scene_in_base_into(scene, motion, base.com, edge_scene)
-                    if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
-                        err = np.inf
             elif goal.oriented:  # a full pose: the 6-D solve, both tolerances
                 for k in range(n):
                     q_goal[k] = q_new[k]
@@ -431,6 +423,10 @@ def _rrt_chunk(
                     dls_errors,
                 )
                 pose_goal[:] = pose_new
+            if floating and err <= tol:  # the obstacles along the connecting edge; the spacecraft's motion
+                scene_in_base_into(scene, motion, base.com, edge_scene)
+                if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
+                    err = np.inf
             if err <= tol:
                 status, _, _, steps = edge_check(arm, edge_scene, q_new, q_goal)
                 counters[EDGE_STEPS] += steps

@@ -161,8 +161,12 @@ def floating_connect_chunk(
     q_rand = np.empty(n)
     q_new = np.empty(n)
     worst = params.max_connect + 3  # one EXTEND and a whole CONNECT with its goal node
-    first = counters[ITERATIONS] == 0 and counters[N_NODES] == 1
-    if first and connect_goal(arm, scene, base, goal, params, work, tree, counters, 0):
+    root = counters[N_NODES] - 1  # (an int64, as every node index here: a literal 0 would compile twice)
+    if (
+        counters[ITERATIONS] == 0
+        and root == 0
+        and connect_goal(arm, scene, base, goal, params, work, tree, counters, root)
+    ):
         return True
     while counters[ITERATIONS] < stop_at:
         if counters[N_NODES] + worst > tree.q.shape[0]:

@@ -164,7 +164,7 @@ def _add(
     tree.cost[j] = cost
     tree.first_child[j] = -1
     tree.next_sibling[j] = -1
-    tree.is_goal[j] = 1 if goal else 0
+    tree.is_goal[j] = goal
     attach(tree.parent, tree.first_child, tree.next_sibling, j, parent)
     tree.counters[N_NODES] = j + 1
     return j
@@ -245,7 +245,7 @@ def floating_star_chunk(
                 pose_new[:] = work.motion.end
                 break
             near_sum[a_min] = np.inf  # tried
-        new = _add(tree, q_new, pose_new, c_best, p, False)
+        new = _add(tree, q_new, pose_new, c_best, p, np.int8(0))
         # Rewire the near set through the new node, replaying each re-parented subtree.
         for a in range(count):
             x = near_idx[a]
@@ -276,7 +276,7 @@ def floating_star_chunk(
             if _counted(status, steps, counters):
                 c_goal = c_best + distance_q(q_new, q_goal)
                 if c_goal < tree.best_cost[0]:
-                    _add(tree, q_goal, pose_goal, c_goal, new, True)
+                    _add(tree, q_goal, pose_goal, c_goal, new, np.int8(1))
                     tree.slack[0] = max(tree.slack[0], distance_q(q_goal, seeds[g]))
         for j in range(counters[N_NODES]):
             if tree.is_goal[j] and cost[j] < tree.best_cost[0]:

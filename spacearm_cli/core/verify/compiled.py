@@ -177,12 +177,14 @@ def _box_shapes_clearance(
     """`geometry._boxes_to_shapes_np` of one (rounded) box (16,): its least clearance to the shapes [m],
     or `v` if less."""
     r = box[15]
+    a, b = np.empty(3), np.empty(3)  # (contiguous: a slice would compile `_segment_box` a second time)
     for m in range(spheres.shape[0]):
-        sp = spheres[m]
-        v = min(v, _segment_box(sp[:3], sp[:3], box) - r - sp[3])
+        a[:] = spheres[m, :3]
+        v = min(v, _segment_box(a, a, box) - r - spheres[m, 3])
     for m in range(capsules.shape[0]):
-        cp = capsules[m]
-        v = min(v, _segment_box(cp[:3], cp[3:6], box) - r - cp[6])
+        a[:] = capsules[m, :3]
+        b[:] = capsules[m, 3:6]
+        v = min(v, _segment_box(a, b, box) - r - capsules[m, 6])
     if boxes.shape[0] == 0:
         return v
     mine = np.empty((8, 3))
@@ -383,7 +385,8 @@ def _rk4(
 
 FIXED, PAIRS, FLOATING, ATTITUDE = 0, 1, 2, 3  # what `_evaluate` computes (`geometry.edge_clearances_np`
 # and its pairs' least, `geometry.edge_pair_clearances_np`, `geometry.floating_columns_np`, the column of
-# `geometry.certify_attitude_np`)
+# `geometry.certify_attitude_np`). The kernels pass them as `np.int64(...)`: a module constant is a
+# literal to numba, which would compile `_certify` and `_evaluate` once for each of them.
 
 
 @njit(cache=True)
@@ -642,7 +645,21 @@ def _edge_parts(
     gaps = np.full(n + m + 1, gap0)
     gaps[n + m] = gap1
     free, bounds = _certify(
-        FIXED, q0, q1, arm, world, mass, grid, speeds, gaps, n + m, np.inf, s0, 60, 100_000, fraction
+        np.int64(FIXED),
+        q0,
+        q1,
+        arm,
+        world,
+        mass,
+        grid,
+        speeds,
+        gaps,
+        n + m,
+        np.inf,
+        s0,
+        60,
+        100_000,
+        fraction,
     )
     pairs_bound = max(bounds[n : n + m].min() if m else np.inf, bounds[n + m])
     out = np.empty(2)
@@ -725,7 +742,7 @@ def _floating_edges(
         _, w = _link_speeds(dq, lconsts, links, pairs)
         speeds = np.concatenate((inertial, relative, w, omega * sc[10] + drift))
         free[k], bounds = _certify(
-            FLOATING,
+            np.int64(FLOATING),
             q0,
             q1,
             arm,
@@ -753,9 +770,10 @@ def _floating_edges(
             )
         angles[k] = top
         if np.isfinite(world[8]):
+            one = np.full(1, omega)
             attitude_ok[k], _ = _certify(
-                ATTITUDE, q0, q1, arm, world, mass, grid, np.full(1, omega), np.full(1, np.inf), 1, np.inf,
-                s0, 60, 100_000, fraction,
+                np.int64(ATTITUDE), q0, q1, arm, world, mass, grid, one, np.full(1, np.inf), one.shape[0],
+                np.inf, s0, 60, 100_000, fraction,
             )  # fmt: skip
     return free, parts, coarse[1:], fine[1:], angles, attitude_ok
 
@@ -818,9 +836,23 @@ def _pairs_certificate(
     m = pairs.shape[0]
     _, w = _link_speeds(q1 - q0, consts, links, pairs)
     free, bounds = _certify(
-        PAIRS, q0, q1, arm, world, mass, grid, w, np.full(m, gap), m, np.inf, s0, 60, 100_000, fraction
+        np.int64(PAIRS),
+        q0,
+        q1,
+        arm,
+        world,
+        mass,
+        grid,
+        w,
+        np.full(m, gap),
+        m,
+        np.inf,
+        s0,
+        60,
+        100_000,
+        fraction,
     )
-    c = _evaluate(PAIRS, s_closest, q0, q1, arm, world, mass, grid)
+    c = _evaluate(np.int64(PAIRS), s_closest, q0, q1, arm, world, mass, grid)
     least = np.full(m, np.inf)
     for k in range(c.shape[0]):
         for p in range(m):
