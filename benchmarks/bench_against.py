@@ -17,15 +17,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
-from benchlib import machine_line
+from benchlib import machine_line, run_tree_worker
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -58,22 +55,7 @@ print(json.dumps(out))
 
 def run_worker(tree: Path, scenario: str, algorithm: str, seeds: list[int], repeat: int) -> dict[str, Any]:
     """One round of `seeds` plans (each `repeat` times) with the spacearm of `tree`, in a fresh process."""
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
-        fh.write(WORKER)
-        script = fh.name
-    try:
-        done = subprocess.run(
-            [sys.executable, script, scenario, algorithm, ",".join(map(str, seeds)), str(repeat)],
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-            cwd=tree,
-        )
-    finally:
-        os.unlink(script)
-    return {int(k): v for k, v in json.loads(done.stdout.strip().splitlines()[-1]).items()}
+    return run_tree_worker(tree, WORKER, [scenario, algorithm, ",".join(map(str, seeds)), str(repeat)])
 
 
 def main() -> int:

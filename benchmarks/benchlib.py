@@ -5,6 +5,9 @@ from __future__ import annotations
 import json
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -52,3 +55,20 @@ def write_json(path: Path | None, doc: dict[str, Any]) -> None:
         return
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+def run_tree_worker(tree: Path, script_text: str, args: list[str]) -> dict[int, Any]:
+    """Run the worker script `script_text` with `args` by the spacearm of source tree `tree`, in a fresh
+    process (the tree first on the path, run from inside it); its last stdout line, a JSON object keyed
+    by seed."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
+        fh.write(script_text)
+        script = fh.name
+    try:
+        done = subprocess.run(
+            [sys.executable, script, *args], env=env, capture_output=True, text=True, check=True, cwd=tree
+        )
+    finally:
+        os.unlink(script)
+    return {int(k): v for k, v in json.loads(done.stdout.strip().splitlines()[-1]).items()}

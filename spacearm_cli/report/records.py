@@ -52,8 +52,10 @@ class RunRecord:
         """The record `to_json` wrote (extra keys ignored); a `KeyError` or `TypeError` when one is
         missing or of the wrong type."""
         optional = {f.name for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING}
-        values = {f.name: data[f.name] for f in dataclasses.fields(cls) if f.name not in optional}
-        record = cls(**values, **{name: data.get(name) for name in optional})
+        values: dict[str, Any] = {
+            f.name: data.get(f.name) if f.name in optional else data[f.name] for f in dataclasses.fields(cls)
+        }
+        record = cls(**values)
         for f in dataclasses.fields(cls):
             if not _of_type(getattr(record, f.name), f.type):
                 raise TypeError(f"{f.name}: {getattr(record, f.name)!r} is not {f.type}")

@@ -155,7 +155,7 @@ def _replay_subtree(
 
 @njit(cache=True)
 def _add(
-    tree: FloatingStarTree, q: FloatArray, pose: FloatArray, cost: float, parent: int, goal: bool
+    tree: FloatingStarTree, q: FloatArray, pose: FloatArray, cost: float, parent: int, goal: np.int8
 ) -> int:
     """Add a node (its configuration, base pose and cost) under `parent`; returns its index."""
     j = tree.counters[N_NODES]

@@ -391,7 +391,7 @@ FIXED, PAIRS, FLOATING, ATTITUDE = 0, 1, 2, 3  # what `_evaluate` computes (`geo
 
 @njit(cache=True)
 def _evaluate(
-    kind: int,
+    kind: np.int64,
     s: FloatArray,
     q0: FloatArray,
     q1: FloatArray,
@@ -550,7 +550,7 @@ def _capsule_speeds(
 
 @njit(cache=True)
 def _certify(
-    kind: int,
+    kind: np.int64,
     q0: FloatArray,
     q1: FloatArray,
     arm: _Arm,
@@ -935,14 +935,14 @@ _S65 = np.linspace(0.0, 1.0, 65)  # where `certify_pairs_np` looks for the close
 def edge_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `geometry.edge_clearances_np`: (K, C + P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    out = _evaluate(FIXED, _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
+    out = _evaluate(np.int64(FIXED), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
     return out[:, :-1]
 
 
 def edge_pair_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `geometry.edge_pair_clearances_np`: (K, P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    return _evaluate(PAIRS, _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
+    return _evaluate(np.int64(PAIRS), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
 
 
 def floating_columns(
@@ -957,7 +957,7 @@ def floating_columns(
     """Compiled `geometry.floating_columns_np`: (K, 2C + P) [m] at parameters s (K,)."""
     a = _arrays(problem)
     grid = (np.ascontiguousarray(quats), np.ascontiguousarray(pos), np.ascontiguousarray(twist))
-    return _evaluate(FLOATING, _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(problem.mass), grid)
+    return _evaluate(np.int64(FLOATING), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(problem.mass), grid)
 
 
 def integrate_edge(
