@@ -48,7 +48,7 @@ __all__ = [
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 # Fields of a record that measure time; every other field is a function of (file bytes, seed).
-TIMING_FIELDS = ("planning_s", "run_s")
+TIMING_FIELDS = ("planning_s", "compile_s", "run_s")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -333,7 +333,7 @@ def warm_worker() -> None:
     if not _warm:
         from spacearm_cli.core.warmup import warm_up
 
-        warm_up()
+        warm_up(ik=False)
         _warm = True
 
 

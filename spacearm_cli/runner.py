@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from spacearm_cli.core.compile_clock import take_kernel_seconds
 from spacearm_cli.core.errors import InvalidInputError, UnknownNameError
 from spacearm_cli.core.floating.pose import attitude_change
 from spacearm_cli.core.planning.options import PlannerOptions
@@ -145,7 +146,7 @@ def run_plan(
     result = solve(problem, options, seed, progress)
     path = result.found_path(problem)
     verification = verify(problem, result, path)
-    doc = path_document(loaded, problem, options, seed, result, path, verification)
+    doc = path_document(loaded, problem, options, seed, result, path, verification, take_kernel_seconds())
     traj = None
     if doc["success"]:
         mode = loaded.scenario.trajectory.mode if trajectory_mode is None else trajectory_mode
@@ -331,6 +332,7 @@ def run_record(problem: Problem, options: PlannerOptions, seed: int) -> RunRecor
         attitude_change_deg=None if motion is None else motion[0],
         base_displacement_m=None if motion is None else motion[1],
         min_body_clearance_m=verification.min_body_clearance if verification is not None and ok else None,
+        compile_s=take_kernel_seconds(),
     )
 
 

@@ -324,7 +324,7 @@ def test_a_run_without_goal_configurations_validates() -> None:
         first_solution_iteration=None,
     )
     found = result.found_path(run.problem)
-    doc = path_document(run.loaded, run.problem, run.options, run.seed, result, found, None)
+    doc = path_document(run.loaded, run.problem, run.options, run.seed, result, found, None, 0.0)
     doc = json.loads(json.dumps(doc, allow_nan=False))
     assert doc["status"] == "invalid_goal" and doc["planner"]["goal_configurations_deg"] == []
     errors = [f"{e.json_path}: {e.message}" for e in _validator("path").iter_errors(doc)]

@@ -15,6 +15,7 @@ try:
     from spacearm_cli.cli import scenarios_command as scenarios_command
     from spacearm_cli.cli import view_command as view_command
     from spacearm_cli.cli import schema_command as schema_command
+    from spacearm_cli.cli import warmup_command as warmup_command
     from spacearm_cli.cli.app import app, main
 
     # isort: on

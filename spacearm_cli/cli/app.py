@@ -304,16 +304,32 @@ def print_error(message: str) -> None:
 
 
 def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = False) -> None:
-    """Load (or, on the first run, compile) the numba kernels a command uses (`core.warmup`), with a
-    status line while it happens."""
-    from spacearm_cli.core.warmup import warm_up
+    """Load (or, on the first run, compile) the numba kernels a command uses (`core.warmup`) before its
+    timed work: one line when it has to compile (piped or not, with the time to expect), a spinner in a
+    terminal while it loads, and the compile's time at the end."""
+    from spacearm_cli.core.compile_clock import cancel_when_compiling, compile_seconds, when_compiling
+    from spacearm_cli.core.warmup import expected_compile_s, warm_up
     from spacearm_cli.report.tables import err_console
 
-    with err_console.status("compiling kernels (first run only, cached afterwards)…"):
-        seconds = warm_up(planners, floating=floating, ik=ik)
+    def notice() -> None:
+        expected = expected_compile_s(planners, floating, ik)
+        err_console.print(
+            f"compiling kernels for first use: about {expected / 60:.0f} min on 2 cores, once "
+            "(`spacearm warm-up` compiles them all ahead)",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+    compiled = compile_seconds()
+    when_compiling(notice)
+    try:
+        with err_console.status("loading kernels…"):
+            seconds = warm_up(planners, floating=floating, ik=ik)
+    finally:
+        cancel_when_compiling(notice)
     end_start_up()
-    if seconds > 1.0:
-        err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)")
+    if compile_seconds() > compiled:
+        err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)", highlight=False)
 
 
 # The console script starts without garbage collection (`main`): importing numba, pydantic and the

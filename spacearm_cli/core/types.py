@@ -34,6 +34,12 @@ from spacearm_cli.core.records import (
 from spacearm_cli.core.world import Shapes, capsule_pairs, self_pairs
 
 
+def _writable(q: FloatArray) -> FloatArray:
+    """`q` as the kernels' one configuration type: a writable C-contiguous float64 copy (a read-only
+    array, such as a problem's start, is another type to numba and would compile the kernel again)."""
+    return np.array(q, dtype=np.float64, order="C")
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Chain:
     """A serial chain of N revolute joints (`core.joints`): fixed transforms, each followed by a turn
@@ -143,11 +149,11 @@ class Chain:
 
     def joint_positions(self, q: FloatArray) -> FloatArray:
         """Joint origins 1..N and the end-effector (N+1, 3) [m] of configuration `q` (N,) [rad]."""
-        return joint_positions(self.arrays, np.ascontiguousarray(q, dtype=np.float64))
+        return joint_positions(self.arrays, _writable(q))
 
     def link_segments(self, q: FloatArray) -> FloatArray:
         """Each capsule's axis, its two end points (C, 2, 3) [m], at configuration `q` (N,) [rad]."""
-        return link_segments(self.arrays, np.ascontiguousarray(q, dtype=np.float64))
+        return link_segments(self.arrays, _writable(q))
 
     def end_effector(self, q: FloatArray) -> FloatArray:
         """End-effector position (3,) [m] of configuration `q` (N,) [rad]."""

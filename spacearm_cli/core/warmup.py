@@ -1,17 +1,31 @@
-"""Compile (or load from numba's on-disk cache) the kernels a command uses, before its first timed call."""
+"""Compile (or load from numba's on-disk cache) the kernels a command uses, before its first timed call.
+
+The kernels come in named groups (`GROUPS`), each warmed by calling its kernels once on a tiny problem
+with the argument types real calls use: the first run on a machine compiles them (seconds per kernel,
+minutes in all), later runs load numba's cache (milliseconds per kernel). A group compiles the callees
+it needs that no earlier group compiled, so the groups can also be warmed in separate processes
+(`spacearm warm-up --jobs`). `tests/test_warmup.py` checks that after `warm_up()` no shipped scenario's
+plan, with any planner, needs a kernel signature the warm-up did not load.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
-from collections.abc import Collection
+from collections.abc import Callable, Collection
+from dataclasses import dataclass
 
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
+from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.broad_phase import MIN_OBSTACLES
+from spacearm_cli.core.compile_clock import compile_seconds, warming
 from spacearm_cli.core.floating.mass import slender_link_mass_properties
 from spacearm_cli.core.floating.momentum import integrate_edge
-from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
+from spacearm_cli.core.ik.pose import rotation_vector
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
@@ -21,67 +35,204 @@ from spacearm_cli.core.verify import distances as verify_distances
 from spacearm_cli.core.world import Shapes, box_row
 
 
-def warm_up(planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True) -> float:
-    """Call each kernel once with the argument types real calls use; returns the seconds it took.
+@dataclass(frozen=True, slots=True)
+class _Fixtures:
+    """The tiny problems the groups warm their kernels on (read-only arrays, as a `Chain` makes them)."""
 
-    Always: kinematics, collision and the base placement. Then each of `planners` (names in the
-    registry) on a tiny problem, with shortcutting; with `floating` the free-floating base's integration
-    and the planners that take one on a free-floating base; with `ik` the five IK solvers as `bench-ik`
-    calls them. The first run on a machine compiles (seconds per kernel); later runs load numba's cache
-    (tens of milliseconds per kernel), so a command warms only what it uses. Arrays of a `Chain` are
-    read-only, which numba treats as a type of its own, so the warm-up goes through a `Chain` too.
-    """
-    specs = [planner_spec(name) for name in planners]
-    t0 = time.perf_counter()
+    chain: Chain  # two joints
+    problem: Problem  # one sphere, capsule and box; a body box
+    crowd: Problem  # `MIN_OBSTACLES` spheres: the obstacles' sphere tree
+    pose: Problem  # a full-pose target
+    checked: Problem  # three joints: link pairs
+    path: FloatArray  # (2, 3) a path of `checked`
+
+
+@functools.cache
+def _fixtures() -> _Fixtures:
+    """This process's `_Fixtures`, built on first use."""
     chain = Chain.unlimited([[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0])
-    arm = chain.arrays
-    q = np.zeros(2)
     obstacles = Shapes(
         spheres=np.array([[1.0, 1.0, 1.0, 0.1]]),
         capsules=np.array([[1.0, -1.0, 1.0, 1.0, -1.0, 1.5, 0.1]]),
         boxes=box_row([-1.0, 1.0, 1.0], [0.1, 0.2, 0.3])[None, :],
     )
     body = Shapes(boxes=box_row([0.0, 0.0, -0.5], [0.4, 0.4, 0.4])[None, :])
-    kinematics.joint_positions(arm, q)
-    kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
-    kinematics.fk_frames(arm, q)
-    kinematics.position_jacobian(arm, q)
-    placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
-    problem = Problem(chain, q, np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)
-    collision.configuration_contact(problem, q)
-    collision.check_edge(problem, q, q + 0.1)
-    x = np.zeros((1, 3))  # the verifier's own compiled distances (gufuncs) and certificates
-    verify_distances.point_segment_distance(x, x, x + 1.0)
-    verify_distances.segment_segment_distance(x, x + 1.0, x, x - 1.0)
-    verify_distances.segment_box_distance(x, x + 1.0, obstacles.boxes)
+    target = np.array([0.1, 0.1, 0.1])
+    problem = Problem(chain, np.zeros(2), target, 0.01, obstacles, body=body)
+    angles = np.linspace(0.0, 2.0 * np.pi, MIN_OBSTACLES, endpoint=False)
+    ring = np.column_stack(
+        [np.cos(angles), np.sin(angles), np.full(MIN_OBSTACLES, 1.0), np.full(MIN_OBSTACLES, 0.05)]
+    )
+    crowd = Problem(chain, np.zeros(2), target, 0.01, Shapes(spheres=ring), body=body)
+    pose = dataclasses.replace(problem, target_rotation=np.eye(3), angular_tolerance=0.1)
     three = Chain.unlimited(
         [[0.0, 0.0, 0.1, 0.0], [0.1, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]], [0.1, 0.0, 0.0, 0.0]
     )
-    checked = Problem(three, np.zeros(3), np.array([0.1, 0.1, 0.1]), 0.01, obstacles, body=body)  # with pairs
-    path = np.array([np.zeros(3), np.full(3, 0.1)])
-    verify_compiled.certify_fixed_edges(checked, path)
-    verify_compiled.certify_edge_parts(checked, path[0], path[1], np.array([1e-4, np.inf]))
-    verify_compiled.certify_pairs(checked, path[0], path[1])
-    for spec in specs:
-        plan(problem, spec.options.build({"max_iterations": 20, "shortcut": True}), np.random.default_rng(0))
+    checked = Problem(three, np.zeros(3), target, 0.01, obstacles, body=body)
+    return _Fixtures(chain, problem, crowd, pose, checked, np.array([np.zeros(3), np.full(3, 0.1)]))
+
+
+def _floating(problem: Problem) -> Problem:
+    """`problem` on a free-floating 100 kg base (slender links)."""
+    mass = slender_link_mass_properties(
+        problem.chain.segments, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
+    )
+    return dataclasses.replace(problem, mass=mass)
+
+
+def _kinematics_and_collision() -> None:
+    """Forward kinematics, the base placement, the collision model and the certified edge check."""
+    f = _fixtures()
+    arm, q = f.chain.arrays, np.zeros(2)
+    kinematics.joint_positions(arm, q)
+    kinematics.fk_frames(arm, q)
+    kinematics.position_jacobian(arm, q)
+    f.chain.link_segments(q)
+    for problem in (f.problem, f.crowd):
+        collision.configuration_contact(problem, q)
+        collision.check_edge(problem, q, q + 0.1)
+    kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
+    placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
+    rotation = np.empty((3, 3))  # a full-pose target's final angle, as the path.json report takes it
+    quat_matrix_into(IDENTITY_POSE[:4].copy(), rotation)
+    assert f.pose.target_rotation is not None
+    rotation_vector(rotation, f.pose.target_rotation, np.empty(3))
+
+
+def _verifier() -> None:
+    """The independent verifier's own distances (gufuncs) and certificates, fixed base."""
+    f = _fixtures()
+    x = np.zeros((1, 3))
+    verify_distances.point_segment_distance(x, x, x + 1.0)
+    verify_distances.segment_segment_distance(x, x + 1.0, x, x - 1.0)
+    verify_distances.segment_box_distance(x, x + 1.0, f.problem.obstacles.boxes)
+    verify_compiled.certify_fixed_edges(f.checked, f.path)
+    verify_compiled.certify_edge_parts(f.checked, f.path[0], f.path[1], np.array([1e-4, np.inf]))
+    verify_compiled.certify_pairs(f.checked, f.path[0], f.path[1])
+
+
+def _floating_base() -> None:
+    """The free-floating base's integration and the verifier's free-floating certificates."""
+    f = _fixtures()
+    moving = _floating(f.problem)
+    assert moving.mass is not None
+    q = moving.q_start
+    integrate_edge(moving.chain, moving.mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
+    verify_compiled.certify_floating_edges(_floating(f.checked), f.path, 2, 8, np.inf)
+
+
+def _planner(name: str, floating: bool) -> Callable[[], None]:
+    """Warm planner `name` (with shortcutting), on a fixed or a free-floating base."""
+
+    def warm() -> None:
+        f = _fixtures()
+        options = planner_spec(name).options.build({"max_iterations": 20, "shortcut": True})
+        problems = (f.problem, f.crowd, f.pose)
+        for problem in tuple(_floating(p) for p in problems) if floating else problems:
+            plan(problem, options, np.random.default_rng(0))
+
+    return warm
+
+
+def _ik_solvers() -> None:
+    """The five IK solvers, as `bench-ik` calls them."""
+    f = _fixtures()
+    for code in range(len(SOLVERS)):
+        solve_many(code, f.chain.arrays, np.zeros(2), np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)
+
+
+def _floating_name(name: str) -> str:
+    """A planner's free-floating group."""
+    return f"{name}, free-floating"
+
+
+# Every group, by the name progress lines show, in the order `warm_up` warms them.
+GROUPS: dict[str, Callable[[], None]] = {
+    "kinematics and collision": _kinematics_and_collision,
+    "verifier": _verifier,
+    **{name: _planner(name, False) for name in PLANNERS},
+    "free-floating base": _floating_base,
+    **{_floating_name(name): _planner(name, True) for name, spec in PLANNERS.items() if spec.free_floating},
+    "ik solvers": _ik_solvers,
+}
+
+
+# Each group's cold compile on this project's 2-core machine [s] (`spacearm warm-up`, an empty cache, one
+# process), for the notice a command prints before it compiles: `expected_compile_s`.
+COLD_COMPILE_S: dict[str, float] = {
+    "kinematics and collision": 21.0,
+    "verifier": 27.0,
+    "rrt": 74.0,
+    "rrt-connect": 19.0,
+    "rrt-star": 13.0,
+    "free-floating base": 6.0,
+    "rrt, free-floating": 25.0,
+    "rrt-connect, free-floating": 14.0,
+    "rrt-star, free-floating": 12.0,
+    "ik solvers": 11.0,
+}
+
+
+def expected_compile_s(
+    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True
+) -> float:
+    """Roughly how long compiling `groups_for(planners, floating, ik)` takes from an empty cache [s]."""
+    return sum(COLD_COMPILE_S[name] for name in groups_for(planners, floating, ik))
+
+
+def groups_for(
+    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True
+) -> list[str]:
+    """The groups a command with `planners` (names in the registry) needs, in `GROUPS`'s order: always
+    kinematics, collision and the verifier; with `floating` the free-floating base's, and each planner's
+    free-floating group; with `ik` the IK solvers."""
+    wanted = {"kinematics and collision", "verifier", *(planner_spec(p).name for p in planners)}
     if floating:
-        mass = slender_link_mass_properties(
-            chain.segments, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
-        )
-        integrate_edge(chain, mass, q, q + 0.1, np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), 2)
-        moving = dataclasses.replace(problem, mass=mass)
-        floating_three = dataclasses.replace(
-            checked,
-            mass=slender_link_mass_properties(
-                three.segments, base_mass=100.0, base_com=np.zeros(3), base_inertia=np.eye(3)
-            ),
-        )
-        verify_compiled.certify_floating_edges(floating_three, path, 2, 8, np.inf)
-        for spec in specs:
-            if spec.free_floating:
-                options = spec.options.build({"max_iterations": 20, "shortcut": True})
-                plan(moving, options, np.random.default_rng(0))
+        wanted |= {
+            "free-floating base",
+            *(_floating_name(p) for p in planners if planner_spec(p).free_floating),
+        }
     if ik:
-        for code in range(len(SOLVERS)):  # every IK solver, as bench-ik calls them
-            solve_many(code, arm, q, np.array([[0.1, 0.1, 0.0]]), 3, 1e-4)
+        wanted.add("ik solvers")
+    return [name for name in GROUPS if name in wanted]
+
+
+@dataclass(frozen=True, slots=True)
+class Warmed:
+    """One group warmed: its name, the seconds it took, and how many of them numba spent compiling (0
+    when every kernel came from the cache)."""
+
+    group: str
+    seconds: float
+    compiled_s: float
+
+
+def warm_group_job(name: str) -> Warmed:
+    """Warm the group `name` and say how (a module-level function, for worker processes)."""
+    compiled = compile_seconds()
+    seconds = warm_group(name)
+    return Warmed(name, seconds, compile_seconds() - compiled)
+
+
+def warm_group(name: str) -> float:
+    """Warm the group `name` in this process; returns the seconds it took (counted as kernel time)."""
+    t0 = time.perf_counter()
+    with warming():
+        GROUPS[name]()
+    return time.perf_counter() - t0
+
+
+def warm_up(
+    planners: Collection[str] = tuple(PLANNERS),
+    floating: bool = True,
+    ik: bool = True,
+    on_group: Callable[[str, float], None] | None = None,
+) -> float:
+    """Warm the groups `groups_for(planners, floating, ik)` names, one after the other; returns the
+    seconds it took. `on_group(name, seconds)` is called after each."""
+    t0 = time.perf_counter()
+    for name in groups_for(planners, floating, ik):
+        seconds = warm_group(name)
+        if on_group is not None:
+            on_group(name, seconds)
     return time.perf_counter() - t0

@@ -101,9 +101,10 @@ def path_document(
     result: PlanResult,
     path: FoundPath,
     verification: Verification | None,
+    compile_s: float,
 ) -> dict[str, Any]:
     """The `path.json` document (its keys in docs/planners.md). Deterministic for a scenario and seed
-    except `timing`.
+    except `timing`; `compile_s` is the kernels' load and compile time the plan waited for [s].
 
     Path nodes keep full float precision (FK of `joints_deg` reproduces `joint_positions`); the tree
     is rounded to 1 µm, being there for plotting.
@@ -164,6 +165,7 @@ def path_document(
         },
         "timing": {
             "planning_s": result.planning_s,
+            "compile_s": compile_s,
             **({} if result.shortcut is None else {"shortcut_s": result.shortcut.shortcut_s}),
         },
         "path": [

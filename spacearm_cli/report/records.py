@@ -42,6 +42,9 @@ class RunRecord:
     # lower bound [m] (None without a body or obstacles, or without a path); records written before it
     # had the field read as None.
     min_body_clearance_m: float | None = None
+    # Seconds the process spent loading or compiling numba kernels since the previous record (the first
+    # run in a process pays for them; never part of `planning_s`); None in records written before it.
+    compile_s: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The record as written (field names as keys, in order)."""

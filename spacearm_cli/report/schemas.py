@@ -431,7 +431,13 @@ def path_schema() -> JSON:
         },
         "timing": _closed(
             {
-                "planning_s": _num("the planner's wall-clock time [s]", minimum=0),
+                "planning_s": _num(
+                    "the planner's wall-clock time, compiling kernels left out [s]", minimum=0
+                ),
+                "compile_s": _num(
+                    "the numba kernels' loading and compiling this plan waited for, before or during it [s]",
+                    minimum=0,
+                ),
                 "shortcut_s": _num("the shortcutting's [s], when it ran", minimum=0),
             },
             "wall-clock times, the only part that differs between runs of one seed",

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -232,6 +233,23 @@ def plan_progress() -> Progress:
 def count_progress(what: str) -> Progress:
     """A bar of runs done / total with the time remaining, on stderr."""
     return _progress(escape(what), "", TimeRemainingColumn())
+
+
+@contextmanager
+def warm_up_progress(total: int) -> Iterator[Callable[[str], None]]:
+    """`advance(line)` for each of `total` kernel groups warmed: the line on stderr (piped or not), and
+    in a terminal a bar of groups done with the time elapsed below the lines."""
+    if not err_console.is_terminal:
+        yield lambda line: err_console.print(escape(line), highlight=False, soft_wrap=True)
+        return
+    with _progress("compiling kernels", "groups", TimeElapsedColumn()) as progress:
+        task = progress.add_task("", total=total)
+
+        def advance(line: str) -> None:
+            progress.console.print(escape(line), highlight=False, soft_wrap=True)
+            progress.advance(task)
+
+        yield advance
 
 
 def compare_progress() -> Progress:

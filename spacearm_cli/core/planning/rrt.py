@@ -31,7 +31,6 @@ state).
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
 
@@ -40,6 +39,7 @@ from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
+from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
@@ -495,7 +495,7 @@ def plan_rrt(
     goal = problem.goal_arrays()
     base = problem.base_arrays()
     counters = tree.counters
-    t0 = time.perf_counter()
+    t0 = planning_clock()
     status = Status.ITERATION_LIMIT
     reached = problem.meets_goal(problem.q_start)  # the base starts at the identity pose
     if reached:
@@ -510,10 +510,10 @@ def plan_rrt(
             progress(int(counters[ITERATIONS]), int(counters[N_NODES]), float(tree.best[0]))
         if not reached and counters[N_NODES] + 2 > capacity:
             break  # the tree is full: reported as the iteration limit
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
+        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
             status = Status.TIME_LIMIT
             break
-    planning_s = time.perf_counter() - t0
+    planning_s = planning_clock() - t0
     k = int(counters[N_NODES])
     path = np.empty(0, dtype=np.int64)
     if reached:

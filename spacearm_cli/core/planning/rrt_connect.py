@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
 
@@ -36,6 +35,7 @@ import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning import rrt_connect_floating as floating
@@ -195,7 +195,7 @@ def plan_rrt_connect(
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
-    t0 = time.perf_counter()
+    t0 = planning_clock()
     goals = planner_goals(problem, options, rng, goals)
     box_lo, box_hi = sampling_box(problem)
     step = float(options.joint_step)
@@ -236,10 +236,10 @@ def plan_rrt_connect(
                 ns + int(counters[N_GOAL]),
                 float(np.min(np.linalg.norm(d, axis=1))),
             )
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
+        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
             status, time_fired = Status.TIME_LIMIT, True
             break
-    planning_s = time.perf_counter() - t0
+    planning_s = planning_clock() - t0
 
     ns, ng = int(counters[N_START]), int(counters[N_GOAL])
     tree_q = np.ascontiguousarray(np.concatenate([start_q[:ns], goal_q[:ng]]))
@@ -288,7 +288,7 @@ def plan_floating(
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
-    t0 = time.perf_counter()
+    t0 = planning_clock()
     seeds = planner_goals(dataclasses.replace(problem, mass=None), options, rng, goals)
     box_lo, box_hi = sampling_box(problem)
     step = float(options.joint_step)
@@ -326,10 +326,10 @@ def plan_floating(
                 m,
                 float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
             )
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit and not reached:
+        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
             status, time_fired = Status.TIME_LIMIT, True
             break
-    planning_s = time.perf_counter() - t0
+    planning_s = planning_clock() - t0
     m = int(counters[floating.N_NODES])
     path = np.empty(0, dtype=np.int64)
     if reached:

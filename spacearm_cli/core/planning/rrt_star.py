@@ -31,13 +31,13 @@ near queries are brute force (`joint_space`). `run_rrt_star` warm-starts it from
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning import rrt_star_floating as fs
@@ -127,7 +127,7 @@ def plan_rrt_star(
     `rng` first). `initial_path` (P, N) [rad], a path already certified with the same margin from the
     start to one of the goal rows (exactly), seeds the tree as a chain, so that the search is informed
     from its first iteration and its result is never longer (the warm start of `run_rrt_star`). `started`
-    (a `time.perf_counter()` reading) is when the time budget began, if before this call: `planning_s`
+    (a `planning_clock()` reading) is when the time budget began, if before this call: `planning_s`
     and the time limit count from it. `progress(iterations, tree nodes, best distance [m])` is called
     between chunks; the distance is the nearest end-effector's to the target. A free-floating base runs
     `plan_floating_star` (ValueError with an `initial_path`: a floating one needs its base poses too; and
@@ -141,7 +141,7 @@ def plan_rrt_star(
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
-    t0 = time.perf_counter() if started is None else started
+    t0 = planning_clock() if started is None else started
     goals = planner_goals(problem, options, rng, goals)
     step = float(options.joint_step)
     box_lo, box_hi = sampling_box(problem)
@@ -210,7 +210,7 @@ def plan_rrt_star(
         status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations
     ):
         # Checked before each chunk: a warm start (`started`) may have spent the budget already.
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
+        if options.time_limit is not None and planning_clock() - t0 > options.time_limit:
             time_fired = True
             break
         stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
@@ -228,7 +228,7 @@ def plan_rrt_star(
             m = int(counters[N_NODES])
             d = joint_positions_batch(arm, tree_q[:m])[:, -1] - problem.target
             progress(int(counters[ITERATIONS]), m, float(np.min(np.linalg.norm(d, axis=1))))
-    planning_s = time.perf_counter() - t0
+    planning_s = planning_clock() - t0
 
     m = int(counters[N_NODES])
     path = np.empty(0, dtype=np.int64)
@@ -285,7 +285,7 @@ def run_rrt_star(
         return _run_floating(problem, options, rng, progress)
     if not options.warm_start:
         return plan_rrt_star(problem, options, rng, progress)
-    started = time.perf_counter()
+    started = planning_clock()
     connect = _warm_start_options(options)
     # Progress counts RRT*'s iterations (its budget); during the warm start it shows nodes and distance.
     warm_progress = None if progress is None else (lambda _it, nodes, best: progress(0, nodes, best))
@@ -299,7 +299,7 @@ def run_rrt_star(
     initial = None
     if first.status.success:
         initial = first.tree_q[first.path]
-        in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
+        in_time = options.time_limit is None or planning_clock() - started <= options.time_limit
         if options.shortcut and in_time:
             initial, _ = shortcut_path(
                 problem,
@@ -342,7 +342,7 @@ def _run_floating(
 ) -> PlanResult:
     """`run_rrt_star` on a free-floating base: warm-started, when `options.warm_start`, from the path of
     RRT-Connect on the free-floating base (shortened when `options.shortcut`), as on a fixed base."""
-    started = time.perf_counter()
+    started = planning_clock()
     if not options.warm_start:
         return plan_floating_star(problem, options, rng, progress, started=started)
     connect = _warm_start_options(options)
@@ -354,7 +354,7 @@ def _run_floating(
     initial = None
     if first.status.success:
         initial = (first.tree_q[first.path], first.tree_base[first.path])
-        in_time = options.time_limit is None or time.perf_counter() - started <= options.time_limit
+        in_time = options.time_limit is None or planning_clock() - started <= options.time_limit
         if options.shortcut and in_time:
             q, b, _ = shortcut_floating_path(
                 problem,
@@ -392,7 +392,7 @@ def plan_floating_star(
     chain = problem.chain
     arm = chain.arrays
     n = chain.n_joints
-    t0 = time.perf_counter() if started is None else started
+    t0 = planning_clock() if started is None else started
     seeds = planner_goals(dataclasses.replace(problem, mass=None), options, rng, seeds)
     step = float(options.joint_step)
     box_lo, box_hi = sampling_box(problem)
@@ -424,7 +424,7 @@ def plan_floating_star(
         and not at_start
         and counters[fs.ITERATIONS] < options.max_iterations
     ):
-        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
+        if options.time_limit is not None and planning_clock() - t0 > options.time_limit:
             time_fired = True
             break
         if counters[fs.N_NODES] + 1 + seeds.shape[0] > tree.q.shape[0]:
@@ -440,7 +440,7 @@ def plan_floating_star(
                 m,
                 float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
             )
-    planning_s = time.perf_counter() - t0
+    planning_s = planning_clock() - t0
     m = int(counters[fs.N_NODES])
     path = np.empty(0, dtype=np.int64)
     best_node = int(counters[fs.BEST_NODE])

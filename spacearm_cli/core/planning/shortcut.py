@@ -23,12 +23,11 @@ round).
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.planning.floating_edges import (
     EDGE_FREE,
@@ -294,7 +293,7 @@ def shortcut_path(
             "shorten it with shortcut_floating_path",
             option="shortcut",
         )
-    t0 = time.perf_counter()
+    t0 = planning_clock()
     chain = problem.chain
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     buf = np.empty((Q.shape[0] + max(rounds, 0) + 1, Q.shape[1]))
@@ -305,7 +304,7 @@ def shortcut_path(
     before, after = joint_path_length(Q), joint_path_length(out)
     if after > before:  # rounding only (see the module docstring): keep the original
         out, after = Q.copy(), before
-    return out, _stats(problem, Q, out, None, None, stats, time.perf_counter() - t0)
+    return out, _stats(problem, Q, out, None, None, stats, planning_clock() - t0)
 
 
 def shortcut_floating_path(
@@ -322,7 +321,7 @@ def shortcut_floating_path(
     again and every edge after the change certified with the poses it now gives; where the new poses
     carry the last end-effector out of the tolerance, the last node is solved again from the one before
     (docs/free-floating.md). Q'[0] = Q[0]; Q'[-1] meets the goal; the joint-space length never grows."""
-    t0 = time.perf_counter()
+    t0 = planning_clock()
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     B = np.ascontiguousarray(B, dtype=np.float64)
     rows = Q.shape[0] + max(rounds, 0) + 3
@@ -337,7 +336,7 @@ def shortcut_floating_path(
     out_q, out_b = buf[0][:m].copy(), buf[1][:m].copy()
     if joint_path_length(out_q) > joint_path_length(Q):  # rounding only: keep the original
         out_q, out_b = Q.copy(), B.copy()
-    return out_q, out_b, _stats(problem, Q, out_q, B, out_b, stats, time.perf_counter() - t0)
+    return out_q, out_b, _stats(problem, Q, out_q, B, out_b, stats, planning_clock() - t0)
 
 
 def _stats(

@@ -1,0 +1,96 @@
+"""The warm-up: its groups, and that it loads every kernel signature a shipped scenario's plan uses.
+
+A plan that needs a signature the warm-up did not load compiles it inside the plan (seconds, minutes on
+a fresh machine). That is checked in a fresh interpreter, which warms up, records every spacearm
+kernel's loaded signatures, then plans every shipped scenario with every planner (as `plan` does: the
+path verified and timed) and lists the signatures that appeared. The cache being warm or cold does not
+change the list: it compares signatures, not compile events.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from spacearm_cli.core import warmup
+from spacearm_cli.core.planning.registry import PLANNERS
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PROBE = """
+import importlib, json, pkgutil, sys
+from pathlib import Path
+from numba.core.registry import CPUDispatcher
+import spacearm_cli
+from spacearm_cli.core.warmup import warm_up
+
+warm_up(ik=False)
+kernels = {}
+for info in pkgutil.walk_packages(spacearm_cli.__path__, "spacearm_cli."):
+    if info.name.endswith("__main__"):
+        continue
+    for name, value in vars(importlib.import_module(info.name)).items():
+        if isinstance(value, CPUDispatcher):
+            kernels[value.py_func.__module__ + "." + value.py_func.__qualname__] = value
+loaded = {name: set(map(str, k.signatures)) for name, k in kernels.items()}
+
+from spacearm_cli.core.planning.registry import PLANNERS
+from spacearm_cli.runner import run_plan
+from spacearm_cli.scenario import load_scenario
+from spacearm_cli.scenario.problem import planner_options
+
+gaps = {}
+for path in sorted(Path(sys.argv[1]).glob("*.yaml")):
+    scenario = load_scenario(path)
+    for planner in PLANNERS:
+        run_plan(scenario, planner_options(scenario.scenario, planner, time_limit=2.0), 1)
+        for name, k in kernels.items():
+            new = set(map(str, k.signatures)) - loaded[name]
+            if new:
+                gaps.setdefault(f"{path.name} {planner}", {})[name] = sorted(new)
+                loaded[name] |= new
+print(json.dumps(gaps))
+"""
+
+
+def test_every_group_has_its_expected_compile_time() -> None:
+    assert set(warmup.COLD_COMPILE_S) == set(warmup.GROUPS)
+    assert all(seconds > 0 for seconds in warmup.COLD_COMPILE_S.values())
+
+
+def test_groups_for_a_command() -> None:
+    assert warmup.groups_for(["rrt"], floating=False, ik=False) == [
+        "kinematics and collision",
+        "verifier",
+        "rrt",
+    ]
+    everything = warmup.groups_for()
+    assert everything == list(warmup.GROUPS)
+    floating = warmup.groups_for(["rrt-star"], floating=True, ik=False)
+    assert floating == [
+        "kinematics and collision",
+        "verifier",
+        "rrt-star",
+        "free-floating base",
+        "rrt-star, free-floating",
+    ]
+    assert warmup.expected_compile_s(["rrt"], False, False) < warmup.expected_compile_s()
+    assert set(PLANNERS) <= set(warmup.GROUPS)
+
+
+def test_no_shipped_scenario_plans_with_a_signature_the_warm_up_did_not_load() -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run(
+        [sys.executable, "-c", PROBE, str(ROOT / "scenarios")],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=900,
+        check=True,
+    )
+    gaps = json.loads(out.stdout.strip().splitlines()[-1])
+    assert gaps == {}, json.dumps(gaps, indent=1)
