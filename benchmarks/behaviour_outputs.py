@@ -47,6 +47,7 @@ TIMING_KEYS = {
     "planning_s_total",
     "run_s",
     "shortcut_s",
+    "compile_s",
     "wall_s",
     "time_s",
     "median_time_s",

@@ -167,7 +167,7 @@ def test_plan_same_seed_same_bytes_except_timing(tmp_path: Path) -> None:
     assert docs[0] == docs[1]
     raw_a = (tmp_path / "a" / "path.json").read_text()
     raw_b = (tmp_path / "b" / "path.json").read_text()
-    strip = lambda s: re.sub(r'"planning_s": [0-9.e-]+', "", s)  # noqa: E731
+    strip = lambda s: re.sub(r'"(planning|compile)_s": [0-9.e-]+', "", s)  # noqa: E731
     assert strip(raw_a) == strip(raw_b)
 
 

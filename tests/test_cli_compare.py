@@ -30,6 +30,7 @@ def test_two_workers_give_the_records_of_one_in_the_same_order(tmp_path: Path) -
     for doc in (inline, pooled):
         for item in doc["records"] + doc["summary"]:
             assert item.pop("planning_s") is not None or item.get("successes") == 0
+            item.pop("compile_s", None)  # the kernels' load time: the first record of each process
     assert [(r["setting"], r["seed"]) for r in inline["records"]] == [
         (setting, seed)
         for setting in ("p_goal=0, shortcut", "p_goal=0.05, shortcut", "rrt-connect, shortcut")

@@ -326,9 +326,10 @@ def test_a_killed_batch_leaves_no_process_behind(how: str, tmp_path: Path) -> No
 def _records_without_timing(path: Path) -> list[dict[str, object]]:
     import json
 
-    timing = ("planning_s", "run_s")
+    from spacearm_cli.batch import TIMING_FIELDS
+
     rows = [json.loads(line) for line in path.read_text().splitlines()]
-    return [{k: v for k, v in row.items() if k not in timing} for row in rows]
+    return [{k: v for k, v in row.items() if k not in TIMING_FIELDS} for row in rows]
 
 
 def test_a_batch_killed_with_sigkill_resumes_to_an_uninterrupted_batchs_records(tmp_path: Path) -> None:

@@ -21,7 +21,7 @@ to the target itself (damped least squares from the node's configuration) and, i
 the tolerance within the limits and its straight joint-space edge is certified free, adds it as the
 goal node. With it off, the loop is the paper's algorithm exactly.
 
-With a free-floating base (`BaseArrays.floating`) every edge integrates the base pose (`floating`) and
+With a free-floating base (a `BaseArrays`; None for a fixed one) every edge integrates the base pose and
 the checks see the obstacles from the moving base; the helpers for that and for the reaction null space
 are in `rrt_floating`. The loop runs compiled, in chunks of iterations so that the caller can report
 progress and enforce a wall-clock limit between chunks; chunking does not change the result. The random
@@ -212,7 +212,7 @@ def _rrt_chunk(
     arm: ArmArrays,
     scene: SceneArrays,
     goal: GoalArrays,
-    base: BaseArrays,
+    base: BaseArrays | None,
     params: RRTParams,
     rng: np.random.Generator,
     tree: RRTTree,
@@ -221,13 +221,15 @@ def _rrt_chunk(
     """Run RRT iterations until `stop_at` iterations in total or the target is reached (returns True).
 
     State lives in the caller's `tree` (nodes, the nearest-node index, the counters and the best
-    distance). With `base.floating` the base moves with the arm, integrated along every edge; with
+    distance). With a `base` (None: fixed) the base moves with the arm, integrated along every edge; with
     `params.reaction_null_space` each step first tries to keep the base's attitude.
     """
     lo, hi = arm.lo, arm.hi
     target, tol = goal.target, goal.tolerance
     tree_ee, tree_q, tree_base, counters, best = tree.ee, tree.q, tree.base, tree.counters, tree.best
-    floating = base.floating
+    # `base` is None for a fixed base: numba then compiles this kernel without its free-floating
+    # branches (each `if base is not None` is decided at compile time), so a fixed-base plan does not
+    # wait for them.
     n = lo.shape[0]
     p_rand = np.empty(3)
     p_req = np.empty(3)
@@ -243,7 +245,8 @@ def _rrt_chunk(
     p_new = np.empty((1, 3))
     pose_new = np.empty(7)
     pose_goal = np.empty(7)
-    motion = edge_motion(base.rk4_steps)  # floating: the base along the edge being checked
+    if base is not None:
+        motion = edge_motion(base.rk4_steps)  # the base along the edge being checked
     edge_scene = edge_scene_of(scene)
     near_scene = edge_scene_of(scene)  # floating: the obstacles as the nearest node's base sees them
     body_scene = edge_scene_of(scene)  # floating: the body's check between RK4 nodes (scratch)
@@ -274,12 +277,12 @@ def _rrt_chunk(
         # expressed in the base frame of the nearest node's base pose.
         q_near = tree_q[near]
         pose_near = tree_base[near]
-        if floating:
+        if base is not None:
             to_base_into(pose_near, p_req, p_aim)
         else:
             p_aim[:] = p_req
         use_fabrik = True
-        if params.reaction_null_space:
+        if base is not None and params.reaction_null_space:
             # Reaction null space (ours): a generalized-Jacobian step towards p_req that keeps the
             # spacecraft's attitude; FABRIK (which knows nothing of the base) when that step would
             # leave the joint limits or is too long to stay linear, even halved.
@@ -316,7 +319,7 @@ def _rrt_chunk(
         if not within:  # Eq. 17
             counters[REJ_LIMITS] += 1
             continue
-        if floating:
+        if base is not None:
             # The end configuration against the obstacles as the nearest node's base sees them, before
             # the base is integrated (most of a floating iteration's time): the edge's own check below
             # places them the same way and only grows them, so an end that touches here is rejected
@@ -350,7 +353,7 @@ def _rrt_chunk(
         # Steps 4-5: the continuous motion from q_near to q_new must be collision-free (Eq. 16). Most
         # rejected extensions end in collision, and the certified check would creep up to the contact
         # in ~20 steps: the end configuration (in the frame of edge_scene) is tested first.
-        if not floating:  # (a floating iteration has them from its pre-check)
+        if base is None:  # (a floating iteration has them from its pre-check)
             link_segments_into(arm, q_new, segments)
         if touches(arm, edge_scene, segments, end_clearance, end_nearest, end_pairs):
             counters[REJ_COLLISION] += 1
@@ -373,7 +376,7 @@ def _rrt_chunk(
         if params.goal_connect and d_goal <= params.connect_radius:
             # Goal connection: a converging solve from the new node to the target itself.
             counters[CONNECTS] += 1
-            if params.reaction_null_space and not goal.oriented:  # (it aims at the position only)
+            if base is not None and params.reaction_null_space and not goal.oriented:  # (position only)
                 g, err = rns_connect(arm, scene, goal, base, 0.5 * params.step, tree, i)
                 if err < best[0]:
                     best[0] = err
@@ -382,13 +385,13 @@ def _rrt_chunk(
                     counters[GOAL_NODE] = g
                     return True
                 counters[RNS_FALLBACK] += 1  # then the plain connection below, the base free to turn
-            if floating and goal.oriented:
+            if base is not None and goal.oriented:
                 err, angle = goal_pose_edge_floating(
                     arm, base, q_new, pose_new, q_new, goal, q_goal, pose_goal, motion, dls_errors
                 )
                 if angle > goal.angular_tolerance:
                     err = np.inf
-            elif floating:
+            elif base is not None:
                 err = goal_edge_floating(
                     arm, base, q_new, pose_new, q_new, target, q_goal, pose_goal, pts, motion, dls_errors
                 )
@@ -423,7 +426,8 @@ def _rrt_chunk(
                     dls_errors,
                 )
                 pose_goal[:] = pose_new
-            if floating and err <= tol:  # the obstacles along the connecting edge; the spacecraft's motion
+            # The obstacles along the connecting edge, and the spacecraft's motion.
+            if base is not None and err <= tol:
                 scene_in_base_into(scene, motion, base.com, edge_scene)
                 if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
                     err = np.inf
@@ -493,7 +497,7 @@ def plan_rrt(
     )
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     goal = problem.goal_arrays()
-    base = problem.base_arrays()
+    base = problem.base_arrays() if problem.mass is not None else None
     counters = tree.counters
     t0 = planning_clock()
     status = Status.ITERATION_LIMIT
