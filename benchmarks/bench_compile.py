@@ -12,10 +12,11 @@ Every measurement runs in a fresh process with the tree first on the path. With 
 Then, with the cache warm: `spacearm plan xie2020_case2 --no-plots` and `spacearm --help`, `--runs`
 processes each (medians). The two trees take turns at every step, so a burst of load falls on both.
 
-    python benchmarks/bench_compile.py [--baseline TREE] [--runs 5] [--json OUT]
+    python benchmarks/bench_compile.py [--baseline TREE | --baseline-commit REV] [--runs 5] [--json OUT]
 
-TREE: a folder holding a `spacearm_cli` package (e.g. `git worktree add /tmp/base <commit>`); without
-it only this checkout is measured.
+TREE: a folder holding a `spacearm_cli` package (e.g. `git worktree add /tmp/base <commit>`); REV: a
+commit of this repository, checked out for the run in a temporary worktree (`run_all.py` passes the
+commit before the compile-time work, 408c9ae); with neither, only this checkout is measured.
 """
 
 from __future__ import annotations
@@ -122,10 +123,26 @@ def warm_runs(tree: Path, runs: int) -> dict[str, Any]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", type=Path, default=None, help="another source tree of spacearm")
+    parser.add_argument("--baseline-commit", default=None, help="a commit to check out as the baseline tree")
     parser.add_argument("--runs", type=int, default=5, help="processes per warm measurement")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
-    trees = {"this": ROOT, **({"baseline": args.baseline.resolve()} if args.baseline else {})}
+    if args.baseline_commit is None:
+        return measure(args.baseline.resolve() if args.baseline else None, args.runs, args.json)
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "baseline"
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(tree), args.baseline_commit], cwd=ROOT, check=True
+        )
+        try:
+            return measure(tree, args.runs, args.json)
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
+
+
+def measure(baseline: Path | None, runs: int, json_out: Path | None) -> int:
+    """Every measurement, for this checkout and `baseline` in turns; the document to `json_out`."""
+    trees = {"this": ROOT, **({"baseline": baseline} if baseline else {})}
     print(machine_line())
     results: dict[str, dict[str, Any]] = {name: {} for name in trees}
     for step, fn in (("cold_warm_up", cold_warm_up), ("cold_plan", cold_plan)):
@@ -138,13 +155,13 @@ def main() -> int:
             if step == "cold_plan":
                 print(f"    planning_s {r['planning_s'] * 1e3:.1f} ms, compile_s {r['compile_s']}")
     for name, tree in trees.items():
-        results[name]["warm"] = r = warm_runs(tree, args.runs)
-        print(f"warm {name}: plan {r['plan_s']:.2f} s, --help {r['help_s']:.2f} s (medians of {args.runs})")
+        results[name]["warm"] = r = warm_runs(tree, runs)
+        print(f"warm {name}: plan {r['plan_s']:.2f} s, --help {r['help_s']:.2f} s (medians of {runs})")
     if "baseline" in results:
         for step in ("cold_warm_up", "cold_plan"):
             ratio = results["this"][step]["wall_s"] / results["baseline"][step]["wall_s"]
             print(f"{step}: this / baseline {ratio:.2f}")
-    write_json(args.json, {"machine": machine_line(), "runs": args.runs, "results": results})
+    write_json(json_out, {"machine": machine_line(), "runs": runs, "results": results})
     return 0
 
 

@@ -57,6 +57,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     "bench_collision": ([], ["--seeds", "10", "--rounds", "1"]),
     "bench_e2e": ([], ["--runs", "3"]),
     "bench_cli": ([], ["--runs", "3"]),
+    "bench_compile": (["--baseline-commit", "408c9ae"], ["--runs", "2"]),
     "bench_verify": ([], ["--seeds", "2"]),
     "bench_rrt_star": ([], ["--seeds", "5"]),
     "bench_batch": ([], ["--quick"]),
