@@ -397,13 +397,15 @@ def _evaluate(
     q1: FloatArray,
     arm: _Arm,
     world: _World,
-    mass: _Mass,
-    grid: _Grid,
+    mass: _Mass | None,
+    grid: _Grid | None,
 ) -> FloatArray:
-    """The columns of `kind` at parameters s (K,) of the edge q0 -> q1: FIXED (K, C + P + 1), each capsule's
-    clearance to the obstacles and the body, each pair's, their least; PAIRS (K, P); FLOATING (K, 2C + P +
-    B), then each body shape's to the obstacles, with the base poses from `grid` (the RK4 nodes' quats,
-    r_b, twists); ATTITUDE (K, 1), the attitude limit less the base's rotation angle."""
+    """The columns of `kind` at parameters s (K,) of the edge q0 -> q1 (`mass` and `grid` None for FIXED
+    and PAIRS: numba then compiles the kernel without the free-floating branches): FIXED (K, C + P + 1),
+    each capsule's clearance to the obstacles and the body, each pair's, their least; PAIRS (K, P);
+    FLOATING (K, 2C + P + B), then each body shape's to the obstacles, with the base poses from `grid`
+    (the RK4 nodes' quats, r_b, twists); ATTITUDE (K, 1), the attitude limit less the base's rotation
+    angle."""
     origins, links, segs, radii = arm
     obstacles = (world[0], world[1], world[2])
     body = (world[3], world[4], world[5])
@@ -428,10 +430,11 @@ def _evaluate(
     t_s, t_m = np.empty(6), np.empty(6)
     qt, rb = np.empty(4), np.empty(3)
     R = np.empty((3, 3))
-    quats, pos, twist = grid
-    steps = quats.shape[0] - 1
+    if grid is not None:
+        quats, pos, twist = grid
+        steps = quats.shape[0] - 1
     for k in range(s.shape[0]):
-        if kind >= FLOATING:  # FLOATING, ATTITUDE: `geometry.floating_poses_np`
+        if mass is not None and kind >= FLOATING:  # FLOATING, ATTITUDE: `geometry.floating_poses_np`
             node = min(max(int(np.floor(s[k] * steps)), 0), steps - 1)
             h = s[k] - node / steps
             u = node / steps + h / 2
@@ -442,7 +445,7 @@ def _evaluate(
         for j in range(n):
             cs[j], sn[j] = np.cos(q0[j] + s[k] * dq[j]), np.sin(q0[j] + s[k] * dq[j])
         _fk(origins, cs, sn, F)
-        if kind == ATTITUDE:
+        if mass is not None and kind == ATTITUDE:
             _twist(F, mass[0], mass[1], mass[2], mass[3], mass[4], mass[5], dq, t_s)
             _rk4(quats[node], pos[node], twist[node], t_m, t_s, h, qt, rb)
             v = np.sqrt(qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
@@ -457,7 +460,7 @@ def _evaluate(
                     v = _shapes_clearance(S[c, 0], S[c, 1], radii[c], body[0], body[1], body[2], v)
                 out[k, c] = v
             first = C
-        elif kind == FLOATING:
+        elif mass is not None and kind == FLOATING:
             _twist(F, mass[0], mass[1], mass[2], mass[3], mass[4], mass[5], dq, t_s)
             _rk4(quats[node], pos[node], twist[node], t_m, t_s, h, qt, rb)
             _rotation(qt, R)
@@ -555,8 +558,8 @@ def _certify(
     q1: FloatArray,
     arm: _Arm,
     world: _World,
-    mass: _Mass,
-    grid: _Grid,
+    mass: _Mass | None,
+    grid: _Grid | None,
     speeds: FloatArray,
     gaps: FloatArray,
     decide: int,
@@ -632,8 +635,6 @@ def _edge_parts(
     gap1: float,
     s0: FloatArray,
     fraction: float,
-    mass: _Mass,
-    grid: _Grid,
 ) -> tuple[bool, FloatArray]:
     """`geometry.certify_edge_parts_np`: (free, [bound to everything, the pairs' bound])."""
     links, pairs = arm[1], world[7]
@@ -650,8 +651,8 @@ def _edge_parts(
         q1,
         arm,
         world,
-        mass,
-        grid,
+        None,
+        None,
         speeds,
         gaps,
         n + m,
@@ -669,22 +670,13 @@ def _edge_parts(
 
 @njit(cache=True)
 def _fixed_edges(
-    Q: FloatArray,
-    arm: _Arm,
-    world: _World,
-    consts: _Consts,
-    s0: FloatArray,
-    fraction: float,
-    mass: _Mass,
-    grid: _Grid,
+    Q: FloatArray, arm: _Arm, world: _World, consts: _Consts, s0: FloatArray, fraction: float
 ) -> tuple[NDArray[np.bool_], FloatArray]:
     """`geometry.certify_fixed_edges_np`: each edge of Q certified with bounds not tightened."""
     edges = Q.shape[0] - 1
     free, parts = np.zeros(max(edges, 0), dtype=np.bool_), np.empty((max(edges, 0), 2))
     for k in range(edges):
-        free[k], parts[k] = _edge_parts(
-            Q[k], Q[k + 1], arm, world, consts, np.inf, np.inf, s0, fraction, mass, grid
-        )
+        free[k], parts[k] = _edge_parts(Q[k], Q[k + 1], arm, world, consts, np.inf, np.inf, s0, fraction)
     return free, parts
 
 
@@ -828,8 +820,6 @@ def _pairs_certificate(
     s_closest: FloatArray,
     gap: float,
     fraction: float,
-    mass: _Mass,
-    grid: _Grid,
 ) -> tuple[bool, float, int]:
     """`geometry.certify_pairs_np`: (certified, bound, the closest pair's index in `pairs`)."""
     links, pairs = arm[1], world[7]
@@ -841,8 +831,8 @@ def _pairs_certificate(
         q1,
         arm,
         world,
-        mass,
-        grid,
+        None,
+        None,
         w,
         np.full(m, gap),
         m,
@@ -852,7 +842,7 @@ def _pairs_certificate(
         100_000,
         fraction,
     )
-    c = _evaluate(np.int64(PAIRS), s_closest, q0, q1, arm, world, mass, grid)
+    c = _evaluate(np.int64(PAIRS), s_closest, q0, q1, arm, world, None, None)
     least = np.full(m, np.inf)
     for k in range(c.shape[0]):
         for p in range(m):
@@ -908,10 +898,8 @@ def _ints(x: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.array(x, dtype=np.int64)
 
 
-def _mass(mass: MassProperties | None) -> _Mass:
-    """A mass model as `_twist` takes it (zeros for none: a fixed base's placeholder)."""
-    if mass is None:
-        return (np.zeros(1), np.zeros((1, 3)), np.zeros((1, 3, 3)), 1.0, np.zeros(3), np.eye(3))
+def _mass(mass: MassProperties) -> _Mass:
+    """A mass model as `_twist` takes it."""
     cb = mass.base_com
     base = mass.base_inertia + mass.base_mass * (np.dot(cb, cb) * np.eye(3) - np.outer(cb, cb))
     return (
@@ -924,10 +912,6 @@ def _mass(mass: MassProperties | None) -> _Mass:
     )
 
 
-def _no_grid() -> _Grid:
-    return (np.zeros((2, 4)), np.zeros((2, 3)), np.zeros((2, 6)))
-
-
 _S0 = np.linspace(0.0, 1.0, EDGE_GRID + 1)  # the certificates' first grid (as `certify_columns_np`'s)
 _S65 = np.linspace(0.0, 1.0, 65)  # where `certify_pairs_np` looks for the closest pair
 
@@ -935,14 +919,14 @@ _S65 = np.linspace(0.0, 1.0, 65)  # where `certify_pairs_np` looks for the close
 def edge_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `geometry.edge_clearances_np`: (K, C + P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    out = _evaluate(np.int64(FIXED), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
+    out = _evaluate(np.int64(FIXED), _q(s), _q(q0), _q(q1), a.arm, a.world, None, None)
     return out[:, :-1]
 
 
 def edge_pair_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `geometry.edge_pair_clearances_np`: (K, P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    return _evaluate(np.int64(PAIRS), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(None), _no_grid())
+    return _evaluate(np.int64(PAIRS), _q(s), _q(q0), _q(q1), a.arm, a.world, None, None)
 
 
 def floating_columns(
@@ -955,6 +939,7 @@ def floating_columns(
     s: FloatArray,
 ) -> FloatArray:
     """Compiled `geometry.floating_columns_np`: (K, 2C + P) [m] at parameters s (K,)."""
+    assert problem.mass is not None, "a free-floating problem"
     a = _arrays(problem)
     grid = (np.ascontiguousarray(quats), np.ascontiguousarray(pos), np.ascontiguousarray(twist))
     return _evaluate(np.int64(FLOATING), _q(s), _q(q0), _q(q1), a.arm, a.world, _mass(problem.mass), grid)
@@ -982,17 +967,7 @@ def certify_edge_parts(
     a = _arrays(problem)
     g = np.broadcast_to(np.asarray(gap, dtype=np.float64), (2,))
     free, bounds = _edge_parts(
-        q0,
-        q1,
-        a.arm,
-        a.world,
-        a.consts,
-        float(g[0]),
-        float(g[1]),
-        _S0,
-        geometry.BOUND_FRACTION,
-        _mass(None),
-        _no_grid(),
+        q0, q1, a.arm, a.world, a.consts, float(g[0]), float(g[1]), _S0, geometry.BOUND_FRACTION
     )
     return bool(free), bounds
 
@@ -1001,17 +976,7 @@ def certify_pairs(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[boo
     """Compiled `geometry.certify_pairs_np` (bit-equal)."""
     a = _arrays(problem)
     free, bound, p = _pairs_certificate(
-        _q(q0),
-        _q(q1),
-        a.arm,
-        a.world,
-        a.consts,
-        _S0,
-        _S65,
-        BOUND_GAP,
-        geometry.BOUND_FRACTION,
-        _mass(None),
-        _no_grid(),
+        _q(q0), _q(q1), a.arm, a.world, a.consts, _S0, _S65, BOUND_GAP, geometry.BOUND_FRACTION
     )
     c, d = problem.pairs[p]
     links = problem.chain.capsule_links
@@ -1022,14 +987,7 @@ def certify_fixed_edges(problem: Problem, Q: FloatArray) -> tuple[NDArray[np.boo
     """Compiled `geometry.certify_fixed_edges_np` (bit-equal)."""
     a = _arrays(problem)
     return _fixed_edges(
-        _q(Q).reshape(-1, problem.chain.n_joints),
-        a.arm,
-        a.world,
-        a.consts,
-        _S0,
-        geometry.BOUND_FRACTION,
-        _mass(None),
-        _no_grid(),
+        _q(Q).reshape(-1, problem.chain.n_joints), a.arm, a.world, a.consts, _S0, geometry.BOUND_FRACTION
     )
 
 
