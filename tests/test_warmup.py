@@ -62,22 +62,24 @@ def test_every_group_has_its_expected_compile_time() -> None:
 
 
 def test_groups_for_a_command() -> None:
-    assert warmup.groups_for(["rrt"], floating=False, ik=False) == [
+    assert warmup.groups_for(["rrt"], floating=False, ik=False, shortcut=False) == [
         "kinematics and collision",
         "verifier",
         "rrt",
     ]
-    everything = warmup.groups_for()
-    assert everything == list(warmup.GROUPS)
-    floating = warmup.groups_for(["rrt-star"], floating=True, ik=False)
-    assert floating == [
+    assert "shortcut" in warmup.groups_for(["rrt"], floating=False, ik=False, shortcut=True)
+    assert warmup.groups_for() == list(warmup.GROUPS)
+    floating = warmup.groups_for(["rrt-star"], floating=True, ik=False, shortcut=False)
+    assert floating == [  # RRT*'s warm start shortens its first path: shortcutting always
         "kinematics and collision",
         "verifier",
         "rrt-star",
+        "shortcut",
         "free-floating base",
         "rrt-star, free-floating",
+        "shortcut, free-floating",
     ]
-    assert warmup.expected_compile_s(["rrt"], False, False) < warmup.expected_compile_s()
+    assert warmup.expected_compile_s(["rrt"], False, False, False) < warmup.expected_compile_s()
     assert set(PLANNERS) <= set(warmup.GROUPS)
 
 

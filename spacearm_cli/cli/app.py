@@ -303,7 +303,9 @@ def print_error(message: str) -> None:
     err_console.print(f"[bold red]error:[/] {shown(message, one_line=True)}", highlight=False, soft_wrap=True)
 
 
-def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = False) -> None:
+def warm_up_kernels(
+    planners: list[str], floating: bool = False, ik: bool = False, shortcut: bool = True
+) -> None:
     """Load (or, on the first run, compile) the numba kernels a command uses (`core.warmup`) before its
     timed work: one line when it has to compile (piped or not, with the time to expect), a spinner in a
     terminal while it loads, and the compile's time at the end."""
@@ -312,7 +314,7 @@ def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = Fals
     from spacearm_cli.report.tables import err_console
 
     def notice() -> None:
-        expected = expected_compile_s(planners, floating, ik)
+        expected = expected_compile_s(planners, floating, ik, shortcut)
         err_console.print(
             f"compiling kernels for first use: about {expected / 60:.0f} min on 2 cores, once "
             "(`spacearm warm-up` compiles them all ahead)",
@@ -324,7 +326,7 @@ def warm_up_kernels(planners: list[str], floating: bool = False, ik: bool = Fals
     when_compiling(notice)
     try:
         with err_console.status("loading kernels…"):
-            seconds = warm_up(planners, floating=floating, ik=ik)
+            seconds = warm_up(planners, floating=floating, ik=ik, shortcut=shortcut)
     finally:
         cancel_when_compiling(notice)
     end_start_up()

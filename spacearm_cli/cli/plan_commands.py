@@ -212,7 +212,8 @@ def plan(
         seed = s.planner.seed if seed is None else seed
         out_dir = out if out is not None else Path("out") / s.name
         check_output_path(out_dir, folder=True)  # now, not after planning
-        warm_up_kernels([options.planner], floating=s.base.type == "free_floating")
+        floating = s.base.type == "free_floating"
+        warm_up_kernels([options.planner], floating=floating, shortcut=options.shortcut)
         with plan_progress() as progress:
             task = progress.add_task("planning", total=options.max_iterations, nodes=1, best=float("nan"))
 

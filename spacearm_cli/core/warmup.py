@@ -29,6 +29,7 @@ from spacearm_cli.core.ik.pose import rotation_vector
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
+from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import compiled as verify_compiled
 from spacearm_cli.core.verify import distances as verify_distances
@@ -122,16 +123,34 @@ def _floating_base() -> None:
 
 
 def _planner(name: str, floating: bool) -> Callable[[], None]:
-    """Warm planner `name` (with shortcutting), on a fixed or a free-floating base."""
+    """Warm planner `name` on a fixed or a free-floating base (shortcutting is a group of its own)."""
 
     def warm() -> None:
         f = _fixtures()
-        options = planner_spec(name).options.build({"max_iterations": 20, "shortcut": True})
+        options = planner_spec(name).options.build({"max_iterations": 20, "shortcut": False})
         problems = (f.problem, f.crowd, f.pose)
         for problem in tuple(_floating(p) for p in problems) if floating else problems:
             plan(problem, options, np.random.default_rng(0))
 
     return warm
+
+
+def _shortcut() -> None:
+    """Shortcutting a fixed-base path."""
+    f = _fixtures()
+    shortcut_path(f.checked, f.path, np.random.default_rng(0), rounds=2)
+
+
+def _floating_shortcut() -> None:
+    """Shortcutting a free-floating path (its base poses integrated again)."""
+    f = _fixtures()
+    moving = _floating(f.checked)
+    assert moving.mass is not None
+    quats, positions = integrate_edge(
+        moving.chain, moving.mass, f.path[0], f.path[1], IDENTITY_POSE[:4].copy(), np.zeros(3), 2
+    )
+    poses = np.array([IDENTITY_POSE, np.concatenate([quats[-1], positions[-1]])])
+    shortcut_floating_path(moving, f.path, poses, np.random.default_rng(0), rounds=2)
 
 
 def _ik_solvers() -> None:
@@ -151,8 +170,10 @@ GROUPS: dict[str, Callable[[], None]] = {
     "kinematics and collision": _kinematics_and_collision,
     "verifier": _verifier,
     **{name: _planner(name, False) for name in PLANNERS},
+    "shortcut": _shortcut,
     "free-floating base": _floating_base,
     **{_floating_name(name): _planner(name, True) for name, spec in PLANNERS.items() if spec.free_floating},
+    "shortcut, free-floating": _floating_shortcut,
     "ik solvers": _ik_solvers,
 }
 
@@ -160,37 +181,44 @@ GROUPS: dict[str, Callable[[], None]] = {
 # Each group's cold compile on this project's 2-core machine [s] (`spacearm warm-up`, an empty cache, one
 # process), for the notice a command prints before it compiles: `expected_compile_s`.
 COLD_COMPILE_S: dict[str, float] = {
-    "kinematics and collision": 21.0,
-    "verifier": 27.0,
-    "rrt": 74.0,
-    "rrt-connect": 19.0,
-    "rrt-star": 13.0,
-    "free-floating base": 6.0,
-    "rrt, free-floating": 25.0,
-    "rrt-connect, free-floating": 14.0,
-    "rrt-star, free-floating": 12.0,
-    "ik solvers": 11.0,
+    "kinematics and collision": 25.0,
+    "verifier": 19.0,
+    "rrt": 35.0,
+    "rrt-connect": 36.0,
+    "rrt-star": 17.0,
+    "shortcut": 6.0,
+    "free-floating base": 25.0,
+    "rrt, free-floating": 59.0,
+    "rrt-connect, free-floating": 37.0,
+    "rrt-star, free-floating": 14.0,
+    "shortcut, free-floating": 13.0,
+    "ik solvers": 14.0,
 }
 
 
 def expected_compile_s(
-    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True
+    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True, shortcut: bool = True
 ) -> float:
-    """Roughly how long compiling `groups_for(planners, floating, ik)` takes from an empty cache [s]."""
-    return sum(COLD_COMPILE_S[name] for name in groups_for(planners, floating, ik))
+    """Roughly how long compiling `groups_for(planners, floating, ik, shortcut)` takes from an empty
+    cache [s]."""
+    return sum(COLD_COMPILE_S[name] for name in groups_for(planners, floating, ik, shortcut))
 
 
 def groups_for(
-    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True
+    planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True, shortcut: bool = True
 ) -> list[str]:
     """The groups a command with `planners` (names in the registry) needs, in `GROUPS`'s order: always
-    kinematics, collision and the verifier; with `floating` the free-floating base's, and each planner's
-    free-floating group; with `ik` the IK solvers."""
-    wanted = {"kinematics and collision", "verifier", *(planner_spec(p).name for p in planners)}
+    kinematics, collision and the verifier; with `shortcut` shortcutting (RRT* always: its warm start
+    shortens its first path); with `floating` the free-floating base's, and each planner's free-floating
+    group (and shortcutting's); with `ik` the IK solvers."""
+    names = [planner_spec(p).name for p in planners]
+    shortcut = shortcut or "rrt-star" in names
+    wanted = {"kinematics and collision", "verifier", *names, *(["shortcut"] if shortcut else [])}
     if floating:
         wanted |= {
             "free-floating base",
             *(_floating_name(p) for p in planners if planner_spec(p).free_floating),
+            *(["shortcut, free-floating"] if shortcut else []),
         }
     if ik:
         wanted.add("ik solvers")
@@ -226,12 +254,13 @@ def warm_up(
     planners: Collection[str] = tuple(PLANNERS),
     floating: bool = True,
     ik: bool = True,
+    shortcut: bool = True,
     on_group: Callable[[str, float], None] | None = None,
 ) -> float:
-    """Warm the groups `groups_for(planners, floating, ik)` names, one after the other; returns the
-    seconds it took. `on_group(name, seconds)` is called after each."""
+    """Warm the groups `groups_for(planners, floating, ik, shortcut)` names, one after the other;
+    returns the seconds it took. `on_group(name, seconds)` is called after each."""
     t0 = time.perf_counter()
-    for name in groups_for(planners, floating, ik):
+    for name in groups_for(planners, floating, ik, shortcut):
         seconds = warm_group(name)
         if on_group is not None:
             on_group(name, seconds)
