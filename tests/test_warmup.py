@@ -9,11 +9,15 @@ change the list: it compares signatures, not compile events.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
+from rich.console import Console
 
 from spacearm_cli.core import warmup
 from spacearm_cli.core.planning.registry import PLANNERS
@@ -96,3 +100,34 @@ def test_no_shipped_scenario_plans_with_a_signature_the_warm_up_did_not_load() -
     )
     gaps = json.loads(out.stdout.strip().splitlines()[-1])
     assert gaps == {}, json.dumps(gaps, indent=1)
+
+
+def test_a_command_that_compiles_says_so_first_and_one_that_loads_says_nothing(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from numba import njit
+
+    cli_app = importlib.import_module(
+        "spacearm_cli.cli.app"
+    )  # the module (the package's `app` is the Typer app)
+    from spacearm_cli.report import tables
+
+    monkeypatch.setattr(tables, "err_console", Console(file=sys.stderr, force_terminal=False, width=200))
+
+    def compiling_warm_up(*args: object, **kwargs: object) -> float:
+        @njit(cache=False)
+        def fresh(x: float) -> float:
+            return x + 1.0
+
+        fresh(1.0)
+        return 0.5
+
+    monkeypatch.setattr(warmup, "warm_up", compiling_warm_up)
+    cli_app.warm_up_kernels(["rrt"])
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("compiling kernels for first use: about ")  # before the compile ended
+    assert "spacearm warm-up" in err[0]
+    assert err[-1] == "compiled kernels in 0.5 s (cached for later runs)"
+    monkeypatch.setattr(warmup, "warm_up", lambda *args, **kwargs: 0.01)  # a load: no compile
+    cli_app.warm_up_kernels(["rrt"])
+    assert capsys.readouterr().err == ""

@@ -315,8 +315,9 @@ def warm_up_kernels(
 
     def notice() -> None:
         expected = expected_compile_s(planners, floating, ik, shortcut)
+        about = f"{expected:.0f} s" if expected < 120 else f"{expected / 60:.0f} min"
         err_console.print(
-            f"compiling kernels for first use: about {expected / 60:.0f} min on 2 cores, once "
+            f"compiling kernels for first use: about {about} on a 2-core machine, once "
             "(`spacearm warm-up` compiles them all ahead)",
             highlight=False,
             soft_wrap=True,
