@@ -20,9 +20,8 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.installed
 
 # The first run compiles every kernel once (`spacearm warm-up`, a line per group); later runs load them.
-WARM_JOBS ?= 2
 plan: $(VENV)/.installed
-	$(BIN)/spacearm warm-up --jobs $(WARM_JOBS)
+	$(BIN)/spacearm warm-up
 	$(BIN)/spacearm validate scenarios/xie2020_case2.yaml
 	$(BIN)/spacearm plan scenarios/xie2020_case2.yaml --out $(OUT)/xie2020-case2
 
@@ -43,7 +42,7 @@ browser:
 # kernels are compiled into numba's cache first, once, rather than by every worker at the same time.
 TEST_JOBS ?= 2
 test: lint browser
-	$(BIN)/spacearm warm-up --jobs $(WARM_JOBS)
+	$(BIN)/spacearm warm-up
 	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
 
 # The scenario suite as CI runs it: exit 1 when a scenario misses its `expect:` block (not part of `make test`).

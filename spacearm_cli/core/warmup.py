@@ -3,9 +3,9 @@
 The kernels come in named groups (`GROUPS`), each warmed by calling its kernels once on a tiny problem
 with the argument types real calls use: the first run on a machine compiles them (seconds per kernel,
 minutes in all), later runs load numba's cache (milliseconds per kernel). A group compiles the callees
-it needs that no earlier group compiled, so the groups can also be warmed in separate processes
-(`spacearm warm-up --jobs`). `tests/test_warmup.py` checks that after `warm_up()` no shipped scenario's
-plan, with any planner, needs a kernel signature the warm-up did not load.
+it needs that no earlier group compiled. They are warmed in one process: numba's cache is not safe
+for two processes compiling the same function at once. `tests/test_warmup.py` checks that after
+`warm_up()` no shipped scenario's plan, with any planner, needs a signature the warm-up did not load.
 """
 
 from __future__ import annotations
@@ -236,7 +236,7 @@ class Warmed:
 
 
 def warm_group_job(name: str) -> Warmed:
-    """Warm the group `name` and say how (a module-level function, for worker processes)."""
+    """Warm the group `name` and say how."""
     compiled = compile_seconds()
     seconds = warm_group(name)
     return Warmed(name, seconds, compile_seconds() - compiled)
