@@ -10,7 +10,8 @@ def warm_up_command() -> None:
     """Compile every numba kernel the commands use (all planners on fixed and free-floating bases, the
     verifier, the IK solvers) into numba's cache, so that no later command compiles. Minutes on a fresh
     machine, once; a second run only loads the cache. Prints a line per group."""
-    from spacearm_cli.core.warmup import GROUPS, warm_group_job
+    from spacearm_cli.core.compile_clock import compile_seconds
+    from spacearm_cli.core.warmup import GROUPS, warm_group
     from spacearm_cli.report.tables import err_console, warm_up_progress
 
     # One process: numba's cache is not safe for two processes compiling the same function at once (each
@@ -19,10 +20,11 @@ def warm_up_command() -> None:
         compiled = 0.0
         with warm_up_progress(len(GROUPS)) as advance:
             for name in GROUPS:
-                warmed = warm_group_job(name)
-                compiled += warmed.compiled_s
-                how = "compiled" if warmed.compiled_s > 0.0 else "loaded from the cache"
-                advance(f"{warmed.group}: {how} in {warmed.seconds:.1f} s")
+                before = compile_seconds()
+                seconds = warm_group(name)
+                compiled += compile_seconds() - before
+                how = "compiled" if compile_seconds() > before else "loaded from the cache"
+                advance(f"{name}: {how} in {seconds:.1f} s")
         err_console.print(
             f"kernels ready: {len(GROUPS)} groups, {compiled:.0f} s compiling"
             + ("" if compiled else " (all cached)"),

@@ -21,7 +21,7 @@ import numpy as np
 from spacearm_cli.core import collision, kinematics
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import MIN_OBSTACLES
-from spacearm_cli.core.compile_clock import compile_seconds, warming
+from spacearm_cli.core.compile_clock import warming
 from spacearm_cli.core.floating.mass import slender_link_mass_properties
 from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
@@ -223,23 +223,6 @@ def groups_for(
     if ik:
         wanted.add("ik solvers")
     return [name for name in GROUPS if name in wanted]
-
-
-@dataclass(frozen=True, slots=True)
-class Warmed:
-    """One group warmed: its name, the seconds it took, and how many of them numba spent compiling (0
-    when every kernel came from the cache)."""
-
-    group: str
-    seconds: float
-    compiled_s: float
-
-
-def warm_group_job(name: str) -> Warmed:
-    """Warm the group `name` and say how."""
-    compiled = compile_seconds()
-    seconds = warm_group(name)
-    return Warmed(name, seconds, compile_seconds() - compiled)
 
 
 def warm_group(name: str) -> float:
