@@ -12,9 +12,9 @@ recomputes its spheres after the obstacles move (a free-floating base sees them 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import sub3
 from spacearm_cli.core.records import ShapeArrays, SphereTree
 from spacearm_cli.core.shapes import point_segment_distance_xyz, segment_box_distance, segments_distance

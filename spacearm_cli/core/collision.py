@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import tree_nearest_into
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import link_segments_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.shapes import (

@@ -12,9 +12,9 @@ i and i+1 are the ends of link i.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.records import ArmArrays
 
 

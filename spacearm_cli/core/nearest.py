@@ -44,9 +44,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.types import FloatArray
 
 Int32Array = NDArray[np.int32]

@@ -15,9 +15,9 @@ both radii; ``<= 0`` is a collision (Eq. 12 of the paper, for every shape).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 
 SPHERE_COLUMNS = 4
 CAPSULE_COLUMNS = 7

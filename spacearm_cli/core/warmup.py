@@ -3,8 +3,9 @@
 The kernels come in named groups (`GROUPS`), each warmed by calling its kernels once on a tiny problem
 with the argument types real calls use: the first run on a machine compiles them (seconds per kernel,
 minutes in all), later runs load numba's cache (milliseconds per kernel). A group compiles the callees
-it needs that no earlier group compiled. They are warmed in one process: numba's cache is not safe
-for two processes compiling the same function at once. `tests/test_warmup.py` checks that after
+it needs that no earlier group compiled; groups can also be warmed in separate processes side by side
+(`spacearm warm-up --jobs`: `core/jit.py` locks numba's cache saves, which are not safe for two processes
+on their own). `tests/test_warmup.py` checks that after
 `warm_up()` no shipped scenario's plan, with any planner, needs a signature the warm-up did not load.
 """
 
@@ -13,15 +14,18 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
+import traceback
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
+from multiprocessing.queues import Queue
+from typing import Any
 
 import numpy as np
 
 from spacearm_cli.core import collision, kinematics
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import MIN_OBSTACLES
-from spacearm_cli.core.compile_clock import warming
+from spacearm_cli.core.compile_clock import compile_seconds, warming
 from spacearm_cli.core.floating.mass import slender_link_mass_properties
 from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
@@ -181,18 +185,18 @@ GROUPS: dict[str, Callable[[], None]] = {
 # Each group's cold compile on this project's 2-core machine [s] (`spacearm warm-up`, an empty cache, one
 # process), for the notice a command prints before it compiles: `expected_compile_s`.
 COLD_COMPILE_S: dict[str, float] = {
-    "kinematics and collision": 25.0,
-    "verifier": 19.0,
-    "rrt": 35.0,
-    "rrt-connect": 36.0,
-    "rrt-star": 17.0,
-    "shortcut": 6.0,
+    "kinematics and collision": 23.0,
+    "verifier": 14.0,
+    "rrt": 31.0,
+    "rrt-connect": 24.0,
+    "rrt-star": 11.0,
+    "shortcut": 5.0,
     "free-floating base": 25.0,
-    "rrt, free-floating": 59.0,
-    "rrt-connect, free-floating": 37.0,
+    "rrt, free-floating": 50.0,
+    "rrt-connect, free-floating": 28.0,
     "rrt-star, free-floating": 14.0,
-    "shortcut, free-floating": 13.0,
-    "ik solvers": 14.0,
+    "shortcut, free-floating": 12.0,
+    "ik solvers": 11.0,
 }
 
 
@@ -231,6 +235,46 @@ def warm_group(name: str) -> float:
     with warming():
         GROUPS[name]()
     return time.perf_counter() - t0
+
+
+def warm_group_job(name: str) -> tuple[str, float, float]:
+    """Warm the group `name`: (name, seconds it took, seconds of it compiling)."""
+    before = compile_seconds()
+    seconds = warm_group(name)
+    return name, seconds, compile_seconds() - before
+
+
+def families() -> list[list[str]]:
+    """`GROUPS` as chains that share few callees, each in `GROUPS`'s order: the fixed base's (kinematics,
+    collision, the verifier, the planners, shortcutting), the free-floating base's, and the IK solvers'.
+    Within a chain a group loads what the groups before it compiled; two chains side by side compile
+    only the kinematics twice."""
+    floating = [name for name in GROUPS if name == "free-floating base" or name.endswith(", free-floating")]
+    ik = ["ik solvers"]
+    fixed = [name for name in GROUPS if name not in floating and name not in ik]
+    return [fixed, floating, ik]
+
+
+def chains(jobs: int) -> list[list[str]]:
+    """`families()` dealt to at most `jobs` processes, the longest first to the least loaded (by
+    `COLD_COMPILE_S`); empty chains are left out."""
+    loads: list[tuple[float, int, list[str]]] = [(0.0, index, []) for index in range(max(1, jobs))]
+    ordered = sorted(families(), key=lambda chain: -sum(COLD_COMPILE_S[n] for n in chain))
+    for family in ordered:
+        load, index, names = min(loads)
+        loads[index] = (load + sum(COLD_COMPILE_S[n] for n in family), index, names + family)
+    return [names for _, _, names in loads if names]
+
+
+def warm_chain(names: list[str], results: Queue[Any]) -> None:
+    """Warm the groups `names` in order, putting `warm_group_job`'s answer for each on `results` (the
+    child of `spacearm warm-up --jobs`); an exception is put there as its traceback's text."""
+    try:
+        for name in names:
+            results.put(warm_group_job(name))
+    except BaseException:
+        results.put(traceback.format_exc())
+        raise
 
 
 def warm_up(

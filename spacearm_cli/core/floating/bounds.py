@@ -43,10 +43,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.mass import MassProperties
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import fk_frames
 from spacearm_cli.core.records import ArmArrays, BaseArrays, MotionConstants
 

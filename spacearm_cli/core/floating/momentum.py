@@ -56,12 +56,12 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.floating.bounds import base_arrays, edge_bounds, interval_speeds_into
 from spacearm_cli.core.floating.mass import MassProperties
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import IDENTITY_FRAME, frame_step
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion
 from spacearm_cli.core.types import Chain

@@ -8,11 +8,11 @@ in Σ_I [m]. ``quat_matrix_into`` is the one quaternion-to-matrix conversion of 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import refit_tree_into
 from spacearm_cli.core.floating.bounds import drift_speed
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.records import ArmArrays, EdgeMotion, SceneArrays, ShapeArrays, SphereTree
 

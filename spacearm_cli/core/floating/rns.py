@@ -7,10 +7,10 @@ end-effector free; see `reaction_null_space_step_into`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, base_twist_into, spd_solve_nb
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import position_jacobian_into
 from spacearm_cli.core.records import ArmArrays, BaseArrays
 

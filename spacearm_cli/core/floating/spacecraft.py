@@ -18,11 +18,11 @@ attitude, the identity, anywhere along the motion (`attitude_within`).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import refit_tree_into
 from spacearm_cli.core.floating.pose import obstacles_in_base_into
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.records import BaseArrays, EdgeMotion, SceneArrays, ShapeArrays, SphereTree
 from spacearm_cli.core.shapes import (
     box_box_distance,

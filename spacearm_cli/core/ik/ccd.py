@@ -28,10 +28,10 @@ Inputs: the arm record (`records.ArmArrays`), ``q`` (N,) [rad], positions (N+1, 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import _in_plane_norm, _rotate_points_about_axis, in_plane_signed_angle
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, step_joint_arrays, sub3
 from spacearm_cli.core.records import ArmArrays
 

@@ -17,9 +17,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, position_jacobian_into
 from spacearm_cli.core.records import ArmArrays
 

@@ -47,10 +47,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, step_joint_arrays, sub3
 from spacearm_cli.core.records import ArmArrays
 

@@ -29,9 +29,9 @@ positions (N+1, 3) [m] (joint origins 1..N, then the end-effector), all in the b
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into, step_joint_arrays
 from spacearm_cli.core.records import ArmArrays
 

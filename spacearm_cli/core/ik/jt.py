@@ -30,9 +30,9 @@ changes those numbers; without backtracking 4 of the 1000 runs let the error ris
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, position_jacobian_into
 from spacearm_cli.core.records import ArmArrays
 

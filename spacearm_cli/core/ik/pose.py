@@ -15,11 +15,11 @@ angle to `_MAX_ANGLE_STEP` [rad]), and each step is clamped to the joint limits 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.ccd import _constrained_angle
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import step_joint_arrays
 from spacearm_cli.core.records import ArmArrays
 

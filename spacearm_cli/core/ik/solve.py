@@ -15,7 +15,6 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.errors import InvalidInputError, UnknownNameError
@@ -25,6 +24,7 @@ from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_solve
 from spacearm_cli.core.ik.jt import jt_solve_into
 from spacearm_cli.core.ik.pose import ccd_pose_solve_into, dls_pose_solve_into, jt_pose_solve_into
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain
 

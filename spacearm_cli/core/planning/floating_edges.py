@@ -15,13 +15,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import edge_scene_of, quat_matrix_into, scene_in_base_into
 from spacearm_cli.core.floating.spacecraft import attitude_within, body_clear, integrated_closely
 from spacearm_cli.core.ik.pose import end_frame_into, rotation_vector
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.planning.joint_space import edge_free
 from spacearm_cli.core.planning.rrt_floating import CONNECT_ITERS, goal_edge_floating, goal_pose_edge_floating
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays

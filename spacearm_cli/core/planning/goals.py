@@ -44,7 +44,6 @@ from __future__ import annotations
 from typing import NamedTuple, Protocol
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import clearance
@@ -58,6 +57,7 @@ from spacearm_cli.core.ik.dls import (
 )
 from spacearm_cli.core.ik.fabrik import fabrik_solve_into
 from spacearm_cli.core.ik.pose import dls_pose_solve_into, pose_errors
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into, link_segments
 from spacearm_cli.core.planning.joint_space import sampling_box
 from spacearm_cli.core.records import ArmArrays, GoalArrays, SceneArrays

@@ -16,11 +16,11 @@ enough for the trees these planners grow: docs/performance.md).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import joint_positions_batch, link_segments_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status

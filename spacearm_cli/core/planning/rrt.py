@@ -35,7 +35,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
@@ -60,6 +59,7 @@ from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dl
 from spacearm_cli.core.ik.fabrik import fabrik_eps2, fabrik_iteration_into, new_work
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into, link_segments_into
 from spacearm_cli.core.nearest import index_nearest
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, SamplingBox, option

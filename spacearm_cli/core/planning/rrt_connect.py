@@ -32,11 +32,11 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning import rrt_connect_floating as floating
 from spacearm_cli.core.planning.floating_edges import floating_work

@@ -9,7 +9,6 @@ base frame of the node a step starts from (Eq. 13-14).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check
@@ -25,6 +24,7 @@ from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.floating.spacecraft import spacecraft_clear
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into, end_frame_into, rotation_vector
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
 from spacearm_cli.core.planning.rrt_tree import EDGE_STEPS, N_NODES, RRTTree, add_node
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays

@@ -28,9 +28,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.planning.floating_edges import (
     EDGE_ATTITUDE,
     EDGE_FREE,

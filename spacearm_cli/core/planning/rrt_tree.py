@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.nearest import NearestIndex, grown_index, index_insert, new_index
 
 # counters[] slots shared between the compiled loop and Python.

@@ -24,11 +24,11 @@ round).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.errors import UnsupportedProblemError
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.planning.floating_edges import (
     EDGE_FREE,
     FloatingWork,

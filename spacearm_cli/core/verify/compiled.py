@@ -19,11 +19,11 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.mass import MassProperties
+from spacearm_cli.core.jit import njit
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import geometry
 from spacearm_cli.core.verify.distances import (

@@ -20,9 +20,10 @@ from collections.abc import Callable
 from functools import cache
 
 import numpy as np
-from numba import float64, guvectorize, njit
+from numba import float64
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.jit import guvectorize, njit
 
 
 def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
