@@ -65,6 +65,7 @@ VERIFIER_MAY_IMPORT = (
     "spacearm_cli.core.types",
     "spacearm_cli.core.world",  # the world model's values (shapes, checked link pairs): data, not kernels
     "spacearm_cli.core.floating.mass",
+    "spacearm_cli.core.jit",  # numba's decorators and its cache's lock: no kernel code
     VERIFIER,
 )
 
@@ -179,7 +180,7 @@ def test_the_import_reader_sees_lazy_and_type_checking_imports() -> None:
     assert "spacearm_cli.plotting" in GRAPH["spacearm_cli.runner"]  # inside write_plan
     assert "spacearm_cli.report.records" in GRAPH["spacearm_cli.report.documents"]  # under TYPE_CHECKING
     assert (
-        "spacearm_cli.core.planning.rrt_star" in GRAPH["spacearm_cli.core.planning.registry"]
+        "spacearm_cli.core.planning.rrt_star_options" in GRAPH["spacearm_cli.core.planning.registry"]
     )  # from-import
     assert {"spacearm_cli.scenario.loading", "spacearm_cli.scenario.problem"} <= GRAPH[
         "spacearm_cli.scenario"

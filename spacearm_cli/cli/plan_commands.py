@@ -39,12 +39,20 @@ def validate(
     from spacearm_cli.report.tables import console, scenario_summary
     from spacearm_cli.scenario import load_scenario
 
-    with user_errors():
-        warm_up_kernels([])
     bad = 0
-    for path in scenarios:
+    files = []
+    for path in scenarios:  # names that are no file are reported before the kernels load
         try:
-            console.print(scenario_summary(load_scenario(scenario_file(path))))
+            files.append(scenario_file(path))
+        except SpacearmError as exc:
+            print_error(str(exc))
+            bad += 1
+    if files:
+        with user_errors():
+            warm_up_kernels([])
+    for file in files:
+        try:
+            console.print(scenario_summary(load_scenario(file)))
         except SpacearmError as exc:
             print_error(str(exc))
             bad += 1

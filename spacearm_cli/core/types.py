@@ -7,7 +7,6 @@ fixed base is the inertial frame at the spacecraft's centre of mass (the paper's
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
 from functools import lru_cache
 
 import numpy as np
@@ -31,6 +30,7 @@ from spacearm_cli.core.records import (
     goal_arrays,
     scene_arrays,
 )
+from spacearm_cli.core.status import Status
 from spacearm_cli.core.world import Shapes, capsule_pairs, self_pairs
 
 
@@ -312,19 +312,6 @@ def _scene_arrays(problem: Problem, margin: float, max_steps: int) -> SceneArray
         max_steps,
         problem.tree,
     )
-
-
-class Status(Enum):
-    """How a planner run ended (the values are written to path.json)."""
-
-    EXACT_SOLUTION = "exact_solution"  # a node within goal tolerance of the target
-    ITERATION_LIMIT = "iteration_limit"  # max_iterations ran out first
-    TIME_LIMIT = "time_limit"  # the wall-clock limit fired first
-    INVALID_GOAL = "invalid_goal"  # joint-space planners: no collision-free IK solution of the target found
-
-    @property
-    def success(self) -> bool:
-        return self is Status.EXACT_SOLUTION
 
 
 @dataclass(frozen=True, slots=True, eq=False)

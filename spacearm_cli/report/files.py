@@ -13,12 +13,14 @@ import tempfile
 from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.errors import OutputError
+
+if TYPE_CHECKING:
+    from spacearm_cli.core.trajectory import Trajectory
 
 
 @contextmanager

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 from spacearm_cli.core.planning.registry import PLANNERS
-from spacearm_cli.core.types import Status
+from spacearm_cli.core.status import Status
 from spacearm_cli.scenario.schema import Scenario
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"

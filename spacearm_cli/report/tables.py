@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from rich import box
@@ -22,13 +22,9 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from spacearm_cli.core.collision import configuration_contact
-from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
-from spacearm_cli.core.world import Shapes, roll_pitch_yaw_of
-from spacearm_cli.report.documents import COMPARED
-from spacearm_cli.scenario import LoadedScenario
-from spacearm_cli.scenario.problem import resolve_arm
-from spacearm_cli.scenario.schema import UrdfArm as UrdfArmSpec
+if TYPE_CHECKING:  # the tables of plans and scenarios import the kernels when they are drawn, not here
+    from spacearm_cli.core.world import Shapes
+    from spacearm_cli.scenario import LoadedScenario
 
 console = Console()
 err_console = Console(stderr=True)
@@ -64,6 +60,12 @@ def _count_shapes(shapes: Shapes) -> str:
 
 def scenario_summary(loaded: LoadedScenario) -> Table:
     """The `validate` summary: arm, obstacles, start and target, as a two-column table."""
+    from spacearm_cli.core.collision import configuration_contact
+    from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
+    from spacearm_cli.core.world import roll_pitch_yaw_of
+    from spacearm_cli.scenario.problem import resolve_arm
+    from spacearm_cli.scenario.schema import UrdfArm as UrdfArmSpec
+
     s = loaded.scenario
     problem = loaded.to_problem()
     chain = problem.chain
@@ -287,6 +289,8 @@ def compare_table(summary: list[dict[str, Any]], title: str) -> Table:
     only). Headers are broken at spaces to their column's width, so on a narrow terminal the setting
     column wraps (at spaces) before any number would: the usual settings fit 80 columns, shortcut
     lengths 100, and no cell is ever cut."""
+    from spacearm_cli.report.documents import COMPARED
+
     table = Table(
         title=escape(f"{title}\nmedian over successful runs, the interquartile range q25–q75 below it"),
         title_justify="left",

@@ -19,7 +19,6 @@ from pydantic import BaseModel, ValidationError
 from spacearm_cli.errors import ScenarioError
 from spacearm_cli.scenario.located import LoadedScenario, Loc, dotted, line_of
 from spacearm_cli.scenario.schema import SCHEMA_VERSION, Scenario
-from spacearm_cli.scenario.semantics import check_semantics
 
 
 def _line_map(node: yaml.Node, loc: Loc, out: dict[Loc, int], path: Path) -> None:
@@ -311,6 +310,8 @@ def _validated(path: Path, data: dict[str, Any], sha256: str, lines: dict[Loc, i
         loc, message = _describe(best[1], best[0])
         raise ScenarioError(path, message, dotted(loc), line_of(lines, loc)) from None
     loaded = LoadedScenario(scenario, path, sha256, lines)
+    from spacearm_cli.scenario.semantics import check_semantics  # loads the kernels: not for a listing
+
     check_semantics(loaded)
     return loaded
 

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from spacearm_cli.core.types import Problem
 from spacearm_cli.errors import ScenarioError
-from spacearm_cli.scenario.problem import to_problem
 from spacearm_cli.scenario.schema import Scenario
+
+if TYPE_CHECKING:
+    from spacearm_cli.core.types import Problem
 
 Loc = tuple[str | int, ...]
 
@@ -30,6 +32,8 @@ class LoadedScenario:
 
     def to_problem(self) -> Problem:
         """The core problem of the scenario (SI units, radians)."""
+        from spacearm_cli.scenario.problem import to_problem  # the kernels load with the problem
+
         return to_problem(self.scenario, self.directory)
 
 

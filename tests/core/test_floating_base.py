@@ -324,7 +324,9 @@ def test_generalized_jacobian_matches_short_integrated_edges(edge) -> None:
     floor = 1e-14 * (1.0 + np.linalg.norm(plus)) / eps  # round-off of the difference [m per unit s]
     J = generalized_jacobian(chain, mass, q0, quat0, r_b0)
     assert J.shape == (3, chain.n_joints)
-    scale = np.abs(position_jacobian(chain.arrays, q0)).max() * np.abs(dq).sum()
+    # The size of the answer: the fixed arm's and the differenced one's (an arm of zero-length links moves
+    # its end-effector only through the base, which the fixed-base Jacobian does not see).
+    scale = np.abs(position_jacobian(chain.arrays, q0)).max() * np.abs(dq).sum() + np.abs(fd).max()
     np.testing.assert_allclose(J @ dq, fd, atol=1e-6 * scale + floor)
 
 

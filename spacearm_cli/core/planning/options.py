@@ -1,8 +1,9 @@
 """Planner options and planner declarations: what every planner takes, and how each declares its own.
 
-Each planner module declares an options class (a frozen dataclass deriving from `PlannerOptions`, with
-its own defaults) and a `PlannerSpec` (its name, options class, entry function, whether it handles a
-free-floating base, its OMPL name); `registry` lists the specs. An option's documentation, unit and
+Each planner declares, in a module of its own that loads no kernels (`rrt_options.py`, ...), an options
+class (a frozen dataclass deriving from `PlannerOptions`, with its own defaults) and a `PlannerSpec`
+(its name, options class, where its entry function is, whether it handles a free-floating base, its OMPL
+name); `registry` lists the specs. An option's documentation, unit and
 bounds live in its field's metadata (`option`), so that the scenario schema, the command line and the
 documentation all read them from here, and the options check themselves on construction.
 """
@@ -10,16 +11,19 @@ documentation all read them from here, and the options check themselves on const
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, NamedTuple
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
-from spacearm_cli.core.planning.tree import ProgressFn
-from spacearm_cli.core.types import PlanResult, Problem
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from spacearm_cli.core.planning.tree import ProgressFn
+    from spacearm_cli.core.types import PlanResult, Problem
 
 
 def option(
@@ -151,7 +155,7 @@ class PlannerOptions:
         return {}
 
 
-PlanFn = Callable[[Problem, Any, np.random.Generator, ProgressFn | None], PlanResult]
+PlanFn = Callable[["Problem", Any, "np.random.Generator", "ProgressFn | None"], "PlanResult"]
 
 
 @dataclass(frozen=True)
@@ -162,7 +166,8 @@ class PlannerSpec:
         name: as in the scenario file and on the command line.
         summary: one line for help texts.
         options: its options class; its default `max_iterations` is the planner's default budget.
-        run: ``run(problem, options, rng, progress) -> PlanResult``, the planner itself.
+        entry: where the planner itself is, "module:function"; `run` imports it on first use, so that
+            reading the registry (the command line's flags and help) loads no kernels.
         free_floating: whether it plans with a free-floating base.
         ompl_name: its name in OMPL benchmark logs.
     """
@@ -170,9 +175,16 @@ class PlannerSpec:
     name: str
     summary: str
     options: type[PlannerOptions]
-    run: PlanFn
+    entry: str
     free_floating: bool
     ompl_name: str
+
+    @property
+    def run(self) -> PlanFn:
+        """``run(problem, options, rng, progress) -> PlanResult``: the planner (`entry`), imported."""
+        module, _, name = self.entry.partition(":")
+        run: PlanFn = getattr(importlib.import_module(module), name)
+        return run
 
     @property
     def default_max_iterations(self) -> int:

@@ -1,14 +1,16 @@
 """Every planner, declared once: the scenario schema, the command line, warm-up, reports, batch and the
-OMPL logs read this registry. Adding a planner is one new module (its options class, its planning
-function and its `PlannerSpec`) and one entry here."""
+OMPL logs read this registry. Adding a planner is two new modules (its options class and `PlannerSpec`
+in one that loads no kernels, its planning function in the other) and one entry here."""
 
 from __future__ import annotations
 
 from spacearm_cli.core.errors import UnknownNameError
-from spacearm_cli.core.planning import rrt, rrt_connect, rrt_star
+from spacearm_cli.core.planning import rrt_connect_options, rrt_options, rrt_star_options
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec
 
-PLANNERS: dict[str, PlannerSpec] = {spec.name: spec for spec in (rrt.SPEC, rrt_connect.SPEC, rrt_star.SPEC)}
+PLANNERS: dict[str, PlannerSpec] = {
+    spec.name: spec for spec in (rrt_options.SPEC, rrt_connect_options.SPEC, rrt_star_options.SPEC)
+}
 
 
 def planner_spec(name: str) -> PlannerSpec:

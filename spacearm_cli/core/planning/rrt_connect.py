@@ -28,8 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -48,12 +47,12 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.rrt_connect_floating import (
     FloatingConnect,
     FloatingTree,
     floating_connect_chunk,
 )
+from spacearm_cli.core.planning.rrt_connect_options import SPEC, RRTConnectOptions
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
@@ -64,24 +63,6 @@ CHUNK = 256
 MIN_CAPACITY = 1024  # initial rows of each tree's arrays (they double as needed)
 # EXTEND outcomes.
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
-
-
-@dataclass(frozen=True, kw_only=True)
-class RRTConnectOptions(PlannerOptions):
-    """Joint-space RRT-Connect: its own options (and those of `PlannerOptions`)."""
-
-    planner: ClassVar[str] = "rrt-connect"
-
-    joint_step: float = option(1.0, "extension step, |Δq|₂", "rad", gt=0)
-    goal_configurations: int = option(
-        4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
-    )
-
-    def title(self) -> str:
-        return f"rrt-connect, η = {self.joint_step:g} rad"
-
-    def settings(self, problem: Problem) -> dict[str, Any]:
-        return {"joint_step_rad": self.joint_step, "goal_configurations": self.goal_configurations}
 
 
 class ConnectParams(NamedTuple):
@@ -353,14 +334,3 @@ def plan_floating(
         tree_base=tree.base[:m].copy(),
         rejected_attitude=int(counters[floating.REJ_ATTITUDE]),
     )
-
-
-SPEC = PlannerSpec(
-    name="rrt-connect",
-    summary="joint-space RRT-Connect to IK solutions of the target (a free-floating base: one tree, "
-    "greedy connection to the goal re-solved on each node's base pose)",
-    options=RRTConnectOptions,
-    run=plan_rrt_connect,
-    free_floating=True,
-    ompl_name="geometric_spacearm_RRTConnect",
-)

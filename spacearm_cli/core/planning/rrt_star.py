@@ -31,8 +31,6 @@ near queries are brute force (`joint_space`). `run_rrt_star` warm-starts it from
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
-from typing import Any, ClassVar
 
 import numpy as np
 
@@ -50,13 +48,13 @@ from spacearm_cli.core.planning.joint_space import (
     joint_plan_result,
     sampling_box,
 )
-from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star_floating import (
     FloatingStarParams,
     FloatingStarTree,
     floating_star_chunk,
 )
+from spacearm_cli.core.planning.rrt_star_options import SPEC, RRTStarOptions
 from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
 from spacearm_cli.core.planning.star_kernel import StarParams, rrt_star_gamma, star_chunk
 from spacearm_cli.core.planning.star_tree import (
@@ -77,38 +75,6 @@ CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stop
 MIN_CAPACITY = 4096  # initial tree rows (they double as needed)
 RADIUS_CAP = 4.0  # the near radius never exceeds this many steps η
 INFORMED = True  # informed sampling once a path exists (Gammell et al. 2014)
-
-
-@dataclass(frozen=True, kw_only=True)
-class RRTStarOptions(PlannerOptions):
-    """Joint-space informed RRT*: its own options (and those of `PlannerOptions`)."""
-
-    planner: ClassVar[str] = "rrt-star"
-
-    max_iterations: int = option(1000, "iteration budget: RRT* is anytime and runs all of it", gt=0)
-    joint_step: float = option(0.5, "extension step η, |Δq|₂", "rad", gt=0)
-    goal_configurations: int = option(
-        4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
-    )
-    goal_bias: float = option(
-        0.05, "probability of drawing a goal configuration not yet in the tree", ge=0, le=1
-    )
-    warm_start: bool = option(
-        True,
-        "start from RRT-Connect's path for the same seed (informed from the "
-        "first iteration; never longer than RRT-Connect's)",
-    )
-
-    def title(self) -> str:
-        return f"rrt-star, p_goal = {self.goal_bias:g}, η = {self.joint_step:g} rad"
-
-    def settings(self, problem: Problem) -> dict[str, Any]:
-        return {
-            "joint_step_rad": self.joint_step,
-            "goal_configurations": self.goal_configurations,
-            "goal_bias": self.goal_bias,
-            "warm_start": self.warm_start,
-        }
 
 
 def plan_rrt_star(
@@ -522,14 +488,3 @@ def _seed_floating(tree: FloatingStarTree, Q: FloatArray, B: FloatArray, seeds: 
     tree.counters[fs.N_NODES] = p
     tree.counters[fs.BEST_NODE] = p - 1
     tree.counters[fs.FIRST_SOLUTION] = 0
-
-
-SPEC = PlannerSpec(
-    name="rrt-star",
-    summary="joint-space informed RRT*, anytime, cost the joint-space path length (a free-floating base: "
-    "the tree carries its base poses, and a rewiring replays the subtree it moves)",
-    options=RRTStarOptions,
-    run=run_rrt_star,
-    free_floating=True,
-    ompl_name="geometric_spacearm_RRTstar",
-)
