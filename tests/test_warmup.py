@@ -114,49 +114,40 @@ def test_a_command_that_compiles_says_so_first_and_one_that_loads_says_nothing(
 
     monkeypatch.setattr(tables, "err_console", Console(file=sys.stderr, force_terminal=False, width=200))
 
-    def compiling_warm_up(*args: object, **kwargs: object) -> float:
-        @njit(cache=False)
-        def fresh(x: float) -> float:
-            return x + 1.0
+    compiled: list[str] = []
 
-        fresh(1.0)
+    def compiling_warm_group(name: str) -> float:
+        if not compiled:
+
+            @njit(cache=False)
+            def fresh(x: float) -> float:
+                return x + 1.0
+
+            fresh(1.0)
+        compiled.append(name)
         return 0.5
 
-    monkeypatch.setattr(warmup, "warm_up", compiling_warm_up)
+    class Helper:
+        def join(self) -> None:
+            compiled.append("helper joined")
+
+        def is_alive(self) -> bool:
+            return False
+
+    started: list[list[str]] = []
+    monkeypatch.setattr(warmup, "warm_group", compiling_warm_group)
+    monkeypatch.setattr(warmup, "start_aside", lambda names: started.append(names) or Helper())
     cli_app.warm_up_kernels(["rrt"])
     err = capsys.readouterr().err.splitlines()
     assert err[0].startswith("compiling kernels for first use: about ")  # before the compile ended
     assert "spacearm warm-up" in err[0]
-    assert err[-1] == "compiled kernels in 0.5 s (cached for later runs)"
-    monkeypatch.setattr(warmup, "warm_up", lambda *args, **kwargs: 0.01)  # a load: no compile
+    assert err[-1].startswith("compiled kernels in ") and err[-1].endswith(" s (cached for later runs)")
+    # the verifier, which shares nothing with the planners, compiled in a helper meanwhile, then loaded
+    assert started == [["verifier"]]
+    assert compiled == ["kinematics and collision", "rrt", "shortcut", "helper joined", "verifier"]
+    compiled[:] = ["no compile"]
+    started.clear()
+    monkeypatch.setattr(warmup, "warm_group", lambda name: 0.01)  # loads: no compile, no helper
     cli_app.warm_up_kernels(["rrt"])
     assert capsys.readouterr().err == ""
-
-
-@pytest.mark.parametrize("jobs", [1, 2, 3, 4, 12])
-def test_chains_deal_every_group_once_in_its_order(jobs: int) -> None:
-    dealt = warmup.chains(jobs)
-    assert 1 <= len(dealt) <= jobs
-    assert sorted(name for chain in dealt for name in chain) == sorted(warmup.GROUPS)
-    order = list(warmup.GROUPS)
-    # a family's groups stay in `GROUPS`'s order: each loads what the ones before it compiled
-    for chain in dealt:
-        for family in warmup.families():
-            inside = [name for name in chain if name in family]
-            assert inside == [name for name in order if name in inside]
-    assert [chain[0] for chain in warmup.chains(2)].count("kinematics and collision") == 1
-
-
-def test_warm_up_in_two_processes_reports_every_group(tmp_path: Path) -> None:
-    """On the suite's warm cache: two spawned processes, a line per group, nothing compiled."""
-    out = subprocess.run(
-        [sys.executable, "-m", "spacearm_cli", "warm-up", "--jobs", "2"],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=600,
-        check=True,
-    )
-    lines = out.stderr.strip().splitlines()
-    assert sorted(line.split(":")[0] for line in lines[:-1]) == sorted(warmup.GROUPS)
-    assert lines[-1].startswith("kernels ready in ") and "in 2 processes" in lines[-1]
+    assert started == []

@@ -308,13 +308,27 @@ def warm_up_kernels(
 ) -> None:
     """Load (or, on the first run, compile) the numba kernels a command uses (`core.warmup`) before its
     timed work: one line when it has to compile (piped or not, with the time to expect), a spinner in a
-    terminal while it loads, and the compile's time at the end."""
-    from spacearm_cli.core.compile_clock import cancel_when_compiling, compile_seconds, when_compiling
-    from spacearm_cli.core.warmup import expected_compile_s, warm_up
+    terminal while it loads, and the compile's time at the end. Once compiling has started, the groups
+    that share nothing with the others (the verifier's) compile in a second process meanwhile."""
+    import time
+
+    from spacearm_cli.core.compile_clock import (
+        cancel_when_compiling,
+        compile_seconds,
+        warming,
+        when_compiling,
+    )
+    from spacearm_cli.core.warmup import COLD_COMPILE_S, INDEPENDENT, groups_for, start_aside, warm_group
     from spacearm_cli.report.tables import err_console
 
+    names = groups_for(planners, floating, ik, shortcut)
+    aside = [name for name in names if name in INDEPENDENT] if len(names) > 1 else []
+    helper = []
+
     def notice() -> None:
-        expected = expected_compile_s(planners, floating, ik, shortcut)
+        if aside:
+            helper.append(start_aside(aside))
+        expected = sum(COLD_COMPILE_S[name] for name in names if name not in aside)
         about = f"{expected:.0f} s" if expected < 120 else f"{expected / 60:.0f} min"
         err_console.print(
             f"compiling kernels for first use: about {about} on a 2-core machine, once "
@@ -324,14 +338,27 @@ def warm_up_kernels(
         )
 
     compiled = compile_seconds()
+    t0 = time.perf_counter()
     when_compiling(notice)
     try:
         with err_console.status("loading kernels…"):
-            seconds = warm_up(planners, floating=floating, ik=ik, shortcut=shortcut)
+            for name in names:
+                if name not in aside:
+                    warm_group(name)
+            cancel_when_compiling(notice)
+            with warming():  # waiting for the helper is kernel time too (`timing.compile_s`)
+                for child in helper:
+                    child.join()  # whether it compiled them or died, they load (or compile) here
+            for name in aside:
+                warm_group(name)
     finally:
         cancel_when_compiling(notice)
+        for child in helper:
+            if child.is_alive():
+                child.terminate()
     end_start_up()
-    if compile_seconds() > compiled:
+    if compile_seconds() > compiled or helper:
+        seconds = time.perf_counter() - t0
         err_console.print(f"compiled kernels in {seconds:.1f} s (cached for later runs)", highlight=False)
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import multiprocessing
+import multiprocessing.process
 import time
 import traceback
 from collections.abc import Callable, Collection
@@ -264,6 +266,20 @@ def chains(jobs: int) -> list[list[str]]:
         load, index, names = min(loads)
         loads[index] = (load + sum(COLD_COMPILE_S[n] for n in family), index, names + family)
     return [names for _, _, names in loads if names]
+
+
+# Groups that share no callee with the others (the verifier shares no code with the planners): a command
+# that has to compile warms them in a second process meanwhile (`start_aside`).
+INDEPENDENT = ("verifier",)
+
+
+def start_aside(names: list[str]) -> multiprocessing.process.BaseProcess:
+    """Start warming the groups `names` in a spawned process of their own (numba and fork do not mix
+    well), which ends when they are in numba's cache; the caller joins it, then loads them."""
+    context = multiprocessing.get_context("spawn")
+    child = context.Process(target=warm_chain, args=(names, context.Queue()), daemon=True)
+    child.start()
+    return child
 
 
 def warm_chain(names: list[str], results: Queue[Any]) -> None:
