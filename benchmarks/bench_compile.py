@@ -6,6 +6,8 @@ Every measurement runs in a fresh process with the tree first on the path. With 
 
 - the whole warm-up in one process (`core.warmup.warm_up()`): wall time, peak resident memory, and per
   kernel group where the tree has groups (this checkout's `warm_up(on_group=...)`);
+- `spacearm warm-up` as the command runs it (its groups in parallel processes, one per CPU up to 4),
+  where the tree has that (`core/jit.py`'s cache lock): wall time and the largest process's peak;
 - `spacearm plan xie2020_case2 --no-plots` without a warm-up: wall time, peak memory, and the plan's
   `timing.planning_s` and (where the tree reports it) `timing.compile_s`.
 
@@ -90,6 +92,15 @@ def cold_warm_up(tree: Path) -> dict[str, Any]:
     return {"wall_s": wall, "peak_rss_mb": peak, "warm_up_s": doc["seconds"], "groups_s": doc["groups"]}
 
 
+def cold_warm_up_command(tree: Path) -> dict[str, Any] | None:
+    """`spacearm warm-up` from an empty cache (None for a tree without its parallel processes)."""
+    if not (tree / "spacearm_cli" / "core" / "jit.py").exists():
+        return None
+    with tempfile.TemporaryDirectory() as cache:
+        wall, peak, done = _peak_of([*CLI, "warm-up"], tree, Path(cache))
+    return {"wall_s": wall, "peak_rss_mb": peak, "summary": done.stderr.strip().splitlines()[-1]}
+
+
 def cold_plan(tree: Path) -> dict[str, Any]:
     """`plan xie2020_case2 --no-plots` from an empty cache, no warm-up first."""
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
@@ -145,10 +156,17 @@ def measure(baseline: Path | None, runs: int, json_out: Path | None) -> int:
     trees = {"this": ROOT, **({"baseline": baseline} if baseline else {})}
     print(machine_line())
     results: dict[str, dict[str, Any]] = {name: {} for name in trees}
-    for step, fn in (("cold_warm_up", cold_warm_up), ("cold_plan", cold_plan)):
+    steps = (
+        ("cold_warm_up", cold_warm_up),
+        ("cold_warm_up_command", cold_warm_up_command),
+        ("cold_plan", cold_plan),
+    )
+    for step, fn in steps:
         for name, tree in trees.items():
             results[name][step] = fn(tree)
             r = results[name][step]
+            if r is None:
+                continue
             print(f"{step} {name}: {r['wall_s']:.1f} s wall, peak {r['peak_rss_mb']:.0f} MB", flush=True)
             for group, seconds in r.get("groups_s", {}).items():
                 print(f"    {group}: {seconds:.1f} s")

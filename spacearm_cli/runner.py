@@ -247,6 +247,26 @@ def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
         planner = doc["planner"]
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidInputError(f"not a path.json of this scenario's arm ({n} joints): {exc}") from None
+    for name, values in (
+        ("path's joint angles", Q),
+        ("path's base poses", B),
+        ("path's joint positions", written),
+    ):
+        if not np.isfinite(values).all():
+            raise InvalidInputError(f"not a path.json a plan wrote: the {name} are not all finite numbers")
+    if not np.isfinite(tree).all():
+        raise InvalidInputError(
+            "not a path.json a plan wrote: the tree's end-effector positions are not all finite"
+        )
+    if not isinstance(planner, dict):
+        raise InvalidInputError("not a path.json a plan wrote: its planner block is not a mapping")
+    timed = doc.get("trajectory")
+    mode = timed.get("requested_mode") if isinstance(timed, dict) else None
+    if timed is not None and mode not in TRAJECTORY_MODES:
+        raise InvalidInputError(
+            f"not a path.json a plan wrote: trajectory.requested_mode is {mode!r}, not one of "
+            f"{', '.join(TRAJECTORY_MODES)}"
+        )
     P = placed_joint_positions(problem.chain.arrays, Q, B) if len(Q) else np.empty((0, n + 1, 3))
     if len(P) and float(np.max(np.abs(P - written))) > 1e-6:
         raise InvalidInputError(
@@ -257,14 +277,17 @@ def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
     ee = float(np.sum(np.linalg.norm(np.diff(P[:, -1], axis=0), axis=1))) if len(P) else 0.0
     joints = float(np.sum(np.linalg.norm(np.diff(Q, axis=0), axis=1))) if len(Q) else 0.0
     path = FoundPath(Q, B, P, joints, ee)
-    goal_bias = planner.get("goal_bias")
+    algorithm, goal_bias = planner.get("algorithm"), planner.get("goal_bias")
+    if not isinstance(algorithm, str) or (goal_bias is not None and not isinstance(goal_bias, (int, float))):
+        raise InvalidInputError(
+            f"not a path.json a plan wrote: planner.algorithm {algorithm!r}, planner.goal_bias {goal_bias!r}"
+        )
     options = planner_options(
-        loaded.scenario, planner["algorithm"], **({} if goal_bias is None else {"goal_bias": goal_bias})
+        loaded.scenario, algorithm, **({} if goal_bias is None else {"goal_bias": goal_bias})
     )
-    timed = doc.get("trajectory")
     traj = None
-    if timed is not None and path.nodes >= 2:
-        traj, _ = timed_trajectory(loaded, problem, options, path, timed["requested_mode"])
+    if mode is not None and path.nodes >= 2:
+        traj, _ = timed_trajectory(loaded, problem, options, path, mode)
     return view_html(problem, path, tree, traj, f"{loaded.scenario.name} ({options.title()})")
 
 

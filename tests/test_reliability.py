@@ -611,3 +611,70 @@ def test_more_joints_or_obstacles_than_any_arm_or_scene_has_are_refused(
     bad.write_text("\n".join(lines) + "\n")
     result = CliRunner().invoke(app, ["validate", str(bad)])
     assert result.exit_code == 2 and expected in result.output, result.output
+
+
+@pytest.mark.parametrize("planner", ["rrt", "rrt-connect", "rrt-star"])
+def test_a_goal_the_start_already_meets_is_a_trivial_path(planner: str, tmp_path: Path) -> None:
+    """The target at the start's end-effector: a success whose path is the start alone, verified, timed
+    as no motion, and said so in the summary."""
+    import json
+
+    import spacearm_cli as sa
+
+    problem = sa.load_scenario(CASE2).to_problem()
+    at_start = ", ".join(f"{x:.12g}" for x in problem.chain.end_effector(problem.q_start))
+    text = CASE2.read_text()
+    scenario = tmp_path / "met.yaml"
+    scenario.write_text(text.replace("position: [-0.26, 0.28, 0.72]", f"position: [{at_start}]"))
+    assert scenario.read_text() != text
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["plan", str(scenario), "--algorithm", planner, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "the start already meets the goal" in result.stdout
+    doc = json.loads((out / "path.json").read_text())
+    assert doc["success"] and doc["verification"]["passed"] and doc["stats"]["path_nodes"] == 1
+    assert doc["trajectory"]["duration_s"] == 0.0 and doc["trajectory"]["samples"] == 1
+    assert (out / "view.html").exists() and (out / "trajectory.png").exists()
+    viewed = CliRunner().invoke(app, ["view", str(out / "path.json"), "--scenario", str(scenario)])
+    assert viewed.exit_code == 0, viewed.output
+
+
+def _path_json(tmp_path: Path) -> Path:
+    out = tmp_path / "plan"
+    made = CliRunner().invoke(app, ["plan", str(CASE2), "--no-plots", "--out", str(out)])
+    assert made.exit_code == 0, made.output
+    return out / "path.json"
+
+
+@pytest.mark.parametrize(
+    ("edit", "says"),
+    [
+        (lambda d: d["trajectory"].pop("requested_mode"), "trajectory.requested_mode is None"),
+        (lambda d: d["trajectory"].__setitem__("requested_mode", None), "trajectory.requested_mode is None"),
+        (lambda d: d["trajectory"].__setitem__("requested_mode", 3), "trajectory.requested_mode is 3"),
+        (lambda d: d["trajectory"].__setitem__("requested_mode", "wobble"), "is 'wobble', not one of"),
+        (lambda d: d["trajectory"].__setitem__("requested_mode", {}), "is {}, not one of"),
+        (lambda d: d.__setitem__("trajectory", 2.5), "trajectory.requested_mode is None"),
+        (
+            lambda d: d["path"][1]["joints_deg"].__setitem__(0, float("nan")),
+            "joint angles are not all finite",
+        ),
+        (lambda d: d["path"][0]["joint_positions"][1].__setitem__(0, float("inf")), "joint positions"),
+        (lambda d: d["tree"]["end_effector"][1].__setitem__(2, float("-inf")), "tree's end-effector"),
+        (lambda d: d.__setitem__("planner", "rrt"), "planner block is not a mapping"),
+        (lambda d: d["planner"].pop("algorithm"), "planner.algorithm None"),
+        (lambda d: d["planner"].__setitem__("goal_bias", "x"), "planner.goal_bias 'x'"),
+    ],
+)
+def test_view_of_a_damaged_path_json_is_one_line_and_exit_2(edit, says: str, tmp_path: Path) -> None:
+    import json
+
+    source = _path_json(tmp_path)
+    doc = json.loads(source.read_text())
+    edit(doc)
+    damaged = tmp_path / "damaged.json"
+    damaged.write_text(json.dumps(doc, allow_nan=True))
+    result = CliRunner().invoke(app, ["view", str(damaged), "--scenario", str(CASE2)])
+    assert result.exit_code == 2, result.output
+    errors = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(errors) == 1 and says in errors[0], result.stderr

@@ -72,11 +72,13 @@ def show(
 ) -> None:
     """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
     from spacearm_cli.plotting import image_format, show_scene
+    from spacearm_cli.report.files import check_output_path
     from spacearm_cli.report.tables import console
     from spacearm_cli.scenario import load_scenario
 
     with user_errors():
         image_format(out)  # a suffix it cannot write is bad input, before any work
+        check_output_path(out)
         path = scenario_file(scenario)
         warm_up_kernels([])
         show_scene(load_scenario(path).to_problem(), out)
@@ -103,6 +105,7 @@ def export_urdf(
     spacecraft's body on the base link, and the mass properties of a free-floating base; every joint
     turns about z of its frame. The SRDF disables the link pairs spacearm never checks.
     """
+    from spacearm_cli.report.files import check_output_path
     from spacearm_cli.report.tables import console
     from spacearm_cli.report.urdf import write_urdf
     from spacearm_cli.scenario import load_scenario
@@ -110,6 +113,8 @@ def export_urdf(
     with user_errors():
         if out.suffix.lower() != ".urdf":
             raise OutputError(out, "expected a file name ending in .urdf (the SRDF gets .srdf beside it)")
+        check_output_path(out)
+        check_output_path(out.with_suffix(".srdf"))
         loaded = load_scenario(scenario_file(scenario))
         urdf, srdf = write_urdf(loaded.to_problem(), out, loaded.scenario.name)
     console.print(f"wrote {escape(str(urdf))} and {escape(str(srdf))}")

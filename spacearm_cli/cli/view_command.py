@@ -67,13 +67,15 @@ def view(
 ) -> None:
     """Write view.html: the scene, the tree and the path in 3-D, the arm animated along the timed
     trajectory (play, pause, a time slider). One file; it works offline."""
-    from spacearm_cli.report.files import write_text_atomic
+    from spacearm_cli.report.files import check_output_path, write_text_atomic
     from spacearm_cli.report.tables import console, err_console
     from spacearm_cli.runner import view_of_document
     from spacearm_cli.scenario import load_scenario
     from spacearm_cli.scenario.loading import read_text_file
 
     with user_errors():
+        target = out if out is not None else path_json.parent / "view.html"
+        check_output_path(target)  # before any work
         raw = read_text_file(path_json, "file", MAX_PATH_JSON_BYTES, "a path.json")
         try:
             doc = json.loads(raw.decode("utf-8"))
@@ -105,6 +107,5 @@ def view(
                 "(it has been edited since); the view draws the file as it is now"
             )
         warm_up_kernels([], floating=loaded.scenario.base.type == "free_floating")
-        target = out if out is not None else path_json.parent / "view.html"
         write_text_atomic(target, view_of_document(loaded, doc))
     console.print(f"wrote {escape(str(target))}")

@@ -74,8 +74,8 @@ class Trajectory:
 
 
 def _check_limits(Q: FloatArray, v_max: FloatArray, a_max: FloatArray) -> None:
-    if Q.ndim != 2 or Q.shape[0] < 2:
-        raise ValueError(f"a path needs at least 2 nodes, got shape {Q.shape}")
+    if Q.ndim != 2 or Q.shape[0] < 1:  # one node: the start already met the goal, and nothing moves
+        raise ValueError(f"a path needs at least 1 node, got shape {Q.shape}")
     n = Q.shape[1]
     for name, lim in (("velocity", v_max), ("acceleration", a_max)):
         if lim.shape != (n,) or not np.all(np.isfinite(lim)) or not np.all(lim > 0):
@@ -277,6 +277,8 @@ def spline_trajectory(
     a_max = np.asarray(a_max, dtype=np.float64)
     _check_limits(Q, v_max, a_max)
     Qd, index = _dedupe(Q)
+    if Qd.shape[0] < 2:
+        return _polyline_instead(Q, v_max, a_max, dt, "the start met the goal: no motion")
     if Qd.shape[0] < 3:  # one straight edge: the spline is the edge, and TOPP-RA gives the trapezoid
         return _polyline_instead(
             Q, v_max, a_max, dt, "a straight path: the polyline timing is the time-optimal one"

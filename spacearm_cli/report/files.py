@@ -8,6 +8,7 @@ import errno
 import json
 import os
 import shutil
+import stat
 import sys
 import tempfile
 from collections.abc import Collection, Iterator
@@ -23,14 +24,49 @@ if TYPE_CHECKING:
     from spacearm_cli.core.trajectory import Trajectory
 
 
+def output_target(path: Path) -> tuple[Path, bool]:
+    """Where a file written to `path` goes, and whether it is written through rather than replaced.
+
+    Every file spacearm writes follows this one rule: nothing there or a regular file is replaced
+    atomically (`replaced_atomically`); a symbolic link is followed and its final target written by the
+    same rule, so the link stays; a character device or a FIFO (``/dev/stdout``, ``/dev/null``, a pipe)
+    is written through and stays what it is; anything else (a folder, a block device, a socket, a link
+    loop) is an `OutputError` and nothing is written.
+    """
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        return target, False
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
+    if stat.S_ISREG(mode):
+        return target, False
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return target, True
+    if stat.S_ISDIR(mode):
+        raise OutputError(path, "is a folder; expected a file name")
+    kind = "a block device" if stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode) else "not a file"
+    raise OutputError(path, f"is {kind}, not a regular file: refusing to replace it")
+
+
 @contextmanager
 def replaced_atomically(path: Path) -> Iterator[str]:
-    """Yield a temporary file's name in `path`'s folder; on success it is renamed onto `path`, so no half
-    file is ever left. It gets the permissions a plain open() would (mkstemp's are 0600). Errors of the
-    file system become `OutputError` (exit code 2)."""
+    """Yield the name to write `path`'s content to: a temporary file in the folder of `path` (a
+    symlink's target), renamed onto it on success, so no half file is ever left; or, for a character
+    device or a FIFO, the node itself, written through (`output_target`). A new file gets the
+    permissions a plain open() would (mkstemp's are 0600). Errors of the file system become
+    `OutputError` (exit code 2)."""
+    target, through = output_target(path)
+    if through:
+        try:
+            yield str(target)
+        except OSError as exc:
+            raise OutputError(path, exc.strerror or str(exc)) from None
+        return
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
         os.close(fd)
         mask = os.umask(0)
         os.umask(mask)
@@ -39,7 +75,7 @@ def replaced_atomically(path: Path) -> Iterator[str]:
         raise OutputError(path, exc.strerror or str(exc)) from None
     try:
         yield tmp
-        os.replace(tmp, path)
+        os.replace(tmp, target)
     except OSError as exc:
         raise OutputError(path, exc.strerror or str(exc)) from None
     finally:
@@ -140,11 +176,12 @@ def _move(src: Path, dst: Path) -> None:
 
 def check_output_path(path: Path, folder: bool = False) -> None:
     """An `OutputError` now, before any work, when `path` could not be written later: a file where a
-    folder must be (an ancestor, or `path` itself with `folder`), or a folder where a file goes."""
+    folder must be (an ancestor, or `path` itself with `folder`), or where a file goes something
+    `output_target` refuses."""
     if folder and path.exists() and not path.is_dir():
-        raise OutputError(path, "is a file, not a folder")
-    if not folder and path.is_dir():
-        raise OutputError(path, "is a folder; expected a file name")
+        raise OutputError(path, "is a file, not a folder" if path.is_file() else "is not a folder")
+    if not folder:
+        output_target(path)  # a folder, a block device or a socket: refused now
     parent = path.parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent

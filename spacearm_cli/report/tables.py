@@ -145,6 +145,8 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
     table.add_column(style="bold")
     table.add_column()
     verdict = "[green]path found[/]" if doc["success"] else f"[red]no path[/]: {doc['reason']}"
+    if doc["success"] and doc["stats"]["path_nodes"] == 1:
+        verdict = "[green]the start already meets the goal[/]: the path is the start alone, no motion"
     table.add_row("result", verdict)
     table.add_row(
         "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
