@@ -4,6 +4,8 @@ elements, the round trip export -> import, random chains with arbitrary joint ax
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -540,3 +542,110 @@ def test_hand_written_link_masses_of_a_urdf_arm_are_in_its_link_frames(tmp_path:
     assert mass is not None and arm.link_coms is not None and arm.link_inertias is not None
     np.testing.assert_allclose(mass.link_coms[0], arm.link_coms[0], atol=1e-12)
     np.testing.assert_allclose(mass.link_inertias[0], arm.link_inertias[0], atol=1e-12)
+
+
+def _mutate(old: str, new: str) -> Callable[[Path], None]:
+    def write(folder: Path) -> None:
+        assert old in GEOMETRY_URDF, old
+        (folder / "kinds.urdf").write_text(GEOMETRY_URDF.replace(old, new, 1))
+
+    return write
+
+
+def _ascii_stl(corner: str) -> Callable[[Path], None]:
+    """An ASCII STL (read in double precision) of one triangle with a corner at `corner`."""
+
+    def write(folder: Path) -> None:
+        facet = (
+            f"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {corner}\nvertex 0 1 0\nendloop\nendfacet"
+        )
+        (folder / "part.stl").write_text(f"solid t\n{facet}\nendsolid t\n")
+
+    return write
+
+
+def _sparse_urdf(folder: Path) -> None:
+    with open(folder / "kinds.urdf", "wb") as fh:
+        fh.truncate(5 * 1024**3)  # 5 GB, no block on disk
+
+
+def _sparse_mesh(folder: Path) -> None:
+    with open(folder / "part.stl", "wb") as fh:
+        fh.truncate(100 * 1024**2)  # 2 million triangles' worth of binary STL, no block on disk
+
+
+def _symlink_loop(folder: Path) -> None:
+    (folder / "kinds.urdf").symlink_to(folder / "kinds.urdf")
+
+
+@pytest.mark.parametrize(
+    ("case", "make", "fragment"),
+    [
+        ("axis-2", _mutate('<axis xyz="0 0 1"/>', '<axis xyz="0 1"/>'), "has 2 numbers, expected 3"),
+        ("axis-4", _mutate('<axis xyz="0 0 1"/>', '<axis xyz="0 0 1 0"/>'), "has 4 numbers, expected 3"),
+        ("axis-inf", _mutate('<axis xyz="0 0 1"/>', '<axis xyz="0 0 inf"/>'), "must be finite"),
+        ("axis-huge", _mutate('<axis xyz="0 0 1"/>', '<axis xyz="0 0 1e300"/>'), "must be finite"),
+        ("box-2", _mutate('size="0.1 0.6 0.2"', 'size="0.1 0.6"'), "has 2 numbers, expected 3"),
+        ("box-neg", _mutate('size="0.1 0.6 0.2"', 'size="0.1 -0.6 0.2"'), "must be positive"),
+        ("scale-2", _mutate('scale="2 1 1"', 'scale="2 1"'), "expected 1 or 3"),
+        ("scale-huge", _mutate('scale="2 1 1"', 'scale="1e300 1 1"'), "must be finite"),
+        ("rpy-nan", _mutate('rpy="0.5 0 0"', 'rpy="nan 0 0"'), "must be finite"),
+        ("origin-huge", _mutate('<origin xyz="0 0 0.4"', '<origin xyz="0 0 1e300"'), "must be finite"),
+        ("radius-text", _mutate('radius="0.05"', 'radius="wide"'), "is not a list of numbers"),
+        ("encoding", _mutate('<?xml version="1.0"?>', '<?xml version="1.0" encoding="klingon"?>'), "parse"),
+        ("dup-link", _mutate('<link name="mount"/>', '<link name="mount"/><link name="l1"/>'), "two links"),
+        (
+            "dup-joint",
+            _mutate('<joint name="j2" type="continuous">', '<joint name="j1" type="continuous">'),
+            "two joints are named 'j1'",
+        ),
+        (
+            "self-parent",
+            _mutate('<parent link="l1"/><child link="l2"/>', '<parent link="l2"/><child link="l2"/>'),
+            "its own parent",
+        ),
+        (
+            "two-parents",
+            _mutate('<parent link="l2"/><child link="mount"/>', '<parent link="l2"/><child link="l3"/>'),
+            "has two parents",
+        ),
+        (
+            "cycle",
+            _mutate('<parent link="base"/><child link="l1"/>', '<parent link="l4"/><child link="l1"/>'),
+            "form a cycle",
+        ),
+        ("unknown-link", _mutate('<child link="tip"/>', '<child link="hand"/>'), "which is not a link"),
+        ("mesh-huge", _ascii_stl("1e300 0 0"), "not finite or beyond"),
+        ("mesh-nan", _ascii_stl("nan 0 0"), "not finite or beyond"),
+        ("mesh-100mb", _sparse_mesh, "more than the 67108864 it may have"),
+        ("sparse-5gb", _sparse_urdf, "more than the 16777216 it may have"),
+        ("symlink-loop", _symlink_loop, "symbolic links"),
+    ],
+    ids=lambda v: v if isinstance(v, str) and len(v) < 16 else "",
+)
+def test_hostile_urdfs_are_one_line_exit_2(
+    case: str, make: Callable[[Path], None], fragment: str, tmp_path: Path
+) -> None:
+    _geometry_arm(tmp_path)
+    (tmp_path / "kinds.urdf").unlink()
+    if case.startswith("mesh"):  # the URDF as it is, its mesh made by `make`
+        (tmp_path / "kinds.urdf").write_text(GEOMETRY_URDF)
+    make(tmp_path)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(
+        SCENARIO.format(urdf="kinds.urdf", base="base", tip="tip", extra="", start="[0, 0, 0, 0]")
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning may reach the user either
+        result = runner.invoke(app, ["validate", str(scenario)])
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip() and not ln.startswith("compiled kernels")]
+    assert result.exit_code == 2, (case, result.output)
+    assert len(lines) == 1 and "Traceback" not in result.output, lines
+    assert "arm.urdf: " in lines[0] and fragment in lines[0], lines[0]
+
+
+def test_a_urdf_that_is_a_device_says_what_it_is(tmp_path: Path) -> None:
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(SCENARIO.format(urdf="/dev/zero", base="base", tip="tip", extra="", start="[0]"))
+    result = runner.invoke(app, ["validate", str(scenario)])
+    assert result.exit_code == 2 and "not a regular file" in result.stderr, result.output

@@ -13,7 +13,7 @@ from spacearm_cli.cli.app import app, scenario_file, user_errors, warm_up_kernel
 from spacearm_cli.errors import ScenarioError
 
 # A path.json larger than this is not one spacearm wrote (a 100 000-node tree is about 10 MB).
-MAX_PATH_JSON_BYTES = 256 * 1024 * 1024
+MAX_PATH_JSON_BYTES = 96 * 1024 * 1024  # about 1.4 million tree nodes; view peaks near 1 GB there
 
 
 def _shipped_with_hash(sha256: str) -> Path | None:

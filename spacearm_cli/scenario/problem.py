@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,8 +101,9 @@ def resolve_arm(arm: Arm | UrdfArmSpec, directory: Path) -> ResolvedArm:
     `urdf.UrdfError` on a bad URDF."""
     if isinstance(arm, Arm):
         return ResolvedArm(dh_chain(arm))
-    path = (directory / arm.urdf).resolve()
-    srdf = (directory / arm.srdf).resolve() if arm.srdf is not None else None
+    # realpath, not Path.resolve: a symlink loop is then the reader's one-line error, not a RuntimeError
+    path = Path(os.path.realpath(directory / arm.urdf))
+    srdf = Path(os.path.realpath(directory / arm.srdf)) if arm.srdf is not None else None
     stamp = path.stat().st_mtime if path.is_file() else 0.0
     radius = tuple(arm.link_radius) if isinstance(arm.link_radius, list) else arm.link_radius
     loaded = _urdf_arm(path, stamp, arm.base_link, arm.tip_link, radius, srdf)
