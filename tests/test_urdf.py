@@ -591,6 +591,11 @@ def _symlink_loop(folder: Path) -> None:
         ("scale-huge", _mutate('scale="2 1 1"', 'scale="1e300 1 1"'), "must be finite"),
         ("rpy-nan", _mutate('rpy="0.5 0 0"', 'rpy="nan 0 0"'), "must be finite"),
         ("origin-huge", _mutate('<origin xyz="0 0 0.4"', '<origin xyz="0 0 1e300"'), "must be finite"),
+        (
+            "mass-inf",
+            _mutate('<link name="tip"/>', '<link name="tip"><inertial><mass value="inf"/></inertial></link>'),
+            "must be finite",
+        ),
         ("radius-text", _mutate('radius="0.05"', 'radius="wide"'), "is not a list of numbers"),
         ("encoding", _mutate('<?xml version="1.0"?>', '<?xml version="1.0" encoding="klingon"?>'), "parse"),
         ("dup-link", _mutate('<link name="mount"/>', '<link name="mount"/><link name="l1"/>'), "two links"),

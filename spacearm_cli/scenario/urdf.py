@@ -85,6 +85,9 @@ MAX_MESH_VERTICES = 2_000_000
 # The largest coordinate, length or scale a URDF may give [m, or a factor]: the scenario's own bound on
 # reaches, so that no product of them overflows.
 MAX_URDF_NUMBER = 1e4
+# Masses [kg], inertias [kg m²], efforts and velocities: finite, and far from overflowing (a space
+# station's inertia is about 1e8 kg m²).
+MAX_PHYSICAL_NUMBER = 1e15
 
 
 def _read(path: Path, what: str, limit: int, field: str = "urdf") -> bytes:
@@ -114,10 +117,15 @@ def _read(path: Path, what: str, limit: int, field: str = "urdf") -> bytes:
 
 
 def _numbers(
-    element: ET.Element, key: str, count: tuple[int, ...], where: str, positive: bool = False
+    element: ET.Element,
+    key: str,
+    count: tuple[int, ...],
+    where: str,
+    positive: bool = False,
+    bound: float = MAX_URDF_NUMBER,
 ) -> None:
     """Check the attribute `key` of `element`, when present: `count` numbers (one of them), each finite
-    and of magnitude at most `MAX_URDF_NUMBER` (and > 0 with `positive`)."""
+    and of magnitude at most `bound` (and > 0 with `positive`)."""
     text = element.get(key)
     if text is None:
         return
@@ -129,10 +137,8 @@ def _numbers(
         want = " or ".join(map(str, count))
         raise UrdfError(f"{where}: {key}={text!r} has {len(values)} numbers, expected {want}")
     for v in values:
-        if not (np.isfinite(v) and abs(v) <= MAX_URDF_NUMBER):
-            raise UrdfError(
-                f"{where}: {key}={text!r}: each number must be finite, at most {MAX_URDF_NUMBER:g}"
-            )
+        if not (np.isfinite(v) and abs(v) <= bound):
+            raise UrdfError(f"{where}: {key}={text!r}: each number must be finite, at most {bound:g}")
         if positive and not v > 0:
             raise UrdfError(f"{where}: {key}={text!r}: each number must be positive")
 
@@ -194,12 +200,12 @@ def _check_structure(root: ET.Element, path: Path) -> None:
             _numbers(element, "scale", (1, 3), where, positive=True)
         elif element.tag == "limit":
             for key in ("lower", "upper", "effort", "velocity"):
-                _numbers(element, key, (1,), where)
+                _numbers(element, key, (1,), where, bound=MAX_PHYSICAL_NUMBER)
         elif element.tag == "mass":
-            _numbers(element, "value", (1,), where)
+            _numbers(element, "value", (1,), where, bound=MAX_PHYSICAL_NUMBER)
         elif element.tag == "inertia":
             for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-                _numbers(element, key, (1,), where)
+                _numbers(element, key, (1,), where, bound=MAX_PHYSICAL_NUMBER)
 
 
 def _load(path: Path) -> Any:
