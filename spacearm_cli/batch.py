@@ -17,10 +17,10 @@ import hashlib
 import json
 import signal
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 import yaml
@@ -290,33 +290,67 @@ class Resumed:
     dropped: int
 
 
+# The longest runs.jsonl line `--resume` reads [bytes]: a record is about 1.5 kB; a longer line is not
+# one of this batch's (it is dropped, read past in chunks, never held whole).
+MAX_RECORD_BYTES = 64 * 1024
+
+
+def _lines(fh: BinaryIO) -> Iterator[bytes | None]:
+    """The lines of `fh` without their newline, each at most `MAX_RECORD_BYTES` (None for a longer one);
+    the last item is the part after the final newline (b"" when the file ends with one)."""
+    while True:
+        line = fh.readline(MAX_RECORD_BYTES + 1)
+        if not line.endswith(b"\n") and len(line) <= MAX_RECORD_BYTES:
+            yield line  # the end of the file: b"" or a torn last line
+            return
+        if line.endswith(b"\n"):
+            yield line[:-1]
+            continue
+        while line and not line.endswith(b"\n"):  # an overlong line: skipped to its end
+            line = fh.readline(MAX_RECORD_BYTES)
+        yield None
+        if not line:  # the file ended inside it: that was a torn last line
+            return
+
+
 def resume(jobs: Sequence[Job], runs_path: Path) -> Resumed:
     """Keep each record of `runs_path` that one of `jobs` would write (the first, if twice), and leave
-    the other jobs to run; a missing file keeps nothing. A line without its newline is a torn write."""
+    the other jobs to run; a missing file keeps nothing. A line without its newline is a torn write. The
+    file must be a regular file (a FIFO or a device is refused, not read); a line longer than a record
+    can be, or nested deeper than JSON's parser goes, counts as unreadable."""
+    import stat
+
     try:
-        raw = runs_path.read_bytes()
+        if not stat.S_ISREG(runs_path.stat().st_mode):
+            raise OutputError(
+                runs_path, "cannot resume from it: not a regular file (a FIFO, device or folder)"
+            )
+        fh = runs_path.open("rb")
     except FileNotFoundError:
         return Resumed([], list(jobs), False, 0)
     except OSError as exc:
         raise OutputError(runs_path, f"cannot read it to resume: {exc.strerror or exc}") from None
-    lines = raw.split(b"\n")
-    tail = lines.pop()  # b"" after a final newline, else the torn part of the last line
-    torn = bool(tail.strip())
     wanted = {job.key: job for job in jobs}
     found: dict[RunKey, BatchRecord] = {}
     dropped = 0
-    for line in lines:
-        if not line.strip():
-            continue
-        try:
-            record = BatchRecord.from_json(json.loads(line))
-        except ValueError:  # JSONDecodeError and UnicodeDecodeError included
-            dropped += 1
-            continue
-        if record.run_key in wanted and record.run_key not in found:
-            found[record.run_key] = record
-        else:
-            dropped += 1
+    with fh:
+        items = _lines(fh)
+        line = next(items)
+        for following in items:  # each line but the last item, which is the part after the last newline
+            if line is None:
+                dropped += 1
+            elif line.strip():
+                try:
+                    record = BatchRecord.from_json(json.loads(line))
+                except (ValueError, RecursionError):  # JSONDecodeError, UnicodeDecodeError: ValueErrors
+                    dropped += 1
+                else:
+                    if record.run_key in wanted and record.run_key not in found:
+                        found[record.run_key] = record
+                    else:
+                        dropped += 1
+            line = following
+    torn = line is None or bool(line.strip())
     pending = [job for job in jobs if job.key not in found]
     return Resumed(list(found.values()), pending, torn, dropped)
 

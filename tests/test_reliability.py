@@ -678,3 +678,33 @@ def test_view_of_a_damaged_path_json_is_one_line_and_exit_2(edit, says: str, tmp
     assert result.exit_code == 2, result.output
     errors = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(errors) == 1 and says in errors[0], result.stderr
+
+
+def test_resume_reads_in_bounded_memory_and_refuses_what_is_not_a_file(tmp_path: Path) -> None:
+    """A line far longer than a record (a gigabyte of zeros, never held whole), one nested past JSON's
+    parser and a torn overlong tail are unreadable records; a FIFO or a device is refused unread."""
+    import json
+    import resource
+
+    from spacearm_cli import batch
+    from spacearm_cli.errors import OutputError
+
+    entries = batch.prepare([CASE2], 2)
+    jobs = batch.jobs_of(entries)
+    good = json.dumps(batch.run_job(jobs[0]).to_json())
+    runs = tmp_path / "runs.jsonl"
+    with open(runs, "wb") as fh:
+        fh.write(good.encode() + b"\n" + b"[" * 200_000 + b"\n")
+        fh.seek(1024**3, 1)  # a gigabyte of zeros without a newline (sparse: no block on disk)
+        fh.write(b"\n" + good.encode() + b"\n" + b"x" * (3 * batch.MAX_RECORD_BYTES))
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    resumed = batch.resume(jobs, runs)
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert [r.run_key for r in resumed.done] == [jobs[0].key]
+    assert (resumed.torn, resumed.dropped, len(resumed.pending)) == (True, 3, 1)
+    assert grown_mb < 100, grown_mb
+    fifo = tmp_path / "fifo.jsonl"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero")):
+        with pytest.raises(OutputError, match="not a regular file"):
+            batch.resume(jobs, path)
