@@ -98,7 +98,7 @@ def test_a_flat_key_of_another_planner_is_bad_input(
 
 SECTION_ERRORS = [
     ({"rrt-star": {"goal_bias": 2}}, "planner.rrt-star.goal_bias", "less than or equal to 1"),
-    ({"rrt-connect": {"joint_step": 0}}, "planner.rrt-connect.joint_step", "greater than 0"),
+    ({"rrt-connect": {"joint_step": 0}}, "planner.rrt-connect.joint_step", "greater than or equal to 0.001"),
     ({"rrt-connect": {"goal_configurations": 65}}, "planner.rrt-connect.goal_configurations", "64"),
     ({"rrt-star": {"step": 0.3}}, "planner.rrt-star.step", "unknown field (allowed here: max_iterations"),
     ({"rrt-star": {"shortcut": True}}, "planner.rrt-star.shortcut", "unknown field"),  # common keys: flat

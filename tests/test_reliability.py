@@ -708,3 +708,33 @@ def test_resume_reads_in_bounded_memory_and_refuses_what_is_not_a_file(tmp_path:
     for path in (fifo, Path("/dev/zero")):
         with pytest.raises(OutputError, match="not a regular file"):
             batch.resume(jobs, path)
+
+
+@pytest.mark.parametrize(
+    ("planner", "field", "value", "says"),
+    [
+        ({"algorithm": "rrt-connect"}, "joint_step", 1e-300, "greater than or equal to 0.001"),
+        ({"algorithm": "rrt-star"}, "joint_step", 1e-300, "greater than or equal to 0.001"),
+        ({}, "shortcut_rounds", 1_000_000_000, "less than or equal to 100000"),
+        ({}, "ik_operations", 1_000_000_000, "less than or equal to 100"),
+    ],
+)
+def test_budgets_that_would_exhaust_memory_or_time_are_refused(
+    planner: dict[str, str], field: str, value: float, says: str, tmp_path: Path
+) -> None:
+    import yaml
+
+    doc = yaml.safe_load(CASE2.read_text())
+    doc["planner"] = {"seed": 1, **planner, field: value}
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml.safe_dump(doc))
+    result = CliRunner().invoke(app, ["validate", str(scenario)])
+    assert result.exit_code == 2, result.output
+    assert f"planner.{field}: " in result.stderr and says in result.stderr, result.stderr
+
+
+def test_bench_ik_refuses_a_budget_it_cannot_allocate(tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        app, ["bench-ik", "--max-iterations", "1000000000000", "--out", str(tmp_path)]
+    )
+    assert result.exit_code == 2 and "less than or equal to 1000000" in result.stderr, result.output

@@ -209,7 +209,12 @@ def bench_ik(
     max_iterations: Annotated[
         int,
         typer.Option(
-            "--max-iterations", "--max-iters", help="Iteration budget per solve (K).", min=1, metavar="K"
+            "--max-iterations",
+            "--max-iters",
+            help="Iteration budget per solve (K, at most a million: the solvers converge in tens).",
+            min=1,
+            max=1_000_000,
+            metavar="K",
         ),
     ] = 1000,
     seed: Annotated[int, typer.Option(help="Seed of the random targets.", min=0, metavar="N")] = 0,

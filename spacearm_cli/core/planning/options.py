@@ -111,7 +111,7 @@ class PlannerOptions:
         in_file=False,
     )
     shortcut: bool = option(False, "shorten the found path (random shortcuts, then a final pass)")
-    shortcut_rounds: int = option(200, "random shortcut tries", ge=0)
+    shortcut_rounds: int = option(200, "random shortcut tries", ge=0, le=100_000)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -17,7 +17,9 @@ class RRTConnectOptions(PlannerOptions):
 
     planner: ClassVar[str] = "rrt-connect"
 
-    joint_step: float = option(1.0, "extension step, |Δq|₂", "rad", gt=0)
+    joint_step: float = option(
+        1.0, "extension step, |Δq|₂ (a CONNECT's steps are held in memory)", "rad", ge=1e-3
+    )
     goal_configurations: int = option(
         4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
     )

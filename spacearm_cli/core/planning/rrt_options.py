@@ -34,7 +34,13 @@ class RRTOptions(PlannerOptions):
         "for arms with joint offsets, where the paper's stalls)",
         choices=("fabrik-paper", "fabrik"),
     )
-    ik_operations: int = option(1, "FABRIK operations (or iterations) per node (the paper: 1)", ge=1)
+    ik_operations: int = option(
+        1,
+        "FABRIK operations (or iterations) per node (the paper: 1; at most 100, as the time limit is "
+        "checked between chunks of nodes)",
+        ge=1,
+        le=100,
+    )
     goal_connect: bool = option(
         True,
         "ours: a node within connect_radius of the target also tries a "

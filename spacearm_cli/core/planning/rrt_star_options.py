@@ -18,7 +18,7 @@ class RRTStarOptions(PlannerOptions):
     planner: ClassVar[str] = "rrt-star"
 
     max_iterations: int = option(1000, "iteration budget: RRT* is anytime and runs all of it", gt=0)
-    joint_step: float = option(0.5, "extension step η, |Δq|₂", "rad", gt=0)
+    joint_step: float = option(0.5, "extension step η, |Δq|₂", "rad", ge=1e-3)
     goal_configurations: int = option(
         4, "distinct IK solutions of the target used as joint-space goals", gt=0, le=64
     )
