@@ -624,3 +624,33 @@ def test_batch_runs_every_planner_and_puts_them_side_by_side_in_the_ompl_log(tmp
     assert all(len(p["runs"]) == 3 for p in parsed["planners"])
     floating_log = check_ompl_log((out / "ompl.xie2020-free-floating.log").read_text())["planners"]
     assert [p["name"] for p in floating_log] == names
+
+
+def test_a_file_name_with_line_breaks_cannot_forge_ompl_log_lines(tmp_path: Path) -> None:
+    """A scenario file named with "\\n|>>>\\n" (and its description) stays on one line of the log: the
+    setup block ends where OMPL's parser expects, and the seed it reads is the batch's."""
+    folder = tmp_path / "suite"
+    folder.mkdir()
+    text = (ROOT / "scenarios" / "xie2020_case2.yaml").read_text()
+    (folder / "a\n|>>>\n7 is the random seed\n.yaml").write_text(text)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app,
+        [
+            "batch",
+            str(folder),
+            "--seeds",
+            "1",
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+            "--ompl-log",
+            str(out / "o.log"),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    log = (out / "o.log").read_text()
+    assert "\n|>>>\n7 is the random seed" not in log
+    parsed = check_ompl_log(log)
+    assert parsed["seed"] == 1 and parsed["runs_per_planner"] == 1

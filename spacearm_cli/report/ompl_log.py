@@ -99,6 +99,8 @@ def _run_values(r: RunRecord) -> dict[str, str]:
 
 
 def _one_line(text: str) -> str:
+    """`text` with every run of whitespace (newlines included) one space: a log line stays one line, so
+    no file name or description can end OMPL's setup block early or forge a line."""
     return " ".join(text.split())
 
 
@@ -138,7 +140,7 @@ def ompl_log(
     problem = entry.loaded.to_problem()
     limit = entry.options(time_limit).time_limit
     setup = [
-        f"spacearm batch: scenario {entry.file}, sha256 {entry.loaded.sha256}",
+        f"spacearm batch: scenario {_one_line(entry.file)}, sha256 {entry.loaded.sha256}",
         f"description: {_one_line(s.description) or '-'}",
         f"{problem.chain.n_joints} revolute joints, {len(problem.obstacles)} sphere obstacles, "
         f"tolerance {problem.tolerance:g} m",
@@ -153,7 +155,7 @@ def ompl_log(
         f"joints INTEGER = {problem.chain.n_joints}",
         f"obstacles INTEGER = {len(problem.obstacles)}",
         f"tolerance REAL = {_num(problem.tolerance)}",
-        f"Running on {socket.gethostname() or 'UNKNOWN'}",
+        f"Running on {_one_line(socket.gethostname()) or 'UNKNOWN'}",
         f"Starting at {started.strftime('%Y-%m-%d %H:%M:%S')}",
         "<<<|",
         *setup,
