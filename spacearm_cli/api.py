@@ -6,9 +6,11 @@ apart from its `timing` block. Everything is in SI units and radians, positions 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
+from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.planning.tree import ProgressFn
 from spacearm_cli.runner import Plan, run_plan, write_plan
 from spacearm_cli.scenario import LoadedScenario, load_scenario, planner_options
@@ -31,6 +33,12 @@ def plan(
     grows. Raises `ScenarioError` for a bad file, `OptionError` for an option the planner does not take
     or a value out of range, `UnsupportedProblemError` for a problem the planner cannot plan.
     """
+    if not isinstance(scenario, (LoadedScenario, str, os.PathLike)):
+        raise InvalidInputError(
+            f"plan takes a LoadedScenario or a scenario file's path, got {type(scenario).__name__}"
+        )
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be a function or None, got {type(progress).__name__}")
     loaded = scenario if isinstance(scenario, LoadedScenario) else load_scenario(scenario)
     chosen = planner_options(loaded.scenario, algorithm, **options)
     seed = loaded.scenario.planner.seed if seed is None else seed
@@ -40,4 +48,8 @@ def plan(
 def write_outputs(run: Plan, out_dir: str | Path, figures: bool = True) -> list[Path]:
     """Write `run`'s path.json, trajectory.csv and (with `figures`) its PNGs into `out_dir`, as `spacearm
     plan --out` does; returns the files written."""
+    if not isinstance(run, Plan):
+        raise InvalidInputError(f"write_outputs takes what plan() returned, got {type(run).__name__}")
+    if not isinstance(out_dir, (str, os.PathLike)):
+        raise InvalidInputError(f"out_dir must be a folder's path, got {type(out_dir).__name__}")
     return write_plan(run, Path(out_dir), figures)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,8 +140,9 @@ def run_plan(
         raise UnknownNameError(
             f"unknown trajectory mode {trajectory_mode!r}; choose from {', '.join(TRAJECTORY_MODES)}"
         )
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise InvalidInputError(f"the seed must be a non-negative integer, got {seed!r}")
+    seed = int(seed)  # numpy's integers too, as a plain int (path.json is JSON)
     problem = loaded.to_problem()
     spec_of(options).validate(problem, options)
     result = solve(problem, options, seed, progress)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import os
 from importlib import resources
 from pathlib import Path
 from typing import Any, get_args
@@ -251,6 +252,10 @@ def _bracket_depth(text: str) -> int:
 def load_scenario(path: Path | str) -> LoadedScenario:
     """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks). The file
     is parsed once, with libyaml where available, and refused past the limits above."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ScenarioError(
+            "<argument>", f"load_scenario takes a file path (str or Path), got {type(path).__name__}"
+        )
     path = Path(path)
     raw = read_text_file(path)
     try:
@@ -288,6 +293,10 @@ def scenario_from_dict(data: dict[str, Any], name: str = "<dict>") -> LoadedScen
     """Validate a scenario given as a mapping (the YAML file's structure, degrees and metres), as
     `load_scenario` validates a file; `name` stands for the file in messages. Its `sha256` is that of the
     mapping written as YAML with sorted keys."""
+    if not isinstance(name, str):
+        raise ScenarioError(
+            "<argument>", f"scenario_from_dict's name must be a str, got {type(name).__name__}"
+        )
     if not isinstance(data, dict):
         raise ScenarioError(name, "expected a mapping of scenario fields")
     try:

@@ -175,13 +175,18 @@ def solve_ik(
     end-effector frame within `angular_tol` [rad] of it too (the orientation rows scaled by half the
     arm's reach, `ik.pose`).
     """
+    if not isinstance(chain, Chain):
+        raise InvalidInputError(f"solve_ik takes a Chain (a problem's `.chain`), got {type(chain).__name__}")
     code = solver_code(solver)
     if rotation is not None and solver not in POSE_SOLVERS:
         raise InvalidInputError(
             f"{solver} is position-only: a full-pose target needs one of {', '.join(POSE_SOLVERS)}"
         )
-    q = np.array(q0, dtype=np.float64)
-    target = np.array(target, dtype=np.float64)
+    try:
+        q = np.array(q0, dtype=np.float64)
+        target = np.array(target, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"q0 and target must be arrays of numbers: {exc}") from None
     if q.shape != (chain.n_joints,) or target.shape != (3,):
         raise InvalidInputError(
             f"q0 must have shape ({chain.n_joints},) and target (3,); got {q.shape}, {target.shape}"

@@ -15,6 +15,7 @@ import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from numbers import Integral, Real
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
@@ -115,7 +116,16 @@ class PlannerOptions:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            _check_value(self.planner, f.name, getattr(self, f.name), dict(f.metadata))
+            value = getattr(self, f.name)
+            kind = str(f.type).split("|")[0].strip()
+            if kind == "int" and value is not None:
+                if isinstance(value, bool) or not isinstance(value, Integral):
+                    raise OptionError(self.planner, f.name, f"must be a whole number, got {value!r}")
+                value = int(value)  # numpy's integers too, as plain ints (path.json is JSON)
+            elif kind == "float" and isinstance(value, Real) and not isinstance(value, (int, float)):
+                value = float(value)  # numpy's floats as plain floats; a plain int stays as written
+            object.__setattr__(self, f.name, value)
+            _check_value(self.planner, f.name, value, dict(f.metadata))
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
