@@ -221,6 +221,14 @@ def _write_plan_files(run: Plan, folder: Path, figures: bool) -> list[Path]:
     return written
 
 
+def _plain(values: np.ndarray) -> bool:
+    """Every value finite and within a scenario's bound on numbers (`schema.MAX_NUMBER`, metres and
+    degrees): what a plan writes, and nothing whose arithmetic could overflow."""
+    from spacearm_cli.scenario.schema import MAX_NUMBER
+
+    return bool(np.isfinite(values).all()) and float(np.abs(values).max(initial=0.0)) <= MAX_NUMBER
+
+
 def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
     """view.html rebuilt from a path.json `doc` written by a plan of `loaded`: its nodes, base poses and
     tree as written, its trajectory timed again in the mode it was. A path.json of another arm, or of
@@ -254,9 +262,9 @@ def view_of_document(loaded: LoadedScenario, doc: dict[str, Any]) -> str:
         ("path's base poses", B),
         ("path's joint positions", written),
     ):
-        if not np.isfinite(values).all():
+        if not _plain(values):
             raise InvalidInputError(f"not a path.json a plan wrote: the {name} are not all finite numbers")
-    if not np.isfinite(tree).all():
+    if not _plain(tree):
         raise InvalidInputError(
             "not a path.json a plan wrote: the tree's end-effector positions are not all finite"
         )

@@ -738,3 +738,44 @@ def test_bench_ik_refuses_a_budget_it_cannot_allocate(tmp_path: Path) -> None:
         app, ["bench-ik", "--max-iterations", "1000000000000", "--out", str(tmp_path)]
     )
     assert result.exit_code == 2 and "less than or equal to 1000000" in result.stderr, result.output
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (lambda d: d["arm"]["joints"][3].__setitem__("a", 1e300), "arm.joints[3].a"),
+        (lambda d: d["obstacles"][0].__setitem__("center", [1e300, 0.0, 0.0]), "obstacles[0].center[0]"),
+        (lambda d: d["goal"].__setitem__("position", [1e300, 0.0, 0.0]), "goal.position[0]"),
+        (lambda d: d["goal"].__setitem__("tolerance", 1e300), "goal.tolerance"),
+        (
+            lambda d: d.setdefault("trajectory", {}).__setitem__("max_velocity", 1e300),
+            "trajectory.max_velocity",
+        ),
+    ],
+)
+def test_huge_numbers_are_one_line_naming_the_field_and_no_warning(edit, field: str, tmp_path: Path) -> None:
+    import yaml
+
+    doc = yaml.safe_load(CASE2.read_text())
+    edit(doc)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml.safe_dump(doc))
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "spacearm_cli",
+            "plan",
+            str(scenario),
+            "--no-plots",
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    lines = [line for line in out.stderr.splitlines() if line.strip()]
+    assert out.returncode == 2, out.stderr
+    assert len(lines) == 1 and f"{field}: " in lines[0], lines  # no RuntimeWarning beside it

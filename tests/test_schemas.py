@@ -151,6 +151,8 @@ TYPE_AND_SHAPE_ERRORS: dict[str, Edit] = {
     "a negative radius": _add_obstacle({"center": [2, 2, 2], "radius": -0.1}),
     "an unsupported schema_version": _set(("schema_version",), 2),
     "a tolerance out of its bounds": _set(("goal", "tolerance"), -0.02),
+    "an infinite tolerance (past the bound on numbers)": _set(("goal", "tolerance"), float("inf")),
+    "a length past a million metres": _set(("obstacles", 0, "center"), [1e300, 0.0, 0.0]),
     "a goal bias above 1": _set(("planner", "goal_bias"), 1.5),
     "an unknown planner": _set(("planner", "algorithm"), "prm"),
     "an unknown base type": _set(("base",), {"type": "wobbly"}),
@@ -236,8 +238,7 @@ LOADER_ONLY: dict[str, Callable[[], Doc]] = {
         )
     ),
     "a target within reach": _case2(_set(("goal", "position"), [100.0, 0.0, 0.0])),
-    # YAML numbers: `.inf`, and an integer written with a decimal point (JSON Schema's integers include 100.0)
-    "finite numbers": _case2(_set(("goal", "tolerance"), float("inf"))),
+    # YAML numbers: an integer written with a decimal point (JSON Schema's integers include 100.0)
     "integers written as integers": _case2(_set(("planner", "max_iterations"), 100.0)),
 }
 

@@ -34,10 +34,17 @@ MAX_JOINTS = 200
 MAX_OBSTACLES = 10_000
 MAX_BODY_SHAPES = 1_000
 
-# Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused.
-Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+# Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused,
+# and so is a length [m] or an angle [deg] past a million, far beyond any arm's (the reach check stops at
+# 10 km), so that no product of them overflows before a check can say what is wrong.
+MAX_NUMBER = 1e6
+# Masses [kg] and inertias [kg m²]: finite and well inside float range (a space station's inertia is
+# about 1e8 kg m²).
+MAX_PHYSICAL = 1e15
+Num = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_NUMBER, le=MAX_NUMBER)]
+Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, le=MAX_NUMBER)]
 Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
+Physical = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_PHYSICAL, le=MAX_PHYSICAL)]
 
 
 class _Model(BaseModel):
@@ -387,14 +394,16 @@ def _symmetric_positive_definite(rows: list[list[float]]) -> list[list[float]]:
 
 
 Inertia = Annotated[
-    list[Vec3], Field(min_length=3, max_length=3), AfterValidator(_symmetric_positive_definite)
+    list[Annotated[list[Physical], Field(min_length=3, max_length=3)]],
+    Field(min_length=3, max_length=3),
+    AfterValidator(_symmetric_positive_definite),
 ]
 
 
 class MassBody(_Model):
     """A rigid body's mass [kg], centre of mass [m] and inertia about it [kg m²], in its own frame."""
 
-    mass: Positive
+    mass: Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, le=MAX_PHYSICAL)]
     com: Vec3 = Field(
         description="centre of mass [m]: spacecraft in the base frame, link i in DH frame i (a URDF arm: "
         "its link's frame)"
@@ -434,7 +443,7 @@ class FreeFloatingBase(_Model):
     )
 
 
-DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
+DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, le=MAX_NUMBER, allow_inf_nan=False)]
 
 
 class TrajectorySettings(_Model):
