@@ -365,7 +365,7 @@ FILE_CASES: list[tuple[str, Maker, str]] = [
     ("tab-indent", write("schema_version: 1\narm:\n\tjoints: []\n"), ""),
     ("duplicate-key", edit(("seed: 1", "seed: 1\n  seed: 2")), "duplicate"),
     ("schema-version-2", edit(("schema_version: 1", "schema_version: 2")), "schema_version"),
-    ("dh-length-1e300", edit(("d: 0.70}", "d: 1.0e+300}")), "the arm's reach is"),
+    ("dh-length-1e300", edit(("d: 0.70}", "d: 1.0e+300}")), "less than or equal to 1000000"),
     ("dh-length-just-over-10km", edit(("d: 0.70}", "d: 10001.0}")), "the arm's reach is"),
     ("dh-offset-a-over-10km", edit(("a: 0.38,", "a: -20000.0,")), "the arm's reach is"),
     ("dh-alpha-inf", edit(("alpha: -90, d: 0.70}", "alpha: .inf, d: 0.70}")), "finite"),
@@ -480,7 +480,11 @@ FILE_CASES: list[tuple[str, Maker, str]] = [
     ("urdf-folder", with_urdf(folder("mini.urdf")), ""),
     ("urdf-9MB-sparse", with_urdf(sparse(9 * 1024 * 1024, "mini.urdf")), ""),
     ("urdf-origin-nan", with_urdf(write(mini_urdf(xyz="nan 0 0"), "mini.urdf")), ""),
-    ("urdf-origin-1e300", with_urdf(write(mini_urdf(xyz="0 0 1e300"), "mini.urdf")), "reach"),
+    (
+        "urdf-origin-1e300",
+        with_urdf(write(mini_urdf(xyz="0 0 1e300"), "mini.urdf")),
+        "must be finite, at most 10000",
+    ),
     (
         "urdf-unknown-tip-link",
         with_urdf(
@@ -1019,8 +1023,217 @@ def _cases() -> Iterator[tuple[str, Case]]:
     )
 
 
+# ---------------------------------------------------------------------------------------------
+# Round three: URDFs, meshes, path.json, runs.jsonl, budgets and numbers (docs/scenario-format.md, limits).
+
+
+def urdf_edit(old: str, new: str) -> Maker:
+    """The mini URDF arm with `old` replaced once by `new`, and its scenario."""
+    text = mini_urdf()
+    assert old in text, old
+    return with_urdf(write(text.replace(old, new, 1), "mini.urdf"))
+
+
+def symlink_loop(name: str) -> Maker:
+    def make(inp: Path, cwd: Path) -> None:
+        (inp / name).symlink_to(inp / name)
+
+    return make
+
+
+def runs_jsonl(kind: str) -> Maker:
+    """A runs.jsonl in the batch's --out folder ({out}: cwd/out/run) that is `kind`: a link to /dev/zero,
+    a FIFO, a sparse gigabyte line, or a line nested past JSON's parser."""
+
+    def make(inp: Path, cwd: Path) -> None:
+        write(BASE)(inp, cwd)
+        runs = cwd / "out" / "run" / "runs.jsonl"
+        runs.parent.mkdir(parents=True)
+        if kind == "dev-zero":
+            runs.symlink_to("/dev/zero")
+        elif kind == "fifo":
+            os.mkfifo(runs)
+        elif kind == "gigabyte-line":
+            with runs.open("wb") as fh:
+                fh.truncate(1024**3)
+        else:
+            runs.write_bytes(b"[" * 200_000 + b"\n")
+
+    return make
+
+
+_PLANNED: dict[str, Any] = {}
+
+
+def path_json(change: Callable[[dict[str, Any]], object]) -> Maker:
+    """A path.json of a Case 2 plan (planned once, when the first such case runs), changed by `change`."""
+
+    def make(inp: Path, cwd: Path) -> None:
+        if "doc" not in _PLANNED:
+            import spacearm_cli as sa
+
+            _PLANNED["doc"] = sa.plan(CASE2, seed=1).document
+        doc = json.loads(json.dumps(_PLANNED["doc"]))
+        change(doc)
+        (inp / "p.json").write_text(json.dumps(doc, allow_nan=True))
+
+    return make
+
+
+VIEW = ("view", "{in}/p.json", "--scenario", str(CASE2), *OUT[:1], "{out}/view.html")
+
+
+def _round_three() -> Iterator[tuple[str, Case]]:
+    urdf_cases = {
+        "axis-of-2": (('<axis xyz="0 0 1"/>', '<axis xyz="0 1"/>'), "has 2 numbers, expected 3"),
+        "rpy-nan": (('<origin xyz="0 0 0.5"/>', '<origin xyz="0 0 0.5" rpy="nan 0 0"/>'), "must be finite"),
+        "encoding": (('<?xml version="1.0"?>', '<?xml version="1.0" encoding="klingon"?>'), "parse"),
+        "duplicate-link": (('<link name="l2"/>', '<link name="l2"/><link name="l1"/>'), "two links"),
+        "self-parent": (
+            ('<parent link="l1"/><child link="l2"/>', '<parent link="l2"/><child link="l2"/>'),
+            "own parent",
+        ),
+        "cycle": (
+            ('<parent link="base"/><child link="l1"/>', '<parent link="l2"/><child link="l1"/>'),
+            "cycle",
+        ),
+        "two-parents": (
+            ('<parent link="l2"/><child link="tool0"/>', '<parent link="l2"/><child link="l1"/>'),
+            "two parents",
+        ),
+    }
+    for key, ((old, new), says) in urdf_cases.items():  # the self-parent and the cycle once hung or blew up
+        yield (
+            f"validate-urdf-{key}",
+            Case(on("validate"), urdf_edit(old, new), says=says, seconds=AT_ONCE_S, process=True),
+        )
+    yield (
+        "validate-urdf-sparse-5GB",
+        Case(
+            on("validate"),
+            with_urdf(sparse(5 * 1024**3, "mini.urdf")),
+            says="may have",
+            seconds=AT_ONCE_S,
+            process=True,
+        ),
+    )
+    yield (
+        "validate-urdf-symlink-loop",
+        Case(on("validate"), with_urdf(symlink_loop("mini.urdf")), says="symbolic links"),
+    )
+    yield (
+        "validate-srdf-symlink-loop",
+        Case(
+            on("validate"),
+            with_urdf(
+                both(write(mini_urdf(), "mini.urdf"), symlink_loop("mini.srdf")),
+                urdf_scenario(extra=", srdf: mini.srdf"),
+            ),
+            says="symbolic links",
+        ),
+    )
+    mesh = '<collision><geometry><mesh filename="part.stl"/></geometry></collision>'
+    yield (
+        "validate-mesh-sparse-100MB",
+        Case(
+            on("validate"),
+            both(
+                write(mini_urdf(mesh), "mini.urdf"), sparse(100 * 1024**2, "part.stl"), write(urdf_scenario())
+            ),
+            says="may have",
+            seconds=AT_ONCE_S,
+            process=True,
+        ),
+    )
+    for kind in ("dev-zero", "fifo"):
+        yield (
+            f"batch-resume-runs-jsonl-{kind}",
+            Case(
+                ("batch", S, *ONE_RUN, "--resume", *OUT),
+                runs_jsonl(kind),
+                says="not a regular file",
+                seconds=AT_ONCE_S,
+                process=True,
+            ),
+        )
+    for kind in ("gigabyte-line", "deep-nesting"):  # unreadable records: the runs run again
+        yield (
+            f"batch-resume-runs-jsonl-{kind}",
+            Case(
+                ("batch", S, *ONE_RUN, "--resume", *OUT),
+                runs_jsonl(kind),
+                codes=(0,),
+                seconds=60,
+                process=True,
+            ),
+        )
+    yield (
+        "bench-ik-max-iterations-1e12",
+        Case(
+            ("bench-ik", S, "--targets", "1", "--max-iterations", "1000000000000", *OUT),
+            write(BASE),
+            says="--max-iterations",
+        ),
+    )
+    budgets = {
+        "joint-step-1e-300": {"algorithm": "rrt-connect", "joint_step": 1e-300},
+        "shortcut-rounds-1e9": {"shortcut": True, "shortcut_rounds": 1_000_000_000},
+        "ik-operations-1e9": {"ik_operations": 1_000_000_000, "time_limit": 10},
+    }
+    for key, values in budgets.items():
+        yield (
+            f"plan-{key}",
+            Case(
+                on("plan"),
+                data(lambda d, v=values: d["planner"].update(v)),
+                says="planner.",
+                seconds=AT_ONCE_S,
+                process=True,
+            ),
+        )
+    numbers = {
+        "dh-offset-1e300": lambda d: d["arm"]["joints"][3].update(a=1e300),
+        "obstacle-centre-1e300": lambda d: d["obstacles"][0].update(center=[1e300, 0.0, 0.0]),
+        "goal-1e300": lambda d: d["goal"].update(position=[1e300, 0.0, 0.0]),
+        "max-velocity-1e300": lambda d: d.setdefault("trajectory", {}).update(max_velocity=1e300),
+    }
+    for key, change in numbers.items():  # one line, and no RuntimeWarning beside it
+        yield (
+            f"plan-{key}",
+            Case(
+                on("plan"),
+                data(change),
+                says="less than or equal to 1000000",
+                seconds=AT_ONCE_S,
+                process=True,
+            ),
+        )
+    yield (
+        "plan-goal-the-start-meets",
+        Case(
+            on("plan"),
+            edit(("position: [-0.26, 0.28, 0.72]", "position: [-0.86, 1.81, 0.83]")),
+            codes=(0,),
+            says="the start already meets the goal",
+        ),
+    )
+    views = {
+        "mode-missing": (lambda d: d["trajectory"].pop("requested_mode"), "requested_mode"),
+        "mode-int": (lambda d: d["trajectory"].update(requested_mode=3), "requested_mode"),
+        "mode-unknown": (lambda d: d["trajectory"].update(requested_mode="wobble"), "requested_mode"),
+        "nan-angles": (lambda d: d["path"][1]["joints_deg"].__setitem__(0, float("nan")), "not all finite"),
+        "huge-tree": (lambda d: d["tree"]["end_effector"][1].__setitem__(0, 1e300), "not all finite"),
+    }
+    for key, (change, says) in views.items():
+        yield f"view-path-json-{key}", Case(VIEW, path_json(change), says=says)
+    yield (
+        "view-path-json-sparse-100MB",
+        Case(VIEW, sparse(100 * 1024**2, "p.json"), says="may have", seconds=AT_ONCE_S, process=True),
+    )
+
+
 def _corpus() -> list[Case]:
-    cases = [replace(case, key=key) for key, case in _cases()]
+    cases = [replace(case, key=key) for key, case in (*_cases(), *_round_three())]
     keys = [c.key for c in cases]
     assert len(keys) == len(set(keys)), sorted(k for k in keys if keys.count(k) > 1)
     return cases

@@ -180,13 +180,13 @@ def check_output_path(path: Path, folder: bool = False) -> None:
     `output_target` refuses."""
     if folder and path.exists() and not path.is_dir():
         raise OutputError(path, "is a file, not a folder" if path.is_file() else "is not a folder")
-    if not folder:
-        output_target(path)  # a folder, a block device or a socket: refused now
     parent = path.parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
     if parent.exists() and not parent.is_dir():
         raise OutputError(path, f"{parent} is a file, not a folder")
+    if not folder:
+        output_target(path)  # a folder, a block device or a socket: refused now
 
 
 def write_text_atomic(path: Path, text: str) -> None:
