@@ -390,7 +390,8 @@ def test_resume_keeps_only_the_records_this_batch_would_write(tmp_path: Path) ->
 @pytest.mark.parametrize(
     ("old", "new", "expected"),
     [
-        ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 1.0e+300}", "the arm's reach is"),
+        ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 9.0e+5}", "the arm's reach is"),
+        ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 1.0e+300}", "less than or equal to 1000000"),
         ("seed: 1", "seed: 1\ntrajectory: {max_velocity: 1.0e-9}", "the trajectory would take"),
         ("seed: 1", "seed: 1\ntrajectory: {sample_dt: 1.0e-7}", "samples at trajectory.sample_dt"),
     ],
