@@ -184,10 +184,12 @@ def test_plan_time_limit_is_stated(tmp_path: Path) -> None:
         tmp_path, "t", "--time-limit", "1e-9", "--no-goal-connect", "--goal-bias", "0", "--no-plots"
     )  # (0 is refused, as in the file: the limit is positive)
     doc = json.loads((out / "path.json").read_text())
+    fired = doc["stats"]["time_limit_fired"]
     if doc["success"]:  # it may finish inside the first compiled chunk
-        assert result.exit_code == 0
+        assert result.exit_code == 0 and fired is False
     else:
         assert result.exit_code == 1 and doc["status"] == "time_limit" and "time limit" in doc["reason"]
+        assert fired is True
 
 
 def test_plan_default_scenario_is_the_packaged_case2(tmp_path: Path) -> None:

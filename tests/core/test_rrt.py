@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt import CHUNK, RRTOptions, plan_rrt
 from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (
@@ -81,8 +81,8 @@ def test_time_limit_fires_and_says_so() -> None:
     problem = paper_problem(tolerance=1e-6)
     options = options_for(problem, max_iterations=10**6, time_limit=0.0, goal_connect=False)
     result = plan_rrt(problem, options, np.random.default_rng(0))
-    assert result.status is Status.TIME_LIMIT
-    assert result.iterations < 10**6
+    assert result.status is Status.TIME_LIMIT and result.time_limit_fired is True
+    assert result.iterations == CHUNK  # the first chunk runs, then the limit stops the run
 
 
 def test_paper_exact_algorithm_reaches_a_loose_tolerance() -> None:

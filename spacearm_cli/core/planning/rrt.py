@@ -24,7 +24,8 @@ goal node. With it off, the loop is the paper's algorithm exactly.
 With a free-floating base (a `BaseArrays`; None for a fixed one) every edge integrates the base pose and
 the checks see the obstacles from the moving base; the helpers for that and for the reaction null space
 are in `rrt_floating`. The loop runs compiled, in chunks of iterations so that the caller can report
-progress and enforce a wall-clock limit between chunks; chunking does not change the result. The random
+progress and enforce a wall-clock limit between chunks (`termination.Termination`); chunking does not
+change the result. The random
 numbers come from the caller's `numpy.random.Generator`, used inside the compiled loop (numba shares its
 state).
 """
@@ -37,7 +38,6 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
-from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     edge_scene_of,
@@ -89,9 +89,10 @@ from spacearm_cli.core.planning.rrt_tree import (
     grown_tree,
     new_tree,
 )
+from spacearm_cli.core.planning.termination import Termination
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root
 from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
-from spacearm_cli.core.types import PlanResult, Problem, Status
+from spacearm_cli.core.types import PlanResult, Problem
 
 # A new node closer than this to its parent [m] is a stalled IK step, not an extension.
 _MIN_PROGRESS = 1e-9
@@ -403,33 +404,26 @@ def plan_rrt(
     goal = problem.goal_arrays()
     base = problem.base_arrays() if problem.mass is not None else None
     counters = tree.counters
-    t0 = planning_clock()
-    status = Status.ITERATION_LIMIT
+    run = Termination(options.max_iterations, options.time_limit, CHUNK, progress)
     reached = problem.meets_goal(problem.q_start)  # the base starts at the identity pose
     if reached:
         counters[GOAL_NODE] = 0
-    while not reached and counters[ITERATIONS] < options.max_iterations:
-        stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+    while not reached and (stop_at := run.next_stop(int(counters[ITERATIONS]))) is not None:
         need = int(counters[N_NODES]) + (stop_at - int(counters[ITERATIONS])) * per_iteration + 2
         if need > tree.ee.shape[0] and tree.ee.shape[0] < capacity:
             tree = grown_tree(tree, min(capacity, max(2 * tree.ee.shape[0], need)))
         reached = _rrt_chunk(arm, scene, goal, base, params, rng, tree, stop_at)
-        if progress is not None:
-            progress(int(counters[ITERATIONS]), int(counters[N_NODES]), float(tree.best[0]))
-        if not reached and counters[N_NODES] + 2 > capacity:
-            break  # the tree is full: reported as the iteration limit
-        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
-            status = Status.TIME_LIMIT
-            break
-    planning_s = planning_clock() - t0
+        run.report(int(counters[ITERATIONS]), int(counters[N_NODES]), tree.best.item)
+        # The tree is full: reported as the iteration limit.
+        run.tree_full = not reached and counters[N_NODES] + 2 > capacity
+    planning_s = run.elapsed()
     k = int(counters[N_NODES])
     path = np.empty(0, dtype=np.int64)
     if reached:
-        status = Status.EXACT_SOLUTION
         path = np.array(chain_to_root(tree.parent, int(counters[GOAL_NODE]))[::-1], dtype=np.int64)
     rejected = {name: int(counters[slot]) for slot, name in REJECTION_NAMES.items()}
     return PlanResult(
-        status=status,
+        status=run.status(reached),
         iterations=int(counters[ITERATIONS]),
         tree_ee=tree.ee[:k].copy(),
         tree_q=tree.q[:k].copy(),
@@ -441,5 +435,6 @@ def plan_rrt(
         edge_check_steps=int(counters[EDGE_STEPS]),
         goal_connection_attempts=int(counters[CONNECTS]),
         planning_s=planning_s,
+        time_limit_fired=run.time_limit_fired,
         rns_fallbacks=int(counters[RNS_FALLBACK]),
     )

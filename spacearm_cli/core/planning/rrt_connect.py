@@ -19,15 +19,17 @@ path runs from the start up the start tree to the meeting configuration and down
 goal configuration, whose end-effector is within the goals' IK aim (1e-5 m) of the target.
 
 The loop runs compiled, in chunks of `CHUNK` iterations between which the caller's progress callback
-runs and the wall-clock limit is checked (chunking does not change the result). The tree arrays grow
-between chunks: a chunk stops before an iteration that could overflow them (one extension plus a
-connection of at most ``ceil(diag / ε) + 1`` steps, diag the box's diagonal), never writing past them.
+runs and the wall-clock limit is checked (`termination.Termination`; chunking does not change the
+result). The tree arrays grow between chunks: a chunk stops before an iteration that could overflow
+them (one extension plus a connection of at most ``ceil(diag / ε) + 1`` steps, diag the box's
+diagonal), never writing past them.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
@@ -53,7 +55,8 @@ from spacearm_cli.core.planning.rrt_connect_floating import (
     floating_connect_chunk,
 )
 from spacearm_cli.core.planning.rrt_connect_options import SPEC, RRTConnectOptions
-from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows
+from spacearm_cli.core.planning.termination import Termination
+from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows, least_distance
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
@@ -195,32 +198,25 @@ def plan_rrt_connect(
 
     at_start = problem.meets_goal(problem.q_start)
     reached = at_start
-    status = Status.ITERATION_LIMIT
-    time_fired = False
-    if goals.shape[0] == 0 and not reached:
-        status = Status.INVALID_GOAL
+    run = Termination(options.max_iterations, options.time_limit, CHUNK, progress, t0)
+    invalid = goals.shape[0] == 0 and not reached
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     params = ConnectParams(float(step), box_lo, box_hi, int(max_connect))
-    while status is not Status.INVALID_GOAL and not reached and counters[ITERATIONS] < options.max_iterations:
-        stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+    while not (invalid or reached) and (stop_at := run.next_stop(int(counters[ITERATIONS]))) is not None:
         start, goal = JointTree(start_q, start_parent), JointTree(goal_q, goal_parent)
         reached = _connect_chunk(arm, scene, params, rng, start, goal, counters, stop_at)
         if counters[FULL]:  # grow the arrays (doubling) and carry on where the chunk stopped
             counters[FULL] = 0
             start_q, goal_q = doubled_rows(start_q, 0.0), doubled_rows(goal_q, 0.0)
             start_parent, goal_parent = doubled_rows(start_parent, -1), doubled_rows(goal_parent, -1)
-        if progress is not None:
-            ns = int(counters[N_START])
-            d = joint_positions_batch(arm, start_q[:ns])[:, -1] - problem.target
-            progress(
-                int(counters[ITERATIONS]),
-                ns + int(counters[N_GOAL]),
-                float(np.min(np.linalg.norm(d, axis=1))),
-            )
-        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
-            status, time_fired = Status.TIME_LIMIT, True
-            break
-    planning_s = planning_clock() - t0
+        ns = int(counters[N_START])
+        run.report(
+            int(counters[ITERATIONS]),
+            ns + int(counters[N_GOAL]),
+            partial(least_distance, problem.target, joint_positions_batch, arm, start_q[:ns]),
+        )
+    planning_s = run.elapsed()
+    status = Status.INVALID_GOAL if invalid else run.status(reached)
 
     ns, ng = int(counters[N_START]), int(counters[N_GOAL])
     tree_q = np.ascontiguousarray(np.concatenate([start_q[:ns], goal_q[:ng]]))
@@ -229,7 +225,6 @@ def plan_rrt_connect(
     )
     path = np.empty(0, dtype=np.int64)
     if reached:
-        status = Status.EXACT_SOLUTION
         if at_start:
             path = np.zeros(1, dtype=np.int64)
         else:
@@ -250,7 +245,7 @@ def plan_rrt_connect(
         edge_check_steps=int(counters[EDGE_STEPS]),
         planning_s=planning_s,
         first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
-        time_limit_fired=time_fired,
+        time_limit_fired=run.time_limit_fired,
         nearest_among=ns,
     )
 
@@ -281,18 +276,18 @@ def plan_floating(
     counters[floating.N_NODES] = 1
     counters[floating.GOAL_NODE] = -1
     at_start = problem.meets_goal(problem.q_start)  # the base starts at the identity pose
-    status = Status.INVALID_GOAL if seeds.shape[0] == 0 and not at_start else Status.ITERATION_LIMIT
+    invalid = seeds.shape[0] == 0 and not at_start
     reached = at_start
-    time_fired = False
+    run = Termination(options.max_iterations, options.time_limit, CHUNK, progress, t0)
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     base = problem.base_arrays()
     goal = problem.goal_arrays()
     params = FloatingConnect(step, box_lo, box_hi, int(max_connect), seeds)
     work = floating_work(scene, base, n)
-    while status is not Status.INVALID_GOAL and not reached:
-        if counters[floating.ITERATIONS] >= options.max_iterations:
-            break
-        stop_at = min(options.max_iterations, int(counters[floating.ITERATIONS]) + CHUNK)
+    while (
+        not (invalid or reached)
+        and (stop_at := run.next_stop(int(counters[floating.ITERATIONS]))) is not None
+    ):
         reached = floating_connect_chunk(arm, scene, base, goal, params, rng, work, tree, counters, stop_at)
         if counters[floating.FULL]:
             counters[floating.FULL] = 0
@@ -300,21 +295,16 @@ def plan_floating(
                 doubled_rows(tree.q, 0.0), doubled_rows(tree.base, 0.0), doubled_rows(tree.parent, -1)
             )
         m = int(counters[floating.N_NODES])
-        if progress is not None:
-            placed = placed_joint_positions(arm, tree.q[:m], tree.base[:m])[:, -1]
-            progress(
-                int(counters[floating.ITERATIONS]),
-                m,
-                float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
-            )
-        if options.time_limit is not None and planning_clock() - t0 > options.time_limit and not reached:
-            status, time_fired = Status.TIME_LIMIT, True
-            break
-    planning_s = planning_clock() - t0
+        run.report(
+            int(counters[floating.ITERATIONS]),
+            m,
+            partial(least_distance, problem.target, placed_joint_positions, arm, tree.q[:m], tree.base[:m]),
+        )
+    planning_s = run.elapsed()
+    status = Status.INVALID_GOAL if invalid else run.status(reached)
     m = int(counters[floating.N_NODES])
     path = np.empty(0, dtype=np.int64)
     if reached:
-        status = Status.EXACT_SOLUTION
         end = 0 if at_start else int(counters[floating.GOAL_NODE])
         path = np.array(chain_to_root(tree.parent, end)[::-1], dtype=np.int64)
     return joint_plan_result(
@@ -330,7 +320,7 @@ def plan_floating(
         edge_check_steps=int(counters[floating.EDGE_STEPS]),
         planning_s=planning_s,
         first_solution_iteration=int(counters[floating.ITERATIONS]) if reached else None,
-        time_limit_fired=time_fired,
+        time_limit_fired=run.time_limit_fired,
         tree_base=tree.base[:m].copy(),
         rejected_attitude=int(counters[floating.REJ_ATTITUDE]),
     )

@@ -22,15 +22,17 @@ path length is reported beside it but not optimised. Each iteration:
 The best path is the cheapest goal node's; rewiring only lowers costs and goal nodes are never removed,
 so the best cost never increases: for one seed (and the same initial path), more iterations never give
 a longer path. The run goes on until `max_iterations` (deterministic) or the wall-clock limit (checked
-before each compiled chunk of `CHUNK` iterations). Status: EXACT_SOLUTION when it has a path (the result
-records whether the time limit stopped it), else ITERATION_LIMIT / TIME_LIMIT; INVALID_GOAL without
-goal configurations. The tree (`star_tree`) grows by doubling its arrays between chunks; nearest and
-near queries are brute force (`joint_space`). `run_rrt_star` warm-starts it from RRT-Connect's path.
+before each compiled chunk of `CHUNK` iterations, by `termination.Termination`). Status:
+EXACT_SOLUTION when it has a path (the result records whether the time limit stopped it), else
+ITERATION_LIMIT / TIME_LIMIT; INVALID_GOAL without goal configurations. The tree (`star_tree`) grows by
+doubling its arrays between chunks; nearest and near queries are brute force (`joint_space`).
+`run_rrt_star` warm-starts it from RRT-Connect's path.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 
 import numpy as np
 
@@ -68,7 +70,8 @@ from spacearm_cli.core.planning.star_tree import (
     StarTree,
     seed_tree,
 )
-from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows
+from spacearm_cli.core.planning.termination import Termination
+from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows, least_distance
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 CHUNK = 32  # iterations per compiled chunk: a time limit of a few ms still stops within ~2 ms
@@ -168,18 +171,11 @@ def plan_rrt_star(
         box_hi,
         bool(INFORMED),
     )
-    status = Status.ITERATION_LIMIT
-    time_fired = False
-    if goals.shape[0] == 0 and not at_start:
-        status = Status.INVALID_GOAL
-    while (
-        status is not Status.INVALID_GOAL and not at_start and counters[ITERATIONS] < options.max_iterations
-    ):
-        # Checked before each chunk: a warm start (`started`) may have spent the budget already.
-        if options.time_limit is not None and planning_clock() - t0 > options.time_limit:
-            time_fired = True
-            break
-        stop_at = min(options.max_iterations, int(counters[ITERATIONS]) + CHUNK)
+    run = Termination(
+        options.max_iterations, options.time_limit, CHUNK, progress, t0, continues=started is not None
+    )
+    invalid = goals.shape[0] == 0 and not at_start
+    while not (invalid or at_start) and (stop_at := run.next_stop(int(counters[ITERATIONS]))) is not None:
         if counters[N_NODES] + 1 + goals.shape[0] > tree_q.shape[0]:
             tree_q = doubled_rows(tree_q, 0.0)
             parent, first_child, next_sibling = (
@@ -190,22 +186,22 @@ def plan_rrt_star(
             end_links, end_pairs = doubled_rows(end_links, 0.0), doubled_rows(end_pairs, 0.0)
             end_known = doubled_rows(end_known, CLEAR_UNKNOWN)
         star_chunk(arm, scene, params, star_goals, rng, tree(), stop_at)
-        if progress is not None:
-            m = int(counters[N_NODES])
-            d = joint_positions_batch(arm, tree_q[:m])[:, -1] - problem.target
-            progress(int(counters[ITERATIONS]), m, float(np.min(np.linalg.norm(d, axis=1))))
-    planning_s = planning_clock() - t0
+        m = int(counters[N_NODES])
+        run.report(
+            int(counters[ITERATIONS]),
+            m,
+            partial(least_distance, problem.target, joint_positions_batch, arm, tree_q[:m]),
+        )
+    planning_s = run.elapsed()
 
     m = int(counters[N_NODES])
     path = np.empty(0, dtype=np.int64)
     best_node = int(counters[BEST_NODE])
     if at_start:
-        status, path = Status.EXACT_SOLUTION, np.zeros(1, dtype=np.int64)
+        path = np.zeros(1, dtype=np.int64)
     elif best_node >= 0:
-        status = Status.EXACT_SOLUTION
         path = np.array(chain_to_root(parent, best_node)[::-1], dtype=np.int64)
-    elif time_fired:
-        status = Status.TIME_LIMIT
+    status = Status.INVALID_GOAL if invalid else run.status(at_start or best_node >= 0)
     first = int(counters[FIRST_SOLUTION])
     return joint_plan_result(
         problem,
@@ -220,7 +216,7 @@ def plan_rrt_star(
         edge_check_steps=int(counters[EDGE_STEPS]),
         planning_s=planning_s,
         first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
-        time_limit_fired=time_fired,
+        time_limit_fired=run.time_limit_fired,
     )
 
 
@@ -381,42 +377,31 @@ def plan_floating_star(
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     base, goal = problem.base_arrays(), problem.goal_arrays()
     work = floating_work(scene, base, n)
-    status, time_fired = Status.ITERATION_LIMIT, False
-    if seeds.shape[0] == 0 and not at_start:
-        status = Status.INVALID_GOAL
+    run = Termination(
+        options.max_iterations, options.time_limit, CHUNK, progress, t0, continues=started is not None
+    )
+    invalid = seeds.shape[0] == 0 and not at_start
     counters = tree.counters
-    while (
-        status is not Status.INVALID_GOAL
-        and not at_start
-        and counters[fs.ITERATIONS] < options.max_iterations
-    ):
-        if options.time_limit is not None and planning_clock() - t0 > options.time_limit:
-            time_fired = True
-            break
+    while not (invalid or at_start) and (stop_at := run.next_stop(int(counters[fs.ITERATIONS]))) is not None:
         if counters[fs.N_NODES] + 1 + seeds.shape[0] > tree.q.shape[0]:
             tree = _grown(tree)
             counters = tree.counters
-        stop_at = min(options.max_iterations, int(counters[fs.ITERATIONS]) + CHUNK)
         floating_star_chunk(arm, scene, base, goal, params, rng, work, tree, stop_at)
-        if progress is not None:
-            m = int(counters[fs.N_NODES])
-            placed = placed_joint_positions(arm, tree.q[:m], tree.base[:m])[:, -1]
-            progress(
-                int(counters[fs.ITERATIONS]),
-                m,
-                float(np.min(np.linalg.norm(placed - problem.target, axis=1))),
-            )
-    planning_s = planning_clock() - t0
+        m = int(counters[fs.N_NODES])
+        run.report(
+            int(counters[fs.ITERATIONS]),
+            m,
+            partial(least_distance, problem.target, placed_joint_positions, arm, tree.q[:m], tree.base[:m]),
+        )
+    planning_s = run.elapsed()
     m = int(counters[fs.N_NODES])
     path = np.empty(0, dtype=np.int64)
     best_node = int(counters[fs.BEST_NODE])
     if at_start:
-        status, path = Status.EXACT_SOLUTION, np.zeros(1, dtype=np.int64)
+        path = np.zeros(1, dtype=np.int64)
     elif best_node >= 0:
-        status = Status.EXACT_SOLUTION
         path = np.array(chain_to_root(tree.parent, best_node)[::-1], dtype=np.int64)
-    elif time_fired:
-        status = Status.TIME_LIMIT
+    status = Status.INVALID_GOAL if invalid else run.status(at_start or best_node >= 0)
     first = int(counters[fs.FIRST_SOLUTION])
     return joint_plan_result(
         problem,
@@ -431,7 +416,7 @@ def plan_floating_star(
         edge_check_steps=int(counters[fs.EDGE_STEPS]),
         planning_s=planning_s,
         first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
-        time_limit_fired=time_fired,
+        time_limit_fired=run.time_limit_fired,
         tree_base=tree.base[:m].copy(),
         rejected_attitude=int(counters[fs.REJ_ATTITUDE]),
     )

@@ -13,6 +13,15 @@ from spacearm_cli.core.arrays import FloatArray
 ProgressFn = Callable[[int, int, float], None]
 
 
+def least_distance(target: FloatArray, positions: Callable[..., FloatArray], *arrays: object) -> float:
+    """The least end-effector distance [m] to `target` over a batch of configurations, for progress.
+
+    `positions(*arrays)` gives each configuration's joint positions, the end effector last.
+    """
+    tips = positions(*arrays)[:, -1]
+    return float(np.min(np.linalg.norm(tips - target, axis=1)))
+
+
 def chain_to_root(parent: np.ndarray, node: int) -> list[int]:
     """Node indices from `node` up its tree to the root (parent -1), `node` first."""
     out = []
