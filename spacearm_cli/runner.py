@@ -196,7 +196,7 @@ def _write_plan_files(run: Plan, folder: Path, figures: bool) -> list[Path]:
         written.append(folder / "trajectory.csv")
         write_trajectory_csv(written[-1], run.trajectory)
     if figures:
-        from spacearm_cli.plotting import motion_gif, plan_figures, trajectory_figure
+        from spacearm_cli.report.figures import motion_gif, plan_figures, trajectory_figure
         from spacearm_cli.report.files import write_text_atomic
         from spacearm_cli.report.motion import motion_of
         from spacearm_cli.report.view import view_html
@@ -416,8 +416,8 @@ def start_compare_worker(planners: tuple[str, ...], floating: bool) -> None:
     warm_up(planners, floating=floating, ik=False)
 
 
-# Where `compare_runs` sends its jobs: an executor's `results` (`executors`), which calls the job function
-# on every job and yields the results in any order.
+# Where `compare_runs` sends its jobs: an executor's `results` (`batch.executors`), which calls the job
+# function on every job and yields the results in any order.
 RunJobs = Callable[[Callable[[Any], Any], Sequence[Any]], Iterable[Any]]
 
 

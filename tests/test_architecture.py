@@ -8,19 +8,20 @@ Layers, lowest first; a module imports only from its own layer or lower ones:
 1. `core.*`, the numerics, which import only `core` (and no CLI, terminal, file-format or plotting
    library);
 2. `scenario.*`: the file format, and the core problem and options it describes;
-3. the outputs of one plan: `report.files`, `report.documents`, `report.records`, `report.tables`,
-   `report.motion`, `report.view`, `plotting`, and the IK benchmark `bench`;
+3. the outputs of one plan, `report.*` (documents, records, tables, figures, the motion and its
+   view), and the IK benchmark `bench`;
 4. `runner`: plan, verify, time and write one scenario;
-5. many runs: `batch`, `executors`, and the batch's report formats `report.junit`, `report.ompl_log` and
-   `report.batch_html` (they read batch records, so they sit beside `batch`, not with the other reports);
+5. many runs, `batch.*`: its jobs, workers and executors, and its own report formats (JUnit, OMPL
+   logs, report.html), which read batch records;
 6. `api`, the Python API;
 7. `cli.*` and `__main__`;
 8. the package itself (`spacearm_cli/__init__.py`), which may re-export from anything.
 
 The independent verifier, `core/verify/`, shares no code with the planners: it imports only
 `core.arrays`, `core.errors`, `core.types`, `core.floating.mass` and itself. And no two modules import
-each other, directly or through others. A module listed here that does not exist (yet) is not an error;
-a module that no layer names is.
+each other, directly or through others. Above layer 0 a layer is whole folders (or top-level
+modules), never a module picked out of a folder, so the folders are the layers. A module listed here
+that does not exist (yet) is not an error; a module that no layer names is.
 """
 
 from __future__ import annotations
@@ -38,23 +39,9 @@ LAYERS: list[tuple[str, ...]] = [
     ("spacearm_cli.version", "spacearm_cli.errors", "spacearm_cli.core.arrays", "spacearm_cli.core.errors"),
     ("spacearm_cli.core",),
     ("spacearm_cli.scenario",),
-    (
-        "spacearm_cli.report",
-        "spacearm_cli.report.files",
-        "spacearm_cli.report.records",
-        "spacearm_cli.report.documents",
-        "spacearm_cli.report.tables",
-        "spacearm_cli.plotting",
-        "spacearm_cli.bench",
-    ),
+    ("spacearm_cli.report", "spacearm_cli.bench"),
     ("spacearm_cli.runner",),
-    (
-        "spacearm_cli.batch",
-        "spacearm_cli.executors",
-        "spacearm_cli.report.junit",
-        "spacearm_cli.report.ompl_log",
-        "spacearm_cli.report.batch_html",
-    ),
+    ("spacearm_cli.batch",),
     ("spacearm_cli.api",),
     ("spacearm_cli.cli", "spacearm_cli.__main__"),
 ]
@@ -177,7 +164,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_the_import_reader_sees_lazy_and_type_checking_imports() -> None:
-    assert "spacearm_cli.plotting" in GRAPH["spacearm_cli.runner"]  # inside write_plan
+    assert "spacearm_cli.report.figures" in GRAPH["spacearm_cli.runner"]  # inside write_plan
     assert "spacearm_cli.report.records" in GRAPH["spacearm_cli.report.documents"]  # under TYPE_CHECKING
     assert (
         "spacearm_cli.core.planning.rrt_star_options" in GRAPH["spacearm_cli.core.planning.registry"]
@@ -189,6 +176,17 @@ def test_the_import_reader_sees_lazy_and_type_checking_imports() -> None:
 
 def test_every_module_has_a_layer() -> None:
     assert not [m for m in MODULES if _layer(m) is None]
+
+
+def test_the_layers_are_folders() -> None:
+    def whole(prefix: str) -> bool:
+        root, _, name = prefix.partition(".")
+        top = PACKAGE / name
+        return root == ROOT and "." not in name and (top.is_dir() or top.with_suffix(".py").exists())
+
+    assert not [prefix for prefixes in LAYERS[1:] for prefix in prefixes if not whole(prefix)]
+    top_level = sorted(p.stem for p in PACKAGE.glob("*.py") if p.name != "__init__.py")
+    assert top_level == ["__main__", "api", "bench", "errors", "runner", "version"]
 
 
 def test_imports_go_down_the_layers() -> None:

@@ -17,10 +17,10 @@ import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli import batch as engine
+from spacearm_cli.batch.ompl_log import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.cli import app
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
 from spacearm_cli.core.planning.registry import planner_spec
-from spacearm_cli.report.ompl_log import OMPL_STATUS, RUN_PROPERTIES, ompl_log_paths
 from spacearm_cli.runner import solve
 from spacearm_cli.scenario import Expect, load_scenario, planner_options
 
@@ -520,7 +520,7 @@ def test_ctrl_c_says_how_many_ran_and_exits_130(tmp_path: Path, monkeypatch: pyt
             raise KeyboardInterrupt
         return run_job(job)
 
-    monkeypatch.setattr(engine, "run_job", run_then_interrupt)
+    monkeypatch.setattr(engine.workers, "run_job", run_then_interrupt)
     out = tmp_path / "out"
     result = runner.invoke(app, ["batch", str(CASE2), "--seeds", "5", "--workers", "1", "--out", str(out)])
     assert result.exit_code == 130, result.output

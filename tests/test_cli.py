@@ -85,12 +85,12 @@ def test_joint_positions_draws_the_end_effector_in_a_colour_no_joint_has(
     (joint 4 and the end-effector were both red)."""
     import matplotlib.colors as mcolors
 
-    from spacearm_cli import plotting
+    from spacearm_cli.report import figures
 
     kept: dict[str, object] = {}
-    monkeypatch.setattr(plotting, "save_figure", lambda fig, path: kept.__setitem__(path.name, fig))
+    monkeypatch.setattr(figures, "save_figure", lambda fig, path: kept.__setitem__(path.name, fig))
     run = sa.plan(CASE2, seed=1)
-    plotting.plan_figures(run.problem, run.result, run.path, tmp_path, "case2")
+    figures.plan_figures(run.problem, run.result, run.path, tmp_path, "case2")
     fig = kept["joint_positions.png"]
     colours = [mcolors.to_hex(line.get_color()) for line in fig.axes[0].get_lines()]  # type: ignore[attr-defined]
     assert colours[-1] == "#000000" and len(set(colours)) == len(colours)
@@ -422,7 +422,7 @@ def test_plan_rrt_star_reports_its_warm_start(tmp_path: Path) -> None:
 def test_figures_draw_the_end_effector_along_the_edges_not_the_chords() -> None:
     from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
     from spacearm_cli.core.planning.plan import plan
-    from spacearm_cli.plotting import ee_along_path
+    from spacearm_cli.report.motion import ee_along_path
     from tests.core.joint_planning import floating_paper_problem, options_for, paper_problem
 
     for problem in (paper_problem(), floating_paper_problem()):

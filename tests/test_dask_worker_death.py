@@ -27,8 +27,8 @@ from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import SchedulerPlugin
 
 from spacearm_cli import batch
+from spacearm_cli.batch.executors import DaskExecutor, InlineExecutor, RunLostError, check_dask_scheduler
 from spacearm_cli.errors import BatchInputError
-from spacearm_cli.executors import DaskExecutor, InlineExecutor, RunLostError, check_dask_scheduler
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"

@@ -121,14 +121,14 @@ def test_a_run_that_raises_is_recorded_and_the_batch_goes_on(
 
     from spacearm_cli import batch
 
-    real = batch.run_record
+    real = batch.workers.run_record
 
     def flaky(problem: object, options: object, seed: int) -> object:
         if seed == 2:
             raise ZeroDivisionError("a bug on seed 2")
         return real(problem, options, seed)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(batch, "run_record", flaky)
+    monkeypatch.setattr(batch.workers, "run_record", flaky)
     monkeypatch.setenv("SPACEARM_LOG_DIR", str(tmp_path))
     out = tmp_path / "out"
     case1 = ROOT / "scenarios" / "xie2020_case1.yaml"
@@ -391,7 +391,11 @@ def test_resume_keeps_only_the_records_this_batch_would_write(tmp_path: Path) ->
     ("old", "new", "expected"),
     [
         ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 9.0e+5}", "the arm's reach is"),
-        ("- {a: 0.0,  alpha: -90, d: 0.70}", "- {a: 0.0,  alpha: -90, d: 1.0e+300}", "less than or equal to 1000000"),
+        (
+            "- {a: 0.0,  alpha: -90, d: 0.70}",
+            "- {a: 0.0,  alpha: -90, d: 1.0e+300}",
+            "less than or equal to 1000000",
+        ),
         ("seed: 1", "seed: 1\ntrajectory: {max_velocity: 1.0e-9}", "the trajectory would take"),
         ("seed: 1", "seed: 1\ntrajectory: {sample_dt: 1.0e-7}", "samples at trajectory.sample_dt"),
     ],
@@ -460,7 +464,7 @@ def test_a_dask_address_that_is_not_one_is_one_line(tmp_path: Path) -> None:
 
 
 def test_more_workers_than_cpus_start_as_many_as_there_are_cpus(tmp_path: Path) -> None:
-    from spacearm_cli.executors import default_workers
+    from spacearm_cli.batch.executors import default_workers
 
     argv = ["batch", str(CASE2), "--seeds", "2", "--workers", "64", "--out", str(tmp_path / "o")]
     result = CliRunner().invoke(app, argv)

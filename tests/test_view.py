@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
-from spacearm_cli.plotting import label_spots, pose_nodes
+from spacearm_cli.report.figures import label_spots, pose_nodes
 from spacearm_cli.report.motion import MAX_FRAMES, capsule_mesh, motion_of
 from spacearm_cli.report.view import DATA_ID, view_figure
 from spacearm_cli.runner import Plan, run_plan, write_plan
@@ -222,7 +222,7 @@ def test_labels_never_pile_up(points: list[tuple[float, float, float]]) -> None:
 
 def _kept_figures(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
     """Figures the plotting functions would save, by file name, drawn but not written."""
-    from spacearm_cli import plotting
+    from spacearm_cli.report import figures
 
     kept: dict[str, Any] = {}
 
@@ -230,17 +230,17 @@ def _kept_figures(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
         fig.canvas.draw()
         kept[path.name] = fig
 
-    monkeypatch.setattr(plotting, "save_figure", keep)
+    monkeypatch.setattr(figures, "save_figure", keep)
     return kept
 
 
 def test_arm_path_has_a_colour_bar_and_the_end_effectors_in_its_legend(
     case2: Plan, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from spacearm_cli import plotting
+    from spacearm_cli.report import figures
 
     kept = _kept_figures(monkeypatch)
-    plotting.plan_figures(case2.problem, case2.result, case2.path, tmp_path, case2.label)
+    figures.plan_figures(case2.problem, case2.result, case2.path, tmp_path, case2.label)
     fig = kept["arm_path.png"]
     main, bar = fig.axes
     assert "path progress" in bar.get_ylabel()
@@ -255,7 +255,7 @@ def test_compare_png_has_no_offset_axes(monkeypatch: pytest.MonkeyPatch, tmp_pat
     """Settings whose path lengths differ by micrometres: the ticks read 1.647…, not 1e-5 + 1.6471."""
     import dataclasses
 
-    from spacearm_cli import plotting
+    from spacearm_cli.report import figures
     from spacearm_cli.report.records import RunRecord
 
     kept = _kept_figures(monkeypatch)
@@ -271,7 +271,7 @@ def test_compare_png_has_no_offset_axes(monkeypatch: pytest.MonkeyPatch, tmp_pat
         for label, d in (("a", 0.0), ("b", 3e-6))
         for k in range(5)
     ]
-    plotting.compare_figure(records, tmp_path / "compare.png", "offsets")
+    figures.compare_figure(records, tmp_path / "compare.png", "offsets")
     fig = kept["compare.png"]
     panels = [ax for ax in fig.axes if ax.get_visible()]
     assert any(ax.get_title() == "end-effector path [m]" for ax in panels)

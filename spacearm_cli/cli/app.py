@@ -284,7 +284,7 @@ def user_errors() -> Iterator[None]:
 def worker_count(workers: int | None, local: bool = True) -> int:
     """The worker processes to start: `workers`, or the CPU count; local workers beyond the CPU count
     only share the CPUs (each run is CPU-bound) and cost memory, so they are capped, with a note."""
-    from spacearm_cli.executors import default_workers
+    from spacearm_cli.batch.executors import default_workers
     from spacearm_cli.report.tables import err_console
 
     cpus = default_workers()

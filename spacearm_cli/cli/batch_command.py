@@ -118,10 +118,10 @@ def batch(
     import datetime as dt
 
     from spacearm_cli import batch as engine
-    from spacearm_cli.report.batch_html import batch_report_html
+    from spacearm_cli.batch.junit import junit_xml
+    from spacearm_cli.batch.ompl_log import write_ompl_logs
+    from spacearm_cli.batch.report_html import batch_report_html
     from spacearm_cli.report.files import write_json_atomic, write_text_atomic
-    from spacearm_cli.report.junit import junit_xml
-    from spacearm_cli.report.ompl_log import write_ompl_logs
     from spacearm_cli.report.tables import batch_progress, batch_table, console, err_console, shown
     from spacearm_cli.scenario.loading import find_scenario
 

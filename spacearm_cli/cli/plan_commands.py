@@ -71,7 +71,7 @@ def show(
     ] = Path("out/scene.png"),
 ) -> None:
     """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
-    from spacearm_cli.plotting import image_format, show_scene
+    from spacearm_cli.report.figures import image_format, show_scene
     from spacearm_cli.report.files import check_output_path
     from spacearm_cli.report.tables import console
     from spacearm_cli.scenario import load_scenario

@@ -4,7 +4,7 @@ A `Motion` holds, per displayed frame, the time, where along the path it is (bet
 the arm's capsule axes and joint positions in the inertial frame Σ_I, and the base pose (the identity
 for a fixed base; integrated along the edge with the momentum model for a free-floating one). Meshes
 for the shapes (spheres, capsules, boxes) are built here too, in plain numpy, so that the HTML and the
-GIF draw the same geometry.
+GIF draw the same geometry, and the end-effector's curve along a path, which the figures draw too.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.momentum import path_base_motion
-from spacearm_cli.core.floating.pose import IDENTITY_POSE, quat_matrix_into
-from spacearm_cli.core.kinematics import fk_frames
+from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
+from spacearm_cli.core.kinematics import fk_frames, joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FoundPath, Problem
 from spacearm_cli.core.world import Shapes
@@ -240,3 +240,19 @@ def arm_mesh(segments: FloatArray, radii: FloatArray) -> tuple[FloatArray, np.nd
     return merged(
         [capsule_mesh(s[0], s[1], float(r), around=10, rings=2) for s, r in zip(segments, radii, strict=True)]
     )
+
+
+def ee_along_path(problem: Problem, Q: FloatArray, B: FloatArray, per_edge: int = 16) -> FloatArray:
+    """The end-effector's curve (M, 3) [m] in Σ_I along the path's straight joint-space edges, `per_edge`
+    samples each, the base placed by its pose integrated along the edge when free-floating. Drawn
+    instead of the chords between nodes, which a path with few, long edges (the joint-space planners')
+    would show cutting through obstacles the motion goes round."""
+    chain = problem.chain
+    if len(Q) < 2:
+        return placed_joint_positions(chain.arrays, Q, B)[:, -1]
+    s = np.arange(per_edge) / per_edge
+    Qs = np.concatenate([Q[k] + s[:, None] * (Q[k + 1] - Q[k]) for k in range(len(Q) - 1)] + [Q[-1:]])
+    if problem.mass is None:
+        return joint_positions_batch(chain.arrays, np.ascontiguousarray(Qs))[:, -1]
+    _, quats, pos = path_base_motion(chain, problem.mass, Q, B, per_edge)
+    return placed_joint_positions(chain.arrays, Qs, np.concatenate([quats, pos], axis=1))[:, -1]

@@ -21,7 +21,16 @@ import numpy as np
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FoundPath, Problem
-from spacearm_cli.report.motion import Motion, arm_mesh, merged, motion_of, place, quat_matrix, shape_meshes
+from spacearm_cli.report.motion import (
+    Motion,
+    arm_mesh,
+    ee_along_path,
+    merged,
+    motion_of,
+    place,
+    quat_matrix,
+    shape_meshes,
+)
 
 DIV_ID = "spacearm-view"
 DATA_ID = "spacearm-data"
@@ -164,8 +173,6 @@ def view_figure(
             )
         )
     if path.nodes:
-        from spacearm_cli.plotting import ee_along_path
-
         curve = ee_along_path(problem, path.q, path.base)
         traces.append(
             _points(

@@ -20,7 +20,7 @@ import socket
 from collections.abc import Sequence
 from pathlib import Path
 
-from spacearm_cli.batch import BatchRecord, Entry
+from spacearm_cli.batch.jobs import BatchRecord, Entry
 from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.report.files import write_text_atomic
 from spacearm_cli.report.records import RunRecord

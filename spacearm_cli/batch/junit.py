@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from typing import Any
 
-from spacearm_cli.batch import ERROR, FAILED, SKIPPED
+from spacearm_cli.batch.verdicts import ERROR, FAILED, SKIPPED
 from spacearm_cli.report.tables import printable
 
 

@@ -9,14 +9,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from spacearm_cli.core.floating.momentum import path_base_motion
-from spacearm_cli.core.floating.pose import attitude_change, placed_joint_positions, roll_pitch_yaw
-from spacearm_cli.core.kinematics import joint_positions_batch
+from spacearm_cli.core.floating.pose import attitude_change, roll_pitch_yaw
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.errors import OutputError
 from spacearm_cli.report.files import replaced_atomically
-from spacearm_cli.report.motion import Motion, box_corners, evenly_spaced, merged, place, shape_meshes
+from spacearm_cli.report.motion import (
+    Motion,
+    box_corners,
+    ee_along_path,
+    evenly_spaced,
+    merged,
+    place,
+    shape_meshes,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -202,22 +209,6 @@ def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     ax.set_title(title or f"{problem.name}: start configuration")
     ax.legend(loc="upper left", fontsize=8)
     save_figure(fig, path)
-
-
-def ee_along_path(problem: Problem, Q: FloatArray, B: FloatArray, per_edge: int = 16) -> FloatArray:
-    """The end-effector's curve (M, 3) [m] in Σ_I along the path's straight joint-space edges, `per_edge`
-    samples each, the base placed by its pose integrated along the edge when free-floating. Drawn
-    instead of the chords between nodes, which a path with few, long edges (the joint-space planners')
-    would show cutting through obstacles the motion goes round."""
-    chain = problem.chain
-    if len(Q) < 2:
-        return placed_joint_positions(chain.arrays, Q, B)[:, -1]
-    s = np.arange(per_edge) / per_edge
-    Qs = np.concatenate([Q[k] + s[:, None] * (Q[k + 1] - Q[k]) for k in range(len(Q) - 1)] + [Q[-1:]])
-    if problem.mass is None:
-        return joint_positions_batch(chain.arrays, np.ascontiguousarray(Qs))[:, -1]
-    _, quats, pos = path_base_motion(chain, problem.mass, Q, B, per_edge)
-    return placed_joint_positions(chain.arrays, Qs, np.concatenate([quats, pos], axis=1))[:, -1]
 
 
 def plan_figures(
