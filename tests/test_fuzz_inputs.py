@@ -8,6 +8,7 @@ Each test runs `FUZZ_EXAMPLES` examples (60 by default, so the suite stays fast)
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import random
@@ -185,7 +186,7 @@ def _mutated_json(doc: dict[str, Any], rng: random.Random, edits: int) -> dict[s
         if isinstance(parent, dict) and rng.random() < 0.25:
             parent.pop(place[-1], None)
         else:
-            parent[place[-1]] = rng.choice(ODD_JSON)
+            parent[place[-1]] = copy.deepcopy(rng.choice(ODD_JSON))  # never one object in two places
     return doc
 
 
