@@ -84,6 +84,8 @@ def __dir__() -> list[str]:
     return sorted({*globals(), *__all__})
 
 
+# A literal list, for linters and type checkers; `tests/test_api_exports.py` checks that it, `_HOMES` and
+# the imports above name the same API.
 __all__ = [
     "PLANNERS",
     "SOLVERS",
