@@ -22,7 +22,7 @@ from spacearm_cli.scenario.problem import (
     to_problem,
 )
 from spacearm_cli.scenario.schema import COMMON_OPTIONS, OWN_OPTIONS, Arm, FreeFloatingBase, section_field
-from spacearm_cli.scenario.urdf import UrdfError
+from spacearm_cli.scenario.urdf_file import UrdfError
 
 # Every planner's own option names, and the planner sections' field names by planner.
 _ALL_OWN = {name for names in OWN_OPTIONS.values() for name in names}
