@@ -255,8 +255,8 @@ def test_compare_png_has_no_offset_axes(monkeypatch: pytest.MonkeyPatch, tmp_pat
     """Settings whose path lengths differ by micrometres: the ticks read 1.647…, not 1e-5 + 1.6471."""
     import dataclasses
 
-    from spacearm_cli.report import figures
     from spacearm_cli.report.records import RunRecord
+    from spacearm_cli.report.study_figures import compare_figure
 
     kept = _kept_figures(monkeypatch)
     base = RunRecord(
@@ -271,7 +271,7 @@ def test_compare_png_has_no_offset_axes(monkeypatch: pytest.MonkeyPatch, tmp_pat
         for label, d in (("a", 0.0), ("b", 3e-6))
         for k in range(5)
     ]
-    figures.compare_figure(records, tmp_path / "compare.png", "offsets")
+    compare_figure(records, tmp_path / "compare.png", "offsets")
     fig = kept["compare.png"]
     panels = [ax for ax in fig.axes if ax.get_visible()]
     assert any(ax.get_title() == "end-effector path [m]" for ax in panels)

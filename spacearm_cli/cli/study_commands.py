@@ -122,8 +122,8 @@ def compare(
 
     from spacearm_cli.batch.executors import make_executor
     from spacearm_cli.report.documents import compare_document, compare_summary
-    from spacearm_cli.report.figures import compare_figure
     from spacearm_cli.report.files import check_output_path, write_json_atomic
+    from spacearm_cli.report.study_figures import compare_figure
     from spacearm_cli.report.tables import compare_progress, compare_table, console, err_console
     from spacearm_cli.runner import compare_runs, compare_settings, start_compare_worker
     from spacearm_cli.scenario import load_scenario
@@ -252,8 +252,8 @@ def bench_ik(
 
     from spacearm_cli import bench
     from spacearm_cli.core.ik.solve import POSE_SOLVERS, SOLVERS
-    from spacearm_cli.report.figures import bench_figures
     from spacearm_cli.report.files import check_output_path, write_json_atomic
+    from spacearm_cli.report.study_figures import bench_figures
     from spacearm_cli.report.tables import bench_tables, console, count_progress, err_console
     from spacearm_cli.scenario import load_scenario
 

@@ -1,4 +1,6 @@
-"""Matplotlib figures (Agg backend). Positions in metres, angles in degrees on the axes."""
+"""Matplotlib figures of one plan (Agg backend), and the drawing helpers every figure uses. Positions in
+metres, angles in degrees on the axes. The figures of studies (compare, bench-ik) are in
+`study_figures`."""
 
 from __future__ import annotations
 
@@ -29,10 +31,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from spacearm_cli.report.records import RunRecord
 
-
-def _pyplot() -> ModuleType:
+def pyplot() -> ModuleType:
     """Import pyplot lazily with the non-interactive backend (no display needed)."""
     import matplotlib
 
@@ -61,7 +61,7 @@ def save_figure(fig: Figure, path: Path) -> None:
         with replaced_atomically(path) as tmp:
             fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
     finally:
-        _pyplot().close(fig)
+        pyplot().close(fig)
 
 
 def _tag(label: str) -> str:
@@ -193,7 +193,7 @@ def draw_world(ax: Axes3D, problem: Problem) -> None:
 
 def show_scene(problem: Problem, path: Path, title: str | None = None) -> None:
     """The arm at its start configuration, the obstacles and the target, equal 3-D scales."""
-    plt = _pyplot()
+    plt = pyplot()
     chain = problem.chain
     points = chain.joint_positions(problem.q_start)
     fig = plt.figure(figsize=(7, 7))
@@ -220,7 +220,7 @@ def plan_figures(
     arm_path.png: the arm at each path node (Figure 10/14); joint_angles.png: joint angles along the
     path (Figure 11/15); joint_positions.png: x, y, z of every joint along the path (Figure 12/16).
     """
-    plt = _pyplot()
+    plt = pyplot()
     chain = problem.chain
     Q, B, P = path.q, path.base, path.points
     written: list[Path] = []
@@ -344,7 +344,7 @@ def plan_figures(
 def base_motion_figure(problem: Problem, Q: FloatArray, B: FloatArray, path: Path, label: str) -> None:
     """The spacecraft's attitude (Z-Y-X angles) and position along the path, integrated between nodes
     with the planner's RK4 steps."""
-    plt = _pyplot()
+    plt = pyplot()
     assert problem.mass is not None
     t, quats, pos = path_base_motion(problem.chain, problem.mass, Q, B, problem.rk4_steps)
     rpy = np.degrees(roll_pitch_yaw(quats))
@@ -378,7 +378,7 @@ def motion_gif(problem: Problem, motion: Motion, path: Path, label: str, fps: in
     import imageio.v3 as iio
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(4.4, 4.4), dpi=100)
     ax = fig.add_subplot(projection="3d")
     # Each shape as one coarse mesh collection: every frame redraws them, so fewer facets is faster.
@@ -434,7 +434,7 @@ def trajectory_figure(
     traj: Trajectory, limits: tuple[FloatArray, FloatArray], path: Path, label: str
 ) -> None:
     """Joint positions, velocities and accelerations over time, the limits dashed, node times faint."""
-    plt = _pyplot()
+    plt = pyplot()
     v_max, a_max = (np.degrees(x) for x in limits)
     fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
     series = (
@@ -458,82 +458,3 @@ def trajectory_figure(
     axes[0].set_title(f"{label}: timed trajectory, {traj.duration:.2f} s ({how}); limits dashed")
     fig.tight_layout()
     save_figure(fig, path)
-
-
-def compare_figure(records: list[tuple[str, RunRecord]], path: Path, title: str) -> None:
-    """Distributions over seeds (successful runs) of tree size, iterations, time and path length (the
-    joint-space length too when planners are compared, and the spacecraft's attitude change when a
-    setting has a free-floating base), one box per setting."""
-    plt = _pyplot()
-    panels = [
-        ("tree_nodes", "tree nodes", 1.0),
-        ("iterations", "iterations", 1.0),
-        ("planning_s", "planning time [ms]", 1e3),
-        ("ee_path_length_m", "end-effector path [m]", 1.0),
-    ]
-    if len({r.algorithm for _, r in records}) > 1:  # RRT*'s cost, where the planners differ
-        panels.append(("joint_path_length_rad", "joint-space path [rad]", 1.0))
-    if any(r.attitude_change_deg is not None for _, r in records):
-        panels.append(("attitude_change_deg", "spacecraft attitude change [deg]", 1.0))
-    keys = list(dict.fromkeys(label for label, _ in records))
-    width = max(4.0, 1.1 * len(keys))  # per panel, so that the setting labels do not overlap
-    cols = min(len(panels), 3 if len(keys) > 3 or len(panels) > 4 else len(panels))
-    rows = -(-len(panels) // cols)
-    fig, grid = plt.subplots(rows, cols, figsize=(width * cols, 4.8 * rows), squeeze=False)
-    for ax in grid.flat[len(panels) :]:
-        ax.set_visible(False)
-    for ax, (key, name, scale) in zip(grid.flat, panels, strict=False):
-        values = [(label, getattr(r, key)) for label, r in records if r.success]
-        data = [[float(v) * scale for label, v in values if label == k and v is not None] for k in keys]
-        ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
-        ax.set_xticks(range(1, len(keys) + 1), [k.replace(", ", "\n") for k in keys], fontsize=7)
-        ax.set_title(name)
-        ax.grid(alpha=0.3, axis="y")
-        if not any(data):
-            ax.text(0.5, 0.5, "no successful run", transform=ax.transAxes, ha="center", color="gray")
-        elif key in ("tree_nodes", "iterations", "planning_s"):
-            ax.set_yscale("log")
-        else:  # plain tick values: no "1e-5 + 1.6471" offset when the settings barely differ
-            ax.ticklabel_format(axis="y", style="plain", useOffset=False)
-    fig.suptitle(title)
-    fig.tight_layout()
-    save_figure(fig, path)
-
-
-def bench_figures(doc: dict[str, Any], out_dir: Path) -> list[Path]:
-    """Error vs iteration on the paper target (log scale); time and iteration distributions."""
-    plt = _pyplot()
-    written = []
-    tol = doc["settings"]["tolerance_m"]
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for r in doc["table4"]:
-        errors = [doc["table4_start_error_m"], *r["errors_m"]]
-        ax.semilogy(range(len(errors)), errors, label=r["solver"])
-    ax.axhline(tol, color="gray", ls="--", lw=1, label=f"tolerance {tol:g} m")
-    ax.set_xscale("symlog", linthresh=10)
-    ax.set_xlim(left=0)
-    ax.set_xlabel("iteration (FABRIK operation, CCD sweep or Jacobian update)")
-    ax.set_ylabel("|p_E − p_Ed| [m]")
-    ax.set_title("Paper start → paper target: error per iteration")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    written.append(out_dir / "ik_error_curves.png")
-    save_figure(fig, written[-1])
-
-    solvers = [r["solver"] for r in doc["summary"]]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-    for ax, key, scale, label in (
-        (axes[0], "time_s", 1e6, "time per solve [µs]"),
-        (axes[1], "iterations", 1.0, "iterations"),
-    ):
-        data = [[r[key] * scale for r in doc["records"] if r["solver"] == s] for s in solvers]
-        ax.boxplot(data, showfliers=True)
-        ax.set_xticks(range(1, len(solvers) + 1), solvers)
-        ax.set_yscale("log")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3, axis="y", which="both")
-    fig.suptitle(f"{doc['settings']['targets']} random reachable targets, tolerance {tol:g} m")
-    fig.tight_layout()
-    written.append(out_dir / "ik_distributions.png")
-    save_figure(fig, written[-1])
-    return written
