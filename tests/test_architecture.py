@@ -10,7 +10,7 @@ Layers, lowest first; a module imports only from its own layer or lower ones:
 2. `scenario.*`: the file format, and the core problem and options it describes;
 3. the outputs of one plan, `report.*` (documents, records, tables, figures, the motion and its
    view), and the IK benchmark `bench`;
-4. `runner`: plan, verify, time and write one scenario;
+4. `runner`: plan, verify, time and write one scenario; `compare`: settings of one scenario over seeds;
 5. many runs, `batch.*`: its jobs, workers and executors, and its own report formats (JUnit, OMPL
    logs, report.html), which read batch records;
 6. `api`, the Python API;
@@ -40,7 +40,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("spacearm_cli.core",),
     ("spacearm_cli.scenario",),
     ("spacearm_cli.report", "spacearm_cli.bench"),
-    ("spacearm_cli.runner",),
+    ("spacearm_cli.runner", "spacearm_cli.compare"),
     ("spacearm_cli.batch",),
     ("spacearm_cli.api",),
     ("spacearm_cli.cli", "spacearm_cli.__main__"),
@@ -186,7 +186,7 @@ def test_the_layers_are_folders() -> None:
 
     assert not [prefix for prefixes in LAYERS[1:] for prefix in prefixes if not whole(prefix)]
     top_level = sorted(p.stem for p in PACKAGE.glob("*.py") if p.name != "__init__.py")
-    assert top_level == ["__main__", "api", "bench", "errors", "runner", "version"]
+    assert top_level == ["__main__", "api", "bench", "compare", "errors", "runner", "version"]
 
 
 def test_imports_go_down_the_layers() -> None:

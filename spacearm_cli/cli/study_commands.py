@@ -121,11 +121,11 @@ def compare(
     import functools
 
     from spacearm_cli.batch.executors import make_executor
+    from spacearm_cli.compare import compare_runs, compare_settings, start_compare_worker
     from spacearm_cli.report.documents import compare_document, compare_summary
     from spacearm_cli.report.files import check_output_path, write_json_atomic
     from spacearm_cli.report.study_figures import compare_figure
     from spacearm_cli.report.tables import compare_progress, compare_table, console, err_console
-    from spacearm_cli.runner import compare_runs, compare_settings, start_compare_worker
     from spacearm_cli.scenario import load_scenario
 
     biases = floats(goal_bias, "--goal-bias")
