@@ -24,7 +24,8 @@ def plan(
     progress: ProgressFn | None = None,
     **options: Any,
 ) -> Plan:
-    """Plan `scenario` (loaded, or a file to load) as `spacearm plan` does; nothing is written.
+    """Plan `scenario` (loaded, or a file or shipped scenario's name to load) as `spacearm plan` does;
+    nothing is written.
 
     `algorithm` names the planner (default: the file's `planner.algorithm`); `options` override the
     file's options of that planner (e.g. ``goal_bias=0.05``, ``shortcut=True``); `seed` seeds the one

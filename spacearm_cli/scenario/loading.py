@@ -250,13 +250,16 @@ def _bracket_depth(text: str) -> int:
 
 
 def load_scenario(path: Path | str) -> LoadedScenario:
-    """Read, parse and validate a scenario file (syntax, types, bounds and the semantic checks). The file
-    is parsed once, with libyaml where available, and refused past the limits above."""
+    """Read, parse and validate a scenario file, or the shipped scenario a name stands for as on the
+    command line (`named_scenario`). The file is parsed once, with libyaml where available, and refused
+    past the limits above."""
     if not isinstance(path, (str, os.PathLike)):
         raise ScenarioError(
-            "<argument>", f"load_scenario takes a file path (str or Path), got {type(path).__name__}"
+            "<argument>",
+            f"load_scenario takes a file path or a shipped scenario's name (str or Path), got "
+            f"{type(path).__name__}",
         )
-    path = Path(path)
+    path = named_scenario(Path(path))
     raw = read_text_file(path)
     try:
         text = raw.decode("utf-8")
@@ -291,8 +294,9 @@ def load_scenario(path: Path | str) -> LoadedScenario:
 
 def scenario_from_dict(data: dict[str, Any], name: str = "<dict>") -> LoadedScenario:
     """Validate a scenario given as a mapping (the YAML file's structure, degrees and metres), as
-    `load_scenario` validates a file; `name` stands for the file in messages. Its `sha256` is that of the
-    mapping written as YAML with sorted keys."""
+    `load_scenario` validates a file; `name` stands for the file in messages and as its path (a URDF is
+    read from its folder). The scenario's own name is the mapping's `name` key, as a file's is (the
+    command line renames no scenario). Its `sha256` is that of the mapping written as YAML, keys sorted."""
     if not isinstance(name, str):
         raise ScenarioError(
             "<argument>", f"scenario_from_dict's name must be a str, got {type(name).__name__}"
@@ -406,6 +410,18 @@ def find_scenario(arg: Path | str, folders: bool = False) -> Path:
     close = close_shipped_names(parts[-1])
     hint = f"did you mean {', '.join(close)}?" if close else "`spacearm scenarios` lists them"
     raise ScenarioError(path, f"{what}, nor a shipped scenario of that name ({hint})")
+
+
+def named_scenario(path: Path) -> Path:
+    """`path` where something is there, else the file the command line takes it for (`find_scenario`: a
+    local NAME.yaml, or a shipped scenario); `path` itself when neither, so that reading it raises the
+    error it always has."""
+    if path.exists():
+        return path
+    try:
+        return find_scenario(path)
+    except ScenarioError:
+        return path
 
 
 def referenced_files(scenario: Path) -> list[Path]:
