@@ -117,12 +117,11 @@ def compare_settings(
 ) -> tuple[list[Setting], Problem]:
     """The settings `compare` runs, and the problem (with `tolerance` [m] if given): every planner of
     `algorithms` (default: the file's) on every base of `bases` ("fixed", "free-floating"; default: the
-    file's); for the paper's RRT also every reaction-null-space setting of `rns` (free-floating bases;
-    None: the file's), goal connection of `connects` (None: the file's) and p_goal of `biases`. A setting
-    that cannot be planned is a `ScenarioError` naming the flag."""
+    file's); and, for a planner whose `compare_axes` name them, every reaction-null-space setting of `rns`
+    (free-floating bases; None: the file's), goal connection of `connects` (None: the file's) and goal
+    bias of `biases`. A setting that cannot be planned is a `ScenarioError` naming the flag."""
     from spacearm_cli.core.planning.registry import planner_spec
     from spacearm_cli.errors import OptionError, ScenarioError, UnsupportedProblemError
-    from spacearm_cli.report.documents import setting_label
     from spacearm_cli.scenario import planner_options
 
     problem = loaded.to_problem()
@@ -138,17 +137,15 @@ def compare_settings(
     problems = {"fixed": dataclasses.replace(problem, mass=None), "free-floating": problem}
     settings: list[Setting] = []
     for name in algorithms or [loaded.scenario.planner.algorithm]:
-        rrt = name == "rrt"
+        axes = planner_spec(name).compare_axes
         for base in bases:
             rns_list: list[bool | None] = [None]
-            if rrt:
-                rns_list = list(rns) if rns else [None]
-                if base == "fixed":
-                    rns_list = [False]
+            if "reaction_null_space" in axes:
+                rns_list = [False] if base == "fixed" else list(rns) if rns else [None]
             for use_rns in rns_list:
-                gcs: list[bool | None] = list(connects) if rrt else [None]
+                gcs: list[bool | None] = list(connects) if "goal_connect" in axes else [None]
                 for gc in gcs:
-                    for b in biases if rrt else [None]:
+                    for b in biases if "goal_bias" in axes else [None]:
                         try:
                             options = planner_options(
                                 loaded.scenario,
@@ -166,5 +163,5 @@ def compare_settings(
                                 "shortcut": "--shortcut",
                             }.get(exc.option)
                             raise ScenarioError(loaded.path, str(exc), flag or "--algorithms") from None
-                        settings.append((setting_label(options, base), problems[base], options))
+                        settings.append((options.compare_label(base), problems[base], options))
     return settings, problem

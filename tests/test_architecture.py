@@ -256,3 +256,24 @@ def test_core_has_no_print() -> None:
             if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "print"
         ]
         assert not calls, path
+
+
+# ---------------------------------------------------------------------------------------------
+# The planners are known through the registry alone.
+
+PLANNING = "spacearm_cli.core.planning"
+
+
+def test_no_module_outside_the_planners_names_one() -> None:
+    """A planner's name is written only in core/planning (its modules and the registry): everything
+    else reads `PLANNERS` and each planner's `PlannerSpec`, so a new planner needs no edit elsewhere."""
+    from spacearm_cli.core.planning.registry import PLANNERS
+
+    named = [
+        f"{module}:{node.lineno}: {node.value!r}"
+        for module, path in MODULES.items()
+        if not _in(module, PLANNING)
+        for node in ast.walk(ast.parse(path.read_text(), str(path)))
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in PLANNERS
+    ]
+    assert not named, named

@@ -806,6 +806,7 @@ def one_edge_result(problem: Problem, q_end: FloatArray) -> PlanResult:
         edge_check_steps=0,
         goal_connection_attempts=0,
         planning_s=0.0,
+        algorithm="rrt",
     )
 
 

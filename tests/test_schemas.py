@@ -24,7 +24,7 @@ from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.types import Status
 from spacearm_cli.errors import ScenarioError
 from spacearm_cli.report.documents import path_document
-from spacearm_cli.report.schemas import PLANNER_SETTINGS, SCHEMAS, schema_text
+from spacearm_cli.report.schemas import SCHEMAS, schema_text
 from spacearm_cli.scenario import scenario_from_dict
 from tests.conftest import check_path_documents, written_roots
 
@@ -344,7 +344,17 @@ def test_the_plans_cover_what_they_are_for() -> None:
     assert "shortcut_s" in star["timing"] and star["trajectory"]["requested_mode"] == "spline"
     assert star["trajectory"]["note"] and _document("rrt-star-spline")["trajectory"]["mode"] == "spline"
     assert _document("rrt-connect-no-trajectory")["trajectory"] is None
-    assert set(PLANNER_SETTINGS) == set(PLANNERS)
+
+
+def test_each_planners_declared_path_json_keys_are_those_it_writes() -> None:
+    from spacearm_cli.core.planning.options import SHARED_SETTINGS_KEYS
+    from tests.reference import paper_problem
+
+    shared = set(SHARED_SETTINGS_KEYS)
+    for name, spec in PLANNERS.items():
+        written = set(spec.options().settings(paper_problem()))
+        assert written - shared == set(spec.settings_keys), name
+        assert written & shared <= set(spec.shared_keys), name
 
 
 # (the plan, the edit, where in the document the schema must object)

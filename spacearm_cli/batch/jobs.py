@@ -11,7 +11,7 @@ from typing import Any, BinaryIO
 
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.planning.options import PlannerOptions
-from spacearm_cli.core.planning.registry import planner_spec
+from spacearm_cli.core.planning.registry import DEFAULT_PLANNER, planner_spec
 from spacearm_cli.errors import BatchInputError, OutputError, ScenarioError, SpacearmError
 from spacearm_cli.report.records import RunRecord
 from spacearm_cli.scenario import LoadedScenario, load_scenario, planner_options
@@ -61,7 +61,7 @@ class Entry:
         """The planner this entry runs."""
         if self.algorithm is not None:
             return self.algorithm
-        return self.loaded.scenario.planner.algorithm if self.loaded is not None else "rrt"
+        return self.loaded.scenario.planner.algorithm if self.loaded is not None else DEFAULT_PLANNER
 
     def options(self, time_limit: float | None = None) -> PlannerOptions:
         """The options this entry's runs take (`time_limit` [s] from the command line, if given)."""
@@ -90,7 +90,7 @@ class Job:
     time_limit: float | None
     algorithm: str | None = None
     directory: str = "."  # the scenario file's folder: a URDF it names is read relative to it
-    planner: str = "rrt"  # the planner it runs (`algorithm`, or the file's planner.algorithm)
+    planner: str = DEFAULT_PLANNER  # the planner it runs (`algorithm`, or the file's planner.algorithm)
     limit_s: float | None = None  # the run's wall-clock limit [s] (`time_limit`, or the file's)
 
     @property

@@ -365,8 +365,8 @@ class PlanResult:
     edge_check_steps: int
     goal_connection_attempts: int
     planning_s: float
+    algorithm: str
     rns_fallbacks: int = 0
-    algorithm: str = "rrt"
     goal_configurations: FloatArray | None = None
     first_solution_iteration: int | None = None
     time_limit_fired: bool = False

@@ -185,18 +185,15 @@ GROUPS: dict[str, Callable[[], None]] = {
 
 
 # Each group's cold compile on this project's 2-core machine [s] (`spacearm warm-up`, an empty cache, one
-# process), for the notice a command prints before it compiles: `expected_compile_s`.
+# process), for the notice a command prints before it compiles (`expected_compile_s`); the planners'
+# from their registry entries (`PlannerSpec.compile_s`).
 COLD_COMPILE_S: dict[str, float] = {
     "kinematics and collision": 23.0,
     "verifier": 14.0,
-    "rrt": 31.0,
-    "rrt-connect": 24.0,
-    "rrt-star": 11.0,
+    **{name: spec.compile_s[0] for name, spec in PLANNERS.items()},
     "shortcut": 5.0,
     "free-floating base": 25.0,
-    "rrt, free-floating": 50.0,
-    "rrt-connect, free-floating": 28.0,
-    "rrt-star, free-floating": 14.0,
+    **{_floating_name(name): spec.compile_s[1] for name, spec in PLANNERS.items() if spec.free_floating},
     "shortcut, free-floating": 12.0,
     "ik solvers": 11.0,
 }
@@ -214,11 +211,11 @@ def groups_for(
     planners: Collection[str] = tuple(PLANNERS), floating: bool = True, ik: bool = True, shortcut: bool = True
 ) -> list[str]:
     """The groups a command with `planners` (names in the registry) needs, in `GROUPS`'s order: always
-    kinematics, collision and the verifier; with `shortcut` shortcutting (RRT* always: its warm start
-    shortens its first path); with `floating` the free-floating base's, and each planner's free-floating
-    group (and shortcutting's); with `ik` the IK solvers."""
+    kinematics, collision and the verifier; with `shortcut` shortcutting (also for a planner that
+    `needs_shortcut`, RRT*: its warm start shortens its first path); with `floating` the free-floating
+    base's, and each planner's free-floating group (and shortcutting's); with `ik` the IK solvers."""
     names = [planner_spec(p).name for p in planners]
-    shortcut = shortcut or "rrt-star" in names
+    shortcut = shortcut or any(planner_spec(p).needs_shortcut for p in planners)
     wanted = {"kinematics and collision", "verifier", *names, *(["shortcut"] if shortcut else [])}
     if floating:
         wanted |= {

@@ -227,23 +227,6 @@ COMPARED = (
 )
 
 
-def setting_label(options: PlannerOptions, base: str) -> str:
-    """How `compare` names a setting: p_goal for the paper's RRT (else the planner), then what differs
-    from the defaults."""
-    parts = (
-        [f"p_goal={getattr(options, 'goal_bias', 0.0):g}"] if options.planner == "rrt" else [options.planner]
-    )
-    if options.shortcut:
-        parts.append("shortcut")
-    if options.planner == "rrt" and not getattr(options, "goal_connect", True):
-        parts.append("paper-exact")
-    if base != "fixed":
-        parts.append(base)
-    if getattr(options, "reaction_null_space", False):
-        parts.append("RNS")
-    return ", ".join(parts)
-
-
 def compare_summary(records: list[tuple[str, RunRecord]]) -> list[dict[str, Any]]:
     """Per setting (in the order run): success rate and, over successful runs, median and quartiles."""
     out = []

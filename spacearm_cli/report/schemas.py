@@ -13,6 +13,7 @@ import json
 from collections.abc import Callable
 from typing import Any
 
+from spacearm_cli.core.planning.options import SHARED_SETTINGS_KEYS
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.status import Status
 from spacearm_cli.scenario.schema import Scenario
@@ -92,42 +93,7 @@ def _array(items: JSON, description: str = "", size: int | None = None, min_item
     return out
 
 
-# Each planner's own keys in the planner block (`PlannerOptions.settings`), beside the common ones.
-PLANNER_SETTINGS: dict[str, tuple[str, ...]] = {
-    "rrt": (
-        "ik_solver",
-        "ik_operations",
-        "goal_connect",
-        "connect_radius_m",
-        "sampling",
-        "reaction_null_space",
-    ),
-    "rrt-connect": ("goal_configurations",),
-    "rrt-star": ("goal_configurations", "warm_start"),
-}
 _NULL: JSON = {"type": "null"}
-_NOT_NULL_NUMBER: JSON = {"type": "number"}
-# The keys every planner block has, per planner: null where the planner has no such option.
-ALWAYS_WRITTEN: dict[str, dict[str, JSON]] = {
-    "rrt": {
-        "step": _NOT_NULL_NUMBER,
-        "goal_bias": _NOT_NULL_NUMBER,
-        "joint_step_rad": _NULL,
-        "goal_configurations_deg": _NULL,
-    },
-    "rrt-connect": {
-        "step": _NULL,
-        "goal_bias": _NULL,
-        "joint_step_rad": _NOT_NULL_NUMBER,
-        "goal_configurations_deg": {"type": "array"},
-    },
-    "rrt-star": {
-        "step": _NULL,
-        "goal_bias": _NOT_NULL_NUMBER,
-        "joint_step_rad": _NOT_NULL_NUMBER,
-        "goal_configurations_deg": {"type": "array"},
-    },
-}
 
 
 NUMBER: JSON = {"type": "number"}
@@ -179,6 +145,12 @@ def _defs() -> dict[str, JSON]:
         ),
         "trajectory": _trajectory(),
     }
+
+
+def _written(schema: JSON) -> JSON:
+    """A nullable key's type where a planner writes it: `schema`'s (an `_or_null`) without null."""
+    (kind,) = [k for k in schema["type"] if k != "null"]
+    return {"type": kind}
 
 
 def _planner() -> JSON:
@@ -241,14 +213,17 @@ def _planner() -> JSON:
             }
         ),
     }
-    own = PLANNER_SETTINGS
+    own = {name: spec.settings_keys for name, spec in PLANNERS.items()}
     common = [k for k in properties if not any(k in keys for keys in own.values())]
     cases: list[JSON] = []
-    for name, keys in own.items():
-        others = {k for other in own.values() for k in other} - set(keys)
+    for name, spec in PLANNERS.items():
+        others = {k for other in own.values() for k in other} - set(spec.settings_keys)
+        shared = {
+            k: _written(properties[k]) if k in spec.shared_keys else _NULL for k in SHARED_SETTINGS_KEYS
+        }
         then: JSON = {
-            "required": list(keys),
-            "properties": {k: False for k in sorted(others)} | ALWAYS_WRITTEN[name],
+            "required": list(spec.settings_keys),
+            "properties": {k: False for k in sorted(others)} | shared,
         }
         cases.append({"if": {"properties": {"algorithm": {"const": name}}}, "then": then})
     cases.append(

@@ -17,6 +17,7 @@ from typing import Any, get_args
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from spacearm_cli.core.planning.registry import DEFAULT_PLANNER
 from spacearm_cli.errors import ScenarioError
 from spacearm_cli.scenario.located import LoadedScenario, Loc, dotted, line_of
 from spacearm_cli.scenario.schema import SCHEMA_VERSION, Scenario
@@ -479,5 +480,5 @@ def scenario_outline(path: Path) -> dict[str, str]:
         "description": lines[0] if lines else "",
         "base": str(block("base").get("type", "fixed")).replace("_", "-"),
         "arm": described,
-        "planner": str(block("planner").get("algorithm", "rrt")),
+        "planner": str(block("planner").get("algorithm", DEFAULT_PLANNER)),
     }

@@ -25,7 +25,7 @@ from pydantic import (
 )
 
 from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
-from spacearm_cli.core.planning.registry import PLANNERS
+from spacearm_cli.core.planning.registry import DEFAULT_PLANNER, PLANNERS
 
 SCHEMA_VERSION = 1
 # Sizes no scenario a person writes comes near (the shipped ones: 7 joints, 48 obstacles): past them a
@@ -320,7 +320,7 @@ def _section_model(name: str) -> type[BaseModel]:
 class PlannerBlock(_Model):
     """What every `planner:` block has; the model built from the registry adds the options and sections."""
 
-    algorithm: str = "rrt"
+    algorithm: str = DEFAULT_PLANNER
     seed: int = 0
 
 
@@ -330,7 +330,7 @@ def _planner_model() -> type[PlannerBlock]:
     fields: dict[str, Any] = {
         "algorithm": (
             Literal[tuple(PLANNERS)],
-            Field("rrt", description="; ".join(f"{n}: {s.summary}" for n, s in PLANNERS.items())),
+            Field(DEFAULT_PLANNER, description="; ".join(f"{n}: {s.summary}" for n, s in PLANNERS.items())),
         ),
         "seed": (Annotated[int, Field(strict=True, ge=0)], Field(0, description="random seed")),
     }

@@ -8,6 +8,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.planning import (
     rrt,
     rrt_connect,
@@ -40,7 +41,7 @@ def test_the_first_chunk_runs_unless_the_run_continues_earlier_work() -> None:
     assert fresh.next_stop(32) is None and fresh.time_limit_fired
     assert fresh.status(False) is Status.TIME_LIMIT
     assert fresh.status(True) is Status.EXACT_SOLUTION  # an anytime planner's path, the limit recorded
-    late = Termination(10**6, 1e-3, 32, t0=time.perf_counter() - 1.0, continues=True)
+    late = Termination(10**6, 1e-3, 32, t0=planning_clock() - 1.0, continues=True)
     assert late.next_stop(0) is None and late.time_limit_fired
 
 

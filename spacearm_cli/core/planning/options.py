@@ -160,10 +160,20 @@ class PlannerOptions:
         """The planner and its own parameters, for figure titles (e.g. "rrt, p_goal = 0.01")."""
         return self.planner
 
+    def compare_label(self, base: str) -> str:
+        """How `compare` names this setting on `base` ("fixed" or "free-floating"): the planner, then
+        what differs from the defaults."""
+        return ", ".join(
+            [self.planner, *(["shortcut"] if self.shortcut else []), *([base] if base != "fixed" else [])]
+        )
+
     def settings(self, problem: Problem) -> dict[str, Any]:
         """This planner's own settings as written in path.json's planner block (units in the keys)."""
         return {}
 
+
+# Keys of path.json's planner block that every planner writes, null where it has no such setting.
+SHARED_SETTINGS_KEYS = ("step", "goal_bias", "joint_step_rad", "goal_configurations_deg")
 
 PlanFn = Callable[["Problem", Any, "np.random.Generator", "ProgressFn | None"], "PlanResult"]
 
@@ -180,6 +190,16 @@ class PlannerSpec:
             reading the registry (the command line's flags and help) loads no kernels.
         free_floating: whether it plans with a free-floating base.
         ompl_name: its name in OMPL benchmark logs.
+        settings_keys: the keys of path.json's planner block only this planner writes (its `settings`),
+            each required in its block and refused in the others'.
+        shared_keys: those of `SHARED_SETTINGS_KEYS` it writes with a value (the others it writes null).
+        compare_axes: the options `spacearm compare` varies for it (--goal-bias, --goal-connect,
+            --reaction-null-space); the others' settings are the file's.
+        needs_shortcut: it shortens paths whatever its options (RRT*'s warm start), so its warm-up
+            includes shortcutting.
+        compile_s: its kernels' cold compile on this project's 2-core machine [s], fixed base and
+            free-floating (`spacearm warm-up`, an empty cache, one process), for the notice a command
+            prints before compiling.
     """
 
     name: str
@@ -188,6 +208,11 @@ class PlannerSpec:
     entry: str
     free_floating: bool
     ompl_name: str
+    settings_keys: tuple[str, ...] = ()
+    shared_keys: tuple[str, ...] = ()
+    compare_axes: tuple[str, ...] = ()
+    needs_shortcut: bool = False
+    compile_s: tuple[float, float] = (20.0, 30.0)
 
     @property
     def run(self) -> PlanFn:

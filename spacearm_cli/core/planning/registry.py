@@ -1,12 +1,17 @@
-"""Every planner, declared once: the scenario schema, the command line, warm-up, reports, batch and the
-OMPL logs read this registry. Adding a planner is two new modules (its options class and `PlannerSpec`
-in one that loads no kernels, its planning function in the other) and one entry here."""
+"""Every planner, declared once: the scenario schema, the command line, warm-up, reports, compare, batch
+and the OMPL logs read this registry, and no module outside core/planning names a planner (a test checks
+it). Adding a planner is two new modules (its options class and `PlannerSpec` in one that loads no
+kernels, with the path.json keys it writes, its compare axes and compile time; its planning function in
+the other, its loop driven by `termination.Termination`) and one entry here."""
 
 from __future__ import annotations
 
 from spacearm_cli.core.errors import UnknownNameError
 from spacearm_cli.core.planning import rrt_connect_options, rrt_options, rrt_star_options
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec
+
+# A scenario's planner when its file names none: the paper's.
+DEFAULT_PLANNER = rrt_options.SPEC.name
 
 PLANNERS: dict[str, PlannerSpec] = {
     spec.name: spec for spec in (rrt_options.SPEC, rrt_connect_options.SPEC, rrt_star_options.SPEC)

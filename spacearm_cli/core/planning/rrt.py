@@ -435,6 +435,7 @@ def plan_rrt(
         edge_check_steps=int(counters[EDGE_STEPS]),
         goal_connection_attempts=int(counters[CONNECTS]),
         planning_s=planning_s,
+        algorithm=SPEC.name,
         time_limit_fired=run.time_limit_fired,
         rns_fallbacks=int(counters[RNS_FALLBACK]),
     )

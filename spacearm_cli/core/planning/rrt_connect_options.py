@@ -39,4 +39,7 @@ SPEC = PlannerSpec(
     entry="spacearm_cli.core.planning.rrt_connect:plan_rrt_connect",
     free_floating=True,
     ompl_name="geometric_spacearm_RRTConnect",
+    settings_keys=("goal_configurations",),
+    shared_keys=("joint_step_rad", "goal_configurations_deg"),
+    compile_s=(24.0, 28.0),
 )

@@ -89,6 +89,11 @@ class RRTOptions(PlannerOptions):
     def title(self) -> str:
         return f"rrt, p_goal = {self.goal_bias:g}"
 
+    def compare_label(self, base: str) -> str:
+        parts = [f"p_goal={self.goal_bias:g}", *(["shortcut"] if self.shortcut else [])]
+        parts += [*(["paper-exact"] if not self.goal_connect else []), *([base] if base != "fixed" else [])]
+        return ", ".join([*parts, *(["RNS"] if self.reaction_null_space else [])])
+
     def settings(self, problem: Problem) -> dict[str, Any]:
         box = self.sampling_box(problem)
         return {
@@ -121,4 +126,15 @@ SPEC = PlannerSpec(
     entry="spacearm_cli.core.planning.rrt:plan_rrt",
     free_floating=True,
     ompl_name="geometric_spacearm_RRT",
+    settings_keys=(
+        "ik_solver",
+        "ik_operations",
+        "goal_connect",
+        "connect_radius_m",
+        "sampling",
+        "reaction_null_space",
+    ),
+    shared_keys=("step", "goal_bias"),
+    compare_axes=("goal_bias", "goal_connect", "reaction_null_space"),
+    compile_s=(31.0, 50.0),
 )

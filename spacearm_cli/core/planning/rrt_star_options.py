@@ -51,4 +51,8 @@ SPEC = PlannerSpec(
     entry="spacearm_cli.core.planning.rrt_star:run_rrt_star",
     free_floating=True,
     ompl_name="geometric_spacearm_RRTstar",
+    settings_keys=("goal_configurations", "warm_start"),
+    shared_keys=("goal_bias", "joint_step_rad", "goal_configurations_deg"),
+    needs_shortcut=True,
+    compile_s=(11.0, 14.0),
 )
