@@ -28,7 +28,7 @@ from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
-from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 

@@ -35,7 +35,7 @@ from benchlib import machine_line, write_json
 
 from spacearm_cli.core.ik.solve import solve_ik
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import certify_edge_np, clearance_np, segments_np
 from spacearm_cli.core.verify.path import verify_path

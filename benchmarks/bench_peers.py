@@ -55,7 +55,7 @@ from benchlib import machine_line, write_json
 from peers import MplibPeer, PeerProblem, PeerRun, PyroboplanPeer, peer_problem
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
+from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions, plan_rrt_connect
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify import verify_path
 from spacearm_cli.core.verify.geometry import points_np, segments_np, world_clearance_np

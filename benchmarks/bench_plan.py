@@ -32,7 +32,7 @@ from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
-from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 

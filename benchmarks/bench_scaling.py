@@ -57,7 +57,7 @@ from bench_nearest import measure, rrt_points
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.broad_phase import sphere_tree
-from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.geometry import points_np, segments_np, world_clearance_np

@@ -39,7 +39,7 @@ from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dl
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import joint_positions, link_segments_into
 from spacearm_cli.core.nearest import index_clear, index_insert, index_nearest, new_index
-from spacearm_cli.core.planning.rrt import plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 

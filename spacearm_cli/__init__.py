@@ -25,9 +25,9 @@ if TYPE_CHECKING:
     from spacearm_cli.core.ik.solve import SOLVERS, IKResult, solve_ik
     from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
     from spacearm_cli.core.planning.registry import PLANNERS
-    from spacearm_cli.core.planning.rrt_connect_options import RRTConnectOptions
-    from spacearm_cli.core.planning.rrt_options import RRTOptions
-    from spacearm_cli.core.planning.rrt_star_options import RRTStarOptions
+    from spacearm_cli.core.planning.rrt.options import RRTOptions
+    from spacearm_cli.core.planning.rrt_connect.options import RRTConnectOptions
+    from spacearm_cli.core.planning.rrt_star.options import RRTStarOptions
     from spacearm_cli.core.types import Chain, FoundPath, PlanResult, Problem, Status
     from spacearm_cli.core.verify import Verification
     from spacearm_cli.errors import (
@@ -50,9 +50,9 @@ _HOMES = {
     "spacearm_cli.core.ik.solve": ("SOLVERS", "IKResult", "solve_ik"),
     "spacearm_cli.core.planning.options": ("PlannerOptions", "SamplingBox"),
     "spacearm_cli.core.planning.registry": ("PLANNERS",),
-    "spacearm_cli.core.planning.rrt_options": ("RRTOptions",),
-    "spacearm_cli.core.planning.rrt_connect_options": ("RRTConnectOptions",),
-    "spacearm_cli.core.planning.rrt_star_options": ("RRTStarOptions",),
+    "spacearm_cli.core.planning.rrt.options": ("RRTOptions",),
+    "spacearm_cli.core.planning.rrt_connect.options": ("RRTConnectOptions",),
+    "spacearm_cli.core.planning.rrt_star.options": ("RRTStarOptions",),
     "spacearm_cli.core.types": ("Chain", "FoundPath", "PlanResult", "Problem", "Status"),
     "spacearm_cli.core.verify": ("Verification",),
     "spacearm_cli.errors": (

@@ -167,7 +167,7 @@ def test_the_import_reader_sees_lazy_and_type_checking_imports() -> None:
     assert "spacearm_cli.report.figures" in GRAPH["spacearm_cli.runner"]  # inside write_plan
     assert "spacearm_cli.report.records" in GRAPH["spacearm_cli.report.documents"]  # under TYPE_CHECKING
     assert (
-        "spacearm_cli.core.planning.rrt_star_options" in GRAPH["spacearm_cli.core.planning.registry"]
+        "spacearm_cli.core.planning.rrt_star.options" in GRAPH["spacearm_cli.core.planning.registry"]
     )  # from-import
     assert {"spacearm_cli.scenario.loading", "spacearm_cli.scenario.problem"} <= GRAPH[
         "spacearm_cli.scenario"

@@ -21,8 +21,8 @@ from spacearm_cli.cli import app
 from spacearm_cli.core.errors import OptionError
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.registry import PLANNERS
-from spacearm_cli.core.planning.rrt import RRTOptions
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
+from spacearm_cli.core.planning.rrt.kernel import RRTOptions
+from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions
 from spacearm_cli.scenario.schema import Planner, Scenario, section_field
 
 ROOT = Path(__file__).resolve().parent.parent

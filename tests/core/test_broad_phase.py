@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from spacearm_cli.core import collision as C
 from spacearm_cli.core import types as T
 from spacearm_cli.core.broad_phase import refit_tree_into, shape_bounds_into, sphere_tree, tree_nearest_into
-from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
+from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions, plan_rrt_connect
 from spacearm_cli.core.records import ShapeArrays
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.distances import (

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning.rrt import CHUNK, RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import CHUNK, RRTOptions, plan_rrt
 from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.reference import (

@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import configuration_clearance
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
-from spacearm_cli.core.planning import rrt_connect
 from spacearm_cli.core.planning.plan import plan
-from spacearm_cli.core.planning.rrt import plan_rrt
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions
+from spacearm_cli.core.planning.rrt.kernel import plan_rrt
+from spacearm_cli.core.planning.rrt_connect import kernel as rrt_connect
+from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions
 from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from tests.core.joint_planning import (

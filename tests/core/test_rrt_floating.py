@@ -24,7 +24,7 @@ from spacearm_cli.core.floating.pose import (
 )
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch
-from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.records import BaseArrays, EdgeMotion
 from spacearm_cli.core.types import Chain, Problem, Status
 from spacearm_cli.core.verify.geometry import certify_floating_edge_np

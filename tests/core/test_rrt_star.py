@@ -12,10 +12,10 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from spacearm_cli.core.kinematics import joint_positions
-from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import joint_path_length
 from spacearm_cli.core.planning.plan import plan
-from spacearm_cli.core.planning.rrt_star import WARM_START_ITERATIONS, rrt_star_gamma
+from spacearm_cli.core.planning.rrt_star import kernel as rrt_star
+from spacearm_cli.core.planning.rrt_star.kernel import WARM_START_ITERATIONS, rrt_star_gamma
 from spacearm_cli.core.types import Problem, Status
 from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.scenario import load_scenario

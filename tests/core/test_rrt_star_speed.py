@@ -11,11 +11,11 @@ import pytest
 
 from spacearm_cli.core.collision import touches
 from spacearm_cli.core.kinematics import link_segments_into
-from spacearm_cli.core.planning import rrt_star
 from spacearm_cli.core.planning.joint_space import distance_q, edge_free, sampling_box
 from spacearm_cli.core.planning.plan import plan
-from spacearm_cli.core.planning.star_kernel import edge_to_node_free
-from spacearm_cli.core.planning.star_tree import CLEAR_FREE, CLEAR_UNKNOWN, EDGE_CHECKS, N_NODES, StarTree
+from spacearm_cli.core.planning.rrt_star import kernel as rrt_star
+from spacearm_cli.core.planning.rrt_star.chunk import edge_to_node_free
+from spacearm_cli.core.planning.rrt_star.tree import CLEAR_FREE, CLEAR_UNKNOWN, EDGE_CHECKS, N_NODES, StarTree
 from spacearm_cli.core.types import Problem
 from spacearm_cli.scenario import load_scenario
 from tests.core.joint_planning import options_for

@@ -9,16 +9,14 @@ import numpy as np
 import pytest
 
 from spacearm_cli.core.compile_clock import planning_clock
-from spacearm_cli.core.planning import (
-    rrt,
-    rrt_connect,
-    rrt_connect_floating,
-    rrt_star,
-    rrt_star_floating,
-    rrt_tree,
-    star_tree,
-)
 from spacearm_cli.core.planning.registry import PLANNERS
+from spacearm_cli.core.planning.rrt import kernel as rrt
+from spacearm_cli.core.planning.rrt import tree as rrt_tree
+from spacearm_cli.core.planning.rrt_connect import floating as rrt_connect_floating
+from spacearm_cli.core.planning.rrt_connect import kernel as rrt_connect
+from spacearm_cli.core.planning.rrt_star import floating as rrt_star_floating
+from spacearm_cli.core.planning.rrt_star import kernel as rrt_star
+from spacearm_cli.core.planning.rrt_star import tree as star_tree
 from spacearm_cli.core.planning.termination import Termination
 from spacearm_cli.core.types import Problem, Status
 from tests.core.joint_planning import floating_paper_problem, options_for

@@ -12,7 +12,7 @@ from hypothesis.extra import numpy as hnp
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
 from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change, placed_joint_positions
-from spacearm_cli.core.planning.rrt import RRTOptions, plan_rrt
+from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify.geometry import (
     certify_columns_np,

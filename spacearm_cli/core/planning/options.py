@@ -1,6 +1,6 @@
 """Planner options and planner declarations: what every planner takes, and how each declares its own.
 
-Each planner declares, in a module of its own that loads no kernels (`rrt_options.py`, ...), an options
+Each planner declares, in a module that loads no kernels (its package's `options`), an options
 class (a frozen dataclass deriving from `PlannerOptions`, with its own defaults) and a `PlannerSpec`
 (its name, options class, where its entry function is, whether it handles a free-floating base, its OMPL
 name); `registry` lists the specs. An option's documentation, unit and

@@ -7,8 +7,10 @@ the other, its loop driven by `termination.Termination`) and one entry here."""
 from __future__ import annotations
 
 from spacearm_cli.core.errors import UnknownNameError
-from spacearm_cli.core.planning import rrt_connect_options, rrt_options, rrt_star_options
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec
+from spacearm_cli.core.planning.rrt import options as rrt_options
+from spacearm_cli.core.planning.rrt_connect import options as rrt_connect_options
+from spacearm_cli.core.planning.rrt_star import options as rrt_star_options
 
 # A scenario's planner when its file names none: the paper's.
 DEFAULT_PLANNER = rrt_options.SPEC.name

@@ -26,7 +26,7 @@ from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dl
 from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into, end_frame_into, rotation_vector
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
-from spacearm_cli.core.planning.rrt_tree import EDGE_STEPS, N_NODES, RRTTree, add_node
+from spacearm_cli.core.planning.rrt.tree import EDGE_STEPS, N_NODES, RRTTree, add_node
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays
 
 # Goal connection: DLS iterations per attempt, and the accuracy it aims at (well inside any tolerance).

@@ -1,4 +1,4 @@
-"""Joint-space informed RRT* (`rrt_star.py`): its options and its registry entry, which load no kernels."""
+"""Joint-space informed RRT* (`kernel`): its options and its registry entry, which load no kernels."""
 
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ SPEC = PlannerSpec(
     summary="joint-space informed RRT*, anytime, cost the joint-space path length (a free-floating base: "
     "the tree carries its base poses, and a rewiring replays the subtree it moves)",
     options=RRTStarOptions,
-    entry="spacearm_cli.core.planning.rrt_star:run_rrt_star",
+    entry="spacearm_cli.core.planning.rrt_star.kernel:run_rrt_star",
     free_floating=True,
     ompl_name="geometric_spacearm_RRTstar",
     settings_keys=("goal_configurations", "warm_start"),

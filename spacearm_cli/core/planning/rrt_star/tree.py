@@ -9,8 +9,8 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.jit import njit
-from spacearm_cli.core.planning.informed import StarGoals
 from spacearm_cli.core.planning.joint_space import distance_q
+from spacearm_cli.core.planning.rrt_star.informed import StarGoals
 
 # counters[] slots shared between the compiled loop and Python.
 (N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)

@@ -18,9 +18,9 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import link_segments_into
-from spacearm_cli.core.planning.informed import StarGoals, informed_sample
 from spacearm_cli.core.planning.joint_space import counted_edge_free, distance_q, nearest_q, steer_into
-from spacearm_cli.core.planning.star_tree import (
+from spacearm_cli.core.planning.rrt_star.informed import StarGoals, informed_sample
+from spacearm_cli.core.planning.rrt_star.tree import (
     BEST_NODE,
     CLEAR_FREE,
     CLEAR_TOUCHING,

@@ -1,4 +1,4 @@
-"""Joint-space RRT-Connect (`rrt_connect.py`): its options and its registry entry, which load no kernels."""
+"""Joint-space RRT-Connect (`kernel`): its options and its registry entry, which load no kernels."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ SPEC = PlannerSpec(
     summary="joint-space RRT-Connect to IK solutions of the target (a free-floating base: one tree, "
     "greedy connection to the goal re-solved on each node's base pose)",
     options=RRTConnectOptions,
-    entry="spacearm_cli.core.planning.rrt_connect:plan_rrt_connect",
+    entry="spacearm_cli.core.planning.rrt_connect.kernel:plan_rrt_connect",
     free_floating=True,
     ompl_name="geometric_spacearm_RRTConnect",
     settings_keys=("goal_configurations",),

@@ -24,7 +24,7 @@ so the best cost never increases: for one seed (and the same initial path), more
 a longer path. The run goes on until `max_iterations` (deterministic) or the wall-clock limit (checked
 before each compiled chunk of `CHUNK` iterations, by `termination.Termination`). Status:
 EXACT_SOLUTION when it has a path (the result records whether the time limit stopped it), else
-ITERATION_LIMIT / TIME_LIMIT; INVALID_GOAL without goal configurations. The tree (`star_tree`) grows by
+ITERATION_LIMIT / TIME_LIMIT; INVALID_GOAL without goal configurations. The tree (`tree`) grows by
 doubling its arrays between chunks; nearest and near queries are brute force (`joint_space`).
 `run_rrt_star` warm-starts it from RRT-Connect's path.
 """
@@ -40,26 +40,25 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning import rrt_star_floating as fs
 from spacearm_cli.core.planning.floating_edges import floating_work
 from spacearm_cli.core.planning.goals import planner_goals
-from spacearm_cli.core.planning.informed import StarGoals, informed_frames
 from spacearm_cli.core.planning.joint_space import (
     distance_q,
     joint_path_length,
     joint_plan_result,
     sampling_box,
 )
-from spacearm_cli.core.planning.rrt_connect import RRTConnectOptions, plan_rrt_connect
-from spacearm_cli.core.planning.rrt_star_floating import (
+from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions, plan_rrt_connect
+from spacearm_cli.core.planning.rrt_star import floating as fs
+from spacearm_cli.core.planning.rrt_star.chunk import StarParams, rrt_star_gamma, star_chunk
+from spacearm_cli.core.planning.rrt_star.floating import (
     FloatingStarParams,
     FloatingStarTree,
     floating_star_chunk,
 )
-from spacearm_cli.core.planning.rrt_star_options import SPEC, RRTStarOptions
-from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
-from spacearm_cli.core.planning.star_kernel import StarParams, rrt_star_gamma, star_chunk
-from spacearm_cli.core.planning.star_tree import (
+from spacearm_cli.core.planning.rrt_star.informed import StarGoals, informed_frames
+from spacearm_cli.core.planning.rrt_star.options import SPEC, RRTStarOptions
+from spacearm_cli.core.planning.rrt_star.tree import (
     BEST_NODE,
     CLEAR_UNKNOWN,
     EDGE_STEPS,
@@ -70,6 +69,7 @@ from spacearm_cli.core.planning.star_tree import (
     StarTree,
     seed_tree,
 )
+from spacearm_cli.core.planning.shortcut import shortcut_floating_path, shortcut_path
 from spacearm_cli.core.planning.termination import Termination
 from spacearm_cli.core.planning.tree import ProgressFn, chain_to_root, doubled_rows, least_distance
 from spacearm_cli.core.types import PlanResult, Problem, Status
@@ -346,7 +346,7 @@ def plan_floating_star(
     initial_path: tuple[FloatArray, FloatArray] | None = None,
     started: float | None = None,
 ) -> PlanResult:
-    """RRT* on a free-floating base (`rrt_star_floating`) for `options.max_iterations` (or until
+    """RRT* on a free-floating base (`floating`) for `options.max_iterations` (or until
     `options.time_limit`): the cheapest path to a goal node. `seeds` (K, N) [rad] are the goal seeds
     (default: `goal_configurations` with the base at its start pose); `initial_path` = (Q (P, N), its base
     poses (P, 7)), a path certified from the start to the goal, seeds the tree as a chain ending in a goal

@@ -20,7 +20,7 @@ from the informed set of the seeds (`informed`) with c widened by twice the larg
 node from its seed (a shorter path to a goal node lies in it then: ``|q − q_start| + |q − g| ≤ |q −
 q_start| + |q − q_goal| + |q_goal − g|``; the widening is what the goal nodes showed, not a bound, so the
 sampling is a heuristic, as informed sampling always is), and uniformly in the sampling box before.
-Otherwise the iteration is `star_kernel.star_chunk`'s.
+Otherwise the iteration is `chunk.star_chunk`'s.
 """
 
 from __future__ import annotations
@@ -39,9 +39,9 @@ from spacearm_cli.core.planning.floating_edges import (
     floating_goal_into,
     floating_meets_goal,
 )
-from spacearm_cli.core.planning.informed import StarGoals, informed_sample
 from spacearm_cli.core.planning.joint_space import distance_q, nearest_q, steer_into
-from spacearm_cli.core.planning.star_tree import attach, detach, lower_subtree
+from spacearm_cli.core.planning.rrt_star.informed import StarGoals, informed_sample
+from spacearm_cli.core.planning.rrt_star.tree import attach, detach, lower_subtree
 from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
 
 # counters[] slots shared between the compiled loop and Python.

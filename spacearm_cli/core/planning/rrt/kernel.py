@@ -23,7 +23,7 @@ goal node. With it off, the loop is the paper's algorithm exactly.
 
 With a free-floating base (a `BaseArrays`; None for a fixed one) every edge integrates the base pose and
 the checks see the obstacles from the moving base; the helpers for that and for the reaction null space
-are in `rrt_floating`. The loop runs compiled, in chunks of iterations so that the caller can report
+are in `floating`. The loop runs compiled, in chunks of iterations so that the caller can report
 progress and enforce a wall-clock limit between chunks (`termination.Termination`); chunking does not
 change the result. The random
 numbers come from the caller's `numpy.random.Generator`, used inside the compiled loop (numba shares its
@@ -60,7 +60,7 @@ from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into, link_segments_into
 from spacearm_cli.core.nearest import index_nearest
-from spacearm_cli.core.planning.rrt_floating import (
+from spacearm_cli.core.planning.rrt.floating import (
     CONNECT_AIM,
     CONNECT_ITERS,
     RNS_ROUNDS,
@@ -70,8 +70,8 @@ from spacearm_cli.core.planning.rrt_floating import (
     rns_connect,
     rns_step_fits,
 )
-from spacearm_cli.core.planning.rrt_options import SPEC, RRTOptions
-from spacearm_cli.core.planning.rrt_tree import (
+from spacearm_cli.core.planning.rrt.options import SPEC, RRTOptions
+from spacearm_cli.core.planning.rrt.tree import (
     BEST_NODE,
     CONNECTS,
     EDGE_STEPS,

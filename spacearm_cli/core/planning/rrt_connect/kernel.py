@@ -39,7 +39,6 @@ from spacearm_cli.core.compile_clock import planning_clock
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import joint_positions_batch
-from spacearm_cli.core.planning import rrt_connect_floating as floating
 from spacearm_cli.core.planning.floating_edges import floating_work
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import (
@@ -49,12 +48,13 @@ from spacearm_cli.core.planning.joint_space import (
     sampling_box,
     steer_into,
 )
-from spacearm_cli.core.planning.rrt_connect_floating import (
+from spacearm_cli.core.planning.rrt_connect import floating
+from spacearm_cli.core.planning.rrt_connect.floating import (
     FloatingConnect,
     FloatingTree,
     floating_connect_chunk,
 )
-from spacearm_cli.core.planning.rrt_connect_options import SPEC, RRTConnectOptions
+from spacearm_cli.core.planning.rrt_connect.options import SPEC, RRTConnectOptions
 from spacearm_cli.core.planning.termination import Termination
 from spacearm_cli.core.planning.tree import JointTree, ProgressFn, chain_to_root, doubled_rows, least_distance
 from spacearm_cli.core.records import ArmArrays, SceneArrays
@@ -257,7 +257,7 @@ def plan_floating(
     progress: ProgressFn | None = None,
     goals: FloatArray | None = None,
 ) -> PlanResult:
-    """RRT-Connect on a free-floating base (`rrt_connect_floating`): one tree from the start, its nodes
+    """RRT-Connect on a free-floating base (`floating`): one tree from the start, its nodes
     carrying their base poses, CONNECT aiming at goal seeds re-solved on each node's pose. The seeds are
     `goals` if given, else `goal_configurations` with the base at its start pose (`planner_goals` on the
     problem as if fixed)."""

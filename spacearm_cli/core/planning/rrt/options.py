@@ -1,4 +1,4 @@
-"""The paper's end-effector RRT (Section III.B, `rrt.py`): its options and its registry entry, which load
+"""The paper's end-effector RRT (Section III.B, `kernel`): its options and its registry entry, which load
 no kernels (the command line reads them for its flags and help)."""
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ SPEC = PlannerSpec(
     summary="the paper's RRT over end-effector positions, one FABRIK operation per node (fixed or "
     "free-floating base)",
     options=RRTOptions,
-    entry="spacearm_cli.core.planning.rrt:plan_rrt",
+    entry="spacearm_cli.core.planning.rrt.kernel:plan_rrt",
     free_floating=True,
     ompl_name="geometric_spacearm_RRT",
     settings_keys=(
