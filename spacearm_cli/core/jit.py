@@ -9,6 +9,11 @@ with one that holds an advisory lock (`fcntl.flock`) on a file next to the index
 index, writes the data and only then the index, so a reader never finds an entry whose file is not yet
 its own. Every kernel module imports `njit` (and `guvectorize`) from here, so the lock is in place
 before anything compiles. Where `fcntl` is missing (Windows) numba's own save is kept.
+
+numba also trusts a cached kernel as long as its own source file is unchanged, though the machine code
+may name functions of other modules: when one of those has moved or been renamed, loading the entry
+raises (a `ModuleNotFoundError` from its pickled environment). Such an entry is treated as absent here,
+so the kernel is compiled again and the entry replaced, instead of the command failing.
 """
 
 from __future__ import annotations
@@ -62,6 +67,21 @@ def _locked_save(self: caching.IndexDataCacheFile, key: Any, data: Any) -> None:
         if overloads.get(key) != name:
             overloads[key] = name
             self._save_index(overloads)
+
+
+def _load_or_miss(self: caching.Cache, sig: Any, target_context: Any) -> Any:
+    """numba's `Cache._load_overload`, with an entry that cannot be rebuilt (a stale one) read as a
+    cache miss (None), which makes numba compile the signature and save it over the entry."""
+    try:
+        return _NUMBA_LOAD(self, sig, target_context)
+    except Exception:  # a stale entry: whatever it raises, compiling again gives the right kernel
+        return None
+
+
+if not hasattr(caching.Cache, "_strict_load_overload"):
+    caching.Cache._strict_load_overload = caching.Cache._load_overload  # type: ignore[attr-defined]
+_NUMBA_LOAD = caching.Cache._strict_load_overload  # type: ignore[attr-defined]
+caching.Cache._load_overload = _load_or_miss  # type: ignore[method-assign]
 
 
 # numba's own save, kept once on the class (a second import of this module must not wrap the wrapper).
