@@ -277,3 +277,21 @@ def test_no_module_outside_the_planners_names_one() -> None:
         if isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in PLANNERS
     ]
     assert not named, named
+
+
+def test_what_the_planners_share_imports_no_planner() -> None:
+    """core/planning's shared modules (goals, shortcutting, termination, ...) import no planner's package:
+    a planner can be removed or added without touching them. Only the registry lists the packages."""
+    packages = {
+        m for m, p in MODULES.items() if _in(m, PLANNING) and m != PLANNING and p.name == "__init__.py"
+    }
+    shared = [m for m in MODULES if m.rpartition(".")[0] == PLANNING and m not in packages]
+    assert len(packages) >= 3 and f"{PLANNING}.registry" in shared
+    reaching = [
+        f"{m} imports {b}"
+        for m in shared
+        if m != f"{PLANNING}.registry"
+        for b in sorted(GRAPH[m])
+        if any(_in(b, p) for p in packages)
+    ]
+    assert not reaching, reaching

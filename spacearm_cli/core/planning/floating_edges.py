@@ -22,8 +22,12 @@ from spacearm_cli.core.floating.pose import edge_scene_of, quat_matrix_into, sce
 from spacearm_cli.core.floating.spacecraft import attitude_within, body_clear, integrated_closely
 from spacearm_cli.core.ik.pose import end_frame_into, rotation_vector
 from spacearm_cli.core.jit import njit
+from spacearm_cli.core.planning.floating_goal import (
+    CONNECT_ITERS,
+    goal_edge_floating,
+    goal_pose_edge_floating,
+)
 from spacearm_cli.core.planning.joint_space import edge_free
-from spacearm_cli.core.planning.rrt.floating import CONNECT_ITERS, goal_edge_floating, goal_pose_edge_floating
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays
 
 # What `floating_edge_free` found.

@@ -60,16 +60,13 @@ from spacearm_cli.core.ik.pose import CONNECT_ANGLE_AIM, dls_pose_solve_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into, link_segments_into
 from spacearm_cli.core.nearest import index_nearest
-from spacearm_cli.core.planning.rrt.floating import (
+from spacearm_cli.core.planning.floating_goal import (
     CONNECT_AIM,
     CONNECT_ITERS,
-    RNS_ROUNDS,
-    RNS_TRIES,
     goal_edge_floating,
     goal_pose_edge_floating,
-    rns_connect,
-    rns_step_fits,
 )
+from spacearm_cli.core.planning.rrt.floating import RNS_ROUNDS, RNS_TRIES, rns_connect, rns_step_fits
 from spacearm_cli.core.planning.rrt.options import SPEC, RRTOptions
 from spacearm_cli.core.planning.rrt.tree import (
     BEST_NODE,
