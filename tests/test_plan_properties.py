@@ -26,7 +26,7 @@ import spacearm_cli as sa
 from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.planning.plan import plan as core_plan
 from spacearm_cli.core.types import PlanResult, Problem, Status
-from spacearm_cli.core.verify import geometry as verify_geometry
+from spacearm_cli.core.verify import bisection as verify_bisection
 from spacearm_cli.core.verify import path as verify_path_module
 from spacearm_cli.core.verify import verify_path
 from spacearm_cli.core.verify.geometry import (
@@ -681,7 +681,7 @@ def loose_verifier_bound(monkeypatch: pytest.MonkeyPatch) -> None:
     tight the reported lower bound is; at 0.1 mm a long edge near a box took it 10-25 s to refine.
     """
     monkeypatch.setattr(verify_path_module, "BOUND_GAP", 1e-3)
-    monkeypatch.setattr(verify_geometry, "BOUND_FRACTION", 0.25)
+    monkeypatch.setattr(verify_bisection, "BOUND_FRACTION", 0.25)
 
 
 @pytest.mark.usefixtures("loose_verifier_bound")

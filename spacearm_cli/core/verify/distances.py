@@ -8,10 +8,10 @@ subtracted by the caller.
 
 Each is written twice, in plain numpy (``*_np``: the reference, read as the algorithm) and compiled, the
 verifier's own: the same steps per element (`_point_segment`, `_segment_segment`, `_segment_box`, which
-the compiled evaluations of `compiled` call), and as numba gufuncs broadcast like the numpy forms
+the compiled clearances of `compiled_geometry` call), and as numba gufuncs broadcast like the numpy forms
 (`point_segment_distance`, `segment_segment_distance`, `segment_box_distance`, built on first use; the
-numpy reference path of `geometry` calls them). Tests hold compiled and numpy equal on random input.
-No planner kernel is called by either.
+numpy references in `clearances` and `body` call them). Tests hold compiled and numpy equal on random
+input. No planner kernel is called by either.
 """
 
 from __future__ import annotations
@@ -140,22 +140,17 @@ def _point_segment(
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
+# A point's three coordinates [m], as the compiled segment distance takes its end points.
+Point = tuple[float, float, float]
+
+
 @njit(cache=True, inline="always")
-def _segment_segment(
-    p0x: float,
-    p0y: float,
-    p0z: float,
-    p1x: float,
-    p1y: float,
-    p1z: float,
-    q0x: float,
-    q0y: float,
-    q0z: float,
-    q1x: float,
-    q1y: float,
-    q1z: float,
-) -> float:
-    """`segment_segment_distance_np` for one pair of segments p0-p1, q0-q1 (their coordinates)."""
+def _segment_segment(p0: Point, p1: Point, q0: Point, q1: Point) -> float:
+    """`segment_segment_distance_np` for one pair of segments p0-p1, q0-q1 (their end points' coordinates)."""
+    p0x, p0y, p0z = p0
+    p1x, p1y, p1z = p1
+    q0x, q0y, q0z = q0
+    q1x, q1y, q1z = q1
     ux, uy, uz = p1x - p0x, p1y - p0y, p1z - p0z
     vx, vy, vz = q1x - q0x, q1y - q0y, q1z - q0z
     wx, wy, wz = p0x - q0x, p0y - q0y, p0z - q0z
@@ -232,7 +227,10 @@ def _segment_box(a: FloatArray, b: FloatArray, box: FloatArray) -> float:
         if np.sqrt(gu * gu + gv * gv) - SKIP_MARGIN >= best:
             continue
         d = _segment_segment(
-            ax, ay, az, bx, by, bz, ci[0] * hx, ci[1] * hy, ci[2] * hz, cj[0] * hx, cj[1] * hy, cj[2] * hz
+            (ax, ay, az),
+            (bx, by, bz),
+            (ci[0] * hx, ci[1] * hy, ci[2] * hz),
+            (cj[0] * hx, cj[1] * hy, cj[2] * hz),
         )
         best = min(best, d)
     return best
@@ -260,7 +258,7 @@ def _segment_segment_gu(
     p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray, out: FloatArray
 ) -> None:
     out[0] = _segment_segment(
-        p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2]
+        (p0[0], p0[1], p0[2]), (p1[0], p1[1], p1[2]), (q0[0], q0[1], q0[2]), (q1[0], q1[1], q1[2])
     )
 
 

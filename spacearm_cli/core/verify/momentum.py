@@ -221,7 +221,7 @@ def capsule_speed_bounds_np(
 
     Only constants of the chain are used: o_1, the distances ℓ_i = |o_{i+1} − o_i| of consecutive joint
     origins, and `reaches` = (e, f) (N,) each, how far link i's segment reaches from o_i and from o_{i+1}
-    (`geometry.link_reaches_np`; per capsule, each rigid in its link's frame). "The chain length" from
+    (`kinematics.link_reaches_np`; per capsule, each rigid in its link's frame). "The chain length" from
     o_j to a point x of a capsule on link i below is ℓ_j + … + ℓ_{i−1} + e (j ≤ i), or f + ℓ_{i+1} + … +
     ℓ_{j−1} (j > i); the speeds u_i and bounds D_i below are per capsule.
     Proof sketch, all vectors in base axes, ``·̇`` = d/ds relative to the base, link i rigid in frame i:
@@ -302,7 +302,7 @@ def capsule_speed_constants_np(
 ) -> SpeedConstants:
     """What `capsule_speed_bounds_np` and `body_speed_bounds_np` need that does not depend on the edge
     (see there); `body` = (each body shape's extreme points (B, 8, 3) in the base frame, repeated to 8
-    where fewer, and its radius (B,)) [m] (`geometry.body_extremes_np`), none by default."""
+    where fewer, and its radius (B,)) [m] (`body.body_extremes_np`), none by default."""
     steps = np.linalg.norm(chain.origins[1:, :3, 3], axis=1)  # ℓ_1..ℓ_N (ℓ_N: o_N to the end-effector)
     e, f = reaches
     n = steps.shape[0]
