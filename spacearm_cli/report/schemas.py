@@ -11,18 +11,27 @@ from __future__ import annotations
 import copy
 import json
 from collections.abc import Callable
-from typing import Any
 
 from spacearm_cli.core.planning.options import SHARED_SETTINGS_KEYS
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.status import Status
+from spacearm_cli.report.schema_parts import (
+    JSON,
+    NULL,
+    NUMBER,
+    STRING,
+    array,
+    closed,
+    count,
+    num,
+    or_null,
+    ref,
+)
 from spacearm_cli.scenario.schema import Scenario
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
 SCENARIO_ID = "urn:spacearm:schema:scenario:1"
 PATH_ID = "urn:spacearm:schema:path:1"
-
-JSON = dict[str, Any]
 
 
 def scenario_schema() -> JSON:
@@ -42,77 +51,19 @@ def scenario_schema() -> JSON:
 # path.json: small building blocks, then the blocks of the document.
 
 
-def _closed(properties: dict[str, JSON], description: str = "", optional: tuple[str, ...] = ()) -> JSON:
-    """An object with exactly `properties` (all required but `optional`), nothing else."""
-    out: JSON = {"type": "object"}
-    if description:
-        out["description"] = description
-    out["properties"] = properties
-    out["required"] = [k for k in properties if k not in optional]
-    out["additionalProperties"] = False
-    return out
-
-
-def _num(description: str, *, minimum: float | None = None, exclusive: float | None = None) -> JSON:
-    """A number (bounded below by `minimum`, or strictly by `exclusive`)."""
-    out: JSON = {"type": "number", "description": description}
-    if minimum is not None:
-        out["minimum"] = minimum
-    if exclusive is not None:
-        out["exclusiveMinimum"] = exclusive
-    return out
-
-
-def _count(description: str, minimum: int = 0) -> JSON:
-    """An integer of at least `minimum`."""
-    return {"type": "integer", "minimum": minimum, "description": description}
-
-
-def _or_null(schema: JSON) -> JSON:
-    """`schema`, or null."""
-    if "$ref" in schema:
-        return {"anyOf": [schema, {"type": "null"}]}
-    kind = schema["type"]
-    return {**schema, "type": [*(kind if isinstance(kind, list) else [kind]), "null"]}
-
-
-def _ref(name: str) -> JSON:
-    return {"$ref": f"#/$defs/{name}"}
-
-
-def _array(items: JSON, description: str = "", size: int | None = None, min_items: int = 0) -> JSON:
-    """An array of `items`: exactly `size` of them, else at least `min_items`."""
-    out: JSON = {"type": "array"}
-    if description:
-        out["description"] = description
-    out["items"] = items
-    if size is not None:
-        out["minItems"] = out["maxItems"] = size
-    elif min_items:
-        out["minItems"] = min_items
-    return out
-
-
-_NULL: JSON = {"type": "null"}
-
-
-NUMBER: JSON = {"type": "number"}
-STRING: JSON = {"type": "string"}
-
-
 def _defs() -> dict[str, JSON]:
     """The shared parts of the path schema."""
     return {
-        "vec3": _array(NUMBER, "x, y, z", size=3),
+        "vec3": array(NUMBER, "x, y, z", size=3),
         "planner": _planner(),
         "stats": _stats(),
-        "verification": _closed(
+        "verification": closed(
             {
                 "passed": {"type": "boolean", "description": "every check held"},
-                "checks": _array(STRING, "the checks made, one sentence each", min_items=1),
-                "failures": _array(STRING, "the checks that failed (empty: passed)"),
-                "base_integration_error": _or_null(
-                    _num(
+                "checks": array(STRING, "the checks made, one sentence each", min_items=1),
+                "failures": array(STRING, "the checks that failed (empty: passed)"),
+                "base_integration_error": or_null(
+                    num(
                         "free-floating base: the planner's RK4 against a finer integration, largest "
                         "difference at a node (quaternion components / m); null for a fixed base",
                         minimum=0,
@@ -121,25 +72,25 @@ def _defs() -> dict[str, JSON]:
             },
             "the independent re-verification of the path",
         ),
-        "node": _closed(
+        "node": closed(
             {
-                "joints_deg": _array(NUMBER, "joint angles [deg], joints 1..N", min_items=1),
-                "joint_positions": _array(
-                    _ref("vec3"),
+                "joints_deg": array(NUMBER, "joint angles [deg], joints 1..N", min_items=1),
+                "joint_positions": array(
+                    ref("vec3"),
                     "joints 1..N, then the end-effector, inertial frame [m] (full precision)",
                     min_items=2,
                 ),
-                "end_effector": {**_ref("vec3"), "description": "the end-effector [m]"},
-                "base": _ref("base_pose"),
+                "end_effector": {**ref("vec3"), "description": "the end-effector [m]"},
+                "base": ref("base_pose"),
             },
             "one path node",
             optional=("base",),
         ),
-        "base_pose": _closed(
+        "base_pose": closed(
             {
-                "quat_wxyz": _array(NUMBER, "attitude quaternion [w, x, y, z], base to inertial", size=4),
-                "position_m": {**_ref("vec3"), "description": "the base origin, inertial frame [m]"},
-                "roll_pitch_yaw_deg": {**_ref("vec3"), "description": "the attitude as Z-Y-X angles [deg]"},
+                "quat_wxyz": array(NUMBER, "attitude quaternion [w, x, y, z], base to inertial", size=4),
+                "position_m": {**ref("vec3"), "description": "the base origin, inertial frame [m]"},
+                "roll_pitch_yaw_deg": {**ref("vec3"), "description": "the attitude as Z-Y-X angles [deg]"},
             },
             "a free-floating base's pose at a node",
         ),
@@ -157,54 +108,54 @@ def _planner() -> JSON:
     """path.json's `planner` block: every key of every planner, then per algorithm which it writes."""
     properties: dict[str, JSON] = {
         "algorithm": {"enum": list(PLANNERS), "description": "the planner that ran"},
-        "step": _or_null(_num("rrt: the step u [m]; null for a joint-space planner", exclusive=0)),
-        "goal_bias": _or_null(
-            {**_num("rrt: p_goal; rrt-star: its goal bias; null for rrt-connect", minimum=0), "maximum": 1}
+        "step": or_null(num("rrt: the step u [m]; null for a joint-space planner", exclusive=0)),
+        "goal_bias": or_null(
+            {**num("rrt: p_goal; rrt-star: its goal bias; null for rrt-connect", minimum=0), "maximum": 1}
         ),
-        "seed": _count("the random seed"),
-        "max_iterations": _count("the iteration budget", minimum=1),
-        "time_limit_s": _or_null(_num("the wall-clock limit [s]; null: none", minimum=0)),
-        "joint_step_rad": _or_null(
-            _num("joint-space planners: the extension step [rad]; null for rrt", exclusive=0)
+        "seed": count("the random seed"),
+        "max_iterations": count("the iteration budget", minimum=1),
+        "time_limit_s": or_null(num("the wall-clock limit [s]; null: none", minimum=0)),
+        "joint_step_rad": or_null(
+            num("joint-space planners: the extension step [rad]; null for rrt", exclusive=0)
         ),
         "shortcut": {"type": "boolean", "description": "the found path was to be shortened"},
         "ik_solver": {"enum": ["fabrik-paper", "fabrik"], "description": "rrt: the IK of each new node"},
-        "ik_operations": _count("rrt: FABRIK operations (or iterations) per node", minimum=1),
+        "ik_operations": count("rrt: FABRIK operations (or iterations) per node", minimum=1),
         "goal_connect": {"type": "boolean", "description": "rrt: goal connection (ours) on"},
-        "connect_radius_m": _or_null(
-            _num("rrt: the goal-connection radius in use [m]; null without goal connection", exclusive=0)
+        "connect_radius_m": or_null(
+            num("rrt: the goal-connection radius in use [m]; null without goal connection", exclusive=0)
         ),
-        "sampling": _closed(
-            {"min": _ref("vec3"), "max": _ref("vec3")}, "rrt: the box random points are drawn from [m]"
+        "sampling": closed(
+            {"min": ref("vec3"), "max": ref("vec3")}, "rrt: the box random points are drawn from [m]"
         ),
         "reaction_null_space": {"type": "boolean", "description": "rrt: reaction-null-space steps"},
         "goal_configurations": {
-            **_count("joint-space planners: IK solutions of the target asked for", minimum=1),
+            **count("joint-space planners: IK solutions of the target asked for", minimum=1),
             "maximum": 64,
         },
         "warm_start": {"type": "boolean", "description": "rrt-star: started from RRT-Connect's path"},
-        "goal_configurations_deg": _or_null(
-            _array(
-                _array(NUMBER, min_items=1),
+        "goal_configurations_deg": or_null(
+            array(
+                array(NUMBER, min_items=1),
                 "joint-space planners: the goal configurations planned to [deg]; null for rrt",
             )
         ),
-        "edge_check": _closed(
+        "edge_check": closed(
             {
                 "method": STRING,
-                "clearance_margin_m": _num(
+                "clearance_margin_m": num(
                     "an edge whose clearance falls to this or below is rejected [m]", exclusive=0
                 ),
             },
             "how edges are certified",
         ),
         "base": {"enum": ["fixed", "free-floating"], "description": "the spacecraft's base"},
-        "base_rk4_steps_per_edge": _or_null(
-            {**_count("free-floating: RK4 steps per edge; null for a fixed base", minimum=1), "maximum": 1000}
+        "base_rk4_steps_per_edge": or_null(
+            {**count("free-floating: RK4 steps per edge; null for a fixed base", minimum=1), "maximum": 1000}
         ),
-        "max_attitude_change_deg": _or_null(
+        "max_attitude_change_deg": or_null(
             {
-                **_num(
+                **num(
                     "free-floating: the limit on the spacecraft's rotation from its start attitude [deg]; "
                     "null: none",
                     exclusive=0,
@@ -218,9 +169,7 @@ def _planner() -> JSON:
     cases: list[JSON] = []
     for name, spec in PLANNERS.items():
         others = {k for other in own.values() for k in other} - set(spec.settings_keys)
-        shared = {
-            k: _written(properties[k]) if k in spec.shared_keys else _NULL for k in SHARED_SETTINGS_KEYS
-        }
+        shared = {k: _written(properties[k]) if k in spec.shared_keys else NULL for k in SHARED_SETTINGS_KEYS}
         then: JSON = {
             "required": list(spec.settings_keys),
             "properties": {k: False for k in sorted(others)} | shared,
@@ -246,43 +195,43 @@ def _planner() -> JSON:
 
 def _stats() -> JSON:
     """path.json's `stats` block."""
-    return _closed(
+    return closed(
         {
-            "iterations": _count("iterations performed"),
-            "tree_nodes": _count("nodes in the tree (both trees for rrt-connect)", minimum=1),
-            "path_nodes": _count("nodes on the path (0: no path)"),
-            "ee_path_length_m": _num("end-effector polyline length through the nodes [m]", minimum=0),
-            "joint_path_length_rad": _num("joint-space length, the sum of |Δq|₂ over the edges", minimum=0),
-            "min_clearance_m": _or_null(
-                _num(
+            "iterations": count("iterations performed"),
+            "tree_nodes": count("nodes in the tree (both trees for rrt-connect)", minimum=1),
+            "path_nodes": count("nodes on the path (0: no path)"),
+            "ee_path_length_m": num("end-effector polyline length through the nodes [m]", minimum=0),
+            "joint_path_length_rad": num("joint-space length, the sum of |Δq|₂ over the edges", minimum=0),
+            "min_clearance_m": or_null(
+                num(
                     "certified lower bound of the clearance along the continuous path [m]; null without "
                     "a verification or with nothing to collide with"
                 )
             ),
-            "min_self_clearance_m": _or_null(
-                _num("the least clearance between the checked link pairs [m]; null: none checked")
+            "min_self_clearance_m": or_null(
+                num("the least clearance between the checked link pairs [m]; null: none checked")
             ),
-            "closest_link_pair": _or_null(
-                _array({"type": "integer", "minimum": 1}, "the links (1-based) that come closest", size=2)
+            "closest_link_pair": or_null(
+                array({"type": "integer", "minimum": 1}, "the links (1-based) that come closest", size=2)
             ),
-            "min_body_clearance_m": _or_null(
-                _num(
+            "min_body_clearance_m": or_null(
+                num(
                     "certified lower bound of the spacecraft's body's clearance to the obstacles along the "
                     "continuous path [m]; null without a verification, a body or obstacles"
                 )
             ),
-            "closest_body_obstacle": _or_null(
-                _closed(
+            "closest_body_obstacle": or_null(
+                closed(
                     {"body": STRING, "obstacle": STRING},
                     "the body shape and the obstacle (their labels) that come closest; null as above",
                 )
             ),
-            "final_distance_m": _or_null(
-                _num("the last node's end-effector from the target [m]; null without a path", minimum=0)
+            "final_distance_m": or_null(
+                num("the last node's end-effector from the target [m]; null without a path", minimum=0)
             ),
-            "final_angle_deg": _or_null(
+            "final_angle_deg": or_null(
                 {
-                    **_num(
+                    **num(
                         "full-pose target: the last node's end-effector frame from the target frame [deg]; "
                         "null for a position target or without a path",
                         minimum=0,
@@ -290,60 +239,60 @@ def _stats() -> JSON:
                     "maximum": 180,
                 }
             ),
-            "best_distance_m": _num("the least distance of a node to the target [m]", minimum=0),
-            "rejected": _closed(
+            "best_distance_m": num("the least distance of a node to the target [m]", minimum=0),
+            "rejected": closed(
                 {
-                    k: _count(f"extensions rejected: {k}")
+                    k: count(f"extensions rejected: {k}")
                     for k in ("collision", "joint_limits", "no_progress", "attitude_limit")
                 },
                 "rejected extensions by reason",
             ),
-            "edge_check_steps": _count("configurations the certified edge checks evaluated"),
-            "goal_connection_attempts": _count("converging solves tried towards the target"),
-            "first_solution_iteration": _or_null(_count("the iteration of the first path; null: none")),
+            "edge_check_steps": count("configurations the certified edge checks evaluated"),
+            "goal_connection_attempts": count("converging solves tried towards the target"),
+            "first_solution_iteration": or_null(count("the iteration of the first path; null: none")),
             "time_limit_fired": {"type": "boolean", "description": "the wall-clock limit stopped the run"},
-            "warm_start": _or_null(
-                _closed(
+            "warm_start": or_null(
+                closed(
                     {
-                        "rrt_connect_iterations": _count("RRT-Connect's iterations"),
-                        "initial_joint_path_length_rad": _or_null(
-                            _num("the length of the path RRT* started from; null: none found", minimum=0)
+                        "rrt_connect_iterations": count("RRT-Connect's iterations"),
+                        "initial_joint_path_length_rad": or_null(
+                            num("the length of the path RRT* started from; null: none found", minimum=0)
                         ),
                     },
                     "rrt-star's warm start; null without one",
                 )
             ),
-            "shortcut": _or_null(
-                _closed(
+            "shortcut": or_null(
+                closed(
                     {
-                        "joint_length_before": _num("joint-space length before [rad]", minimum=0),
-                        "joint_length_after": _num("joint-space length after [rad]", minimum=0),
-                        "ee_length_before": _num("end-effector length before [m]", minimum=0),
-                        "ee_length_after": _num("end-effector length after [m]", minimum=0),
-                        "nodes_before": _count("path nodes before", minimum=1),
-                        "nodes_after": _count("path nodes after", minimum=1),
-                        "shortcuts": _count("random shortcuts accepted"),
-                        "removed": _count("nodes the final pass removed"),
-                        "edge_checks": _count("certified edge checks run"),
-                        "edge_check_steps": _count("configurations they evaluated"),
+                        "joint_length_before": num("joint-space length before [rad]", minimum=0),
+                        "joint_length_after": num("joint-space length after [rad]", minimum=0),
+                        "ee_length_before": num("end-effector length before [m]", minimum=0),
+                        "ee_length_after": num("end-effector length after [m]", minimum=0),
+                        "nodes_before": count("path nodes before", minimum=1),
+                        "nodes_after": count("path nodes after", minimum=1),
+                        "shortcuts": count("random shortcuts accepted"),
+                        "removed": count("nodes the final pass removed"),
+                        "edge_checks": count("certified edge checks run"),
+                        "edge_check_steps": count("configurations they evaluated"),
                     },
                     "what shortcutting did; null when it did not run",
                 )
             ),
-            "reaction_null_space_fallbacks": _or_null(
-                _count("reaction-null-space steps that fell back to the plain step; null: not used")
+            "reaction_null_space_fallbacks": or_null(
+                count("reaction-null-space steps that fell back to the plain step; null: not used")
             ),
-            "base": _or_null(
-                _closed(
+            "base": or_null(
+                closed(
                     {
-                        "attitude_change_deg": _num("the spacecraft's turn, start to end [deg]", minimum=0),
-                        "displacement_m": _num("its displacement, start to end [m]", minimum=0),
-                        "max_attitude_change_deg": _num(
+                        "attitude_change_deg": num("the spacecraft's turn, start to end [deg]", minimum=0),
+                        "displacement_m": num("its displacement, start to end [m]", minimum=0),
+                        "max_attitude_change_deg": num(
                             "its largest turn from the start attitude along the motion [deg], at the "
                             "verifier's integration nodes (at the path's nodes without a verification)",
                             minimum=0,
                         ),
-                        "max_displacement_m": _num("its largest displacement at a node [m]", minimum=0),
+                        "max_displacement_m": num("its largest displacement at a node [m]", minimum=0),
                     },
                     "free-floating base: the spacecraft's motion along the path; null for a fixed base or "
                     "without a path",
@@ -358,21 +307,21 @@ def _trajectory() -> JSON:
     """path.json's `trajectory` block (`runner.timed_trajectory`)."""
     modes = {"enum": ["polyline", "spline"]}
     per_joint = {"type": "number", "exclusiveMinimum": 0}
-    return _closed(
+    return closed(
         {
             "requested_mode": {**modes, "description": "the mode asked for"},
             "mode": {**modes, "description": "the mode used"},
-            "note": _or_null({"type": "string", "description": "why the mode differs; null: it does not"}),
-            "duration_s": _num("the trajectory's duration [s]", minimum=0),
-            "samples": _count("rows of trajectory.csv", minimum=1),
-            "sample_dt_s": {**_num("the sampling interval [s]", exclusive=0), "maximum": 1},
-            "max_velocity_deg_s": _array(per_joint, "joint velocity limits [deg/s]", min_items=1),
-            "max_acceleration_deg_s2": _array(per_joint, "joint acceleration limits [deg/s²]", min_items=1),
-            "peak_velocity_ratio": _num("the largest |velocity| / limit over the samples", minimum=0),
-            "peak_acceleration_ratio": _num("the largest |acceleration| / limit", minimum=0),
-            "node_times_s": _array(_num("", minimum=0), "when each path node is passed [s]", min_items=1),
-            "checks": _closed(
-                {"passed": {"type": "boolean"}, "failures": _array(STRING)},
+            "note": or_null({"type": "string", "description": "why the mode differs; null: it does not"}),
+            "duration_s": num("the trajectory's duration [s]", minimum=0),
+            "samples": count("rows of trajectory.csv", minimum=1),
+            "sample_dt_s": {**num("the sampling interval [s]", exclusive=0), "maximum": 1},
+            "max_velocity_deg_s": array(per_joint, "joint velocity limits [deg/s]", min_items=1),
+            "max_acceleration_deg_s2": array(per_joint, "joint acceleration limits [deg/s²]", min_items=1),
+            "peak_velocity_ratio": num("the largest |velocity| / limit over the samples", minimum=0),
+            "peak_acceleration_ratio": num("the largest |acceleration| / limit", minimum=0),
+            "node_times_s": array(num("", minimum=0), "when each path node is passed [s]", min_items=1),
+            "checks": closed(
+                {"passed": {"type": "boolean"}, "failures": array(STRING)},
                 "the trajectory's independent checks",
             ),
             "file": {"const": "trajectory.csv"},
@@ -386,48 +335,44 @@ def path_schema() -> JSON:
     `runner.run_plan`): every key, its type and nullability, and how the blocks depend on each other."""
     properties: dict[str, JSON] = {
         "schema_version": {"const": 1},
-        "scenario": _closed(
+        "scenario": closed(
             {
                 "name": {"type": "string", "minLength": 1},
                 "sha256": {"type": "string", "pattern": "^[0-9a-f]{64}$", "description": "of the file"},
             },
             "the scenario planned",
         ),
-        "planner": _ref("planner"),
+        "planner": ref("planner"),
         "success": {"type": "boolean", "description": "a path was found and passed the verification"},
         "status": {"enum": [s.value for s in Status], "description": "how the planner's run ended"},
-        "reason": _or_null(
-            {"type": "string", "description": "why there is no verified path; null: there is"}
-        ),
-        "stats": _ref("stats"),
+        "reason": or_null({"type": "string", "description": "why there is no verified path; null: there is"}),
+        "stats": ref("stats"),
         "verification": {
-            "anyOf": [_ref("verification"), {"type": "null"}],
+            "anyOf": [ref("verification"), {"type": "null"}],
             "description": "null when the planner found no path",
         },
-        "timing": _closed(
+        "timing": closed(
             {
-                "planning_s": _num(
-                    "the planner's wall-clock time, compiling kernels left out [s]", minimum=0
-                ),
-                "compile_s": _num(
+                "planning_s": num("the planner's wall-clock time, compiling kernels left out [s]", minimum=0),
+                "compile_s": num(
                     "the numba kernels' loading and compiling this plan waited for, before or during it [s]",
                     minimum=0,
                 ),
-                "shortcut_s": _num("the shortcutting's [s], when it ran", minimum=0),
+                "shortcut_s": num("the shortcutting's [s], when it ran", minimum=0),
             },
             "wall-clock times, the only part that differs between runs of one seed",
             optional=("shortcut_s",),
         ),
-        "path": _array(_ref("node"), "the path's nodes from the start; empty without a path"),
-        "tree": _closed(
+        "path": array(ref("node"), "the path's nodes from the start; empty without a path"),
+        "tree": closed(
             {
-                "end_effector": _array(_ref("vec3"), "each node's end-effector [m], to 1 µm", min_items=1),
-                "parent": _array({"type": "integer", "minimum": -1}, "each node's parent, -1 for a root"),
+                "end_effector": array(ref("vec3"), "each node's end-effector [m], to 1 µm", min_items=1),
+                "parent": array({"type": "integer", "minimum": -1}, "each node's parent, -1 for a root"),
             },
             "the planner's tree",
         ),
         "trajectory": {
-            "anyOf": [_ref("trajectory"), {"type": "null"}],
+            "anyOf": [ref("trajectory"), {"type": "null"}],
             "description": "present when the path was verified; null with trajectory mode none",
         },
     }
