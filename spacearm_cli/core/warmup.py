@@ -189,7 +189,7 @@ GROUPS: dict[str, Callable[[], None]] = {
 # from their registry entries (`PlannerSpec.compile_s`).
 COLD_COMPILE_S: dict[str, float] = {
     "kinematics and collision": 23.0,
-    "verifier": 14.0,
+    "verifier": 19.0,
     **{name: spec.compile_s[0] for name, spec in PLANNERS.items()},
     "shortcut": 5.0,
     "free-floating base": 25.0,
