@@ -286,7 +286,8 @@ def test_heavy_base_tends_to_the_fixed_base(edge) -> None:
     dq = np.abs(q1 - q0).sum()
     assert a6 <= w_per_rate * dq + 1e-14, (a6, w_per_rate * dq)
     assert d6 <= v_per_rate * dq + 1e-14 * (1 + np.linalg.norm(r_b0)), (d6, v_per_rate * dq)
-    assert a7 <= 0.11 * a6 + 1e-15 and d7 <= 0.11 * d6 + 1e-15
+    # (the displacement's rounding grows with the base's distance from the origin, as in d6's bound)
+    assert a7 <= 0.11 * a6 + 1e-15 and d7 <= 0.11 * d6 + 1e-14 * (1 + np.linalg.norm(r_b0))
     J_fixed = ref_rotation(quat0) @ position_jacobian(chain.arrays, q0)
     dev6, dev7 = (
         np.abs(generalized_jacobian(chain, heavier(mass, f), q0, quat0, r_b0) - J_fixed).max()
