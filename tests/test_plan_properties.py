@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 import spacearm_cli as sa
 from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.planning.plan import plan as core_plan
+from spacearm_cli.core.planning.registry import DEFAULT_PLANNER
 from spacearm_cli.core.types import PlanResult, Problem, Status
 from spacearm_cli.core.verify import bisection as verify_bisection
 from spacearm_cli.core.verify import path as verify_path_module
@@ -627,17 +628,17 @@ class Setting:
 SHORTCUT = {"shortcut": True, "shortcut_rounds": 40}
 RRT = {"max_iterations": 1000, "goal_bias": 0.1, "step": 0.3}
 CONNECT = {"max_iterations": 400}
-# RRT* runs warm-started from RRT-Connect's path (its default), or cold with a budget of its own.
-STAR_WARM = {"max_iterations": 60}
+# RRT* runs warm-started from RRT-Connect's path (its default, with its test options), or cold with a
+# budget of its own.
 STAR_COLD = {"max_iterations": 300, "goal_bias": 0.2, "warm_start": False}
+# Every registered planner with its test options, and with shortcutting; the paper's on a free-floating base.
 SETTINGS = {
-    "rrt": Setting("rrt", RRT),
-    "rrt+shortcut": Setting("rrt", RRT | SHORTCUT),
-    "rrt-connect": Setting("rrt-connect", CONNECT),
-    "rrt-connect+shortcut": Setting("rrt-connect", CONNECT | SHORTCUT),
-    "rrt-star": Setting("rrt-star", STAR_WARM),
-    "rrt-star+shortcut": Setting("rrt-star", STAR_WARM | SHORTCUT),
-    "rrt free-floating": Setting("rrt", RRT, floating=True),
+    **{name: Setting(name, dict(spec.test_options)) for name, spec in sa.PLANNERS.items()},
+    **{
+        f"{name}+shortcut": Setting(name, {**spec.test_options, **SHORTCUT})
+        for name, spec in sa.PLANNERS.items()
+    },
+    f"{DEFAULT_PLANNER} free-floating": Setting(DEFAULT_PLANNER, dict(RRT), floating=True),
 }
 
 

@@ -16,6 +16,7 @@ from spacearm_cli.cli import app
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.ik.pose import rotation_vector
 from spacearm_cli.core.ik.solve import POSE_SOLVERS, solve_ik
+from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.verify import verify_path
 from spacearm_cli.core.verify.geometry import frames_np
 from spacearm_cli.core.verify.path import frame_angle_np
@@ -92,7 +93,7 @@ def test_fabrik_is_position_only() -> None:
             solve_ik(problem.chain, problem.q_start, problem.target, solver, rotation=np.eye(3))
 
 
-@pytest.mark.parametrize("algorithm", ["rrt", "rrt-connect", "rrt-star"])
+@pytest.mark.parametrize("algorithm", list(PLANNERS))
 @pytest.mark.parametrize("scenario", ["case2", "berthing"])
 def test_every_planner_ends_within_both_tolerances(tmp_path: Path, algorithm: str, scenario: str) -> None:
     path = _pose_case2(tmp_path, CASE2_POSE) if scenario == "case2" else BERTHING

@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
+from spacearm_cli.core.planning.registry import PLANNERS
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -618,7 +619,7 @@ def test_more_joints_or_obstacles_than_any_arm_or_scene_has_are_refused(
     assert result.exit_code == 2 and expected in result.output, result.output
 
 
-@pytest.mark.parametrize("planner", ["rrt", "rrt-connect", "rrt-star"])
+@pytest.mark.parametrize("planner", list(PLANNERS))
 def test_a_goal_the_start_already_meets_is_a_trivial_path(planner: str, tmp_path: Path) -> None:
     """The target at the start's end-effector: a success whose path is the start alone, verified, timed
     as no motion, and said so in the summary."""

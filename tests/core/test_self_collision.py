@@ -15,6 +15,7 @@ from spacearm_cli.core import collision as C
 from spacearm_cli.core.collision import EdgeStatus
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.planning.plan import plan
+from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.verify import verify_path
 from spacearm_cli.core.verify.geometry import pair_clearances_np, points_np, segments_np, world_clearance_np
@@ -132,7 +133,7 @@ def test_the_cluttered_seed_5_rrt_connect_path_keeps_its_links_apart() -> None:
     assert result.verification.min_self_clearance is not None and result.verification.min_self_clearance > 0.0
 
 
-@pytest.mark.parametrize("algorithm", ["rrt", "rrt-connect", "rrt-star"])
+@pytest.mark.parametrize("algorithm", list(PLANNERS))
 def test_every_planner_keeps_clear_of_the_body(algorithm: str) -> None:
     """A box of the body across the paper arm's way: every planner's path is verified free of it."""
     loaded = sa.load_scenario(ROOT / "scenarios" / "xie2020_case2.yaml")

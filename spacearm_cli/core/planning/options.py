@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from numbers import Integral, Real
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
@@ -197,6 +197,8 @@ class PlannerSpec:
             --reaction-null-space); the others' settings are the file's.
         needs_shortcut: it shortens paths whatever its options (RRT*'s warm start), so its warm-up
             includes shortcutting.
+        test_options: small budgets (and any settings they need) under which the property tests run it
+            on random arms and scenes, quickly.
         compile_s: its kernels' cold compile on this project's 2-core machine [s], fixed base and
             free-floating (`spacearm warm-up`, an empty cache, one process), for the notice a command
             prints before compiling.
@@ -212,6 +214,7 @@ class PlannerSpec:
     shared_keys: tuple[str, ...] = ()
     compare_axes: tuple[str, ...] = ()
     needs_shortcut: bool = False
+    test_options: Mapping[str, Any] = field(default_factory=dict)
     compile_s: tuple[float, float] = (20.0, 30.0)
 
     @property

@@ -137,4 +137,5 @@ SPEC = PlannerSpec(
     shared_keys=("step", "goal_bias"),
     compare_axes=("goal_bias", "goal_connect", "reaction_null_space"),
     compile_s=(31.0, 50.0),
+    test_options={"max_iterations": 1000, "goal_bias": 0.1, "step": 0.3},
 )

@@ -42,4 +42,5 @@ SPEC = PlannerSpec(
     settings_keys=("goal_configurations",),
     shared_keys=("joint_step_rad", "goal_configurations_deg"),
     compile_s=(24.0, 28.0),
+    test_options={"max_iterations": 400},
 )

@@ -55,4 +55,5 @@ SPEC = PlannerSpec(
     shared_keys=("goal_bias", "joint_step_rad", "goal_configurations_deg"),
     needs_shortcut=True,
     compile_s=(11.0, 14.0),
+    test_options={"max_iterations": 60},
 )
