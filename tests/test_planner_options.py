@@ -23,7 +23,8 @@ from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.planning.rrt.kernel import RRTOptions
 from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions
-from spacearm_cli.scenario.schema import Planner, Scenario, section_field
+from spacearm_cli.scenario.planner_block import Planner, section_field
+from spacearm_cli.scenario.schema import Scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE2 = ROOT / "scenarios" / "xie2020_case2.yaml"

@@ -25,20 +25,18 @@ from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
 from spacearm_cli.core.planning.registry import planner_spec
 from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.world import Shapes, box_row, rpy_matrix
+from spacearm_cli.scenario.fields import SamplingBounds
+from spacearm_cli.scenario.planner_block import COMMON_OPTIONS, OWN_OPTIONS, section_field
 from spacearm_cli.scenario.schema import (
-    COMMON_OPTIONS,
-    OWN_OPTIONS,
     Arm,
     Box,
     Capsule,
     FixedBase,
     FreeFloatingBase,
     Orientation,
-    SamplingBounds,
     Scenario,
     SlenderLinks,
     Sphere,
-    section_field,
 )
 from spacearm_cli.scenario.schema import UrdfArm as UrdfArmSpec
 from spacearm_cli.scenario.urdf import UrdfArm, load_urdf_arm

@@ -1,57 +1,34 @@
 """Pydantic models of the scenario file (YAML): lengths in metres, angles in degrees, every key checked.
 
-The format is documented in docs/scenario-format.md. The `planner:` block is built from the planner
-registry (`core.planning.registry`): the keys every planner takes, the options of each planner (which
-apply to the file's own `planner.algorithm`), and one optional section per planner, named after it, with
-its options for when another planner is chosen (`--algorithm`, `compare`, `batch --algorithms`).
+The format is documented in docs/scenario-format.md. The number types and the base model are in
+`fields`; the `planner:` block, built from the planner registry, is `planner_block`'s.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import typing
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import (
-    AfterValidator,
-    BaseModel,
-    ConfigDict,
-    Discriminator,
-    Field,
-    Tag,
-    create_model,
-    model_validator,
-)
+from pydantic import AfterValidator, ConfigDict, Discriminator, Field, Tag, model_validator
 
-from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
-from spacearm_cli.core.planning.registry import DEFAULT_PLANNER, PLANNERS
+from spacearm_cli.scenario.fields import (
+    MAX_BODY_SHAPES,
+    MAX_JOINTS,
+    MAX_NUMBER,
+    MAX_OBSTACLES,
+    MAX_PHYSICAL,
+    Model,
+    Num,
+    Physical,
+    Positive,
+    Vec3,
+)
+from spacearm_cli.scenario.planner_block import Planner
 
 SCHEMA_VERSION = 1
-# Sizes no scenario a person writes comes near (the shipped ones: 7 joints, 48 obstacles): past them a
-# file is refused rather than planned for minutes in gigabytes.
-MAX_JOINTS = 200
-MAX_OBSTACLES = 10_000
-MAX_BODY_SHAPES = 1_000
-
-# Strict numbers: a quoted "0.2" or a boolean is a wrong type, not a number; NaN and inf are refused,
-# and so is a length [m] or an angle [deg] past a million, far beyond any arm's (the reach check stops at
-# 10 km), so that no product of them overflows before a check can say what is wrong.
-MAX_NUMBER = 1e6
-# Masses [kg] and inertias [kg m²]: finite and well inside float range (a space station's inertia is
-# about 1e8 kg m²).
-MAX_PHYSICAL = 1e15
-Num = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_NUMBER, le=MAX_NUMBER)]
-Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, le=MAX_NUMBER)]
-Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
-Physical = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_PHYSICAL, le=MAX_PHYSICAL)]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class JointRow(_Model):
+class JointRow(Model):
     """One modified-DH row: a_{i-1} [m], alpha_{i-1} [deg], d_i [m], constant theta offset [deg]."""
 
     a: Num = Field(description="link length a_{i-1} [m]")
@@ -69,7 +46,7 @@ class JointRow(_Model):
         return self
 
 
-class EndEffectorRow(_Model):
+class EndEffectorRow(Model):
     """The fixed end-effector row (last row of Table 1)."""
 
     a: Num = 0.0
@@ -89,7 +66,7 @@ _ALLOWED = (
 )
 
 
-class Arm(_Model):
+class Arm(Model):
     """The manipulator: DH rows, the fixed end-effector row, the capsule radius of each link and which
     link pairs are checked against each other."""
 
@@ -106,7 +83,7 @@ class Arm(_Model):
     )
 
 
-class UrdfArm(_Model):
+class UrdfArm(Model):
     """A manipulator read from a URDF: the chain from `base_link` to `tip_link` (docs/urdf.md)."""
 
     urdf: Annotated[str, Field(min_length=1)] = Field(
@@ -141,13 +118,13 @@ def _arm_tag(value: Any) -> str:
 AnyArm = Annotated[Annotated[Arm, Tag("dh")] | Annotated[UrdfArm, Tag("urdf")], Discriminator(_arm_tag)]
 
 
-class Start(_Model):
+class Start(Model):
     joints: list[Num] | dict[str, Num] = Field(
         description="start joint variables [deg]: one per joint, or a mapping from joint name to angle"
     )
 
 
-class Orientation(_Model):
+class Orientation(Model):
     """A target orientation of the end-effector frame, in the inertial frame: roll-pitch-yaw or a unit
     quaternion."""
 
@@ -170,7 +147,7 @@ class Orientation(_Model):
         return self
 
 
-class Goal(_Model):
+class Goal(Model):
     position: Vec3 = Field(description="end-effector target p_Ed in the inertial frame [m]")
     tolerance: Positive = Field(0.02, description="the paper's Step 7 'error' [m]")
     orientation: Orientation | None = Field(
@@ -181,7 +158,7 @@ class Goal(_Model):
     )
 
 
-class Sphere(_Model):
+class Sphere(Model):
     """A sphere: `shape: sphere` may be left out."""
 
     shape: Literal["sphere"] = "sphere"
@@ -189,7 +166,7 @@ class Sphere(_Model):
     radius: Positive = Field(description="sphere radius [m]")
 
 
-class Box(_Model):
+class Box(Model):
     """A solid box: centre, full edge lengths and orientation."""
 
     shape: Literal["box"]
@@ -203,7 +180,7 @@ class Box(_Model):
     )
 
 
-class Capsule(_Model):
+class Capsule(Model):
     """The points within `radius` of the segment `from`-`to`."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
@@ -239,132 +216,6 @@ Shape = Annotated[
 Obstacle = Shape  # obstacles are shapes in the inertial frame
 
 
-class SamplingBounds(_Model):
-    """Axis-aligned box the RRT draws random points from [m]."""
-
-    min: Vec3
-    max: Vec3
-
-    @model_validator(mode="after")
-    def _ordered(self) -> SamplingBounds:
-        if not all(lo < hi for lo, hi in zip(self.min, self.max, strict=True)):
-            raise ValueError(
-                f"sampling bounds need min < max on every axis, got min={self.min} max={self.max}"
-            )
-        return self
-
-
-# ---------------------------------------------------------------------------------------------
-# The planner block, from the registry.
-
-# Keys of `planner:` that are not options: which planner, and its seed.
-PLANNER_KEYS = ("algorithm", "seed")
-
-
-def _file_annotation(hint: Any, meta: dict[str, Any]) -> Any:
-    """The file's type of an option declared with type `hint` and the bounds in `meta` (its metadata)."""
-    args = [a for a in typing.get_args(hint) if a is not type(None)] if typing.get_origin(hint) else [hint]
-    base = args[0] if len(args) == 1 else hint
-    bounds = {k: meta[k] for k in ("gt", "ge", "le") if meta[k] is not None}
-    if base is bool:
-        return Annotated[bool, Field(strict=True)]
-    if base is int:
-        return Annotated[int, Field(strict=True, **bounds)]
-    if base is float:
-        return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds)]
-    if base is str and meta["choices"]:
-        return Literal[meta["choices"]]
-    if base is SamplingBox:
-        return SamplingBounds
-    raise TypeError(f"no file type for option type {hint!r}")
-
-
-def option_fields(options: type[PlannerOptions], names: tuple[str, ...]) -> dict[str, Any]:
-    """Pydantic field definitions of the options `names` of `options`: each optional (None: not set,
-    the planner's own default applies), typed and bounded as the options declare."""
-    hints = typing.get_type_hints(options)
-    fields = {f.name: f for f in dataclasses.fields(options)}
-    out: dict[str, Any] = {}
-    for name in names:
-        meta = dict(fields[name].metadata)
-        unit = f" [{meta['unit']}]" if meta["unit"] else ""
-        default = fields[name].default
-        described = f"{meta['doc']}{unit}; default {default!r}" if default is not None else meta["doc"] + unit
-        out[name] = (_file_annotation(hints[name], meta) | None, Field(None, description=described))
-    return out
-
-
-def _default(options: type[PlannerOptions], name: str) -> Any:
-    """The default of option `name` of `options`."""
-    return next(f.default for f in dataclasses.fields(options) if f.name == name)
-
-
-def _file_options(options: type[PlannerOptions], names: tuple[str, ...]) -> tuple[str, ...]:
-    """Those of `names` that scenario files may set (the rest belong to the Python API)."""
-    fields = {f.name: f for f in dataclasses.fields(options)}
-    return tuple(n for n in names if fields[n].metadata["in_file"])
-
-
-COMMON_OPTIONS = _file_options(PlannerOptions, PlannerOptions.COMMON)
-# Every planner's own options (`max_iterations` and those of its class) that files may set.
-OWN_OPTIONS = {name: _file_options(spec.options, spec.options.own_names()) for name, spec in PLANNERS.items()}
-
-
-def _section_model(name: str) -> type[BaseModel]:
-    """The model of the section holding planner `name`'s own options."""
-    spec = PLANNERS[name]
-    title = "".join(part.capitalize() for part in name.replace("-", "_").split("_"))
-    return create_model(f"{title}Section", __base__=_Model, **option_fields(spec.options, OWN_OPTIONS[name]))
-
-
-class PlannerBlock(_Model):
-    """What every `planner:` block has; the model built from the registry adds the options and sections."""
-
-    algorithm: str = DEFAULT_PLANNER
-    seed: int = 0
-
-
-def _planner_model() -> type[PlannerBlock]:
-    """The `planner:` block's model: algorithm, seed, the common options, every planner's own options (for
-    the file's algorithm) and a section per planner."""
-    fields: dict[str, Any] = {
-        "algorithm": (
-            Literal[tuple(PLANNERS)],
-            Field(DEFAULT_PLANNER, description="; ".join(f"{n}: {s.summary}" for n, s in PLANNERS.items())),
-        ),
-        "seed": (Annotated[int, Field(strict=True, ge=0)], Field(0, description="random seed")),
-    }
-    fields.update(option_fields(PlannerOptions, COMMON_OPTIONS))
-    for name, spec in PLANNERS.items():
-        fields.update(
-            {k: v for k, v in option_fields(spec.options, OWN_OPTIONS[name]).items() if k not in fields}
-        )
-    for key in {k for names in OWN_OPTIONS.values() for k in names}:
-        owners = [n for n in PLANNERS if key in OWN_OPTIONS[n]]
-        if len(owners) > 1:  # one flat key, several planners: each planner's default
-            annotation, info = fields[key]
-            defaults = ", ".join(f"{n} {_default(PLANNERS[n].options, key)!r}" for n in owners)
-            doc = (info.description or "").split("; default ")[0]
-            fields[key] = (annotation, Field(None, description=f"{doc}; default: {defaults}"))
-    for name in PLANNERS:
-        fields[section_field(name)] = (
-            _section_model(name) | None,
-            Field(None, alias=name, description=f"{name}'s options when another planner is chosen"),
-        )
-    return create_model("Planner", __base__=PlannerBlock, **fields)
-
-
-def section_field(planner: str) -> str:
-    """The attribute holding planner `planner`'s section (its name in the file has hyphens)."""
-    return planner.replace("-", "_") + "_section"
-
-
-if TYPE_CHECKING:  # the checker sees the static part; the options are read by name (`getattr`)
-    Planner = PlannerBlock
-else:
-    Planner = _planner_model()
-
-
 _BODY = "the spacecraft's own shapes, in the base frame (they move with it)"
 _MOUNTED = "links attached to the body, never checked against it (1-based, or a URDF's link names)"
 
@@ -374,7 +225,7 @@ def _first_link() -> list[int | str]:
     return [1]
 
 
-class FixedBase(_Model):
+class FixedBase(Model):
     """The paper's simplification: the spacecraft does not move."""
 
     type: Literal["fixed"] = "fixed"
@@ -400,7 +251,7 @@ Inertia = Annotated[
 ]
 
 
-class MassBody(_Model):
+class MassBody(Model):
     """A rigid body's mass [kg], centre of mass [m] and inertia about it [kg m²], in its own frame."""
 
     mass: Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, le=MAX_PHYSICAL)]
@@ -413,7 +264,7 @@ class MassBody(_Model):
     )
 
 
-class SlenderLinks(_Model):
+class SlenderLinks(Model):
     """Every link a uniform solid cylinder along its segment (mass = density x length, CoM mid-link)."""
 
     model: Literal["slender"]
@@ -421,7 +272,7 @@ class SlenderLinks(_Model):
     radius: Positive = Field(0.05, description="cylinder radius [m]")
 
 
-class FreeFloatingBase(_Model):
+class FreeFloatingBase(Model):
     """Free-floating spacecraft: its motion follows from zero momentum (Eq. 5-7; docs/free-floating.md)."""
 
     type: Literal["free_floating"]
@@ -446,7 +297,7 @@ class FreeFloatingBase(_Model):
 DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, le=MAX_NUMBER, allow_inf_nan=False)]
 
 
-class TrajectorySettings(_Model):
+class TrajectorySettings(Model):
     """Time parameterisation of a found path (spacearm_cli/core/trajectory.py)."""
 
     mode: Literal["polyline", "spline", "none"] = Field(
@@ -471,7 +322,7 @@ class TrajectorySettings(_Model):
         return v.copy(), a.copy()
 
 
-class Expect(_Model):
+class Expect(Model):
     """What `spacearm batch` requires of a scenario over its N seeds; absent keys are not checked
     (docs/batch-and-ci.md).
 
@@ -495,7 +346,7 @@ class Expect(_Model):
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"  # a file name anywhere: no separators, markup or controls
 
 
-class Scenario(_Model):
+class Scenario(Model):
     """One planning problem, as written in a scenario file (docs/scenario-format.md)."""
 
     schema_version: Literal[1]

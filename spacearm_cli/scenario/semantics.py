@@ -13,6 +13,7 @@ from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_
 from spacearm_cli.core.verify.geometry import IDENTITY_POSE, body_obstacle_matrix_np
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.scenario.located import LoadedScenario, fail
+from spacearm_cli.scenario.planner_block import COMMON_OPTIONS, OWN_OPTIONS, section_field
 from spacearm_cli.scenario.problem import (
     file_order,
     link_index,
@@ -21,7 +22,7 @@ from spacearm_cli.scenario.problem import (
     start_angles,
     to_problem,
 )
-from spacearm_cli.scenario.schema import COMMON_OPTIONS, OWN_OPTIONS, Arm, FreeFloatingBase, section_field
+from spacearm_cli.scenario.schema import Arm, FreeFloatingBase
 from spacearm_cli.scenario.urdf_file import UrdfError
 
 # Every planner's own option names, and the planner sections' field names by planner.
