@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.floating.base_motion import check_mass_inputs
 from spacearm_cli.core.floating.mass import MassProperties, _readonly
-from spacearm_cli.core.floating.momentum import check_mass_inputs
 from spacearm_cli.core.kinematics import fk_frames, position_jacobian
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.momentum import _skew, base_twist_np, momentum_base_axes_np, quat_to_matrix

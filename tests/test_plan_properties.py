@@ -23,7 +23,7 @@ from hypothesis import seed as fixed_seed
 from hypothesis import strategies as st
 
 import spacearm_cli as sa
-from spacearm_cli.core.floating.momentum import integrate_edge
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.planning.plan import plan as core_plan
 from spacearm_cli.core.planning.registry import DEFAULT_PLANNER
 from spacearm_cli.core.types import PlanResult, Problem, Status

@@ -28,8 +28,8 @@ from spacearm_cli.core import collision, kinematics
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import MIN_OBSTACLES
 from spacearm_cli.core.compile_clock import compile_seconds, warming
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.mass import slender_link_mass_properties
-from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
 from spacearm_cli.core.ik.pose import rotation_vector
 from spacearm_cli.core.ik.solve import SOLVERS, solve_many

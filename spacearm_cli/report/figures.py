@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacearm_cli.core.floating.momentum import path_base_motion
+from spacearm_cli.core.floating.base_motion import path_base_motion
 from spacearm_cli.core.floating.pose import attitude_change, roll_pitch_yaw
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.floating.momentum import path_base_motion
+from spacearm_cli.core.floating.base_motion import path_base_motion
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
 from spacearm_cli.core.kinematics import fk_frames, joint_positions_batch
 from spacearm_cli.core.trajectory import Trajectory

@@ -11,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb, integrate_edge
+from spacearm_cli.core.floating.momentum import _momentum_base_axes_nb
 from spacearm_cli.core.kinematics import position_jacobian
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.geometry import frames_np

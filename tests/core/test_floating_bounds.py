@@ -9,14 +9,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import EdgeRates, base_arrays, edge_bounds, interval_speeds_into
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import (
-    _integrate_edge_nb,
-    base_edge_into,
-    edge_motion,
-    integrate_edge,
-)
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion, integrate_edge_nb
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, edge_scene_of, scene_in_base_into
 from spacearm_cli.core.floating.spacecraft import attitude_within
 from spacearm_cli.core.records import EdgeMotion
@@ -138,7 +134,7 @@ def interval_excess(
     motion = planned_motion(chain, mass, q0, dq)
     if not rates:
         nodes = np.empty((17, 3))
-        _integrate_edge_nb(
+        integrate_edge_nb(
             chain.arrays, base, q0, dq, IDENTITY_POSE[:4], np.zeros(3), 8, motion.quats, motion.pos, nodes
         )
         r = edge_bounds(base.bound, base.link_mass, base.base_mass, dq)

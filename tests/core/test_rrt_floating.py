@@ -11,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from spacearm_cli.core.collision import EdgeStatus, check_edge
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion, integrate_edge
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
     attitude_change,

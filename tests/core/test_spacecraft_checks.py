@@ -10,7 +10,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion, integrate_edge
+from spacearm_cli.core.floating.base_motion import integrate_edge
+from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
     edge_scene_of,

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
-from spacearm_cli.core.floating.momentum import integrate_edge
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change, placed_joint_positions
 from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem

@@ -162,7 +162,7 @@ def integrate_edge_np(
     frames_fn: Callable[[Chain, FloatArray], FloatArray],
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The base pose along the edge q0 -> q1 from (quat, r): the same RK4 as the planner's compiled
-    `floating.momentum.integrate_edge`, in numpy, with the forward kinematics `frames_fn(chain, Q)` ->
+    `floating.base_motion.integrate_edge`, in numpy, with the forward kinematics `frames_fn(chain, Q)` ->
     (K, N+1, 4, 4) of the caller (the verifier's own) for K configurations Q (K, N).
     Returns quats (steps+1, 4), r_b (steps+1, 3) at s = k/steps, and the base twist per unit s in base
     axes at those parameters, (steps+1, 6) [m, rad].
