@@ -127,12 +127,15 @@ def test_a_command_that_compiles_says_so_first_and_one_that_loads_says_nothing(
         compiled.append(name)
         return 0.5
 
-    class Helper:
-        def join(self) -> None:
-            compiled.append("helper joined")
-
+    class Process:
         def is_alive(self) -> bool:
             return False
+
+    class Helper:
+        process = Process()
+
+        def join(self) -> None:
+            compiled.append("helper joined")
 
     started: list[list[str]] = []
     monkeypatch.setattr(warmup, "warm_group", compiling_warm_group)
@@ -151,3 +154,15 @@ def test_a_command_that_compiles_says_so_first_and_one_that_loads_says_nothing(
     cli_app.warm_up_kernels(["rrt"])
     assert capsys.readouterr().err == ""
     assert started == []
+
+
+def test_a_helper_outlives_nothing_it_needs() -> None:
+    """The helper's queue lives as long as the helper: freed in the parent before the spawned child had
+    unpickled it, its semaphore was gone and the child died with a traceback on the user's stderr."""
+    import gc
+
+    for _ in range(3):
+        helper = warmup.start_aside([])  # no groups: the child only unpickles its arguments and ends
+        gc.collect()
+        helper.join()
+        assert helper.process.exitcode == 0

@@ -318,12 +318,19 @@ def warm_up_kernels(
         warming,
         when_compiling,
     )
-    from spacearm_cli.core.warmup import COLD_COMPILE_S, INDEPENDENT, groups_for, start_aside, warm_group
+    from spacearm_cli.core.warmup import (
+        COLD_COMPILE_S,
+        INDEPENDENT,
+        Aside,
+        groups_for,
+        start_aside,
+        warm_group,
+    )
     from spacearm_cli.report.tables import err_console
 
     names = groups_for(planners, floating, ik, shortcut)
     aside = [name for name in names if name in INDEPENDENT] if len(names) > 1 else []
-    helper = []
+    helper: list[Aside] = []
 
     def notice() -> None:
         if aside:
@@ -354,8 +361,8 @@ def warm_up_kernels(
     finally:
         cancel_when_compiling(notice)
         for child in helper:
-            if child.is_alive():
-                child.terminate()
+            if child.process.is_alive():
+                child.process.terminate()
     end_start_up()
     if compile_seconds() > compiled or helper:
         seconds = time.perf_counter() - t0

@@ -20,7 +20,7 @@ import traceback
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from multiprocessing.queues import Queue
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -270,13 +270,26 @@ def chains(jobs: int) -> list[list[str]]:
 INDEPENDENT = ("verifier",)
 
 
-def start_aside(names: list[str]) -> multiprocessing.process.BaseProcess:
+class Aside(NamedTuple):
+    """A helper process warming groups, with the queue it reports on: the queue must live as long as the
+    process (a spawned child unpickles it after it starts; freed in the parent, its semaphore is gone)."""
+
+    process: multiprocessing.process.BaseProcess
+    results: Queue[Any]
+
+    def join(self) -> None:
+        """Wait until the helper has ended (whether it compiled its groups or died)."""
+        self.process.join()
+
+
+def start_aside(names: list[str]) -> Aside:
     """Start warming the groups `names` in a spawned process of their own (numba and fork do not mix
     well), which ends when they are in numba's cache; the caller joins it, then loads them."""
     context = multiprocessing.get_context("spawn")
-    child = context.Process(target=warm_chain, args=(names, context.Queue()), daemon=True)
+    results: Queue[Any] = context.Queue()
+    child = context.Process(target=warm_chain, args=(names, results), daemon=True)
     child.start()
-    return child
+    return Aside(child, results)
 
 
 def warm_chain(names: list[str], results: Queue[Any]) -> None:
