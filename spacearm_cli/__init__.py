@@ -23,6 +23,7 @@ from spacearm_cli.version import __version__
 if TYPE_CHECKING:
     from spacearm_cli.api import plan, write_outputs
     from spacearm_cli.core.ik.solve import SOLVERS, IKResult, solve_ik
+    from spacearm_cli.core.planning.details import PlannerDetails
     from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
     from spacearm_cli.core.planning.registry import PLANNERS
     from spacearm_cli.core.planning.rrt.options import RRTOptions
@@ -48,6 +49,7 @@ if TYPE_CHECKING:
 _HOMES = {
     "spacearm_cli.api": ("plan", "write_outputs"),
     "spacearm_cli.core.ik.solve": ("SOLVERS", "IKResult", "solve_ik"),
+    "spacearm_cli.core.planning.details": ("PlannerDetails",),
     "spacearm_cli.core.planning.options": ("PlannerOptions", "SamplingBox"),
     "spacearm_cli.core.planning.registry": ("PLANNERS",),
     "spacearm_cli.core.planning.rrt.options": ("RRTOptions",),
@@ -98,6 +100,7 @@ __all__ = [
     "OutputError",
     "Plan",
     "PlanResult",
+    "PlannerDetails",
     "PlannerOptions",
     "Problem",
     "RRTConnectOptions",

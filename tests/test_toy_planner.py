@@ -46,6 +46,7 @@ def test_a_registered_toy_planner_runs_through_every_command(tmp_path: Path) -> 
         "validate": ["validate", str(toy)],
         "plan": ["plan", str(toy), "--no-plots", "--out", str(out / "plan")],
         "schema": ["schema", "path"],
+        "rrt": ["plan", str(toy), "--algorithm", "rrt", "--no-plots", "--out", str(out / "rrt")],
         "case2": ["plan", str(CASE2), "--algorithm", "straight", "--no-plots", "--out", str(out / "case2")],
         "compare": [
             "compare", str(toy), "--algorithms", "straight,rrt", "--seeds", "2", "--workers", "1",
@@ -72,7 +73,7 @@ def test_a_registered_toy_planner_runs_through_every_command(tmp_path: Path) -> 
     results = {
         key: (code, output) for key, (code, output) in json.loads(done.stdout.splitlines()[-1]).items()
     }
-    for key in ("validate", "plan", "schema", "compare", "batch"):
+    for key in ("validate", "plan", "schema", "rrt", "compare", "batch"):
         assert results[key][0] == 0, (key, results[key][1])
     assert results["case2"][0] in (0, 1), results["case2"][1]  # the straight edge may meet an obstacle
     assert "toy" in results["validate"][1]
@@ -83,6 +84,13 @@ def test_a_registered_toy_planner_runs_through_every_command(tmp_path: Path) -> 
     assert doc["success"] and doc["planner"]["algorithm"] == "straight"
     assert len(doc["planner"]["goal_configurations_deg"]) >= 1 and doc["planner"]["step"] is None
     assert doc["stats"]["path_nodes"] == 2  # the start and one goal configuration
+    # Its own statistic: in its document, described by the schema, shown in the summary; null in others'.
+    assert doc["stats"]["straight_goals"] == len(doc["planner"]["goal_configurations_deg"])
+    assert "straight_goals" in schema["$defs"]["stats"]["properties"]
+    assert "straight goals" in results["plan"][1]
+    other = json.loads((out / "rrt" / "path.json").read_text())
+    jsonschema.validate(other, schema)
+    assert other["stats"]["straight_goals"] is None
     jsonschema.validate(json.loads((out / "case2" / "path.json").read_text()), schema)
 
     runs = [json.loads(line) for line in (out / "batch" / "runs.jsonl").read_text().splitlines()]

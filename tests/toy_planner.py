@@ -8,17 +8,20 @@ turn, one try per iteration, and stops at the first that certifies free.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.planning.details import PlannerDetails
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import joint_plan_result
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
 from spacearm_cli.core.planning.termination import Termination
 from spacearm_cli.core.planning.tree import ProgressFn
+from spacearm_cli.core.schema_parts import count
 from spacearm_cli.core.status import Status
 from spacearm_cli.core.types import PlanResult, Problem
 
@@ -34,6 +37,22 @@ class StraightOptions(PlannerOptions):
 
     def settings(self, problem: Problem) -> dict[str, Any]:
         return {"goal_configurations": self.goal_configurations}
+
+
+@dataclass(frozen=True, slots=True)
+class StraightDetails(PlannerDetails):
+    """The toy's own statistic: how many goal configurations it had to try from."""
+
+    SCHEMA: ClassVar[dict[str, Any]] = {"straight_goals": count("goal configurations to try")}
+
+    goals: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {"straight_goals": self.goals}
+
+    @classmethod
+    def summary_rows(cls, stats: dict[str, Any]) -> list[tuple[str, str]]:
+        return [("straight goals", f"{stats['straight_goals']} to try")]
 
 
 def plan_straight(
@@ -56,7 +75,7 @@ def plan_straight(
             collisions += 1
     solved = at_start or found >= 0
     nodes = [problem.q_start] + ([goals[found % goals.shape[0]]] if found >= 0 and not at_start else [])
-    return joint_plan_result(
+    result = joint_plan_result(
         problem,
         algorithm=SPEC.name,
         status=Status.INVALID_GOAL if not goals.shape[0] and not at_start else run.status(solved),
@@ -71,6 +90,7 @@ def plan_straight(
         first_solution_iteration=iterations if solved else None,
         time_limit_fired=run.time_limit_fired,
     )
+    return dataclasses.replace(result, details=StraightDetails(int(goals.shape[0])))
 
 
 SPEC = PlannerSpec(
@@ -82,5 +102,6 @@ SPEC = PlannerSpec(
     ompl_name="geometric_spacearm_Straight",
     settings_keys=("goal_configurations",),
     shared_keys=("goal_configurations_deg",),
+    details=StraightDetails,
     compile_s=(1.0, 1.0),
 )

@@ -20,6 +20,7 @@ from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import placed_joint_positions
 from spacearm_cli.core.joints import dh_origins, next_origin_segments
 from spacearm_cli.core.kinematics import joint_positions, link_segments
+from spacearm_cli.core.planning.details import NO_DETAILS, PlannerDetails
 from spacearm_cli.core.records import (
     ArmArrays,
     BaseArrays,
@@ -332,18 +333,14 @@ class PlanResult:
         edge_check_steps: configurations the certified edge checks evaluated, in all.
         goal_connection_attempts: converging solves tried towards the target.
         planning_s: wall-clock planning time [s] (the only non-deterministic field).
-        rns_fallbacks: reaction-null-space steps (extensions and goal connections) that fell back to the
-            plain step (joint limits, or a step too long to stay linear).
         algorithm: the planner that ran (its name in `planning.registry`).
         goal_configurations: (K, N) joint-space goals [rad] a joint-space planner used; None for "rrt".
         first_solution_iteration: iteration at which a first path was found (None if none); an anytime
             planner (RRT*) keeps improving it afterwards.
         time_limit_fired: the wall-clock limit stopped the run (also when an anytime planner had a path).
         shortcut: lengths before and after shortcutting, when it ran (see `planning.shortcut`).
-        warm_start_iterations, warm_start_length: a warm-started RRT*'s RRT-Connect iterations and the
-            joint-space length [rad] of the path it started from (both None without a warm start, i.e.
-            cold, at the goal already, or without goal configurations; the length None when RRT-Connect
-            found no path and RRT* ran cold).
+        details: the planner's own statistics (its `PlannerDetails` class, in its package; path.json's
+            `stats` holds what their `to_json` gives).
 
     Bidirectional planners (RRT-Connect) return both trees in one set of arrays: the start tree's nodes
     first (root 0), then the goal tree's, whose roots (parent -1) are the goal configurations. Their path
@@ -366,13 +363,11 @@ class PlanResult:
     goal_connection_attempts: int
     planning_s: float
     algorithm: str
-    rns_fallbacks: int = 0
     goal_configurations: FloatArray | None = None
     first_solution_iteration: int | None = None
     time_limit_fired: bool = False
     shortcut: ShortcutStats | None = None
-    warm_start_iterations: int | None = None
-    warm_start_length: float | None = None
+    details: PlannerDetails = NO_DETAILS
 
     def found_path(self, problem: Problem) -> FoundPath:
         """The path read out of the tree, with its positions and lengths (empty when there is none)."""

@@ -10,6 +10,7 @@ import numpy as np
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.pose import DRIFT_FLOOR, attitude_change, roll_pitch_yaw
 from spacearm_cli.core.planning.options import PlannerOptions
+from spacearm_cli.core.planning.registry import PLANNERS
 from spacearm_cli.core.types import FoundPath, PlanResult, Problem, Status
 
 if TYPE_CHECKING:  # types only: the verifier and the scenario's models load with the commands using them
@@ -79,6 +80,13 @@ def planner_block(problem: Problem, options: PlannerOptions, seed: int, result: 
     }
 
 
+def planner_stats(result: PlanResult) -> dict[str, Any]:
+    """path.json's `stats` keys the planners own (`PlannerSpec.details`): those of the planner that ran as
+    its `details` gives them, the other planners' null."""
+    keys = {key: None for spec in PLANNERS.values() for key in spec.details.SCHEMA}
+    return keys | result.details.to_json()
+
+
 def final_angle_deg(problem: Problem, Q: FloatArray, B: FloatArray) -> float:
     """The angle [deg] between the last node's end-effector frame, placed by its base pose, and the
     target frame of a full-pose target."""
@@ -112,7 +120,6 @@ def path_document(
     floating = problem.mass is not None
     Q, B, P = path.q, path.base, path.points
     success = result.status.success and verification is not None and verification.passed
-    rns = bool(getattr(options, "reaction_null_space", False))
     return {
         "schema_version": 1,
         "scenario": {"name": loaded.scenario.name, "sha256": loaded.sha256},
@@ -143,16 +150,10 @@ def path_document(
             "goal_connection_attempts": result.goal_connection_attempts,
             "first_solution_iteration": result.first_solution_iteration,
             "time_limit_fired": result.time_limit_fired,
-            "warm_start": None
-            if result.warm_start_iterations is None
-            else {
-                "rrt_connect_iterations": result.warm_start_iterations,
-                "initial_joint_path_length_rad": result.warm_start_length,
-            },
+            **planner_stats(result),
             "shortcut": None
             if result.shortcut is None
             else {k: v for k, v in dataclasses.asdict(result.shortcut).items() if k != "shortcut_s"},
-            "reaction_null_space_fallbacks": result.rns_fallbacks if rns else None,
             "base": _base_stats(B, verification) if floating and len(B) else None,
         },
         "verification": None

@@ -14,19 +14,8 @@ from collections.abc import Callable
 
 from spacearm_cli.core.planning.options import SHARED_SETTINGS_KEYS
 from spacearm_cli.core.planning.registry import PLANNERS
+from spacearm_cli.core.schema_parts import JSON, NULL, NUMBER, STRING, array, closed, count, num, or_null, ref
 from spacearm_cli.core.status import Status
-from spacearm_cli.report.schema_parts import (
-    JSON,
-    NULL,
-    NUMBER,
-    STRING,
-    array,
-    closed,
-    count,
-    num,
-    or_null,
-    ref,
-)
 from spacearm_cli.scenario.schema import Scenario
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
@@ -193,6 +182,17 @@ def _planner() -> JSON:
     }
 
 
+def _planner_stats() -> JSON:
+    """The `stats` keys the planners own (`PlannerSpec.details`), each null allowed: the other planners
+    write it null."""
+    out: JSON = {}
+    for spec in PLANNERS.values():
+        for key, schema in spec.details.SCHEMA.items():
+            kinds = schema.get("type", [])
+            out[key] = schema if "null" in kinds else or_null(schema)
+    return out
+
+
 def _stats() -> JSON:
     """path.json's `stats` block."""
     return closed(
@@ -251,17 +251,7 @@ def _stats() -> JSON:
             "goal_connection_attempts": count("converging solves tried towards the target"),
             "first_solution_iteration": or_null(count("the iteration of the first path; null: none")),
             "time_limit_fired": {"type": "boolean", "description": "the wall-clock limit stopped the run"},
-            "warm_start": or_null(
-                closed(
-                    {
-                        "rrt_connect_iterations": count("RRT-Connect's iterations"),
-                        "initial_joint_path_length_rad": or_null(
-                            num("the length of the path RRT* started from; null: none found", minimum=0)
-                        ),
-                    },
-                    "rrt-star's warm start; null without one",
-                )
-            ),
+            **_planner_stats(),
             "shortcut": or_null(
                 closed(
                     {
@@ -278,9 +268,6 @@ def _stats() -> JSON:
                     },
                     "what shortcutting did; null when it did not run",
                 )
-            ),
-            "reaction_null_space_fallbacks": or_null(
-                count("reaction-null-space steps that fell back to the plain step; null: not used")
             ),
             "base": or_null(
                 closed(

@@ -22,6 +22,8 @@ from rich.progress import (
 )
 from rich.table import Table
 
+from spacearm_cli.core.planning.registry import planner_spec
+
 if TYPE_CHECKING:  # the tables of plans and scenarios import the kernels when they are drawn, not here
     from spacearm_cli.core.world import Shapes
     from spacearm_cli.scenario import LoadedScenario
@@ -152,14 +154,8 @@ def plan_table(doc: dict[str, Any], out_dir: Path) -> Table:
         "planner", doc["planner"]["algorithm"] + (" + shortcutting" if doc["planner"]["shortcut"] else "")
     )
     table.add_row("iterations", f"{st['iterations']}")
-    warm = st.get("warm_start")
-    if warm is not None:
-        length, its = warm["initial_joint_path_length_rad"], warm["rrt_connect_iterations"]
-        table.add_row(
-            "warm start",
-            f"RRT-Connect, {its} iteration{'' if its == 1 else 's'}: "
-            + ("no path (cold start)" if length is None else f"a {length:.3f} rad path"),
-        )
+    for label, text in planner_spec(doc["planner"]["algorithm"]).details.summary_rows(st):
+        table.add_row(label, text)
     table.add_row("tree nodes", f"{st['tree_nodes']}")
     table.add_row("planning time", f"{doc['timing']['planning_s'] * 1e3:.1f} ms")
     if doc["success"]:

@@ -91,7 +91,7 @@ def test_cold_start_is_shorter_than_rrt_connect_on_the_paper_scenario() -> None:
         s = plan(problem, cold, rng(seed))
         c = plan(problem, options_for(problem, "rrt-connect"), rng(seed))
         assert s.status.success and c.status.success
-        assert s.warm_start_iterations is None and s.first_solution_iteration > 0
+        assert s.details.warm_start_iterations is None and s.first_solution_iteration > 0
         star.append(joint_path_length(path_q(s)))
         connect.append(joint_path_length(path_q(c)))
     assert sum(a <= b + 1e-9 for a, b in zip(star, connect, strict=True)) >= 9
@@ -110,12 +110,12 @@ def _warm_vs_connect(problem: Problem, seed: int, shortcut: bool, iterations: in
         return np.inf, np.inf
     c_len = joint_path_length(path_q(connect))
     if len(connect.path) < 2:  # the start is within the tolerance: nothing to warm-start from
-        assert star.warm_start_iterations is None and len(star.path) == 1
+        assert star.details.warm_start_iterations is None and len(star.path) == 1
         return 0.0, 0.0
-    assert star.warm_start_iterations == connect.iterations and star.first_solution_iteration == 0
+    assert star.details.warm_start_iterations == connect.iterations and star.first_solution_iteration == 0
     # RRT* started from exactly the path (shortened the same way) a plain RRT-Connect run returns: its
     # first rows, which rewiring re-parents but never moves.
-    assert star.warm_start_length == pytest.approx(c_len, rel=1e-12)
+    assert star.details.warm_start_length == pytest.approx(c_len, rel=1e-12)
     seeded = path_q(connect)  # with shortcut=True, the plain run's shortened path
     np.testing.assert_array_equal(star.tree_q[: len(seeded)], seeded)
     # The seeded goal is registered as such: no goal configuration is added to the tree a second time
@@ -173,7 +173,7 @@ def test_warm_start_within_a_spent_time_limit_runs_no_rrt_star_iteration() -> No
     # RRT-Connect's first chunk finds Case 2's path; then the budget is gone: no shortening of it, and
     # RRT* returns it as it is (plan's own final shortcut still runs on the result).
     assert star.status is Status.EXACT_SOLUTION and star.time_limit_fired and star.iterations == 0
-    assert star.warm_start_length == joint_path_length(path_q(connect))
+    assert star.details.warm_start_length == joint_path_length(path_q(connect))
     assert_valid_path(problem, star)
 
 
@@ -183,7 +183,7 @@ def test_no_warm_start_to_report_when_the_start_is_at_the_target() -> None:
     at_start = dataclasses.replace(base, target=joint_positions(chain.arrays, base.q_start)[-1])
     result = plan(at_start, options_for(at_start, "rrt-star", max_iterations=50), np.random.default_rng(0))
     assert result.status is Status.EXACT_SOLUTION and len(result.path) == 1
-    assert result.warm_start_iterations is None and result.warm_start_length is None
+    assert result.details.warm_start_iterations is None and result.details.warm_start_length is None
 
 
 @settings(max_examples=15, deadline=None)
@@ -241,8 +241,8 @@ def test_free_floating_base_plans_verified_paths_never_longer_than_its_warm_star
         verification = verify_path(problem, path.q, path.points, path.base, problem.rk4_steps)
         assert verification.passed, verification.failures
         assert np.linalg.norm(path.points[-1, -1] - problem.target) <= problem.tolerance
-        assert result.warm_start_length is not None
-        assert path.joint_length_rad <= result.warm_start_length + 1e-12
+        assert result.details.warm_start_length is not None
+        assert path.joint_length_rad <= result.details.warm_start_length + 1e-12
         lengths.append(path.joint_length_rad)
     assert lengths[1] <= lengths[0] + 1e-12
 

@@ -106,7 +106,8 @@ def test_every_planner_reports_its_time_limit(
     result = spec.run(problem, options, np.random.default_rng(0), None)
     assert result.status is Status.TIME_LIMIT and result.time_limit_fired is True, (planner, base)
     # A chunk ran before the limit was checked (RRT*'s in its warm start, which spent the time).
-    assert result.iterations + (result.warm_start_iterations or 0) > 0 and result.iterations < 10**9
+    warm_start = getattr(result.details, "warm_start_iterations", None) or 0
+    assert result.iterations + warm_start > 0 and result.iterations < 10**9
     untimed = spec.run(
         problem, options_for(problem, planner, max_iterations=3000), np.random.default_rng(0), None
     )

@@ -19,6 +19,7 @@ from numbers import Integral, Real
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 from spacearm_cli.core.errors import OptionError, UnsupportedProblemError
+from spacearm_cli.core.planning.details import PlannerDetails
 
 if TYPE_CHECKING:
     import numpy as np
@@ -197,6 +198,8 @@ class PlannerSpec:
             --reaction-null-space); the others' settings are the file's.
         needs_shortcut: it shortens paths whatever its options (RRT*'s warm start), so its warm-up
             includes shortcutting.
+        details: the class of its own statistics of a run (`PlanResult.details`), which declares the
+            path.json `stats` keys it writes (written null by the other planners).
         test_options: small budgets (and any settings they need) under which the property tests run it
             on random arms and scenes, quickly.
         compile_s: its kernels' cold compile on this project's 2-core machine [s], fixed base and
@@ -214,6 +217,7 @@ class PlannerSpec:
     shared_keys: tuple[str, ...] = ()
     compare_axes: tuple[str, ...] = ()
     needs_shortcut: bool = False
+    details: type[PlannerDetails] = PlannerDetails
     test_options: Mapping[str, Any] = field(default_factory=dict)
     compile_s: tuple[float, float] = (20.0, 30.0)
 

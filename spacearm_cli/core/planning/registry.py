@@ -1,8 +1,9 @@
 """Every planner, declared once: the scenario schema, the command line, warm-up, reports, compare, batch
 and the OMPL logs read this registry, and no module outside core/planning names a planner (a test checks
-it). Adding a planner is two new modules (its options class and `PlannerSpec` in one that loads no
-kernels, with the path.json keys it writes, its compare axes and compile time; its planning function in
-the other, its loop driven by `termination.Termination`) and one entry here."""
+it). Adding a planner is a package of two or three modules (its options class and `PlannerSpec` in one
+that loads no kernels, with the path.json keys it writes, its compare axes and compile time; its planning
+function, its loop driven by `termination.Termination`; its own statistics, a `PlannerDetails`, if any)
+and one entry here."""
 
 from __future__ import annotations
 

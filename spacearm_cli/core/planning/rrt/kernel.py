@@ -66,6 +66,7 @@ from spacearm_cli.core.planning.floating_goal import (
     goal_edge_floating,
     goal_pose_edge_floating,
 )
+from spacearm_cli.core.planning.rrt.details import RRTDetails
 from spacearm_cli.core.planning.rrt.floating import RNS_ROUNDS, RNS_TRIES, rns_connect, rns_step_fits
 from spacearm_cli.core.planning.rrt.options import SPEC, RRTOptions
 from spacearm_cli.core.planning.rrt.tree import (
@@ -434,5 +435,5 @@ def plan_rrt(
         planning_s=planning_s,
         algorithm=SPEC.name,
         time_limit_fired=run.time_limit_fired,
-        rns_fallbacks=int(counters[RNS_FALLBACK]),
+        details=RRTDetails(int(counters[RNS_FALLBACK]) if options.reaction_null_space else None),
     )

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, SamplingBox, option
+from spacearm_cli.core.planning.rrt.details import RRTDetails
 
 if TYPE_CHECKING:
     from spacearm_cli.core.types import Problem
@@ -136,6 +137,7 @@ SPEC = PlannerSpec(
     ),
     shared_keys=("step", "goal_bias"),
     compare_axes=("goal_bias", "goal_connect", "reaction_null_space"),
+    details=RRTDetails,
     compile_s=(31.0, 50.0),
     test_options={"max_iterations": 1000, "goal_bias": 0.1, "step": 0.3},
 )

@@ -51,6 +51,7 @@ from spacearm_cli.core.planning.joint_space import (
 from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions, plan_rrt_connect
 from spacearm_cli.core.planning.rrt_star import floating as fs
 from spacearm_cli.core.planning.rrt_star.chunk import StarParams, rrt_star_gamma, star_chunk
+from spacearm_cli.core.planning.rrt_star.details import RRTStarDetails
 from spacearm_cli.core.planning.rrt_star.floating import (
     FloatingStarParams,
     FloatingStarTree,
@@ -240,8 +241,20 @@ def run_rrt_star(
     the shortening of its path is skipped and RRT* runs no iteration once it has passed; so under a time
     limit the guarantee holds when RRT-Connect (and its shortening) finish within it. At fixed iteration
     budgets it is exact (up to rounding: the lengths are sums of the same edge lengths in another order,
-    equal to ~1e-15 relative). Without a first path RRT* runs cold.
+    equal to ~1e-15 relative). Without a first path RRT* runs cold. Its `details` are `RRTStarDetails`.
     """
+    result = _run(problem, options, rng, progress)
+    return (
+        result
+        if isinstance(result.details, RRTStarDetails)
+        else dataclasses.replace(result, details=RRTStarDetails())
+    )
+
+
+def _run(
+    problem: Problem, options: RRTStarOptions, rng: np.random.Generator, progress: ProgressFn | None
+) -> PlanResult:
+    """`run_rrt_star` but for its `details` (set only when the warm start ran)."""
     SPEC.validate(problem, options)
     if problem.mass is not None:
         return _run_floating(problem, options, rng, progress)
@@ -280,11 +293,8 @@ def run_rrt_star(
         initial_path=initial,
         started=started,
     )
-    return dataclasses.replace(
-        result,
-        warm_start_iterations=first.iterations,
-        warm_start_length=None if initial is None else joint_path_length(initial),
-    )
+    length = None if initial is None else joint_path_length(initial)
+    return dataclasses.replace(result, details=RRTStarDetails(first.iterations, length))
 
 
 def _warm_start_options(options: RRTStarOptions) -> RRTConnectOptions:
@@ -330,11 +340,8 @@ def _run_floating(
     result = plan_floating_star(
         problem, options, rng, progress, seeds=seeds, initial_path=initial, started=started
     )
-    return dataclasses.replace(
-        result,
-        warm_start_iterations=first.iterations,
-        warm_start_length=None if initial is None else joint_path_length(initial[0]),
-    )
+    length = None if initial is None else joint_path_length(initial[0])
+    return dataclasses.replace(result, details=RRTStarDetails(first.iterations, length))
 
 
 def plan_floating_star(

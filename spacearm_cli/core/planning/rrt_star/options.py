@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from spacearm_cli.core.planning.options import PlannerOptions, PlannerSpec, option
+from spacearm_cli.core.planning.rrt_star.details import RRTStarDetails
 
 if TYPE_CHECKING:
     from spacearm_cli.core.types import Problem
@@ -54,6 +55,7 @@ SPEC = PlannerSpec(
     settings_keys=("goal_configurations", "warm_start"),
     shared_keys=("goal_bias", "joint_step_rad", "goal_configurations_deg"),
     needs_shortcut=True,
+    details=RRTStarDetails,
     compile_s=(11.0, 14.0),
     test_options={"max_iterations": 60},
 )
