@@ -298,7 +298,7 @@ DegreesPerJoint = Annotated[float, Field(strict=True, gt=0.0, le=MAX_NUMBER, all
 
 
 class TrajectorySettings(Model):
-    """Time parameterisation of a found path (spacearm_cli/core/trajectory.py)."""
+    """Time parameterisation of a found path (spacearm_cli/core/trajectory/)."""
 
     mode: Literal["polyline", "spline", "none"] = Field(
         "polyline",

@@ -203,7 +203,7 @@ def test_spline_samples_at_a_fixed_rate(dt: float) -> None:
 def test_spline_slowed_down_meets_the_limits_between_samples(monkeypatch: pytest.MonkeyPatch) -> None:
     """Asked of TOPP-RA beyond the limits, the spline is slowed by the least factor that holds them at
     every instant: read at 0.1 ms, no sample exceeds a limit, and one comes within 0.1 % of one."""
-    import spacearm_cli.core.trajectory as module
+    import spacearm_cli.core.trajectory.spline as module
 
     chain, Q, v, a = corners()
     monkeypatch.setattr(module, "SPLINE_LIMIT_FRACTION", 1.2)
@@ -218,7 +218,7 @@ def test_spline_slowed_down_meets_the_limits_between_samples(monkeypatch: pytest
 
 def test_toppra_on_a_straight_edge_matches_the_closed_form() -> None:
     """TOPP-RA along a two-node path (a straight line) finds the same optimum as the trapezoid."""
-    from spacearm_cli.core.trajectory import SPLINE_LIMIT_FRACTION, _knots, spline_trajectory
+    from spacearm_cli.core.trajectory.spline import SPLINE_LIMIT_FRACTION, _knots, spline_trajectory
 
     Q = np.array([[0.0, 0.0, 0.0], [0.6, -0.3, 0.2], [1.2, -0.6, 0.4]])  # three collinear nodes
     v, a = np.array([0.5, 0.5, 0.5]), np.array([1.0, 1.0, 1.0])
@@ -266,7 +266,7 @@ def test_spline_refused_where_it_meets_an_obstacle() -> None:
     """An obstacle on the spline between two nodes (but off the polyline) is found by the certification."""
     import toppra
 
-    from spacearm_cli.core.trajectory import _knots
+    from spacearm_cli.core.trajectory.spline import _knots
 
     chain = Chain.unlimited(
         [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]], [1.0, 0.0, 0.0, 0.0], link_radius=0.01
@@ -329,7 +329,7 @@ def test_spline_checks_hold_where_toppra_steps_the_acceleration(path: int, dt: f
 def test_spline_gridpoint_next_to_a_knot_does_not_wreck_the_timing() -> None:
     """A knot 6e-17 from one of TOPP-RA's uniform gridpoints made a sliver interval whose s̈ was solver
     noise over its length, and the motion 7000 times slower; moving the node 1 µm away did not."""
-    from spacearm_cli.core.trajectory import _knots
+    from spacearm_cli.core.trajectory.spline import _knots
 
     chain = Chain.unlimited([[0.0, 0.0, 0.0, 0.0]] * 2, [0.1, 0.0, 0.0, 0.0])
     v, a = np.full(2, 0.7), np.full(2, 1.5)
