@@ -1,5 +1,5 @@
 """What the command line imports, in fresh processes: a command loads the packages it uses and no others,
-so that its start-up time cannot grow back unnoticed (benchmarks/bench_cli.py measures it).
+so that its start-up time cannot grow back unnoticed (benchmarks/suite/bench_cli.py measures it).
 
 Heavy packages belong to one feature each: toppra (and scipy's splines) to trajectory.mode: spline, plotly
 to view.html, matplotlib to the figures, imageio to motion.gif, dask to the dask executor, yourdfpy and

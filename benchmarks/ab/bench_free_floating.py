@@ -12,7 +12,7 @@ and this checkout's median least body clearance. Separately, in this process, wh
 per edge on the scenes with a body near the structure: `floating.spacecraft.body_clear` against the edge's
 integration (`base_edge_into`), on the edges of this checkout's paths.
 
-    python benchmarks/bench_free_floating.py BASELINE_TREE [--seeds 20] [--rounds 3] [--json OUT]
+    python benchmarks/ab/bench_free_floating.py BASELINE_TREE [--seeds 20] [--rounds 3] [--json OUT]
 
 BASELINE_TREE: a folder holding a `spacearm_cli` package (e.g. `git worktree add /tmp/base 0fad659`).
 """
@@ -26,10 +26,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, run_tree_worker, write_json
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
+ROOT = HERE.parents[1]
 sys.path.insert(0, str(ROOT))
 
 SCENES = (

@@ -12,7 +12,7 @@ worker process, the two taking turns round after round (`bench_against.py`). Mea
 2. The spacecraft-bus scenes (fixed and free-floating base), this tree only (the baseline cannot read
    boxes or a body), planned in this process without the command's verification.
 
-    python benchmarks/bench_collision.py [--seeds 40] [--rounds 3] [--repeat 3] [--json FILE]
+    python benchmarks/ab/bench_collision.py [--seeds 40] [--rounds 3] [--repeat 3] [--json FILE]
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import argparse
 import os
 import statistics
 import subprocess
+import sys
 import tarfile
 import tempfile
 from pathlib import Path
@@ -28,13 +29,15 @@ from typing import Any
 
 import yaml
 from bench_against import run_worker
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.types import Status
 from spacearm_cli.runner import solve
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
 BASELINE_COMMIT = "74e166a"
 CASE2_TARGET_MS = 2.5

@@ -19,7 +19,7 @@ core. Instead this script:
    against the measured median `planning_s` (the remainder is what the model misses: branch and loop
    overhead, cache misses, the goal connection's extra edge checks are in the edge-step count already).
 
-    python benchmarks/profile_rrt.py [--seeds 100] [--json FILE]
+    python benchmarks/suite/profile_rrt.py [--seeds 100] [--json FILE]
 """
 
 from __future__ import annotations
@@ -27,10 +27,13 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 from pathlib import Path
 
 import numpy as np
 from bench_nearest import queries_loop
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, write_json
 from numba import njit
 
@@ -43,7 +46,7 @@ from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 
 

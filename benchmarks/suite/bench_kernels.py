@@ -4,7 +4,7 @@ Prints medians (warm, after compilation) and the ratio to a plain-numpy FK basel
 process. Two timings per kernel: called from Python (includes numba's dispatch, ~0.1-0.3 µs) and
 inside a compiled loop (what the planner's inner loop pays).
 
-    python benchmarks/bench_kernels.py [--json FILE]
+    python benchmarks/suite/bench_kernels.py [--json FILE]
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
@@ -31,7 +33,7 @@ from spacearm_cli.core.kinematics import (
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def numpy_fk(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> np.ndarray:

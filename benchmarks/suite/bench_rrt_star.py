@@ -13,7 +13,7 @@ medians and p95 of `planning_s`, the ratio of the medians (baseline / this tree)
 differ and the worst length ratio. Everything is warm (one throw-away plan per scenario) before timing;
 `machine_line` gives the load.
 
-    python benchmarks/bench_rrt_star.py [--seeds 30] [--iterations 1000] [--baseline DIR]
+    python benchmarks/suite/bench_rrt_star.py [--seeds 30] [--iterations 1000] [--baseline DIR]
                                         [--scenarios A.yaml ...] [--json FILE]
 """
 
@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SCENARIOS = [ROOT / "scenarios" / "cluttered.yaml", ROOT / "scenarios" / "narrow_passage.yaml"]
 
 
@@ -102,6 +102,7 @@ def main() -> None:
         print(json.dumps({"package": spacearm_cli.__file__, "records": recs}))
         return
 
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
     from benchlib import machine_line, write_json
 
     print(machine_line())

@@ -24,7 +24,7 @@ into (−pi, pi] afterwards (the same pose for revolute joints; joint 7's limit 
 fairer one and the one the ratio uses. Per-solve medians from Python (RTB's Python API is how a
 user calls it).
 
-    python benchmarks/bench_ik_baselines.py [--targets 1000] [--seed 0] [--json FILE]
+    python benchmarks/peers/bench_ik_baselines.py [--targets 1000] [--seed 0] [--json FILE]
 """
 
 from __future__ import annotations
@@ -32,11 +32,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, write_json
 
 from spacearm_cli.bench import random_reachable_targets
@@ -46,7 +49,7 @@ from spacearm_cli.core.types import Chain
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 TOL = 1e-4  # [m]
 MAX_ITERS = 1000

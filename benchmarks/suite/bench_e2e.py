@@ -9,7 +9,7 @@ compiled kernels from numba's cache, planning, verification, writing path.json),
 - warm: the ordinary cache (the one `make test` / earlier runs filled), median of `--runs` runs after
   one throw-away run.
 
-    python benchmarks/bench_e2e.py [--runs 7] [--json FILE]
+    python benchmarks/suite/bench_e2e.py [--runs 7] [--json FILE]
 """
 
 from __future__ import annotations
@@ -24,9 +24,10 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 TARGET_S = 1.0
 

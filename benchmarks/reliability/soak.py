@@ -30,7 +30,8 @@ wall time of a whole run (planning and re-verification). Exit code 1 if there wa
 an error, or the RSS grew by more than `--max-growth-mb`; 130 if interrupted (Ctrl-C; the runs done are
 reported); else 0. `--max-minutes` stops the soak early after that much soak time (reported as such).
 
-    nice -n 10 python benchmarks/soak.py [--runs 10000] [--time-limit 2] [--warmup 2] [--every 1000]
+    nice -n 10 python benchmarks/reliability/soak.py [--runs 10000] [--time-limit 2] [--warmup 2]
+                                         [--every 1000]
                                          [--max-growth-mb 50] [--max-minutes M] [--seed 0]
                                          [--scenarios A.yaml ...] [--json FILE]
 """
@@ -43,6 +44,7 @@ import os
 import platform
 import resource
 import statistics
+import sys
 import time
 import traceback
 from collections import Counter
@@ -51,6 +53,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.planning.options import PlannerOptions
@@ -62,7 +66,7 @@ from spacearm_cli.report.records import RunRecord
 from spacearm_cli.runner import error_record, run_record, solve, verify
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
 WARMUP_SEED = 1_000_000  # warm-up runs use seeds from here, away from the soak's
 PAGE_MB = os.sysconf("SC_PAGE_SIZE") / 2**20

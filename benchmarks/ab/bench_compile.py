@@ -14,7 +14,7 @@ Every measurement runs in a fresh process with the tree first on the path. With 
 Then, with the cache warm: `spacearm plan xie2020_case2 --no-plots` and `spacearm --help`, `--runs`
 processes each (medians). The two trees take turns at every step, so a burst of load falls on both.
 
-    python benchmarks/bench_compile.py [--baseline TREE | --baseline-commit REV] [--runs 5] [--json OUT]
+    python benchmarks/ab/bench_compile.py [--baseline TREE | --baseline-commit REV] [--runs 5] [--json OUT]
 
 TREE: a folder holding a `spacearm_cli` package (e.g. `git worktree add /tmp/base <commit>`); REV: a
 commit of this repository, checked out for the run in a temporary worktree (`run_all.py` passes the
@@ -34,9 +34,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 # Prints one JSON line: the warm-up's seconds, and per group where the tree has groups.
 WARM_UP = r"""

@@ -24,7 +24,7 @@ longer in joint space than RRT-Connect's for the same seed; "short ≤" the same
 "time ms" is the median over successful runs, "all ms" over every run (a failure at the time it took).
 Everything is warm (compiled / cached kernels, one throw-away plan per planner) before timing.
 
-    python benchmarks/bench_planners.py [--seeds 50] [--star-iterations 1000] [--scenarios A.yaml ...]
+    python benchmarks/suite/bench_planners.py [--seeds 50] [--star-iterations 1000] [--scenarios A.yaml ...]
                                         [--json FILE]
 """
 
@@ -32,11 +32,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.kinematics import joint_positions_batch
@@ -48,7 +51,7 @@ from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SCENARIOS = [ROOT / "scenarios" / "xie2020_case2.yaml"]
 
 

@@ -13,15 +13,18 @@ also ``near``: next to existing nodes (1 cm Gaussian noise), the deep-descent ca
 medians over repeats of a compiled loop over many calls, divided by the count; the brute force is a
 compiled linear scan over the same points in the same run.
 
-    python benchmarks/bench_nearest.py [--json FILE] [--seed N]
+    python benchmarks/suite/bench_nearest.py [--json FILE] [--seed N]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, write_json
 from numba import njit
 

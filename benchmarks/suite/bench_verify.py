@@ -8,7 +8,7 @@ two median verification times, their ratio, and verification over planning. Both
 agree on the verdict and the least clearances: to the last bit on a fixed base, to 1e-12 m free-floating
 (the compiled Eq. 7 is an elimination of its own, not LAPACK's).
 
-    python benchmarks/bench_verify.py [--seeds 5] [--json FILE]
+    python benchmarks/suite/bench_verify.py [--seeds 5] [--json FILE]
 """
 
 from __future__ import annotations
@@ -16,10 +16,12 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.verify import verify_path
@@ -28,7 +30,7 @@ from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.runner import solve, verify
 from spacearm_cli.scenario import load_scenario, planner_options
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 
 def measure(path: Path, seeds: int) -> dict[str, Any]:

@@ -33,9 +33,9 @@ MPlib 0.2.1 needs numpy < 2 (its wheel crashes in `Planner()` under numpy 2) whi
 so pyroboplan) need numpy >= 2: one process measures spacearm with whichever peer it can import; a peer
 that cannot run is reported as skipped. Run once in each environment (see docs/performance.md):
 
-    python benchmarks/bench_peers.py [--runs 50] [--pyroboplan-runs 10] [--scenes NAME ...]
+    python benchmarks/peers/bench_peers.py [--runs 50] [--pyroboplan-runs 10] [--scenes NAME ...]
         [--peers mplib pyroboplan] [--time-limit 5] [--pyroboplan-time-limit 10] [--json FILE]
-    python benchmarks/bench_peers.py --scaling [--runs 10] --json FILE    # MPlib vs obstacles / joints
+    python benchmarks/peers/bench_peers.py --scaling [--runs 10] --json FILE    # MPlib vs obstacles / joints
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ import argparse
 import itertools
 import os
 import statistics
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -51,6 +52,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 from peers import MplibPeer, PeerProblem, PeerRun, PyroboplanPeer, peer_problem
 
@@ -64,7 +67,7 @@ from spacearm_cli.core.world import Shapes
 from spacearm_cli.runner import verify
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENES = ("xie2020_case2", "cluttered", "narrow_passage", "spacecraft_bus")
 TARGET_RATIO = 10.0  # spacearm's median >= 10x faster than MPlib's, on every scene
 PENETRATION_STEP = 1e-3  # [rad] max |Δq_i| between the samples a rejected path's depth is measured at

@@ -18,7 +18,7 @@ Python started with PYTHONDONTWRITEBYTECODE and no bytecode cache compiles every
 from source at each start; the output says so (`--bytecode` gives the processes a bytecode cache in a
 temporary folder, as an installed package has).
 
-    python benchmarks/bench_cli.py [--runs 15] [--bytecode] [--json FILE]
+    python benchmarks/suite/bench_cli.py [--runs 15] [--bytecode] [--json FILE]
 """
 
 from __future__ import annotations
@@ -38,9 +38,10 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 TARGET_S = 1.0
 # Packages a --no-plots plan of a polyline scenario needs none of (scipy: numba itself imports

@@ -39,7 +39,7 @@ Other tools' curves (a `peers` series, say) go on the obstacle, joint and tree f
 the `--json` document under "extra_series". `--replot FILE` redraws the figures from such a document
 without measuring anything.
 
-    python benchmarks/bench_scaling.py [--quick] [--seeds 9] [--json FILE] [--png-dir DIR | --update]
+    python benchmarks/suite/bench_scaling.py [--quick] [--seeds 9] [--json FILE] [--png-dir DIR | --update]
         [--extra-series FILE] [--replot FILE]
 """
 
@@ -49,11 +49,14 @@ import argparse
 import json
 import os
 import statistics
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from bench_nearest import measure, rrt_points
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.broad_phase import sphere_tree
@@ -65,7 +68,7 @@ from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.core.world import Shapes, box_row
 from spacearm_cli.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 BUDGET = 2000
 OBSTACLE_COUNTS = (1, 3, 10, 30, 100, 300, 1000)

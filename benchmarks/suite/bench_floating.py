@@ -8,7 +8,7 @@ change and displacement, and, for the same seed, how far the free-floating end-e
 the fixed-base one (symmetric Hausdorff distance between the two node-to-node polylines' nodes).
 Also times one base integration along an edge (8 RK4 steps) and one reaction-null-space step.
 
-    python benchmarks/bench_floating.py [--seeds 50] [--json FILE]
+    python benchmarks/suite/bench_floating.py [--seeds 50] [--json FILE]
 """
 
 from __future__ import annotations
@@ -18,10 +18,13 @@ import dataclasses
 import json
 import math
 import statistics
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time
 
 from spacearm_cli.core.floating.bounds import base_arrays
@@ -32,7 +35,7 @@ from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_free_floating.yaml"
 
 

@@ -7,7 +7,7 @@ fastest `timing.planning_s` of each seed over `--repeat` plans in a row (the lea
 load). The result: per tree, the median over seeds of each seed's median over the rounds, and the ratio
 of this checkout's median to the other tree's.
 
-    python benchmarks/bench_against.py BASELINE_TREE [--scenario FILE] [--algorithm A] [--seeds N]
+    python benchmarks/ab/bench_against.py BASELINE_TREE [--scenario FILE] [--algorithm A] [--seeds N]
                                        [--rounds R] [--repeat K] [--json OUT]
 
 BASELINE_TREE is a folder holding a `spacearm_cli` package (e.g. `git worktree add /tmp/base <commit>`).
@@ -22,10 +22,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, run_tree_worker
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
+ROOT = HERE.parents[1]
 
 WORKER = r"""
 import json, sys, tempfile

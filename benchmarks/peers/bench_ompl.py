@@ -18,7 +18,7 @@ runs are a deterministic sequence, not per-seed pairs. Each OMPL path is then ce
 by spacearm's verifier (`core.verify.certify_edge_np`): an edge OMPL accepted that the verifier finds
 colliding is tunnelling.
 
-    python benchmarks/bench_ompl.py [--seeds 100] [--ompl-runs 100] [--json FILE]
+    python benchmarks/peers/bench_ompl.py [--seeds 100] [--ompl-runs 100] [--json FILE]
 """
 
 from __future__ import annotations
@@ -26,11 +26,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.core.ik.solve import solve_ik
@@ -42,7 +45,7 @@ from spacearm_cli.core.verify.path import verify_path
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 RESOLUTIONS = (0.01, 0.001)
 TIME_LIMIT_S = 5.0

@@ -27,7 +27,7 @@ command as a subprocess (interpreter start and imports included) for each config
 Writes `scaling_batch.png` (a bar chart) into out/bench/, or into benchmarks/ (the committed copy) with
 `--update`, or into `--png-dir`.
 
-    python benchmarks/bench_batch.py [--quick] [--seeds 20] [--rounds 3] [--cli] [--json FILE]
+    python benchmarks/suite/bench_batch.py [--quick] [--seeds 20] [--rounds 3] [--cli] [--json FILE]
         [--png-dir DIR | --update] [--replot FILE]
 """
 
@@ -44,6 +44,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, write_json
 
 from spacearm_cli.batch import (
@@ -56,7 +57,7 @@ from spacearm_cli.batch import (
     warm_worker,
 )
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENES = ("xie2020_case1", "xie2020_case2", "cluttered", "narrow_passage", "behind_obstacle", "ten_joint")
 # (executor, workers), in the order of the chart.
 CONFIGS = (("process", 1), ("process", 2), ("dask", 1), ("dask", 2))

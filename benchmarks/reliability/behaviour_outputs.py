@@ -6,12 +6,12 @@ with the paper's RRT, with and without the reaction null space; a spline traject
 `batch` and `bench-ik` run. Each output file is reduced to its deterministic part (the timing fields are
 dropped, see `TIMING_KEYS`) and hashed.
 
-    python benchmarks/behaviour_outputs.py record [--manifest FILE] [--keep DIR]
-    python benchmarks/behaviour_outputs.py check  [--manifest FILE] [--keep DIR]
+    python benchmarks/reliability/behaviour_outputs.py record [--manifest FILE] [--keep DIR]
+    python benchmarks/reliability/behaviour_outputs.py check  [--manifest FILE] [--keep DIR]
 
-`record` writes the manifest (default `benchmarks/behaviour_outputs.json`): per run, the command, the
-SHA-256 of each reduced output, of each of its parts (`fingerprint`: every top-level key of a JSON
-document, every key of its `planner` block, every column of a list of records) and a few fields to read
+`record` writes the manifest (default `benchmarks/reliability/behaviour_outputs.json`): per run, the
+command, the SHA-256 of each reduced output, of each of its parts (`fingerprint`: every top-level key of
+a JSON document, every key of its `planner` block, every column of a list of records) and a few fields to read
 a difference by. `check` re-runs every command and lists each output whose hash differs, with the parts
 that differ; it exits 1 if any does. `--allow PART` (repeatable, e.g. `planner.step`) accepts
 differences in those parts only, and says how many files they touched. `--keep DIR` keeps the reduced
@@ -36,7 +36,7 @@ from typing import Any
 from typer.testing import CliRunner
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
+ROOT = HERE.parents[1]
 SCENARIOS = ROOT / "scenarios"
 DEFAULT_MANIFEST = HERE / "behaviour_outputs.json"
 SEEDS = range(5)

@@ -14,7 +14,7 @@ the paper's target: in a compiled loop, called from Python, and as a plain-numpy
 
 Everything is warm: kernels are compiled/loaded and one throw-away plan runs before any timing.
 
-    python benchmarks/bench_plan.py [--seeds 50] [--paper-seeds N] [--json FILE]
+    python benchmarks/suite/bench_plan.py [--seeds 50] [--paper-seeds N] [--json FILE]
 """
 
 from __future__ import annotations
@@ -23,11 +23,14 @@ import argparse
 import os
 import platform
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
 from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
@@ -36,7 +39,7 @@ from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.warmup import warm_up
 from spacearm_cli.scenario import load_scenario, planner_options
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
 CASES = {"case1": 0.0, "case2": 0.01}  # goal_bias (the paper's p_goal)
 MODES = {"goal_connect": True, "paper_exact": False}
