@@ -166,3 +166,14 @@ def test_a_helper_outlives_nothing_it_needs() -> None:
         gc.collect()
         helper.join()
         assert helper.process.exitcode == 0
+
+
+def test_a_failed_warm_up_process_is_a_bug_with_its_traceback_logged() -> None:
+    """A warm-up child that raised is a bug (the command line's exit 3: one line naming the crash log,
+    which holds the child's traceback as a note), not an input error with the traceback's newlines
+    escaped into one line."""
+    from spacearm_cli.cli import warmup_command
+
+    with pytest.raises(RuntimeError, match="a warm-up process failed: KeyError") as failed:
+        list(warmup_command._in_processes([["no-such-group"]]))
+    assert "no-such-group" in "".join(failed.value.__notes__)

@@ -44,8 +44,10 @@ def _in_processes(chains: list[list[str]]) -> Iterator[tuple[str, float, float]]
                 except queue.Empty:
                     if any(child.exitcode not in (None, 0) for child in children):
                         raise SpacearmError("a warm-up process died without a word") from None
-            if isinstance(answer, str):
-                raise SpacearmError(f"a warm-up process failed:\n{answer}")
+            if isinstance(answer, str):  # a child's traceback: a bug, logged whole as the command's
+                failure = RuntimeError(f"a warm-up process failed: {answer.strip().splitlines()[-1]}")
+                failure.add_note(f"the warm-up process's traceback:\n{answer}")
+                raise failure
             yield answer
         for child in children:
             child.join()
