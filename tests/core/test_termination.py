@@ -105,6 +105,7 @@ def test_every_planner_reports_its_time_limit(
     options = options_for(problem, planner, max_iterations=10**9, time_limit=0.02)
     result = spec.run(problem, options, np.random.default_rng(0), None)
     assert result.status is Status.TIME_LIMIT and result.time_limit_fired is True, (planner, base)
+    assert type(result.details) is spec.details, (planner, base)  # its own statistics, as declared
     # A chunk ran before the limit was checked (RRT*'s in its warm start, which spent the time).
     warm_start = getattr(result.details, "warm_start_iterations", None) or 0
     assert result.iterations + warm_start > 0 and result.iterations < 10**9
