@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.edges import EdgeStats, counted_edge_check, new_edge_stats
 from spacearm_cli.core.planning.details import PlannerDetails
 from spacearm_cli.core.planning.goals import planner_goals
 from spacearm_cli.core.planning.joint_space import joint_plan_result
@@ -64,12 +64,11 @@ def plan_straight(
     goals = planner_goals(problem, options, rng, None)
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     at_start = problem.meets_goal(problem.q_start)
-    found, iterations, collisions, steps = -1, 0, 0, 0
+    found, iterations, collisions, edge_stats = -1, 0, 0, new_edge_stats()
     while goals.shape[0] and not at_start and found < 0 and run.next_stop(iterations) is not None:
         goal = goals[iterations % goals.shape[0]]
-        status, _, _, n = edge_check(problem.chain.arrays, scene, problem.q_start, goal)
-        iterations, steps = iterations + 1, steps + n
-        if status == EdgeStatus.FREE:
+        iterations += 1
+        if counted_edge_check(problem.chain.arrays, scene, problem.q_start, goal, edge_stats):
             found = iterations - 1
         else:
             collisions += 1
@@ -85,7 +84,7 @@ def plan_straight(
         goals=goals,
         iterations=iterations,
         collisions=collisions,
-        edge_check_steps=steps,
+        edge_check_steps=EdgeStats.of(edge_stats).steps,
         planning_s=run.elapsed(),
         first_solution_iteration=iterations if solved else None,
         time_limit_fired=run.time_limit_fired,

@@ -22,7 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: ben
 from benchlib import machine_line, median_time, numpy_frames, write_json
 from numba import njit
 
-from spacearm_cli.core.collision import clearance, edge_check
+from spacearm_cli.core.collision import clearance
+from spacearm_cli.core.edges import edge_check
 from spacearm_cli.core.kinematics import (
     joint_positions,
     joint_positions_batch,

@@ -37,7 +37,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: ben
 from benchlib import machine_line, median_time, write_json
 from numba import njit
 
-from spacearm_cli.core.collision import EdgeStatus, edge_check, link_clearances_into
+from spacearm_cli.core.collision import link_clearances_into
+from spacearm_cli.core.edges import EdgeStatus, edge_check
 from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, dls_solve_into
 from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import joint_positions, link_segments_into

@@ -1,4 +1,4 @@
-"""The collision model (Eq. 8-12 of the paper, extended) and a certified edge check, as compiled kernels.
+"""The collision model (Eq. 8-12 of the paper, extended) at one configuration, as compiled kernels.
 
 Link i is a capsule: a segment fixed in its frame (for a DH arm, from joint i to joint i+1, the last
 link ending at the end-effector; `records.ArmArrays.segments`) swept by a sphere of radius r_Li. It is
@@ -7,20 +7,18 @@ body unless the link is mounted on it, and against every non-adjacent link (`wor
 clearance is the distance between the two cores minus both radii; Eq. 12 calls a clearance ``<= 0`` a
 collision. For a sphere, Eq. 10 is the distance to the infinite line and Eq. 11 the distance to the
 nearer end point; the clamped projection below gives exactly the segment distance they describe between
-them.
+them. The certified check of a continuous motion between two configurations is `core.edges`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import tree_nearest_into
 from spacearm_cli.core.jit import njit
-from spacearm_cli.core.kinematics import link_segments_into
 from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.shapes import (
     point_segment_distance,
@@ -32,16 +30,8 @@ from spacearm_cli.core.types import Chain, Problem
 from spacearm_cli.core.world import Shapes
 
 
-class EdgeStatus(IntEnum):
-    """Outcome of an edge check."""
-
-    FREE = 0  # certified: clearance > 0 along the whole continuous motion
-    COLLISION = 1  # some configuration on the edge has clearance <= margin
-    UNDECIDED = 2  # the step budget ran out (treated as not free)
-
-
 @njit(cache=True, inline="always")
-def _nearest_sphere_into(
+def nearest_sphere_into(
     radii: FloatArray,
     segments: FloatArray,
     spheres: FloatArray,
@@ -75,7 +65,7 @@ def _nearest_capsule_into(
     nearest: np.ndarray,
     first: int,
 ) -> None:
-    """As `_nearest_sphere_into`, for capsules."""
+    """As `nearest_sphere_into`, for capsules."""
     for i in range(radii.shape[0]):
         for j in range(capsules.shape[0]):
             row = capsules[j]
@@ -98,7 +88,7 @@ def _nearest_box_into(
     nearest: np.ndarray,
     first: int,
 ) -> None:
-    """As `_nearest_sphere_into`, for boxes."""
+    """As `nearest_sphere_into`, for boxes."""
     for i in range(radii.shape[0]):
         for j in range(boxes.shape[0]):
             d = segment_box_distance(segments[i, 0], segments[i, 1], boxes, j) - radii[i] - boxes[j, 15]
@@ -118,7 +108,7 @@ def _nearest_body_into(
     first = o.spheres.shape[0] + o.capsules.shape[0] + o.boxes.shape[0]
     c = np.full(radii.shape[0], np.inf)
     arg = np.full(radii.shape[0], -1, dtype=np.int64)
-    _nearest_sphere_into(radii, segments, body.spheres, c, arg, first)
+    nearest_sphere_into(radii, segments, body.spheres, c, arg, first)
     first += body.spheres.shape[0]
     _nearest_capsule_into(radii, segments, body.capsules, c, arg, first)
     first += body.capsules.shape[0]
@@ -153,7 +143,7 @@ def link_clearances_into(
     if scene.tree.nodes.shape[0] > 0:
         tree_nearest_into(radii, segments, o, scene.tree, out, nearest)
     else:
-        _nearest_sphere_into(radii, segments, o.spheres, out, nearest, 0)
+        nearest_sphere_into(radii, segments, o.spheres, out, nearest, 0)
         if o.capsules.shape[0] > 0:
             _nearest_capsule_into(radii, segments, o.capsules, out, nearest, o.spheres.shape[0])
         if o.boxes.shape[0] > 0:
@@ -164,7 +154,7 @@ def link_clearances_into(
 
 
 @njit(cache=True, inline="always")
-def _pair_clearance(radii: FloatArray, S: FloatArray, i: int, j: int) -> float:
+def pair_clearance(radii: FloatArray, S: FloatArray, i: int, j: int) -> float:
     """Clearance [m] of links i and j: their axes' distance minus both radii (`S`: the link segments)."""
     d = segments_distance(
         S[i, 1, 0] - S[i, 0, 0],
@@ -185,7 +175,7 @@ def pair_clearances_into(arm: ArmArrays, scene: SceneArrays, segments: FloatArra
     """Clearance [m] of each link pair of `scene.self_pairs` (P,): their axes' distance minus both radii."""
     pairs = scene.self_pairs
     for p in range(pairs.shape[0]):
-        out[p] = _pair_clearance(arm.radii, segments, pairs[p, 0], pairs[p, 1])
+        out[p] = pair_clearance(arm.radii, segments, pairs[p, 0], pairs[p, 1])
 
 
 @njit(cache=True)
@@ -215,7 +205,7 @@ def touches(
     if is_plain(scene):
         per_link[:] = np.inf
         nearest[:] = -1
-        _nearest_sphere_into(arm.radii, segments, scene.obstacles.spheres, per_link, nearest, 0)
+        nearest_sphere_into(arm.radii, segments, scene.obstacles.spheres, per_link, nearest, 0)
     else:
         link_clearances_into(arm, scene, segments, per_link, nearest)
     least = np.inf
@@ -259,142 +249,6 @@ def clearance(arm: ArmArrays, scene: SceneArrays, segments: FloatArray) -> tuple
             shape = -1
             other = arm.capsule_link[scene.self_pairs[p, 1]]
     return best, link, shape, other
-
-
-@njit(cache=True)
-def _advance(
-    clearances: FloatArray, speeds: FloatArray, margin: float, min_c: float, advance: float
-) -> tuple[bool, float, float]:
-    """One conservative-advancement look at clearances c_k moving at most speeds B_k: (some c_k <= margin,
-    the least clearance seen so far, the step ``min_k c_k / B_k`` bounded by `advance`)."""
-    for k in range(clearances.shape[0]):
-        c = clearances[k]
-        if c < min_c:
-            min_c = c
-        if c <= margin:
-            return True, min_c, advance
-        if speeds[k] > 0.0:
-            r = c / speeds[k]
-            if r < advance:
-                advance = r
-    return False, min_c, advance
-
-
-_UNKNOWN = np.empty(0)  # no clearances known (of an edge's end configuration)
-
-
-@njit(cache=True)
-def edge_check(
-    arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
-) -> tuple[EdgeStatus, float, float, int]:
-    """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1]; see
-    `edge_check_to_known`, which this is with nothing known of the end configuration."""
-    return edge_check_to_known(arm, scene, q0, q1, _UNKNOWN, _UNKNOWN)
-
-
-@njit(cache=True)
-def edge_check_to_known(
-    arm: ArmArrays,
-    scene: SceneArrays,
-    q0: FloatArray,
-    q1: FloatArray,
-    end_links: FloatArray,
-    end_pairs: FloatArray,
-) -> tuple[EdgeStatus, float, float, int]:
-    """Certify the straight joint-space motion ``q(s) = q0 + s (q1 − q0)``, s in [0, 1], given the end
-    configuration's clearances when the caller has them (`touches` at q1 filled them), else empty arrays.
-
-    Conservative advancement: at s, capsule c has clearance c_c to the shapes and moves at most
-    ``B_c = Σ_j W[c, j] |q1_j − q0_j|`` metres per unit of s (W = `arm.motion_bound`), so its clearance
-    stays positive for every s' < s + c_c / B_c. A pair of capsules c, d on links i < j has clearance
-    c_cd, and seen from link i only joints i+1..j move link j, so their distance changes at most ``B_cd =
-    Σ_{k=i+1..j} W[d, k] |Δq_k|`` per unit s. The next s is the smallest such bound. The check stops with
-    COLLISION as soon as a visited configuration has a clearance <= `scene.margin` [m], so it can never
-    pass a colliding edge; it may reject an edge that comes within the margin. After `scene.max_steps`
-    configurations it stops UNDECIDED.
-
-    Known end clearances (`end_links` (C,) of each capsule to the shapes, `end_pairs` (P,) of
-    `scene.self_pairs`, all > margin) certify the end by the same bound, ``(1 − min_k c_k(1) / B_k, 1]``;
-    the advancement from s = 0 then stops when it reaches that interval, and never evaluates q1 again
-    (most free edges need one configuration instead of two).
-
-    Returns:
-        (status, s, min_clearance, steps): the `EdgeStatus`, the parameter where it stopped, the
-        smallest clearance seen at the visited configurations [m], and the configurations evaluated.
-    """
-    W = arm.motion_bound
-    margin = scene.margin
-    pairs = scene.self_pairs
-    links = arm.capsule_link
-    n = arm.lengths.shape[0]
-    nc = arm.radii.shape[0]
-    m = pairs.shape[0]
-    segments = np.empty((nc, 2, 3))
-    per_link = np.empty(nc)
-    nearest = np.empty(nc, dtype=np.int64)
-    per_pair = np.full(m, -np.inf)  # each pair's clearance when last evaluated (at pair_s; none yet)
-    pair_s = np.zeros(m)
-    q = np.empty(n)
-    B = np.zeros(nc)
-    for c in range(nc):
-        for j in range(links[c] + 1):
-            B[c] += W[c, j] * abs(q1[j] - q0[j])
-    BP = np.zeros(m)
-    for p in range(m):
-        d = pairs[p, 1]
-        for k in range(links[pairs[p, 0]] + 1, links[d] + 1):
-            BP[p] += W[d, k] * abs(q1[k] - q0[k])
-    s = 0.0
-    min_c = np.inf
-    steps = 0
-    known = end_links.shape[0] > 0
-    spheres = scene.obstacles.spheres
-    plain = is_plain(scene)
-    end_reach = 1.0  # the motion is certified on (end_reach, 1]; with nothing known, only after s = 1
-    if known:
-        touched, min_c, end_advance = _advance(end_links, B, margin, min_c, np.inf)
-        if not touched:
-            touched, min_c, end_advance = _advance(end_pairs, BP, margin, min_c, end_advance)
-        if touched:
-            return EdgeStatus.COLLISION, 1.0, min_c, steps
-        end_reach = 1.0 - end_advance
-        per_pair[:] = end_pairs  # known at s = 1: a pair far apart there need not be evaluated at all
-        pair_s[:] = 1.0
-    while steps < scene.max_steps:
-        for k in range(n):
-            q[k] = q0[k] + s * (q1[k] - q0[k])
-        link_segments_into(arm, q, segments)
-        if plain:  # the paper's scenes: the sphere loop alone (the general call costs ~0.2 µs more)
-            per_link[:] = np.inf
-            nearest[:] = -1
-            _nearest_sphere_into(arm.radii, segments, spheres, per_link, nearest, 0)
-        else:
-            link_clearances_into(arm, scene, segments, per_link, nearest)
-        steps += 1
-        touched, min_c, advance = _advance(per_link, B, margin, min_c, np.inf)
-        if touched:
-            return EdgeStatus.COLLISION, s, min_c, steps
-        # A pair evaluated at s_p had clearance c_p, so it has at least c_p − B_p |s − s_p| now: it is
-        # evaluated again only when that bound could reject the edge or shorten the step below the
-        # links' (the same steps and verdicts as evaluating every pair every time).
-        pair_advance = advance
-        for p in range(m):
-            bound = per_pair[p] - BP[p] * abs(s - pair_s[p])
-            if bound <= margin or bound < advance * BP[p]:
-                per_pair[p] = _pair_clearance(arm.radii, segments, pairs[p, 0], pairs[p, 1])
-                pair_s[p] = s
-                bound = per_pair[p]
-                if bound < min_c:
-                    min_c = bound
-                if bound <= margin:
-                    return EdgeStatus.COLLISION, s, min_c, steps
-            if BP[p] > 0.0 and bound < pair_advance * BP[p]:
-                pair_advance = bound / BP[p]
-        advance = pair_advance
-        if s >= 1.0 or (known and s + advance > end_reach):
-            return EdgeStatus.FREE, 1.0, min_c, steps
-        s = min(1.0, s + advance)
-    return EdgeStatus.UNDECIDED, s, min_c, steps
 
 
 # ---------------------------------------------------------------------------------------------
@@ -444,31 +298,3 @@ def configuration_clearance(chain: Chain, obstacles: FloatArray, q: FloatArray) 
     problem = Problem(chain, np.zeros(chain.n_joints), np.zeros(3), 0.0, spheres, self_collision=False)
     contact = configuration_contact(problem, q)
     return contact.clearance, contact.link, contact.index
-
-
-def check_edge(
-    problem: Problem,
-    q0: FloatArray,
-    q1: FloatArray,
-    margin: float = 1e-4,
-    max_steps: int = 100_000,
-    end_known: bool = False,
-) -> tuple[EdgeStatus, float, float, int]:
-    """`edge_check` of `problem`'s arm and scene; see there. Returns (status, s, min_clearance [m], steps).
-
-    With `end_known`, q1's clearances are computed first, as the planners do, and the edge is certified
-    by `edge_check_to_known` (a COLLISION at s = 1 when q1 itself comes within the margin).
-    """
-    arm = problem.chain.arrays
-    scene = problem.scene_arrays(margin, max_steps)
-    q0 = np.ascontiguousarray(q0, dtype=np.float64)
-    q1 = np.ascontiguousarray(q1, dtype=np.float64)
-    if end_known:
-        n = arm.radii.shape[0]
-        links, pairs = np.empty(n), np.empty(problem.pairs.shape[0])
-        if touches(arm, scene, problem.chain.link_segments(q1), links, np.empty(n, np.int64), pairs):
-            return EdgeStatus.COLLISION, 1.0, float(min(links.min(), pairs.min(initial=np.inf))), 0
-        status, s, min_c, steps = edge_check_to_known(arm, scene, q0, q1, links, pairs)
-    else:
-        status, s, min_c, steps = edge_check(arm, scene, q0, q1)
-    return EdgeStatus(status), float(s), float(min_c), int(steps)

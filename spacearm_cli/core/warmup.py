@@ -24,7 +24,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from spacearm_cli.core import collision, kinematics
+from spacearm_cli.core import collision, edges, kinematics
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import MIN_OBSTACLES
 from spacearm_cli.core.compile_clock import compile_seconds, warming
@@ -97,7 +97,7 @@ def _kinematics_and_collision() -> None:
     f.chain.link_segments(q)
     for problem in (f.problem, f.crowd):
         collision.configuration_contact(problem, q)
-        collision.check_edge(problem, q, q + 0.1)
+        edges.check_edge(problem, q, q + 0.1)
     kinematics.joint_positions_batch(arm, np.zeros((2, 2)))
     placed_joint_positions(arm, np.zeros((1, 2)), IDENTITY_POSE[None, :])
     rotation = np.empty((3, 3))  # a full-pose target's final angle, as the path.json report takes it

@@ -53,7 +53,7 @@ def test_the_tree_finds_the_brute_force_nearest_shape(k: int, seed: int) -> None
     want, want_arg = np.full(n, np.inf), np.full(n, -1, dtype=np.int64)
     empty = sphere_tree(shapes, min_shapes=10**9)
     assert empty.nodes.shape[0] == 0
-    C._nearest_sphere_into(radii, points, shapes.spheres, want, want_arg, 0)
+    C.nearest_sphere_into(radii, points, shapes.spheres, want, want_arg, 0)
     C._nearest_capsule_into(radii, points, shapes.capsules, want, want_arg, shapes.spheres.shape[0])
     first = shapes.spheres.shape[0] + shapes.capsules.shape[0]
     C._nearest_box_into(radii, points, shapes.boxes, want, want_arg, first)

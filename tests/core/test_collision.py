@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core import collision as C
-from spacearm_cli.core.collision import EdgeStatus
+from spacearm_cli.core import edges as E
+from spacearm_cli.core.edges import EdgeStatus
 from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.distances import point_segment_distance_np as segment_distance_np
 from spacearm_cli.core.verify.geometry import certify_edge_np
@@ -70,7 +71,7 @@ def test_paper_start_clearance_by_hand() -> None:
 def test_no_obstacles_means_infinite_clearance() -> None:
     c, link, obstacle = C.configuration_clearance(paper_chain(), np.empty((0, 4)), PAPER_Q_START)
     assert c == np.inf and link == -1 and obstacle == -1
-    status, *_ = C.check_edge(problem_of(paper_chain(), np.empty((0, 4))), PAPER_Q_START, PAPER_Q_START + 1.0)
+    status, *_ = E.check_edge(problem_of(paper_chain(), np.empty((0, 4))), PAPER_Q_START, PAPER_Q_START + 1.0)
     assert status is EdgeStatus.FREE
 
 
@@ -151,7 +152,7 @@ def near_miss_edges(draw: st.DrawFn) -> tuple[Chain, np.ndarray, np.ndarray, np.
 @given(near_miss_edges())
 def test_edge_check_never_passes_an_edge_that_dense_sampling_finds_colliding(case) -> None:
     chain, obstacles, q0, q1 = case
-    status, s, min_c, steps = C.check_edge(problem_of(chain, obstacles), q0, q1, margin=1e-4)
+    status, s, min_c, steps = E.check_edge(problem_of(chain, obstacles), q0, q1, margin=1e-4)
     dense = ref_dense_edge_clearance(chain, obstacles, q0, q1)
     event(f"{status.name}, sampled {'collision' if dense.min() <= 0 else 'free'}")
     if status is EdgeStatus.FREE:
@@ -186,11 +187,11 @@ def test_edge_check_catches_tunnelling_between_free_end_points() -> None:
     q0, q1 = np.array([0.0]), np.array([np.pi])
     for q in (q0, q1):
         assert C.configuration_clearance(chain, obstacles, q)[0] > 0.5
-    status, s, _, _ = C.check_edge(problem_of(chain, obstacles), q0, q1)
+    status, s, _, _ = E.check_edge(problem_of(chain, obstacles), q0, q1)
     assert status is EdgeStatus.COLLISION
     assert 0.3 < s < 0.5  # stops on the way in, before the middle of the motion
     # Knowing the (free) end configuration's clearance certifies only the motion near it.
-    status, s, _, _ = C.check_edge(problem_of(chain, obstacles), q0, q1, end_known=True)
+    status, s, _, _ = E.check_edge(problem_of(chain, obstacles), q0, q1, end_known=True)
     assert status is EdgeStatus.COLLISION and 0.3 < s < 0.5
     # A coarse resolution check would have missed it: 0.3 rad per sample sweeps 0.24 m at 0.8 m.
     coarse = ref_dense_edge_clearance(chain, obstacles, q0, q1, samples=12)
@@ -205,8 +206,8 @@ def test_paper_arm_edges_agree_with_dense_sampling_in_few_steps() -> None:
     verdicts = []
     for _ in range(40):
         q1 = PAPER_Q_START + rng.normal(0.0, 0.1, 7)
-        status, _, _, steps = C.check_edge(problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1)
-        known, _, _, known_steps = C.check_edge(
+        status, _, _, steps = E.check_edge(problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1)
+        known, _, _, known_steps = E.check_edge(
             problem_of(chain, PAPER_OBSTACLES), PAPER_Q_START, q1, end_known=True
         )
         dense = ref_dense_edge_clearance(chain, PAPER_OBSTACLES, PAPER_Q_START, q1).min()

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from spacearm_cli.core.collision import EdgeStatus, check_edge
+from spacearm_cli.core.edges import EdgeStatus, check_edge
 from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import base_arrays
 from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 from spacearm_cli.core.collision import touches
+from spacearm_cli.core.edges import EdgeStats, edge_free, new_edge_stats
 from spacearm_cli.core.kinematics import link_segments_into
-from spacearm_cli.core.planning.joint_space import distance_q, edge_free, sampling_box
+from spacearm_cli.core.planning.joint_space import distance_q, sampling_box
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.rrt_star import kernel as rrt_star
 from spacearm_cli.core.planning.rrt_star.chunk import edge_to_node_free
-from spacearm_cli.core.planning.rrt_star.tree import CLEAR_FREE, CLEAR_UNKNOWN, EDGE_CHECKS, N_NODES, StarTree
+from spacearm_cli.core.planning.rrt_star.tree import CLEAR_FREE, CLEAR_UNKNOWN, N_NODES, StarTree
 from spacearm_cli.core.types import Problem
 from spacearm_cli.scenario import load_scenario
 from tests.core.joint_planning import options_for
@@ -64,10 +65,10 @@ def test_edges_to_nodes_get_edge_frees_verdict(make: Any, monkeypatch: pytest.Mo
     for _ in range(300):
         j = int(rng.integers(m))
         q0 = tree.q[int(rng.integers(m))].copy() if rng.random() < 0.5 else rng.uniform(lo, hi)
-        checks = int(tree.counters[EDGE_CHECKS])
+        checks = EdgeStats.of(tree.edge_stats).checks
         got = edge_to_node_free(arm, scene, q0, tree, j, *scratch, per_pair)
-        assert tree.counters[EDGE_CHECKS] == checks + 1
-        want, _ = edge_free(arm, scene, q0, tree.q[j])
+        assert EdgeStats.of(tree.edge_stats).checks == checks + 1
+        want = edge_free(arm, scene, q0, tree.q[j], new_edge_stats())
         assert got == want
         verdicts.append(got)
     assert 0 < sum(verdicts) < len(verdicts)  # both verdicts exercised

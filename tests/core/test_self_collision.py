@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import spacearm_cli as sa
 from spacearm_cli.core import collision as C
-from spacearm_cli.core.collision import EdgeStatus
+from spacearm_cli.core.edges import EdgeStatus
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS

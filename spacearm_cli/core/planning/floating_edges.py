@@ -6,7 +6,7 @@ the edges above it (docs/free-floating.md). An edge from a node is certified wit
 base integrated along it (`floating.momentum.base_edge_into`), its attitude within the limit and its body
 clear of the obstacles (`floating.spacecraft`), the obstacles seen from the moving base and grown by their
 proven drift (`floating.pose`), and the arm's certified edge check in the base frame
-(`joint_space.edge_free`). A goal is reached by solving the target in the base frame of a node's pose,
+(`edges.edge_free`). A goal is reached by solving the target in the base frame of a node's pose,
 with the aim corrected for the base's reaction along the connecting edge (`planning.rrt_floating`).
 """
 
@@ -17,6 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.edges import count_edge, edge_free
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import edge_scene_of, quat_matrix_into, scene_in_base_into
 from spacearm_cli.core.floating.spacecraft import attitude_within, body_clear, integrated_closely
@@ -27,7 +28,6 @@ from spacearm_cli.core.planning.floating_goal import (
     goal_edge_floating,
     goal_pose_edge_floating,
 )
-from spacearm_cli.core.planning.joint_space import edge_free
 from spacearm_cli.core.records import ArmArrays, BaseArrays, EdgeMotion, GoalArrays, SceneArrays
 
 # What `floating_edge_free` found.
@@ -36,42 +36,52 @@ EDGE_FREE, EDGE_BLOCKED, EDGE_ATTITUDE = 0, 1, 2
 
 class FloatingWork(NamedTuple):
     """Scratch of the floating edge checks (`floating_work`): the base along the edge being checked, the
-    obstacles as it sees them and the body's finer check's, and the goal solves' own."""
+    obstacles as it sees them and the body's finer check's, the goal solves' own, and the statistics of
+    the checks made with it (`edges.EdgeStats`)."""
 
     motion: EdgeMotion
     grown: SceneArrays
     body: SceneArrays
     pts: FloatArray
     dls_errors: FloatArray
+    stats: np.ndarray
 
 
 @njit(cache=True)
-def floating_work(scene: SceneArrays, base: BaseArrays, n: int) -> FloatingWork:
-    """Scratch for the floating edge checks of an N-joint arm in `scene`."""
+def floating_work(scene: SceneArrays, base: BaseArrays, n: int, stats: np.ndarray) -> FloatingWork:
+    """Scratch for the floating edge checks of an N-joint arm in `scene`, counting them in the
+    edge-statistics array `stats` (`edges.new_edge_stats`)."""
     return FloatingWork(
         edge_motion(base.rk4_steps),
         edge_scene_of(scene),
         edge_scene_of(scene),
         np.empty((n + 1, 3)),
         np.empty(CONNECT_ITERS),
+        stats,
     )
+
+
+@njit(cache=True, inline="always")
+def _blocked(work: FloatingWork, status: int) -> int:
+    """Count a check that failed before the arm's own check (no configuration evaluated); returns `status`."""
+    count_edge(work.stats, False, 0)
+    return status
 
 
 @njit(cache=True)
 def certify_motion(
     arm: ArmArrays, scene: SceneArrays, base: BaseArrays, q0: FloatArray, q1: FloatArray, work: FloatingWork
-) -> tuple[int, int]:
-    """The edge q0 -> q1 whose base motion `work.motion` holds already: (EDGE_FREE, EDGE_BLOCKED or
-    EDGE_ATTITUDE, configurations the arm's check evaluated)."""
+) -> int:
+    """The edge q0 -> q1 whose base motion `work.motion` holds already: EDGE_FREE, EDGE_BLOCKED or
+    EDGE_ATTITUDE, counted in ``work.stats`` (one check; the configurations the arm's check evaluated)."""
     if not integrated_closely(work.motion):
-        return EDGE_BLOCKED, 0
+        return _blocked(work, EDGE_BLOCKED)
     if not attitude_within(base, work.motion):
-        return EDGE_ATTITUDE, 0
+        return _blocked(work, EDGE_ATTITUDE)
     scene_in_base_into(scene, work.motion, base.com, work.grown)
     if not body_clear(scene, work.grown, base, work.motion, work.body):
-        return EDGE_BLOCKED, 0
-    free, steps = edge_free(arm, work.grown, q0, q1)
-    return (EDGE_FREE if free else EDGE_BLOCKED), steps
+        return _blocked(work, EDGE_BLOCKED)
+    return EDGE_FREE if edge_free(arm, work.grown, q0, q1, work.stats) else EDGE_BLOCKED
 
 
 @njit(cache=True)
@@ -83,7 +93,7 @@ def floating_edge_free(
     q1: FloatArray,
     pose0: FloatArray,
     work: FloatingWork,
-) -> tuple[int, int]:
+) -> int:
     """Certify the straight edge q0 -> q1 from the base pose pose0 (7,): `certify_motion` after integrating
     the base along it (its end pose then in ``work.motion.end``)."""
     base_edge_into(arm, base, q0, q1, pose0, work.motion)
@@ -102,27 +112,27 @@ def floating_goal_into(
     work: FloatingWork,
     q_goal: FloatArray,
     pose_goal: FloatArray,
-) -> tuple[int, int]:
+) -> int:
     """Solve the target from the node (q_from, pose_from), seeded at `q_seed`, into q_goal (N,) and its
-    base pose pose_goal (7,), and certify the edge to it: (EDGE_FREE when the goal configuration meets the
+    base pose pose_goal (7,), and certify the edge to it: EDGE_FREE when the goal configuration meets the
     tolerances in Σ_I, keeps the joint limits and its edge is certified; else EDGE_BLOCKED or
-    EDGE_ATTITUDE, configurations evaluated)."""
+    EDGE_ATTITUDE. One check in ``work.stats``, also when no goal configuration was found."""
     if goal.oriented:
         err, angle = goal_pose_edge_floating(
             arm, base, q_from, pose_from, q_seed, goal, q_goal, pose_goal, work.motion, work.dls_errors
         )
         if angle > goal.angular_tolerance:
-            return EDGE_BLOCKED, 0
+            return _blocked(work, EDGE_BLOCKED)
     else:
         err = goal_edge_floating(
             arm, base, q_from, pose_from, q_seed, goal.target, q_goal, pose_goal, work.pts, work.motion,
             work.dls_errors,
         )  # fmt: skip
     if not err <= goal.tolerance:
-        return EDGE_BLOCKED, 0
+        return _blocked(work, EDGE_BLOCKED)
     for k in range(q_goal.shape[0]):
         if q_goal[k] < arm.lo[k] or q_goal[k] > arm.hi[k]:
-            return EDGE_BLOCKED, 0
+            return _blocked(work, EDGE_BLOCKED)
     return certify_motion(arm, scene, base, q_from, q_goal, work)
 
 

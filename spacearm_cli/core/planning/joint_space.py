@@ -18,11 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.jit import njit
-from spacearm_cli.core.kinematics import joint_positions_batch, link_segments_into
-from spacearm_cli.core.records import ArmArrays, SceneArrays
+from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 
@@ -87,63 +85,6 @@ def steer_into(q_near: FloatArray, q_to: FloatArray, dist: float, step: float, o
     for k in range(out.shape[0]):
         out[k] = q_near[k] + f * (q_to[k] - q_near[k])
     return False
-
-
-# Edge parameters probed before the certified check, in this order: the end configuration first (most
-# rejected extensions end in collision), then bisection order.
-_PROBES = (1.0, 0.5, 0.25, 0.75)
-
-
-@njit(cache=True)
-def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray) -> tuple[bool, int]:
-    """True when the straight edge q0 -> q1 is certified free by `collision.edge_check`; also returns the
-    configurations evaluated.
-
-    First the configurations at s = 1, 1/2, 1/4, 3/4 are probed: one with clearance <= `scene.margin` [m]
-    rejects the edge at once (the margin's meaning: such an edge is never accepted), which saves the
-    conservative advancement its slow walk up to an obstacle in the middle of a long edge. A probe can
-    only reject; acceptance is always `edge_check`'s certificate.
-    """
-    n = arm.lengths.shape[0]
-    q = np.empty(n)
-    nc = arm.radii.shape[0]
-    segments = np.empty((nc, 2, 3))
-    per_link = np.empty(nc)
-    nearest = np.empty(nc, dtype=np.int64)
-    per_pair = np.empty(scene.self_pairs.shape[0])
-    end_links = np.empty(nc)
-    end_pairs = np.empty(scene.self_pairs.shape[0])
-    probes = 0
-    for s in _PROBES:
-        for k in range(n):
-            q[k] = q0[k] + s * (q1[k] - q0[k])
-        link_segments_into(arm, q, segments)
-        probes += 1
-        if touches(arm, scene, segments, per_link, nearest, per_pair):
-            return False, probes
-        if s == 1.0:  # the end's clearances spare the certificate its last configuration
-            end_links[:] = per_link
-            end_pairs[:] = per_pair
-    status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, end_links, end_pairs)
-    return status == EdgeStatus.FREE, probes + steps
-
-
-@njit(cache=True)
-def counted_edge_free(
-    arm: ArmArrays,
-    scene: SceneArrays,
-    q0: FloatArray,
-    q1: FloatArray,
-    counters: np.ndarray,
-    checks_slot: int,
-    steps_slot: int,
-) -> bool:
-    """`edge_free`, adding one check to ``counters[checks_slot]`` and the configurations it evaluated to
-    ``counters[steps_slot]``."""
-    free, steps = edge_free(arm, scene, q0, q1)
-    counters[checks_slot] += 1
-    counters[steps_slot] += steps
-    return free
 
 
 def joint_path_length(Q: FloatArray) -> float:

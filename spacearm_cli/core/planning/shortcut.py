@@ -6,7 +6,7 @@ fixed. Fixed base only (a free-floating base's poses along a changed path would 
 1. Random shortcuts, `rounds` times: draw two path parameters t1 < t2 uniformly along the path's
    length; if they fall on different edges i < j, take the configurations a, b there, and replace the
    stretch ``Q[i] -> a -> ... -> b -> Q[j+1]`` by the straight edges ``Q[i] -> a -> b -> Q[j+1]``,
-   when all three are certified free (`joint_space.edge_free`: `collision.edge_check` after rejecting
+   when all three are certified free (`edges.edge_free`: `edges.edge_check_to_known` after rejecting
    probes) and |b − a| is shorter than the stretch of path between them (by the triangle inequality it
    is never longer; the test only discards rounding-level gains). Q[i] -> a and b -> Q[j+1] are parts
    of edges already certified; they are certified again anyway, so that every edge of the result has
@@ -27,6 +27,7 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
+from spacearm_cli.core.edges import EdgeStats, edge_free, new_edge_stats
 from spacearm_cli.core.errors import UnsupportedProblemError
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.planning.floating_edges import (
@@ -37,19 +38,14 @@ from spacearm_cli.core.planning.floating_edges import (
     floating_meets_goal,
     floating_work,
 )
-from spacearm_cli.core.planning.joint_space import (
-    counted_edge_free,
-    distance_q,
-    ee_path_length,
-    joint_path_length,
-)
+from spacearm_cli.core.planning.joint_space import distance_q, ee_path_length, joint_path_length
 from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
 from spacearm_cli.core.types import Problem, ShortcutStats
 
 _GAIN = 1e-12  # [rad] a random shortcut must shorten the path by more than this
 
-# stats[] slots of the kernel.
-SHORTCUTS, REMOVED, EDGE_CHECKS, EDGE_STEPS = range(4)
+# counts[] slots of the kernels (the edge checks count themselves: `edges.EdgeStats`).
+SHORTCUTS, REMOVED = range(2)
 
 
 @njit(cache=True)
@@ -92,7 +88,8 @@ def _shortcut_kernel(
     rounds: int,
     rng: np.random.Generator,
     buf: FloatArray,
-    stats: np.ndarray,
+    counts: np.ndarray,
+    edge_stats: np.ndarray,
 ) -> int:
     """Shortcut Q (P, N) into ``buf[:m]`` (buf has >= P + rounds rows); returns m (see the module)."""
     p_in = Q.shape[0]
@@ -118,9 +115,9 @@ def _shortcut_kernel(
         if not distance_q(a, b) < old - _GAIN:
             continue
         if not (
-            counted_edge_free(arm, scene, a, b, stats, EDGE_CHECKS, EDGE_STEPS)
-            and counted_edge_free(arm, scene, buf[i], a, stats, EDGE_CHECKS, EDGE_STEPS)
-            and counted_edge_free(arm, scene, b, buf[j + 1], stats, EDGE_CHECKS, EDGE_STEPS)
+            edge_free(arm, scene, a, b, edge_stats)
+            and edge_free(arm, scene, buf[i], a, edge_stats)
+            and edge_free(arm, scene, b, buf[j + 1], edge_stats)
         ):
             continue
         # Splice: rows 0..i, a, b, rows j+1..m-1.
@@ -135,19 +132,17 @@ def _shortcut_kernel(
         buf[i + 1, :] = a
         buf[i + 2, :] = b
         m = i + 3 + tail
-        stats[SHORTCUTS] += 1
+        counts[SHORTCUTS] += 1
     # Final pass: drop node k when prev -> next certifies and is no longer.
     k = 1
     while k < m - 1:
         direct = distance_q(buf[k - 1], buf[k + 1])
         via = distance_q(buf[k - 1], buf[k]) + distance_q(buf[k], buf[k + 1])
-        if direct <= via and counted_edge_free(
-            arm, scene, buf[k - 1], buf[k + 1], stats, EDGE_CHECKS, EDGE_STEPS
-        ):
+        if direct <= via and edge_free(arm, scene, buf[k - 1], buf[k + 1], edge_stats):
             for r in range(k, m - 1):
                 buf[r, :] = buf[r + 1]
             m -= 1
-            stats[REMOVED] += 1
+            counts[REMOVED] += 1
         else:
             k += 1
     return m
@@ -163,7 +158,6 @@ def _replay(
     B: FloatArray,
     first: int,
     m: int,
-    stats: np.ndarray,
     work: FloatingWork,
 ) -> bool:
     """A changed free-floating path ``Q[:m]`` from node `first` on (its poses B up to `first` known):
@@ -171,21 +165,14 @@ def _replay(
     last node at the goal if the new poses carry its end-effector out of the tolerance. False when an
     edge fails or the goal cannot be re-aimed."""
     for e in range(first, m - 1):
-        status, steps = floating_edge_free(arm, scene, base, Q[e], Q[e + 1], B[e], work)
-        stats[EDGE_CHECKS] += 1
-        stats[EDGE_STEPS] += steps
-        if status != EDGE_FREE:
+        if floating_edge_free(arm, scene, base, Q[e], Q[e + 1], B[e], work) != EDGE_FREE:
             return False
         B[e + 1, :] = work.motion.end
     if floating_meets_goal(arm, goal, Q[m - 1], B[m - 1]):
         return True
     q_goal = np.empty(Q.shape[1])
     pose_goal = np.empty(7)
-    status, steps = floating_goal_into(
-        arm, scene, base, goal, Q[m - 2], B[m - 2], Q[m - 1], work, q_goal, pose_goal
-    )
-    stats[EDGE_CHECKS] += 1
-    stats[EDGE_STEPS] += steps
+    status = floating_goal_into(arm, scene, base, goal, Q[m - 2], B[m - 2], Q[m - 1], work, q_goal, pose_goal)
     if status != EDGE_FREE:
         return False
     Q[m - 1, :] = q_goal
@@ -214,7 +201,8 @@ def _floating_shortcut_kernel(
     rng: np.random.Generator,
     buf: tuple[FloatArray, FloatArray],
     trial: tuple[FloatArray, FloatArray],
-    stats: np.ndarray,
+    counts: np.ndarray,
+    edge_stats: np.ndarray,
 ) -> int:
     """`_shortcut_kernel` on a free-floating base: each candidate is the path with the stretch replaced
     (or the node dropped), replayed from the change on (`_replay`), and taken when it certifies and is
@@ -222,7 +210,7 @@ def _floating_shortcut_kernel(
     buf_q, buf_b = buf
     try_q, try_b = trial
     p_in, n = Q.shape[0], Q.shape[1]
-    work = floating_work(scene, base, n)
+    work = floating_work(scene, base, n, edge_stats)
     buf_q[:p_in] = Q
     buf_b[:p_in] = B
     m = p_in
@@ -244,14 +232,14 @@ def _floating_shortcut_kernel(
         c = i + 3 + tail
         if not _length(try_q, c) < _length(buf_q, m) - _GAIN:
             continue
-        if not _replay(arm, scene, base, goal, try_q, try_b, i, c, stats, work):
+        if not _replay(arm, scene, base, goal, try_q, try_b, i, c, work):
             continue
         if not _length(try_q, c) < _length(buf_q, m) - _GAIN:  # (a re-aimed goal moved the end)
             continue
         buf_q[:c] = try_q[:c]
         buf_b[:c] = try_b[:c]
         m = c
-        stats[SHORTCUTS] += 1
+        counts[SHORTCUTS] += 1
     k = 1
     while k < m - 1:
         try_q[:k] = buf_q[:k]
@@ -260,13 +248,13 @@ def _floating_shortcut_kernel(
         before = _length(buf_q, m)
         if (
             _length(try_q, m - 1) <= before
-            and _replay(arm, scene, base, goal, try_q, try_b, k - 1, m - 1, stats, work)
+            and _replay(arm, scene, base, goal, try_q, try_b, k - 1, m - 1, work)
             and _length(try_q, m - 1) <= before  # (a re-aimed goal moved the end)
         ):
             buf_q[: m - 1] = try_q[: m - 1]
             buf_b[: m - 1] = try_b[: m - 1]
             m -= 1
-            stats[REMOVED] += 1
+            counts[REMOVED] += 1
             continue
         k += 1
     return m
@@ -297,14 +285,14 @@ def shortcut_path(
     chain = problem.chain
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     buf = np.empty((Q.shape[0] + max(rounds, 0) + 1, Q.shape[1]))
-    stats = np.zeros(4, dtype=np.int64)
+    counts, edge_stats = np.zeros(2, dtype=np.int64), new_edge_stats()
     scene = problem.scene_arrays(margin, max_steps)
-    m = _shortcut_kernel(chain.arrays, scene, Q, max(rounds, 0), rng, buf, stats)
+    m = _shortcut_kernel(chain.arrays, scene, Q, max(rounds, 0), rng, buf, counts, edge_stats)
     out = buf[:m].copy()
     before, after = joint_path_length(Q), joint_path_length(out)
     if after > before:  # rounding only (see the module docstring): keep the original
         out, after = Q.copy(), before
-    return out, _stats(problem, Q, out, None, None, stats, planning_clock() - t0)
+    return out, _stats(problem, Q, out, None, None, counts, edge_stats, planning_clock() - t0)
 
 
 def shortcut_floating_path(
@@ -327,16 +315,16 @@ def shortcut_floating_path(
     rows = Q.shape[0] + max(rounds, 0) + 3
     buf = (np.empty((rows, Q.shape[1])), np.empty((rows, 7)))
     trial = (np.empty((rows, Q.shape[1])), np.empty((rows, 7)))
-    stats = np.zeros(4, dtype=np.int64)
+    counts, edge_stats = np.zeros(2, dtype=np.int64), new_edge_stats()
     scene = problem.scene_arrays(margin, max_steps)
     m = _floating_shortcut_kernel(
         problem.chain.arrays, scene, problem.base_arrays(), problem.goal_arrays(), Q, B, max(rounds, 0), rng,
-        buf, trial, stats,
+        buf, trial, counts, edge_stats,
     )  # fmt: skip
     out_q, out_b = buf[0][:m].copy(), buf[1][:m].copy()
     if joint_path_length(out_q) > joint_path_length(Q):  # rounding only: keep the original
         out_q, out_b = Q.copy(), B.copy()
-    return out_q, out_b, _stats(problem, Q, out_q, B, out_b, stats, planning_clock() - t0)
+    return out_q, out_b, _stats(problem, Q, out_q, B, out_b, counts, edge_stats, planning_clock() - t0)
 
 
 def _stats(
@@ -345,7 +333,8 @@ def _stats(
     out: FloatArray,
     B: FloatArray | None,
     out_b: FloatArray | None,
-    stats: np.ndarray,
+    counts: np.ndarray,
+    edge_stats: np.ndarray,
     seconds: float,
 ) -> ShortcutStats:
     """What shortcutting did, the end-effector lengths placed by the base poses B, out_b where given."""
@@ -356,9 +345,9 @@ def _stats(
         ee_length_after=ee_path_length(problem, out, out_b),
         nodes_before=int(Q.shape[0]),
         nodes_after=int(out.shape[0]),
-        shortcuts=int(stats[SHORTCUTS]),
-        removed=int(stats[REMOVED]),
-        edge_checks=int(stats[EDGE_CHECKS]),
-        edge_check_steps=int(stats[EDGE_STEPS]),
+        shortcuts=int(counts[SHORTCUTS]),
+        removed=int(counts[REMOVED]),
+        edge_checks=EdgeStats.of(edge_stats).checks,
+        edge_check_steps=EdgeStats.of(edge_stats).steps,
         shortcut_s=seconds,
     )

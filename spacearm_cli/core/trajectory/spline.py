@@ -22,7 +22,7 @@ import dataclasses
 
 import numpy as np
 
-from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.edges import EdgeStatus, edge_check
 from spacearm_cli.core.trajectory.exact_limits import const_accel, peak_ratios, sample_const_accel
 from spacearm_cli.core.trajectory.polyline import edge_profiles, polyline_trajectory
 from spacearm_cli.core.trajectory.timed import Trajectory, check_limits, sample_times

@@ -11,14 +11,14 @@ from __future__ import annotations
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check
+from spacearm_cli.core.edges import counted_edge_check
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import edge_scene_of, place_points_into, scene_in_base_into, to_base_into
 from spacearm_cli.core.floating.rns import reaction_null_space_step_into
 from spacearm_cli.core.floating.spacecraft import spacecraft_clear
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, joint_positions_into
-from spacearm_cli.core.planning.rrt.tree import EDGE_STEPS, N_NODES, RRTTree, add_node
+from spacearm_cli.core.planning.rrt.tree import N_NODES, RRTTree, add_node
 from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
 
 # Midpoint refinements of the reaction-null-space projection (see `floating.rns`).
@@ -97,9 +97,7 @@ def rns_connect(
         scene_in_base_into(scene, motion, base.com, grown)
         if not spacecraft_clear(scene, grown, base, motion, body_work):
             return -1, miss
-        status, _, _, steps = edge_check(arm, grown, q0, q1)
-        counters[EDGE_STEPS] += steps
-        if status != EdgeStatus.FREE:
+        if not counted_edge_check(arm, grown, q0, q1, tree.edge_stats):
             return -1, miss
         joint_positions_into(arm, q1, pts)
         place_points_into(pose1, pts[n : n + 1], p_I)

@@ -37,7 +37,8 @@ from typing import NamedTuple
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check, edge_check_to_known, touches
+from spacearm_cli.core.collision import touches
+from spacearm_cli.core.edges import EdgeStats, counted_edge_check, counted_edge_check_to_known
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     edge_scene_of,
@@ -72,7 +73,6 @@ from spacearm_cli.core.planning.rrt.options import SPEC, RRTOptions
 from spacearm_cli.core.planning.rrt.tree import (
     BEST_NODE,
     CONNECTS,
-    EDGE_STEPS,
     GOAL_NODE,
     ITERATIONS,
     N_NODES,
@@ -271,9 +271,9 @@ def _rrt_chunk(
         if touches(arm, edge_scene, segments, end_clearance, end_nearest, end_pairs):
             counters[REJ_COLLISION] += 1
             continue
-        status, _, _, steps = edge_check_to_known(arm, edge_scene, q_near, q_new, end_clearance, end_pairs)
-        counters[EDGE_STEPS] += steps
-        if status != EdgeStatus.FREE:
+        if not counted_edge_check_to_known(
+            arm, edge_scene, q_near, q_new, end_clearance, end_pairs, tree.edge_stats
+        ):
             counters[REJ_COLLISION] += 1
             continue
         # Step 6: add the node.
@@ -344,17 +344,14 @@ def _rrt_chunk(
                 scene_in_base_into(scene, motion, base.com, edge_scene)
                 if not spacecraft_clear(scene, edge_scene, base, motion, body_scene):
                     err = np.inf
-            if err <= tol:
-                status, _, _, steps = edge_check(arm, edge_scene, q_new, q_goal)
-                counters[EDGE_STEPS] += steps
-                if status == EdgeStatus.FREE:
-                    joint_positions_into(arm, q_goal, pts)
-                    place_points_into(pose_goal, pts[n : n + 1], p_new)
-                    g = add_node(tree, p_new[0], q_goal, pose_goal, i)
-                    best[0] = err
-                    counters[BEST_NODE] = g
-                    counters[GOAL_NODE] = g
-                    return True
+            if err <= tol and counted_edge_check(arm, edge_scene, q_new, q_goal, tree.edge_stats):
+                joint_positions_into(arm, q_goal, pts)
+                place_points_into(pose_goal, pts[n : n + 1], p_new)
+                g = add_node(tree, p_new[0], q_goal, pose_goal, i)
+                best[0] = err
+                counters[BEST_NODE] = g
+                counters[GOAL_NODE] = g
+                return True
     return False
 
 
@@ -430,7 +427,7 @@ def plan_rrt(
         path=path,
         best_distance=float(tree.best[0]),
         rejected=rejected,
-        edge_check_steps=int(counters[EDGE_STEPS]),
+        edge_check_steps=EdgeStats.of(tree.edge_stats).steps,
         goal_connection_attempts=int(counters[CONNECTS]),
         planning_s=planning_s,
         algorithm=SPEC.name,

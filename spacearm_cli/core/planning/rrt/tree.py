@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
+from spacearm_cli.core.edges import new_edge_stats
 from spacearm_cli.core.floating.pose import IDENTITY_POSE
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.nearest import NearestIndex, grown_index, index_insert, new_index
@@ -19,11 +20,10 @@ BEST_NODE = 3  # the node nearest the target
 REJ_COLLISION = 4  # extensions rejected: the edge is not certified free
 REJ_LIMITS = 5  # ... the new configuration leaves the joint limits (Eq. 17)
 REJ_STALL = 6  # ... the end-effector did not move
-EDGE_STEPS = 7  # configurations the certified edge checks evaluated
-CONNECTS = 8  # goal connections tried
-RNS_FALLBACK = 9  # reaction-null-space steps that fell back to the plain step
-REJ_ATTITUDE = 10  # extensions rejected: the base would turn beyond its attitude limit
-N_COUNTERS = 11
+CONNECTS = 7  # goal connections tried
+RNS_FALLBACK = 8  # reaction-null-space steps that fell back to the plain step
+REJ_ATTITUDE = 9  # extensions rejected: the base would turn beyond its attitude limit
+N_COUNTERS = 10
 REJECTION_NAMES = {
     REJ_COLLISION: "collision",
     REJ_LIMITS: "joint_limits",
@@ -42,6 +42,7 @@ class RRTTree(NamedTuple):
         parent: (K,) parent node, -1 for the root.
         octree: the nearest-node index over ``ee`` (`nearest`).
         counters: (N_COUNTERS,) int64, the slots above.
+        edge_stats: what the certified edge checks counted (`edges.EdgeStats`).
         best: (1,) the smallest node-to-target distance so far [m].
     """
 
@@ -51,6 +52,7 @@ class RRTTree(NamedTuple):
     parent: np.ndarray
     octree: NearestIndex
     counters: np.ndarray
+    edge_stats: np.ndarray
     best: FloatArray
 
 
@@ -67,6 +69,7 @@ def new_tree(
         parent=np.full(capacity, -1, dtype=np.int64),
         octree=new_index(root, half_width, capacity),
         counters=np.zeros(N_COUNTERS, dtype=np.int64),
+        edge_stats=new_edge_stats(),
         best=np.zeros(1),
     )
     tree.ee[0] = ee_start
@@ -79,7 +82,8 @@ def new_tree(
 
 def grown_tree(tree: RRTTree, capacity: int) -> RRTTree:
     """`tree` with room for `capacity` nodes: its rows and index copied into larger arrays (the
-    counters and best distance are the same arrays, so the planner's views of them stay valid)."""
+    counters, edge statistics and best distance are the same arrays, so the planner's views of them stay
+    valid)."""
     k = int(tree.counters[N_NODES])
     old = tree.ee.shape[0]
     if capacity <= old:
@@ -99,6 +103,7 @@ def grown_tree(tree: RRTTree, capacity: int) -> RRTTree:
         parent=grown(tree.parent, -1),
         octree=grown_index(tree.octree, capacity),
         counters=tree.counters,
+        edge_stats=tree.edge_stats,
         best=tree.best,
     )
 

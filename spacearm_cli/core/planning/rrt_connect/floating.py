@@ -36,8 +36,8 @@ from spacearm_cli.core.planning.joint_space import distance_q, nearest_q, steer_
 from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneArrays
 
 # counters[] slots shared between the compiled loop and Python.
-(N_NODES, ITERATIONS, REJ_COLLISION, REJ_ATTITUDE, EDGE_STEPS, GOAL_NODE, CONNECTS, FULL) = range(8)
-N_COUNTERS = 8
+(N_NODES, ITERATIONS, REJ_COLLISION, REJ_ATTITUDE, GOAL_NODE, CONNECTS, FULL) = range(7)
+N_COUNTERS = 7
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 
 
@@ -80,8 +80,7 @@ def _extend(
         counters[FULL] = 1  # (the chunk's guard keeps room; never write past the arrays)
         return _TRAPPED, -1
     reached = steer_into(tree.q[near], q_to, distance_q(tree.q[near], q_to), step, q_new)
-    status, steps = floating_edge_free(arm, scene, base, tree.q[near], q_new, tree.base[near], work)
-    counters[EDGE_STEPS] += steps
+    status = floating_edge_free(arm, scene, base, tree.q[near], q_new, tree.base[near], work)
     if status != EDGE_FREE:
         counters[REJ_ATTITUDE if status == EDGE_ATTITUDE else REJ_COLLISION] += 1
         return _TRAPPED, -1
@@ -123,10 +122,9 @@ def connect_goal(
                 counters[FULL] = 1
                 return False
             counters[CONNECTS] += 1
-            status, steps = floating_goal_into(
+            status = floating_goal_into(
                 arm, scene, base, goal, tree.q[x], tree.base[x], seeds[g], work, q_new, pose_goal
             )
-            counters[EDGE_STEPS] += steps
             if status != EDGE_FREE:
                 counters[REJ_ATTITUDE if status == EDGE_ATTITUDE else REJ_COLLISION] += 1
                 return False

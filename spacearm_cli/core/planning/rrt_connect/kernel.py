@@ -8,7 +8,7 @@ Each iteration:
    ``q_start ± π`` for an unlimited joint);
 2. EXTEND tree A towards q_rand: nearest node q_near (L2), ``q_new = q_near + min(1, ε/|d|) d`` with
    ``d = q_rand − q_near`` and ε = `RRTConnectOptions.joint_step` [rad] (an L2 step, 1 rad by default); add
-   q_new if the straight edge q_near → q_new is certified free (`collision.edge_check`, margin and step
+   q_new if the straight edge q_near → q_new is certified free (`edges.edge_free`, margin and step
    budget of the planner's options; an undecided edge counts as colliding);
 3. if it was added, CONNECT tree B to q_new: repeated EXTENDs of B towards q_new until one lands on it
    exactly (the trees meet: a path) or an edge fails (trapped);
@@ -36,18 +36,13 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
+from spacearm_cli.core.edges import EdgeStats, edge_free, new_edge_stats
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.floating_edges import floating_work
 from spacearm_cli.core.planning.goals import planner_goals
-from spacearm_cli.core.planning.joint_space import (
-    edge_free,
-    joint_plan_result,
-    nearest_q,
-    sampling_box,
-    steer_into,
-)
+from spacearm_cli.core.planning.joint_space import joint_plan_result, nearest_q, sampling_box, steer_into
 from spacearm_cli.core.planning.rrt_connect import floating
 from spacearm_cli.core.planning.rrt_connect.floating import (
     FloatingConnect,
@@ -61,7 +56,8 @@ from spacearm_cli.core.records import ArmArrays, SceneArrays
 from spacearm_cli.core.types import PlanResult, Problem, Status
 
 # counters[] slots shared between the compiled loop and Python.
-(N_START, N_GOAL, ITERATIONS, REJ_COLLISION, EDGE_STEPS, CONN_START, CONN_GOAL, SWAP, FULL) = range(9)
+(N_START, N_GOAL, ITERATIONS, REJ_COLLISION, CONN_START, CONN_GOAL, SWAP, FULL) = range(8)
+N_COUNTERS = 8
 CHUNK = 256
 MIN_CAPACITY = 1024  # initial rows of each tree's arrays (they double as needed)
 # EXTEND outcomes.
@@ -88,9 +84,11 @@ def _extend(
     slot: int,
     q_to: FloatArray,
     q_new: FloatArray,
+    edge_stats: np.ndarray,
 ) -> tuple[int, int]:
     """EXTEND the tree ``tree.q[:counters[slot]]`` towards `q_to`: returns (outcome, node), the node
-    added (or, for REACHED with nothing to add, the existing node equal to `q_to`; -1 when TRAPPED)."""
+    added (or, for REACHED with nothing to add, the existing node equal to `q_to`; -1 when TRAPPED); its
+    edge check counted in `edge_stats`."""
     tree_q = tree.q
     n_nodes = counters[slot]
     near, dist = nearest_q(tree_q, n_nodes, q_to)
@@ -100,9 +98,7 @@ def _extend(
         counters[FULL] = 1  # cannot happen (see CHUNK's guard); never write past the arrays
         return _TRAPPED, -1
     reached = steer_into(tree_q[near], q_to, dist, step, q_new)
-    free, steps = edge_free(arm, scene, tree_q[near], q_new)
-    counters[EDGE_STEPS] += steps
-    if not free:
+    if not edge_free(arm, scene, tree_q[near], q_new, edge_stats):
         counters[REJ_COLLISION] += 1
         return _TRAPPED, -1
     tree_q[n_nodes, :] = q_new
@@ -120,6 +116,7 @@ def _connect_chunk(
     start: JointTree,
     goal: JointTree,
     counters: np.ndarray,
+    edge_stats: np.ndarray,
     stop_at: int,
 ) -> bool:
     """Run RRT-Connect iterations until `stop_at` iterations in total, the trees meet (returns True;
@@ -143,13 +140,15 @@ def _connect_chunk(
         # Tree A is the start tree when from_start, else the goal tree; B is the other one.
         tree_a, slot_a = (start, N_START) if from_start else (goal, N_GOAL)
         tree_b, slot_b = (goal, N_GOAL) if from_start else (start, N_START)
-        outcome, a = _extend(arm, scene, params.step, tree_a, counters, slot_a, q_rand, q_new)
+        outcome, a = _extend(arm, scene, params.step, tree_a, counters, slot_a, q_rand, q_new, edge_stats)
         if outcome == _TRAPPED:
             continue
         q_target[:] = tree_a.q[a]
         # CONNECT tree B to q_target.
         for _ in range(params.max_connect):
-            outcome, b = _extend(arm, scene, params.step, tree_b, counters, slot_b, q_target, q_new)
+            outcome, b = _extend(
+                arm, scene, params.step, tree_b, counters, slot_b, q_target, q_new, edge_stats
+            )
             if outcome == _REACHED:
                 counters[CONN_START] = a if from_start else b
                 counters[CONN_GOAL] = b if from_start else a
@@ -191,7 +190,7 @@ def plan_rrt_connect(
     goal_parent = np.full(goal_q.shape[0], -1, dtype=np.int64)
     start_q[0] = problem.q_start
     goal_q[: goals.shape[0]] = goals
-    counters = np.zeros(9, dtype=np.int64)
+    counters, edge_stats = np.zeros(N_COUNTERS, dtype=np.int64), new_edge_stats()
     counters[N_START] = 1
     counters[N_GOAL] = goals.shape[0]
     counters[CONN_START] = counters[CONN_GOAL] = -1
@@ -204,7 +203,7 @@ def plan_rrt_connect(
     params = ConnectParams(float(step), box_lo, box_hi, int(max_connect))
     while not (invalid or reached) and (stop_at := run.next_stop(int(counters[ITERATIONS]))) is not None:
         start, goal = JointTree(start_q, start_parent), JointTree(goal_q, goal_parent)
-        reached = _connect_chunk(arm, scene, params, rng, start, goal, counters, stop_at)
+        reached = _connect_chunk(arm, scene, params, rng, start, goal, counters, edge_stats, stop_at)
         if counters[FULL]:  # grow the arrays (doubling) and carry on where the chunk stopped
             counters[FULL] = 0
             start_q, goal_q = doubled_rows(start_q, 0.0), doubled_rows(goal_q, 0.0)
@@ -242,7 +241,7 @@ def plan_rrt_connect(
         goals=goals,
         iterations=int(counters[ITERATIONS]),
         collisions=int(counters[REJ_COLLISION]),
-        edge_check_steps=int(counters[EDGE_STEPS]),
+        edge_check_steps=EdgeStats.of(edge_stats).steps,
         planning_s=planning_s,
         first_solution_iteration=int(counters[ITERATIONS]) if reached else None,
         time_limit_fired=run.time_limit_fired,
@@ -283,7 +282,7 @@ def plan_floating(
     base = problem.base_arrays()
     goal = problem.goal_arrays()
     params = FloatingConnect(step, box_lo, box_hi, int(max_connect), seeds)
-    work = floating_work(scene, base, n)
+    work = floating_work(scene, base, n, new_edge_stats())
     while (
         not (invalid or reached)
         and (stop_at := run.next_stop(int(counters[floating.ITERATIONS]))) is not None
@@ -317,7 +316,7 @@ def plan_floating(
         goals=seeds,
         iterations=int(counters[floating.ITERATIONS]),
         collisions=int(counters[floating.REJ_COLLISION]),
-        edge_check_steps=int(counters[floating.EDGE_STEPS]),
+        edge_check_steps=EdgeStats.of(work.stats).steps,
         planning_s=planning_s,
         first_solution_iteration=int(counters[floating.ITERATIONS]) if reached else None,
         time_limit_fired=run.time_limit_fired,

@@ -15,18 +15,17 @@ from typing import NamedTuple
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.collision import EdgeStatus, edge_check_to_known, touches
+from spacearm_cli.core.collision import touches
+from spacearm_cli.core.edges import EDGE_STEPS, EdgeStatus, count_edge, edge_check_to_known, edge_free
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import link_segments_into
-from spacearm_cli.core.planning.joint_space import counted_edge_free, distance_q, nearest_q, steer_into
+from spacearm_cli.core.planning.joint_space import distance_q, nearest_q, steer_into
 from spacearm_cli.core.planning.rrt_star.informed import StarGoals, informed_sample
 from spacearm_cli.core.planning.rrt_star.tree import (
     BEST_NODE,
     CLEAR_FREE,
     CLEAR_TOUCHING,
     CLEAR_UNKNOWN,
-    EDGE_CHECKS,
-    EDGE_STEPS,
     FIRST_SOLUTION,
     ITERATIONS,
     N_NODES,
@@ -41,7 +40,7 @@ from spacearm_cli.core.records import ArmArrays, SceneArrays
 
 _COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
 
-# Probes of an edge to a free node, in bisection order down to 1/8: `joint_space.edge_free` probes s = 1, 1/2,
+# Probes of an edge to a free node, in bisection order down to 1/8: `edges.edge_free` probes s = 1, 1/2,
 # 1/4, 3/4, but s = 1 is the node itself, and most edges tried by choose-parent and rewiring are blocked
 # (~20 of ~21 per iteration on the cluttered scene), by the finer probes in ~1 configuration instead of the
 # walk's several. A probe can only reject, and only an edge the certificate would reject as well (it cannot
@@ -75,13 +74,14 @@ def node_clearances_known(
     arm: ArmArrays, scene: SceneArrays, tree: StarTree, i: int, segments: FloatArray, nearest: np.ndarray
 ) -> bool:
     """True when node i's clearances (``tree.end_links[i]``, ``tree.end_pairs[i]`` [m]) are known and all
-    above the margin; computes them first (one configuration, counted in EDGE_STEPS) if not yet done.
+    above the margin; computes them first (one configuration, counted in the tree's edge statistics' steps)
+    if not yet done.
     `segments` (C, 2, 3) and `nearest` (C,) int64 are scratch."""
     if tree.end_known[i] == CLEAR_UNKNOWN:
         link_segments_into(arm, tree.q[i], segments)
         touched = touches(arm, scene, segments, tree.end_links[i], nearest, tree.end_pairs[i])
         tree.end_known[i] = CLEAR_TOUCHING if touched else CLEAR_FREE
-        tree.counters[EDGE_STEPS] += 1
+        tree.edge_stats[EDGE_STEPS] += 1
     return tree.end_known[i] == CLEAR_FREE
 
 
@@ -98,28 +98,27 @@ def edge_to_node_free(
     nearest: np.ndarray,
     per_pair: FloatArray,
 ) -> bool:
-    """`joint_space.counted_edge_free` for the edge q0 -> node j (N,) [rad] (its counters as well), using
-    node j's known clearances (`node_clearances_known`) for the end: the probes `_MID_PROBES`, then
-    `collision.edge_check_to_known`. The same verdict as `edge_free`'s, whose probe at s = 1 only repeats
+    """`edges.edge_free` for the edge q0 -> node j (N,) [rad], counted in the tree's edge statistics,
+    using node j's known clearances (`node_clearances_known`) for the end: the probes `_MID_PROBES`, then
+    `edges.edge_check_to_known`. The same verdict as `edge_free`'s, whose probe at s = 1 only repeats
     what the node's clearances say (free: the tree's nodes are certified), in fewer configurations.
     `q` (N,), `segments` (C, 2, 3), `per_link` (C,), `nearest` (C,) int64, `per_pair` (P,): scratch.
     """
-    counters = tree.counters
+    stats = tree.edge_stats
     q1 = tree.q[j]
     if not node_clearances_known(arm, scene, tree, j, segments, nearest):
-        return counted_edge_free(arm, scene, q0, q1, counters, EDGE_CHECKS, EDGE_STEPS)
-    counters[EDGE_CHECKS] += 1
+        return edge_free(arm, scene, q0, q1, stats)
     n = q0.shape[0]
+    probes = 0
     for s in _MID_PROBES:
         for k in range(n):
             q[k] = q0[k] + s * (q1[k] - q0[k])
         link_segments_into(arm, q, segments)
-        counters[EDGE_STEPS] += 1
+        probes += 1
         if touches(arm, scene, segments, per_link, nearest, per_pair):
-            return False
+            return count_edge(stats, False, probes)
     status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, tree.end_links[j], tree.end_pairs[j])
-    counters[EDGE_STEPS] += steps
-    return status == EdgeStatus.FREE
+    return count_edge(stats, status == EdgeStatus.FREE, probes + steps)
 
 
 @njit(cache=True)
@@ -193,7 +192,7 @@ def star_chunk(
         if dist <= 0.0:
             continue
         landed = steer_into(tree_q[near], q_rand, dist, step, q_new)
-        if not counted_edge_free(arm, scene, tree_q[near], q_new, counters, EDGE_CHECKS, EDGE_STEPS):
+        if not edge_free(arm, scene, tree_q[near], q_new, tree.edge_stats):
             counters[REJ_COLLISION] += 1
             continue
         d_near = distance_q(tree_q[near], q_new)
@@ -268,7 +267,7 @@ def star_chunk(
             # Only a goal within the near radius, and only if it would beat the best path so far.
             if dg > r or not c_best + dg < best_cost[0]:
                 continue
-            if counted_edge_free(arm, scene, q_new, goals[g], counters, EDGE_CHECKS, EDGE_STEPS):
+            if edge_free(arm, scene, q_new, goals[g], tree.edge_stats):
                 j = counters[N_NODES]
                 tree_q[j, :] = goals[g]
                 end_known[j] = CLEAR_UNKNOWN

@@ -50,14 +50,13 @@ from spacearm_cli.core.records import ArmArrays, BaseArrays, GoalArrays, SceneAr
     ITERATIONS,
     REJ_COLLISION,
     REJ_ATTITUDE,
-    EDGE_STEPS,
     BEST_NODE,
     FIRST_SOLUTION,
     REWIRES,
     REPLAYED,
     UNREWIRED,
-) = range(10)
-N_COUNTERS = 10
+) = range(9)
+N_COUNTERS = 9
 SUBTREE_MAX = 64  # the largest subtree a rewiring re-parents (each of its edges is certified again)
 _COST_EPS = 1e-12  # [rad] a rewiring must lower a cost by more than this
 
@@ -102,9 +101,9 @@ class FloatingStarParams(NamedTuple):
 
 
 @njit(cache=True)
-def _counted(status: int, steps: int, counters: np.ndarray) -> bool:
-    """Count an edge check's configurations and its rejection; True when the edge is free."""
-    counters[EDGE_STEPS] += steps
+def _free(status: int, counters: np.ndarray) -> bool:
+    """True when an edge check found the edge free; else counts its rejection (the check counted
+    itself in ``work.stats``)."""
     if status == EDGE_FREE:
         return True
     counters[REJ_ATTITUDE if status == EDGE_ATTITUDE else REJ_COLLISION] += 1
@@ -140,9 +139,9 @@ def _replay_subtree(
             if count >= SUBTREE_MAX:
                 counters[UNREWIRED] += 1
                 return False
-            status, steps = floating_edge_free(arm, scene, base, tree.q[z], tree.q[c], replayed[z], work)
+            status = floating_edge_free(arm, scene, base, tree.q[z], tree.q[c], replayed[z], work)
             counters[REPLAYED] += 1
-            if not _counted(status, steps, counters):
+            if not _free(status, counters):
                 return False
             replayed[c, :] = work.motion.end
             order[count] = c
@@ -212,8 +211,8 @@ def floating_star_chunk(
         if dist <= 0.0:
             continue
         steer_into(q_[near], q_rand, dist, params.step, q_new)
-        status, steps = floating_edge_free(arm, scene, base, q_[near], q_new, tree.base[near], work)
-        if not _counted(status, steps, counters):
+        status = floating_edge_free(arm, scene, base, q_[near], q_new, tree.base[near], work)
+        if not _free(status, counters):
             continue
         pose_new[:] = work.motion.end
         d_near = distance_q(q_[near], q_new)
@@ -239,8 +238,8 @@ def floating_star_chunk(
             if a_min < 0:
                 break
             x = near_idx[a_min]
-            status, steps = floating_edge_free(arm, scene, base, q_[x], q_new, tree.base[x], work)
-            if _counted(status, steps, counters):
+            status = floating_edge_free(arm, scene, base, q_[x], q_new, tree.base[x], work)
+            if _free(status, counters):
                 p, c_best = x, s_min
                 pose_new[:] = work.motion.end
                 break
@@ -254,8 +253,8 @@ def floating_star_chunk(
             c_via = c_best + distance_q(q_new, q_[x])
             if not c_via < cost[x] - _COST_EPS:
                 continue
-            status, steps = floating_edge_free(arm, scene, base, q_new, q_[x], pose_new, work)
-            if not _counted(status, steps, counters):
+            status = floating_edge_free(arm, scene, base, q_new, q_[x], pose_new, work)
+            if not _free(status, counters):
                 continue
             if not _replay_subtree(arm, scene, base, goal, tree, work, x, work.motion.end.copy()):
                 continue
@@ -270,10 +269,10 @@ def floating_star_chunk(
             dg = distance_q(q_new, seeds[g])
             if dg > r or not c_best + dg < tree.best_cost[0]:
                 continue
-            status, steps = floating_goal_into(
+            status = floating_goal_into(
                 arm, scene, base, goal, q_new, pose_new, seeds[g], work, q_goal, pose_goal
             )
-            if _counted(status, steps, counters):
+            if _free(status, counters):
                 c_goal = c_best + distance_q(q_new, q_goal)
                 if c_goal < tree.best_cost[0]:
                     _add(tree, q_goal, pose_goal, c_goal, new, np.int8(1))

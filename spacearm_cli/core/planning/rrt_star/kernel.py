@@ -8,7 +8,7 @@ path length is reported beside it but not optimised. Each iteration:
    in the sampling box (`joint_space.sampling_box`) before a path exists, and in the informed set once
    one exists (`informed`);
 2. steer from the nearest node by at most η = `RRTStarOptions.joint_step` [rad] to q_new, kept only if
-   that edge is certified free (`joint_space.edge_free`);
+   that edge is certified free (`edges.edge_free`);
 3. near set: the nodes within ``r_n = min(γ (log n / n)^{1/d}, RADIUS_CAP · η)`` of q_new (n nodes, d
    joints), ``γ = 2 (1 + 1/d)^{1/d} (μ / ζ_d)^{1/d}`` Karaman & Frazzoli's constant (μ the box's volume,
    ζ_d the unit d-ball's);
@@ -38,6 +38,7 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.compile_clock import planning_clock
+from spacearm_cli.core.edges import EdgeStats, new_edge_stats
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.planning.floating_edges import floating_work
@@ -62,9 +63,9 @@ from spacearm_cli.core.planning.rrt_star.options import SPEC, RRTStarOptions
 from spacearm_cli.core.planning.rrt_star.tree import (
     BEST_NODE,
     CLEAR_UNKNOWN,
-    EDGE_STEPS,
     FIRST_SOLUTION,
     ITERATIONS,
+    N_COUNTERS,
     N_NODES,
     REJ_COLLISION,
     StarTree,
@@ -133,7 +134,8 @@ def plan_rrt_star(
     stack = np.empty(capacity, dtype=np.int64)
     star_goals = StarGoals(goals, np.full(goals.shape[0], -1, dtype=np.int64), c_min, centres, C)
     best_cost = np.array([np.inf])
-    counters = np.zeros(8, dtype=np.int64)
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    edge_stats = new_edge_stats()
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     # Each node's clearances [m] to the shapes (per capsule) and of the self pairs, filled when needed.
     end_links = np.zeros((capacity, arm.radii.shape[0]))
@@ -155,6 +157,7 @@ def plan_rrt_star(
             stack,
             best_cost,
             counters,
+            edge_stats,
             end_links,
             end_pairs,
             end_known,
@@ -214,7 +217,7 @@ def plan_rrt_star(
         goals=goals,
         iterations=int(counters[ITERATIONS]),
         collisions=int(counters[REJ_COLLISION]),
-        edge_check_steps=int(counters[EDGE_STEPS]),
+        edge_check_steps=EdgeStats.of(edge_stats).steps,
         planning_s=planning_s,
         first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
         time_limit_fired=run.time_limit_fired,
@@ -383,7 +386,7 @@ def plan_floating_star(
     )  # fmt: skip
     scene = problem.scene_arrays(options.clearance_margin, options.edge_max_steps)
     base, goal = problem.base_arrays(), problem.goal_arrays()
-    work = floating_work(scene, base, n)
+    work = floating_work(scene, base, n, new_edge_stats())
     run = Termination(
         options.max_iterations, options.time_limit, CHUNK, progress, t0, continues=started is not None
     )
@@ -420,7 +423,7 @@ def plan_floating_star(
         goals=seeds,
         iterations=int(counters[fs.ITERATIONS]),
         collisions=int(counters[fs.REJ_COLLISION]),
-        edge_check_steps=int(counters[fs.EDGE_STEPS]),
+        edge_check_steps=EdgeStats.of(work.stats).steps,
         planning_s=planning_s,
         first_solution_iteration=(0 if at_start else first) if (at_start or first >= 0) else None,
         time_limit_fired=run.time_limit_fired,

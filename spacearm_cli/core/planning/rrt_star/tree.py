@@ -13,7 +13,8 @@ from spacearm_cli.core.planning.joint_space import distance_q
 from spacearm_cli.core.planning.rrt_star.informed import StarGoals
 
 # counters[] slots shared between the compiled loop and Python.
-(N_NODES, ITERATIONS, REJ_COLLISION, EDGE_STEPS, BEST_NODE, FIRST_SOLUTION, REWIRES, EDGE_CHECKS) = range(8)
+(N_NODES, ITERATIONS, REJ_COLLISION, BEST_NODE, FIRST_SOLUTION, REWIRES) = range(6)
+N_COUNTERS = 6
 
 # end_known[] values: a node's clearances not computed yet, computed (all > the margin), or computed and
 # within the margin (cannot happen for a certified node; such a node's edges are checked in full).
@@ -24,9 +25,10 @@ class StarTree(NamedTuple):
     """RRT*'s tree in capacity rows: `q` (K, N) [rad], `parent`, `cost` [rad] (joint-space length from the
     start), children as linked lists (`first_child`, `next_sibling`); the scratch `near_idx`, `near_sum`
     and `stack`; `best_cost` (1,) [rad] of the best goal node (inf: none); `counters` (the slots above);
-    each node's clearances [m], filled by the compiled loop so that an edge ending at a node need not
-    evaluate it again: `end_links` (K, C) of each capsule to the shapes, `end_pairs` (K, P) of the
-    scene's self pairs, `end_known` (K,) int8 (`CLEAR_UNKNOWN`, `CLEAR_FREE`, `CLEAR_TOUCHING`)."""
+    `edge_stats`, what its edge checks counted (`edges.EdgeStats`); each node's clearances [m], filled by
+    the compiled loop so that an edge ending at a node need not evaluate it again: `end_links` (K, C) of
+    each capsule to the shapes, `end_pairs` (K, P) of the scene's self pairs, `end_known` (K,) int8
+    (`CLEAR_UNKNOWN`, `CLEAR_FREE`, `CLEAR_TOUCHING`)."""
 
     q: FloatArray
     parent: np.ndarray
@@ -38,6 +40,7 @@ class StarTree(NamedTuple):
     stack: np.ndarray
     best_cost: FloatArray
     counters: np.ndarray
+    edge_stats: np.ndarray
     end_links: FloatArray
     end_pairs: FloatArray
     end_known: np.ndarray
