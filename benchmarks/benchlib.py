@@ -15,6 +15,10 @@ from typing import Any
 import numpy as np
 
 from spacearm_cli import bench
+from spacearm_cli.core.planning.options import PlannerOptions
+from spacearm_cli.core.types import Problem
+from spacearm_cli.core.warmup import warm_up
+from spacearm_cli.scenario import LoadedScenario, load_scenario, planner_options
 
 
 def median_time(fn: Callable[[], object], number: int = 1, repeat: int = 15) -> float:
@@ -41,6 +45,13 @@ def numpy_frames(dh: np.ndarray, ee: np.ndarray, q: np.ndarray) -> list[np.ndarr
     return out
 
 
+def warm_scenario(path: Path) -> tuple[LoadedScenario, Problem, PlannerOptions]:
+    """Compile/load the kernels, then read scenario `path`: it, its problem, its default planner options."""
+    warm_up()
+    loaded = load_scenario(path)
+    return loaded, loaded.to_problem(), planner_options(loaded.scenario)
+
+
 def machine_line() -> str:
     """Processor, cores and library versions, printed at the top of every benchmark."""
     return (
@@ -55,6 +66,27 @@ def write_json(path: Path | None, doc: dict[str, Any]) -> None:
         return
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+def write_json_with_load(
+    path: Path | None, doc: dict[str, Any], load_before: tuple[float, ...], load_after: tuple[float, ...]
+) -> None:
+    """`write_json` of `doc` with the load averages around the measurements as its last key, "loadavg"."""
+    write_json(path, {**doc, "loadavg": [load_before, load_after]})
+
+
+def load_line(load_before: tuple[float, ...], load_after: tuple[float, ...]) -> str:
+    """The printed 1-minute load averages before/after the measurements (others' jobs skew the times)."""
+    return (
+        f"load average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
+        "(2 cores; above 1, other jobs may inflate the times)"
+    )
+
+
+def print_head(head: str) -> None:
+    """Print a table's header line and a rule of dashes as long, the tables' common top."""
+    print(head)
+    print("-" * len(head))
 
 
 def run_tree_worker(tree: Path, script_text: str, args: list[str]) -> dict[int, Any]:

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
-from benchlib import machine_line, median_time, write_json
+from benchlib import machine_line, median_time, print_head, write_json_with_load
 
 from spacearm_cli.bench import random_reachable_targets
 from spacearm_cli.core.ik.solve import solve_many, solve_with_code, solver_code
@@ -222,8 +222,7 @@ def main() -> None:
         f"{'solver':<40}{'success':>9}{'median µs':>11}{'p95 µs':>9}{'mean µs':>9}{'batch µs':>10}"
         f"{'iters':>7}{'RTB/this':>10}"
     )
-    print(head)
-    print("-" * len(head))
+    print_head(head)
     for r in rows:
         ratio = r.get("ratio_rtb_over_spacearm")
         batch = r.get("batch_mean_us")
@@ -253,9 +252,8 @@ def main() -> None:
             "rtb": {k: v for k, v in rtb.items() if k != "rows"},
             "rows": rows,
             "targets_met": targets_met,
-            "loadavg": [load_before, load_after],
         }
-        write_json(args.json, doc)
+        write_json_with_load(args.json, doc, load_before, load_after)
 
 
 if __name__ == "__main__":

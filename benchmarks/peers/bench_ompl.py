@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
-from benchlib import machine_line, write_json
+from benchlib import load_line, machine_line, warm_scenario, write_json_with_load
 
 from spacearm_cli.core.ik.solve import solve_ik
 from spacearm_cli.core.kinematics import joint_positions_batch
@@ -42,8 +42,6 @@ from spacearm_cli.core.planning.rrt.kernel import plan_rrt
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.geometry import certify_edge_np, clearance_np, segments_np
 from spacearm_cli.core.verify.path import verify_path
-from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, planner_options
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -192,10 +190,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the records here")
     args = parser.parse_args()
 
-    warm_up()
-    loaded = load_scenario(SCENARIO)
-    problem = loaded.to_problem()
-    options = planner_options(loaded.scenario)
+    _, problem, options = warm_scenario(SCENARIO)
     plan_rrt(problem, options, np.random.default_rng(12345))  # throw-away, warm
     q_goal = goal_configuration(problem)
     ompls: list[OmplProblem] = []
@@ -238,10 +233,7 @@ def main() -> None:
     }
 
     print("Planning, the paper's Case 2 (xie2020_case2.yaml); " + machine_line())
-    print(
-        f"load average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
-        "(2 cores; above 1, other jobs may inflate the times)"
-    )
+    print(load_line(load_before, load_after))
     print(
         f"spacearm plan_rrt (certified edges, goal connection), seeds 0..{args.seeds - 1}: success "
         f"{sa['success_rate']:.0%}, median {sa['median_ms']:.2f} ms (p95 {sa['p95_ms']:.2f}; wall of the "
@@ -278,9 +270,8 @@ def main() -> None:
             "q_goal_rad": q_goal.tolist(),
             "ratios_ompl_over_spacearm": ratios,
             "targets_met": met,
-            "loadavg": [load_before, load_after],
         }
-        write_json(args.json, doc)
+        write_json_with_load(args.json, doc, load_before, load_after)
 
 
 if __name__ == "__main__":

@@ -55,7 +55,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
-from benchlib import machine_line, write_json
+from benchlib import machine_line, print_head, write_json
 
 from spacearm_cli.core.planning.options import PlannerOptions
 from spacearm_cli.core.planning.registry import PLANNERS, planner_spec
@@ -190,8 +190,7 @@ def print_table(pairs: list[Pair]) -> None:
         f"{'scenario':<30}{'planner':<13}{'runs':>6}{'ok':>6}{'ok %':>7}{'vfail':>6}{'err':>5}"
         f"{'plan ms':>9}{'run s':>8}{'max s':>8}{'total s':>9}  statuses"
     )
-    print(head)
-    print("-" * len(head))
+    print_head(head)
     for p in pairs:
         s = p.summary()
         rate = f"{100 * s['success_rate']:.1f}" if s["success_rate"] is not None else "—"

@@ -57,7 +57,7 @@ import numpy as np
 from bench_nearest import measure, rrt_points
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
-from benchlib import machine_line, write_json
+from benchlib import load_line, machine_line, write_json
 
 from spacearm_cli.core.broad_phase import sphere_tree
 from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
@@ -81,6 +81,11 @@ X_KEYS = {"obstacles": "obstacles", "joints": "joints", "tree": "tree_nodes"}
 REACH = 2.8  # [m], the paper arm's summed link lengths
 NEAREST_TARGET_US = 2.0
 OBSTACLE_RATIO_TARGET = 5.0  # time per iteration at 1000 obstacles over that at 30, with the tree
+# The sweeps timed against a baseline: key -> (x values, printed width, baseline's key, its printed label).
+PAIRED_SWEEPS = {
+    "obstacles": (OBSTACLE_COUNTS, 5, "one_by_one", "one by one"),
+    "joints": (JOINT_COUNTS, 3, "self_collision_off", "self-collision off"),
+}
 
 
 def random_free_spheres(
@@ -188,23 +193,30 @@ def one_by_one(problem: Problem) -> Problem:
     return problem
 
 
-def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-    q0 = np.asarray(paper.q_start)
-    scenes = [random_free_shapes(paper.chain, q0, m, 0.05, rng) for m in OBSTACLE_COUNTS]
-    problems = [unreachable(paper, s) for s in scenes] + [one_by_one(unreachable(paper, s)) for s in scenes]
-    timed = per_iteration(problems, seeds)
-    k = len(OBSTACLE_COUNTS)
-    out = [
-        {"obstacles": m, **r, "one_by_one": base}
-        for m, r, base in zip(OBSTACLE_COUNTS, timed[:k], timed[k:], strict=True)
-    ]
+def timed_pairs(
+    problems: list[Problem], baselines: list[Problem], seeds: int, key: str
+) -> list[dict[str, Any]]:
+    """Per x of sweep `key` (PAIRED_SWEEPS): the time per iteration of its problem and of its baseline,
+    all timed in one round-robin, each row printed (the obstacle and joint sweeps' common tail)."""
+    xs, width, base_key, base_label = PAIRED_SWEEPS[key]
+    timed = per_iteration(problems + baselines, seeds)
+    k = len(xs)
+    out = [{key: x, **r, base_key: base} for x, r, base in zip(xs, timed[:k], timed[k:], strict=True)]
     for r in out:
         print(
-            f"  obstacles {r['obstacles']:>5}: {r['us_per_iteration']:8.2f} µs/iteration "
-            f"(one by one {r['one_by_one']['us_per_iteration']:8.2f})",
+            f"  {key} {r[key]:>{width}}: {r['us_per_iteration']:8.2f} µs/iteration "
+            f"({base_label} {r[base_key]['us_per_iteration']:8.2f})",
             flush=True,
         )
     return out
+
+
+def scale_obstacles(paper: Problem, seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+    q0 = np.asarray(paper.q_start)
+    scenes = [random_free_shapes(paper.chain, q0, m, 0.05, rng) for m in OBSTACLE_COUNTS]
+    problems = [unreachable(paper, s) for s in scenes]
+    base = [one_by_one(unreachable(paper, s)) for s in scenes]
+    return timed_pairs(problems, base, seeds, "obstacles")
 
 
 def scale_joints(seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
@@ -218,19 +230,7 @@ def scale_joints(seeds: int, rng: np.random.Generator) -> list[dict[str, Any]]:
         arm = Problem(chain, q0, np.zeros(3), 0.02, obstacles)
         problems.append(unreachable(arm, obstacles))
         off.append(unreachable(arm, obstacles, self_collision=False))
-    timed = per_iteration(problems + off, seeds)
-    k = len(JOINT_COUNTS)
-    out = [
-        {"joints": n, **r, "self_collision_off": base}
-        for n, r, base in zip(JOINT_COUNTS, timed[:k], timed[k:], strict=True)
-    ]
-    for r in out:
-        print(
-            f"  joints {r['joints']:>3}: {r['us_per_iteration']:8.2f} µs/iteration "
-            f"(self-collision off {r['self_collision_off']['us_per_iteration']:8.2f})",
-            flush=True,
-        )
-    return out
+    return timed_pairs(problems, off, seeds, "joints")
 
 
 def scale_tree(paper: Problem, seeds: int, budgets: tuple[int, ...]) -> list[dict[str, Any]]:
@@ -564,10 +564,7 @@ def main() -> None:
     near = scale_nearest(rng, repeat)
     load_after = os.getloadavg()
 
-    print(
-        f"\nload average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
-        "(2 cores; above 1, other jobs may inflate the times)"
-    )
+    print("\n" + load_line(load_before, load_after))
     print_table(obst, "obstacles", baseline="one_by_one")
     at = {r["obstacles"]: r for r in obst}
     ratio = at[1000]["us_per_iteration"] / at[30]["us_per_iteration"]

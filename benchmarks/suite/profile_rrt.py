@@ -34,7 +34,7 @@ import numpy as np
 from bench_nearest import queries_loop
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/: benchlib
-from benchlib import machine_line, median_time, write_json
+from benchlib import load_line, machine_line, median_time, warm_scenario, write_json_with_load
 from numba import njit
 
 from spacearm_cli.core.collision import link_clearances_into
@@ -44,8 +44,7 @@ from spacearm_cli.core.ik.fabrik_paper import fabrik_paper_operation_into
 from spacearm_cli.core.kinematics import joint_positions, link_segments_into
 from spacearm_cli.core.nearest import index_clear, index_insert, index_nearest, new_index
 from spacearm_cli.core.planning.rrt.kernel import plan_rrt
-from spacearm_cli.core.warmup import warm_up
-from spacearm_cli.scenario import load_scenario, planner_options
+from spacearm_cli.scenario import planner_options
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "xie2020_case2.yaml"
@@ -135,10 +134,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the breakdown here")
     args = parser.parse_args()
 
-    warm_up()
-    loaded = load_scenario(SCENARIO)
-    problem = loaded.to_problem()
-    options = planner_options(loaded.scenario)
+    loaded, problem, options = warm_scenario(SCENARIO)
     ch = problem.chain
     arm = ch.arrays
     scene = problem.scene_arrays(options.clearance_margin, 100000)
@@ -251,10 +247,7 @@ def main() -> None:
         r["share_of_measured"] = r["us_per_run"] / measured_us
 
     print("Where plan_rrt's time goes, the paper's Case 2 (xie2020_case2.yaml); " + machine_line())
-    print(
-        f"load average before/after: {load_before[0]:.2f} / {load_after[0]:.2f} "
-        "(2 cores; above 1, other jobs may inflate the times)"
-    )
+    print(load_line(load_before, load_after))
     print(
         f"{args.seeds} seeds, success {success:.0%}; median counts per run: "
         + ", ".join(f"{k} {v:g}" for k, v in counts.items())
@@ -297,9 +290,8 @@ def main() -> None:
             "rows": rows,
             "modelled_us": modelled,
             "measured_median_us": measured_us,
-            "loadavg": [load_before, load_after],
         }
-        write_json(args.json, doc)
+        write_json_with_load(args.json, doc, load_before, load_after)
 
 
 if __name__ == "__main__":
