@@ -8,24 +8,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from spacearm_cli.core.errors import (
-    InvalidInputError,
-    OptionError,
-    SpacearmError,
-    UnknownNameError,
-    UnsupportedProblemError,
-)
-
-__all__ = [
-    "BatchInputError",
-    "InvalidInputError",
-    "OptionError",
-    "OutputError",
-    "ScenarioError",
-    "SpacearmError",
-    "UnknownNameError",
-    "UnsupportedProblemError",
-]
+# Re-exported (`X as X`), so that every error a user can act on is importable from here.
+from spacearm_cli.core.errors import InvalidInputError as InvalidInputError
+from spacearm_cli.core.errors import OptionError as OptionError
+from spacearm_cli.core.errors import SpacearmError as SpacearmError
+from spacearm_cli.core.errors import UnknownNameError as UnknownNameError
+from spacearm_cli.core.errors import UnsupportedProblemError as UnsupportedProblemError
 
 
 class ScenarioError(SpacearmError):

@@ -271,6 +271,37 @@ GoalConnectOption = Annotated[
 ]
 
 
+# Options several commands take with a help of their own: one declaration each, the help passed in.
+def output_option(help: str, *names: str, folder: bool = False, show_default: bool = True) -> Any:
+    """A file (or, with `folder`, a folder) the command writes: `names`, or `--out`/`-o`; FILE or DIR."""
+    return typer.Option(
+        *(names or ("--out", "-o")),
+        help=help,
+        file_okay=not folder,
+        dir_okay=folder,
+        metavar="DIR" if folder else "FILE",
+        show_default=show_default,
+    )
+
+
+def seeds_option(runs: str) -> Any:
+    """`--seeds`: how many runs, at most `MAX_SEEDS`; `runs` says which seeds they take."""
+    return typer.Option(help=f"{runs}; at most {MAX_SEEDS}.", min=1, max=MAX_SEEDS, metavar="N")
+
+
+def planners_option(help: str, several: bool = True) -> Any:
+    """`--algorithms` (several planners, comma-separated) or `--algorithm` (one); either spelling works."""
+    names = ("--algorithms", "--algorithm") if several else ("--algorithm", "--algorithms")
+    return typer.Option(
+        *names, help=help, show_default=False, metavar=("," if several else "|").join(PLANNERS)
+    )
+
+
+def shortcut_option(help: str) -> Any:
+    """`--shortcut/--no-shortcut`: whether to shorten found paths (None: as the scenario says)."""
+    return typer.Option("--shortcut/--no-shortcut", help=help, show_default=False)
+
+
 @contextmanager
 def user_errors() -> Iterator[None]:
     """Turn a `SpacearmError` into one line on stderr and exit code 2 (no traceback)."""

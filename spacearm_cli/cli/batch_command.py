@@ -10,14 +10,16 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from spacearm_cli.cli.app import (
-    MAX_SEEDS,
     PLANNER_LIST,
     PLANNERS,
     TimeLimitOption,
     WorkersOption,
     app,
     choices,
+    output_option,
+    planners_option,
     print_error,
+    seeds_option,
     user_errors,
     warm_up_kernels,
     worker_count,
@@ -47,47 +49,35 @@ def batch(
     ],
     seeds: Annotated[
         int,
-        typer.Option(
-            help="Runs per scenario, with seeds planner.seed .. planner.seed+N-1 "
-            "(`spacearm plan FILE --seed S` reproduces any run); at most 100000.",
-            min=1,
-            max=MAX_SEEDS,
-            metavar="N",
+        seeds_option(
+            "Runs per scenario, with seeds planner.seed .. planner.seed+N-1 "
+            "(`spacearm plan FILE --seed S` reproduces any run)"
         ),
     ] = 20,
     workers: WorkersOption = None,
-    out: Annotated[
-        Path,
-        typer.Option(
-            "--out", "-o", help="Folder for runs.jsonl and summary.json.", file_okay=False, metavar="DIR"
-        ),
-    ] = Path("out/batch"),
+    out: Annotated[Path, output_option("Folder for runs.jsonl and summary.json.", folder=True)] = Path(
+        "out/batch"
+    ),
     junit: Annotated[
-        Path | None,
-        typer.Option(help="JUnit XML report [default: OUT/junit.xml].", dir_okay=False, metavar="FILE"),
+        Path | None, output_option("JUnit XML report [default: OUT/junit.xml].", "--junit")
     ] = None,
     ompl_log: Annotated[
         Path | None,
-        typer.Option(
-            help="Also write OMPL benchmark logs (for ompl_benchmark_statistics.py and Planner Arena): "
+        output_option(
+            "Also write OMPL benchmark logs (for ompl_benchmark_statistics.py and Planner Arena): "
             "FILE for one scenario, FILE's stem + .<scenario> for several (one experiment per file) "
             "[default: none].",
-            dir_okay=False,
-            metavar="FILE",
+            "--ompl-log",
             show_default=False,
         ),
     ] = None,
     time_limit: TimeLimitOption = None,
     algorithms: Annotated[
         str | None,
-        typer.Option(
-            "--algorithms",
-            "--algorithm",
-            help=f"Comma-separated planners to run every scenario with ({PLANNER_LIST}; one entry each, "
+        planners_option(
+            f"Comma-separated planners to run every scenario with ({PLANNER_LIST}; one entry each, "
             "'name [planner]'; the OMPL log puts them side by side) [default: each scenario's "
-            "planner.algorithm].",
-            show_default=False,
-            metavar=",".join(PLANNERS),
+            "planner.algorithm]."
         ),
     ] = None,
     executor: Annotated[

@@ -19,9 +19,12 @@ from spacearm_cli.cli.app import (
     TimeLimitOption,
     app,
     choices,
+    output_option,
     planner_options_of,
+    planners_option,
     print_error,
     scenario_file,
+    shortcut_option,
     user_errors,
     warm_up_kernels,
 )
@@ -63,12 +66,7 @@ def validate(
 @app.command()
 def show(
     scenario: ScenarioArg,
-    out: Annotated[
-        Path,
-        typer.Option(
-            "--out", "-o", help="Image file to write: .png, .svg or .pdf.", dir_okay=False, metavar="FILE"
-        ),
-    ] = Path("out/scene.png"),
+    out: Annotated[Path, output_option("Image file to write: .png, .svg or .pdf.")] = Path("out/scene.png"),
 ) -> None:
     """Draw the arm at its start configuration, the obstacles and the target (3-D, equal scales)."""
     from spacearm_cli.report.figures import image_format, show_scene
@@ -88,16 +86,9 @@ def show(
 @app.command("export-urdf")
 def export_urdf(
     scenario: ScenarioArg,
-    out: Annotated[
-        Path,
-        typer.Option(
-            "--out",
-            "-o",
-            help="URDF file to write; the SRDF is written beside it (.srdf).",
-            dir_okay=False,
-            metavar="FILE",
-        ),
-    ] = Path("out/arm.urdf"),
+    out: Annotated[Path, output_option("URDF file to write; the SRDF is written beside it (.srdf).")] = Path(
+        "out/arm.urdf"
+    ),
 ) -> None:
     """Write the scenario's arm as a URDF and an SRDF (docs/urdf.md).
 
@@ -124,14 +115,7 @@ def export_urdf(
 def plan(
     scenario: OptionalScenarioArg = None,
     out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            "-o",
-            help="Output folder [default: out/<scenario name>].",
-            file_okay=False,
-            metavar="DIR",
-        ),
+        Path | None, output_option("Output folder [default: out/<scenario name>].", folder=True)
     ] = None,
     seed: Annotated[
         int | None,
@@ -161,20 +145,14 @@ def plan(
     ] = None,
     algorithm: Annotated[
         str | None,
-        typer.Option(
-            "--algorithm",
-            "--algorithms",
-            help=f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].",
-            show_default=False,
-            metavar="|".join(PLANNERS),
+        planners_option(
+            f"Planner: {PLANNER_LIST} [default: the scenario's planner.algorithm].", several=False
         ),
     ] = None,
     shortcut: Annotated[
         bool | None,
-        typer.Option(
-            "--shortcut/--no-shortcut",
-            help="Shorten the found path (every new edge certified; fixed base) [default: the scenario's].",
-            show_default=False,
+        shortcut_option(
+            "Shorten the found path (every new edge certified; fixed base) [default: the scenario's]."
         ),
     ] = None,
     trajectory: Annotated[

@@ -8,7 +8,6 @@ from typing import Annotated
 import typer
 
 from spacearm_cli.cli.app import (
-    MAX_SEEDS,
     PLANNER_LIST,
     PLANNERS,
     GoalConnectOption,
@@ -18,8 +17,12 @@ from spacearm_cli.cli.app import (
     app,
     choices,
     floats,
+    output_option,
+    planners_option,
     positive_finite,
     scenario_file,
+    seeds_option,
+    shortcut_option,
     user_errors,
     warm_up_kernels,
     worker_count,
@@ -29,15 +32,7 @@ from spacearm_cli.cli.app import (
 @app.command()
 def compare(
     scenario: OptionalScenarioArg = None,
-    seeds: Annotated[
-        int,
-        typer.Option(
-            help="Runs per setting, with seeds first-seed .. first-seed+N-1; at most 100000.",
-            min=1,
-            max=MAX_SEEDS,
-            metavar="N",
-        ),
-    ] = 50,
+    seeds: Annotated[int, seeds_option("Runs per setting, with seeds first-seed .. first-seed+N-1")] = 50,
     first_seed: Annotated[int, typer.Option(help="First seed.", min=0, metavar="N")] = 0,
     goal_bias: Annotated[
         str,
@@ -83,33 +78,20 @@ def compare(
     ] = None,
     algorithms: Annotated[
         str | None,
-        typer.Option(
-            "--algorithms",
-            "--algorithm",
-            help=f"Comma-separated planners: {PLANNER_LIST} (p_goal, goal connection and reaction null "
-            "space settings apply to rrt) [default: the scenario's].",
-            show_default=False,
-            metavar=",".join(PLANNERS),
+        planners_option(
+            f"Comma-separated planners: {PLANNER_LIST} (p_goal, goal connection and reaction null space "
+            "settings apply to rrt) [default: the scenario's]."
         ),
     ] = None,
     shortcut: Annotated[
         bool | None,
-        typer.Option(
-            "--shortcut/--no-shortcut",
-            help="Shorten every found path, reporting lengths before and after [default: the scenario's].",
-            show_default=False,
+        shortcut_option(
+            "Shorten every found path, reporting lengths before and after [default: the scenario's]."
         ),
     ] = None,
     workers: WorkersOption = None,
     out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            "-o",
-            help="Output folder [default: out/<scenario name>-compare].",
-            file_okay=False,
-            metavar="DIR",
-        ),
+        Path | None, output_option("Output folder [default: out/<scenario name>-compare].", folder=True)
     ] = None,
 ) -> None:
     """Run settings over many seeds: success rate, iterations, tree size, path, time (median [IQR]), and
@@ -236,14 +218,7 @@ def bench_ik(
         ),
     ] = 0.1,
     out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            "-o",
-            help="Output folder [default: out/<scenario name>-bench-ik].",
-            file_okay=False,
-            metavar="DIR",
-        ),
+        Path | None, output_option("Output folder [default: out/<scenario name>-bench-ik].", folder=True)
     ] = None,
 ) -> None:
     """Benchmark IK solvers: the paper's Table 3 and Table 4, then M random reachable targets (positions,

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 from rich.markup import escape
 
-from spacearm_cli.cli.app import app, scenario_file, user_errors, warm_up_kernels
+from spacearm_cli.cli.app import app, output_option, scenario_file, user_errors, warm_up_kernels
 from spacearm_cli.errors import ScenarioError
 
 # A path.json larger than this is not one spacearm wrote (a 100 000-node tree is about 10 MB).
@@ -55,14 +55,7 @@ def view(
     ] = None,
     out: Annotated[
         Path | None,
-        typer.Option(
-            "--out",
-            "-o",
-            help="HTML file to write [default: view.html beside path.json].",
-            dir_okay=False,
-            metavar="FILE",
-            show_default=False,
-        ),
+        output_option("HTML file to write [default: view.html beside path.json].", show_default=False),
     ] = None,
 ) -> None:
     """Write view.html: the scene, the tree and the path in 3-D, the arm animated along the timed
