@@ -141,29 +141,10 @@ class OracleReport:
         return self.attitude_limit_rad is not None and self.max_attitude_change_rad > self.attitude_limit_rad
 
     @property
-    def min_links_obstacles(self) -> float:
-        return self.links_obstacles.clearance
-
-    @property
-    def min_body_obstacles(self) -> float:
-        return self.body_obstacles.clearance
-
-    @property
-    def body_obstacle_pair(self) -> tuple[int, int] | None:
-        return self.body_obstacles.pair
-
-    @property
-    def min_links_body(self) -> float:
-        return self.links_body.clearance
-
-    @property
-    def min_pairs(self) -> float:
-        return self.link_pairs.clearance
-
-    @property
     def min_clearance(self) -> float:
         """The least clearance of all four categories [m]."""
-        return min(self.min_links_obstacles, self.min_body_obstacles, self.min_links_body, self.min_pairs)
+        categories = (self.links_obstacles, self.body_obstacles, self.links_body, self.link_pairs)
+        return min(category.clearance for category in categories)
 
 
 # --- small SE(3) helpers (numpy, batched) ---------------------------------------------------------

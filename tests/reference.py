@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
 from spacearm_cli.core.kinematics import joint_positions_batch
 from spacearm_cli.core.records import ArmArrays
 from spacearm_cli.core.types import Chain, Problem
@@ -46,6 +47,11 @@ def arm_of(
     return Chain.from_dh(dh, ee, np.full(n, radius), limits).arrays
 
 
+def limited_arm(dh: np.ndarray, ee: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> ArmArrays:
+    """`arm_of` with joint limits given as lower and upper bounds (N,) [rad], as the IK tests draw them."""
+    return arm_of(dh, ee, limits=np.column_stack([lo, hi]))
+
+
 PAPER_ARM = arm_of(PAPER_DH, PAPER_EE)
 # The IK benchmark's paper arm: joint 7 within [-pi, pi], the others free (as in the scenario files).
 BENCH_LIMITS = np.array([[-np.inf, np.inf]] * 6 + [[-np.pi, np.pi]])
@@ -62,6 +68,16 @@ def random_reachable_targets(m: int, seed: int) -> np.ndarray:
 def paper_problem(tolerance: float = 0.02) -> Problem:
     """The paper's Section IV.A problem with a fixed base (tolerance [m] ours)."""
     return Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, tolerance, PAPER_OBSTACLES, "paper")
+
+
+# The paper's arm with plausible link masses on a 1000 kg spacecraft (the free-floating tests' default).
+PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
+
+
+def paper_floating_problem(mass: MassProperties = PAPER_MASS, chain: Chain | None = None) -> Problem:
+    """The paper's problem (0.02 m tolerance) with a free-floating base of `mass`, for `chain` (default
+    the paper's): what the free-floating planner and verifier tests plan and check."""
+    return Problem(chain or paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", mass)
 
 
 # The product's own numpy implementation (spacearm_cli.core.verify: Eq. 2-3 as matrix products, Eq. 10-11
@@ -193,3 +209,15 @@ def posed_chains(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 8) -> t
     """A random chain (`chains`) and a configuration of it."""
     chain = draw(chains(min_joints, max_joints))
     return chain, draw(configurations(chain.n_joints))
+
+
+@st.composite
+def edges(
+    draw: st.DrawFn, min_joints: int = 1, max_joints: int = 8, step: float = 1.5
+) -> tuple[Chain, np.ndarray, np.ndarray]:
+    """A random chain (`chains`) and an edge (q0, q1) of it, each joint turning by up to `step` [rad]:
+    the random edges the verifier's bound tests check."""
+    chain = draw(chains(min_joints, max_joints))
+    n = chain.n_joints
+    q0 = draw(configurations(n))
+    return chain, q0, q0 + draw(hnp.arrays(np.float64, n, elements=st.floats(-step, step, **finite)))

@@ -379,10 +379,10 @@ def test_planned_free_floating_paths_pass_the_oracle(floating_plans: list[Plan])
         assert report.max_sample_motion <= MAX_MOTION
         stats = doc["stats"]
         reported = stats["min_clearance_m"]
-        assert report.min_links_obstacles >= reported - 1e-6
+        assert report.links_obstacles.clearance >= reported - 1e-6
         assert report.min_clearance >= reported - 1e-6
         assert report.min_clearance <= reported + 0.011 * reported + 1e-4 + MAX_MOTION
-        assert report.min_pairs >= stats["min_self_clearance_m"] - 1e-6
+        assert report.link_pairs.clearance >= stats["min_self_clearance_m"] - 1e-6
         assert np.degrees(report.max_attitude_change_rad) >= stats["base"]["attitude_change_deg"] - 1e-6
         direct = check_floating_path(run.problem, run.path.q, run.path.base)
         assert direct.min_clearance == pytest.approx(report.min_clearance, abs=1e-9)
@@ -434,8 +434,8 @@ def test_a_light_spacecraft_sweeps_its_body_into_an_obstacle() -> None:
     assert report.collides and report.first_contact is not None
     edge, s_first, what = report.first_contact
     assert what == "body box 1 vs obstacle sphere 1"
-    assert report.body_obstacle_pair == (0, 0) and report.min_body_obstacles < -0.03
-    assert min(report.min_links_obstacles, report.min_links_body, report.min_pairs) > 0.1
+    assert report.body_obstacles.pair == (0, 0) and report.body_obstacles.clearance < -0.03
+    assert min(c.clearance for c in (report.links_obstacles, report.links_body, report.link_pairs)) > 0.1
     assert np.degrees(report.max_attitude_change_rad) > 45.0
     closest = report.body_obstacles
     assert closest.edge is not None and closest.s is not None
@@ -459,4 +459,4 @@ def test_a_light_spacecraft_sweeps_its_body_into_an_obstacle() -> None:
     heavy = _swinging_arm(1e6)
     report = check_floating_path(heavy, SWING, integrate_path(heavy, SWING))
     assert not report.collides
-    assert report.min_body_obstacles == pytest.approx(0.03, abs=1e-4)
+    assert report.body_obstacles.clearance == pytest.approx(0.03, abs=1e-4)

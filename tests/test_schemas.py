@@ -168,29 +168,29 @@ TYPE_AND_SHAPE_ERRORS: dict[str, Edit] = {
 
 @pytest.mark.parametrize("edit", TYPE_AND_SHAPE_ERRORS.values(), ids=TYPE_AND_SHAPE_ERRORS.keys())
 def test_type_and_shape_errors_are_refused_by_both(edit: Edit) -> None:
-    data = _yaml(CASE2)
-    edit(data)
+    data = _case2(edit)()
     with pytest.raises(ScenarioError):
         scenario_from_dict(data)
     assert not _validator("scenario").is_valid(data)
 
 
-def _floating(edit: Edit) -> Callable[[], Doc]:
+def _edited(path: Path, edit: Edit) -> Callable[[], Doc]:
+    """A builder of a fresh copy of the scenario at `path` changed by `edit` (built when the case runs)."""
+
     def build() -> Doc:
-        data = _yaml(FREE_FLOATING)
+        data = _yaml(path)
         edit(data)
         return data
 
     return build
+
+
+def _floating(edit: Edit) -> Callable[[], Doc]:
+    return _edited(FREE_FLOATING, edit)
 
 
 def _case2(edit: Edit) -> Callable[[], Doc]:
-    def build() -> Doc:
-        data = _yaml(CASE2)
-        edit(data)
-        return data
-
-    return build
+    return _edited(CASE2, edit)
 
 
 # What only the loader catches: a schema checks each value's type, shape and bounds on its own, while

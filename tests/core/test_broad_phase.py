@@ -13,7 +13,7 @@ from spacearm_cli.core import types as T
 from spacearm_cli.core.broad_phase import refit_tree_into, shape_bounds_into, sphere_tree, tree_nearest_into
 from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.planning.rrt_connect.kernel import RRTConnectOptions, plan_rrt_connect
-from spacearm_cli.core.records import ShapeArrays
+from spacearm_cli.core.records import ShapeArrays, SphereTree
 from spacearm_cli.core.types import Problem
 from spacearm_cli.core.verify.distances import (
     point_segment_distance_np,
@@ -39,12 +39,18 @@ def mixed_shapes(rng: np.random.Generator, k: int, spread: float = 1.5) -> Shape
     return Shapes(spheres, capsules, np.array(boxes).reshape(-1, 16))
 
 
+def _seeded_tree(k: int, seed: int) -> tuple[np.random.Generator, ShapeArrays, SphereTree]:
+    """The generator seeded `seed`, k mixed shapes drawn from it and their tree down to one-shape leaves:
+    what the tree's property tests start from (the generator goes on to draw the rest of the case)."""
+    rng = np.random.default_rng(seed)
+    shapes = mixed_shapes(rng, k).arrays
+    return rng, shapes, sphere_tree(shapes, min_shapes=1)
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 300), st.integers(0, 2**32 - 1))
 def test_the_tree_finds_the_brute_force_nearest_shape(k: int, seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    shapes = mixed_shapes(rng, k).arrays
-    tree = sphere_tree(shapes, min_shapes=1)
+    rng, shapes, tree = _seeded_tree(k, seed)
     n = 7
     points = rng.normal(scale=0.6, size=(n, 2, 3))  # link segments, not joined end to end
     radii = rng.uniform(0.0, 0.05, n)
@@ -82,9 +88,7 @@ def _each_clearance(shapes: ShapeArrays, points: np.ndarray, radii: np.ndarray) 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(2, 200), st.integers(0, 2**32 - 1))
 def test_every_node_bounds_its_shapes_after_the_shapes_move(k: int, seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    shapes = mixed_shapes(rng, k).arrays
-    tree = sphere_tree(shapes, min_shapes=1)
+    rng, _, tree = _seeded_tree(k, seed)
     moved = mixed_shapes(rng, k).arrays  # new places and sizes, the same count of each kind
     refit_tree_into(tree, moved)
     bounds = np.empty((k, 4))

@@ -21,7 +21,7 @@ from tests.reference import (
     PAPER_EE,
     PAPER_Q_START,
     PAPER_TARGET,
-    arm_of,
+    limited_arm,
     limited_problems,
     posed_chains,
     random_reachable_targets,
@@ -126,7 +126,7 @@ def test_random_arms_limits_finite_and_error_is_fk(name: str, problem: tuple[Cha
     chain, q0, lo, hi, target = problem
     dh, ee = chain.dh, chain.ee
     start_err = _ee_error(dh, ee, q0, target)
-    arm = arm_of(dh, ee, limits=np.column_stack([lo, hi]))
+    arm = limited_arm(dh, ee, lo, hi)
     q, it, err, errors = SOLVERS[name](arm, q0, target, 30, 1e-6)
     assert np.all(np.isfinite(q)) and np.isfinite(err) and np.all(np.isfinite(errors))
     assert np.all(q >= lo) and np.all(q <= hi)
@@ -182,7 +182,7 @@ def test_degenerate_chain_stays_put() -> None:
     q0 = np.array([0.3, -0.2, 0.1])
     target = np.array([1.0, 2.0, 3.0])
     lo, hi = np.full(3, -1.0), np.full(3, 1.0)
-    arm = arm_of(dh, ee, limits=np.column_stack([lo, hi]))
+    arm = limited_arm(dh, ee, lo, hi)
     q, it, err, _ = _ccd(arm, q0, target, 5, 1e-6)
     np.testing.assert_array_equal(q, q0)
     assert it == 5 and err == pytest.approx(_ee_error(dh, ee, q0, target), abs=1e-12)

@@ -15,7 +15,7 @@ from spacearm_cli.core.ik.dls import (
 )
 from spacearm_cli.core.kinematics import joint_positions, joint_positions_batch, position_jacobian_into
 from spacearm_cli.core.records import ArmArrays
-from tests.reference import PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of, configurations, paper_chain
+from tests.reference import PAPER_ARM, PAPER_Q_START, PAPER_TARGET, configurations, limited_arm, paper_chain
 
 
 def _solve(q0, target, arm=PAPER_ARM, iters=200, tol=1e-4):
@@ -50,7 +50,7 @@ def test_limits_hold_and_error_is_fk_consistent(data: st.DataObject) -> None:
     width = data.draw(st.floats(0.05, 2.0))
     lo, hi = q0 - width, q0 + width
     target = joint_positions(PAPER_ARM, data.draw(configurations(7)))[-1]
-    arm = arm_of(chain.dh, chain.ee, limits=np.column_stack([lo, hi]))
+    arm = limited_arm(chain.dh, chain.ee, lo, hi)
     q, _, err, _ = _solve(q0, target, arm, iters=50)
     assert np.all(q >= lo) and np.all(q <= hi) and np.all(np.isfinite(q))
     assert np.isclose(np.linalg.norm(joint_positions(PAPER_ARM, q)[-1] - target), err, atol=1e-12)

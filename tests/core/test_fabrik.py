@@ -25,6 +25,7 @@ from tests.reference import (
     PAPER_Q_START,
     PAPER_TARGET,
     arm_of,
+    limited_arm,
     limited_problems,
     posed_chains,
     random_reachable_targets,
@@ -98,7 +99,7 @@ def test_iterations_are_resumable_and_limits_hold_on_every_iteration() -> None:
     tightly limited paper arm stays within its limits."""
     lo = PAPER_Q_START - np.array([0.3, 0.5, 0.2, 1.0, 0.4, 0.6, 0.1])
     hi = PAPER_Q_START + np.array([0.4, 0.2, 0.6, 0.3, 0.5, 0.1, 0.7])
-    arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
+    arm = limited_arm(PAPER_DH, PAPER_EE, lo, hi)
     target = random_reachable_targets(1, seed=7)[0]
     q_step = PAPER_Q_START.copy()
     errors_step = []
@@ -121,7 +122,7 @@ def test_approach_sweep_never_increases_the_error() -> None:
         random_reachable_targets(50, seed=5), rng.uniform(-np.pi, np.pi, (50, n)), strict=True
     ):
         lo, hi = q - rng.uniform(0.0, 1.0, n), q + rng.uniform(0.0, 1.0, n)
-        arm = arm_of(PAPER_DH, PAPER_EE, limits=np.column_stack([lo, hi]))
+        arm = limited_arm(PAPER_DH, PAPER_EE, lo, hi)
         work = new_work(arm)
         pts = work.pts
         pts[:] = joint_positions(arm, q)
@@ -147,7 +148,7 @@ def test_random_arms_limits_finite_and_reported_error(
     chain, q0, lo, hi, target = problem
     lengths = chain.link_lengths
     assume(np.all((lengths == 0.0) | (lengths > 1e-100)))  # VANISHING_LINK: its own (xfail) test below
-    arm = arm_of(chain.dh, chain.ee, limits=np.column_stack([lo, hi]))
+    arm = limited_arm(chain.dh, chain.ee, lo, hi)
     q, errors, it, err = _solve(arm, q0, target, max_iters, 1e-6)
     assert 0 <= it <= max_iters
     assert np.all(np.isfinite(q)) and np.isfinite(err)

@@ -16,7 +16,7 @@ from spacearm_cli.core.ik.fabrik_paper import (
 )
 from spacearm_cli.core.kinematics import fk_frames, joint_positions
 from spacearm_cli.core.records import ArmArrays
-from tests.reference import DEG, PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of, limits_around
+from tests.reference import DEG, PAPER_ARM, PAPER_Q_START, PAPER_TARGET, arm_of, limited_arm, limits_around
 
 PAPER_Q0 = PAPER_Q_START
 
@@ -29,10 +29,6 @@ FIG8 = {
 
 def _ee(arm: ArmArrays, q: np.ndarray) -> np.ndarray:
     return joint_positions(arm, np.ascontiguousarray(q, dtype=np.float64))[-1]
-
-
-def _limited(dh: np.ndarray, ee: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> ArmArrays:
-    return arm_of(dh, ee, limits=np.column_stack([lo, hi]))
 
 
 def _paper_after(n_ops: int) -> tuple[np.ndarray, np.ndarray, int, float]:
@@ -205,7 +201,7 @@ def _problems(draw: st.DrawFn, row: st.SearchStrategy = _row) -> tuple[np.ndarra
 @given(_problems())
 def test_random_chains_limits_finite_and_rigid(problem: tuple[np.ndarray, ...]) -> None:
     dh, ee, q, lo, hi, target = problem
-    arm = _limited(dh, ee, lo, hi)
+    arm = limited_arm(dh, ee, lo, hi)
     q1 = fabrik_paper_operation(arm, q, target)
     assert np.all(np.isfinite(q1))
     assert np.all(q1 >= lo) and np.all(q1 <= hi)
@@ -270,7 +266,7 @@ def test_matches_slow_reference(problem: tuple[np.ndarray, ...]) -> None:
     # Physical chains only: two correct implementations part ways on links of 1e-38 m (CI found one),
     # where every direction is rounding noise; the other properties above still cover such chains.
     dh, ee, q, lo, hi, target = problem
-    arm = _limited(dh, ee, lo, hi)
+    arm = limited_arm(dh, ee, lo, hi)
     expected, tie = _reference_operation_flagged(arm, q, target)
     assume(not tie)  # on/off-axis decisions at the threshold may go either way under rounding
     np.testing.assert_allclose(fabrik_paper_operation(arm, q, target), expected, atol=1e-8)
@@ -297,7 +293,7 @@ WRIST_EE = np.array([0.0, 0.0, 0.1, 0.0])  # p_E on z_7: joint 7 cannot move it 
 def test_on_axis_chain_is_finite_and_improves() -> None:
     n = WRIST_DH.shape[0]
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
-    arm = _limited(WRIST_DH, WRIST_EE, lo, hi)
+    arm = limited_arm(WRIST_DH, WRIST_EE, lo, hi)
     q0 = np.array([0.1, -0.4, 0.6, 0.2, -0.3, 0.5, 0.7])
     target = _ee(arm, np.array([0.9, -1.0, 1.2, -0.5, 0.6, -0.4, -0.2]))  # reachable
     start_err = float(np.linalg.norm(_ee(arm, q0) - target))
@@ -318,6 +314,6 @@ def test_fully_degenerate_chain_stays_finite() -> None:
     dh = np.zeros((3, 4))
     ee = np.array([0.0, 0.0, 0.2, 0.0])
     q0 = np.array([0.3, -0.2, 0.1])
-    arm = _limited(dh, ee, np.full(3, -1.0), np.full(3, 1.0))
+    arm = limited_arm(dh, ee, np.full(3, -1.0), np.full(3, 1.0))
     q1 = fabrik_paper_operation(arm, q0, np.array([1.0, 2.0, 3.0]))
     np.testing.assert_array_equal(q1, q0)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import EdgeRates, base_arrays, edge_bounds, interval_speeds_into
-from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
+from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion, integrate_edge_nb
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, edge_scene_of, scene_in_base_into
 from spacearm_cli.core.floating.spacecraft import attitude_within
@@ -20,9 +20,8 @@ from spacearm_cli.core.types import Chain
 from spacearm_cli.core.verify.geometry import frames_np
 from spacearm_cli.core.verify.momentum import base_twists_np, momentum_base_axes_np, quat_to_matrix
 from tests.core.test_floating_base import heavier, mass_properties
-from tests.reference import PAPER_DH, PAPER_EE, PAPER_Q_START, chains, configurations, paper_chain, problem_of
+from tests.reference import PAPER_MASS, PAPER_Q_START, chains, configurations, paper_chain, problem_of
 
-PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
 S = np.linspace(0.0, 1.0, 801)  # dense parameters of an edge
 
 
@@ -62,14 +61,17 @@ def bound_ratios(chain: Chain, mass: MassProperties, q0: np.ndarray, dq: np.ndar
             np.linalg.norm((rho[2:] - 2 * rho[1:-1] + rho[:-2]) / step**2, axis=1).max(),
         ]
     )
-    # The differences' rounding (~4 ulp of the values, over the step or its square), which an edge of
-    # nearly no motion would blow up against bounds that tend to zero with it.
+    # The differences' rounding (~4e-16 of the values, over the step, and for the second difference, whose
+    # weights 1, -2, 1 sum to 4 in magnitude against the first's 1/2 + 1/2, four times that over the step's
+    # square), which an edge of nearly no motion would blow up against bounds that tend to zero with it: a
+    # 1-joint arm whose link's centre of mass is 1e-9 m from its axis while the system's is 0.17 m from the
+    # base's origin moves ρ by ~1e-10 m, below the rounding of ρ itself.
     ulp = 4e-16
     scale = [
         np.abs(rho).max() / step,
         np.abs(I_G).max() / step,
         np.abs(h).max() / step,
-        np.abs(rho).max() / step**2,
+        4.0 * np.abs(rho).max() / step**2,
     ]
     seen[1:] = np.maximum(seen[1:] - ulp * np.array(scale), 0.0)
     bounds = np.array([r.spin, r.com_speed, r.inertia_rate, r.momentum_rate, r.com_accel])

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from spacearm_cli.core.edges import EdgeStatus, check_edge
 from spacearm_cli.core.floating.base_motion import integrate_edge
 from spacearm_cli.core.floating.bounds import base_arrays
-from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
+from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.momentum import base_edge_into, edge_motion
 from spacearm_cli.core.floating.pose import (
     IDENTITY_POSE,
@@ -34,22 +34,15 @@ from spacearm_cli.core.world import Shapes
 from tests.core.test_floating_base import check_edge_conserves_momentum, heavier, mass_properties
 from tests.floating_reference import generalized_jacobian, system_com
 from tests.reference import (
-    PAPER_DH,
-    PAPER_EE,
-    PAPER_OBSTACLES,
+    PAPER_MASS,
     PAPER_Q_START,
     PAPER_TARGET,
     chains,
     configurations,
     paper_chain,
+    paper_floating_problem,
     problem_of,
 )
-
-PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
-
-
-def floating_problem(mass: MassProperties = PAPER_MASS, chain: Chain | None = None) -> Problem:
-    return Problem(chain or paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", mass)
 
 
 def options_for(problem: Problem, **kw) -> RRTOptions:
@@ -66,7 +59,7 @@ def path_arrays(problem: Problem, result):
 @pytest.mark.parametrize("rns", [False, True])
 @pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
 def test_floating_path_invariants(seed: int, rns: bool) -> None:
-    problem = floating_problem()
+    problem = paper_floating_problem()
     result = plan_rrt(problem, options_for(problem, reaction_null_space=rns), np.random.default_rng(seed))
     assert result.status is Status.EXACT_SOLUTION
     Q, B, P = path_arrays(problem, result)
@@ -91,7 +84,7 @@ def test_floating_path_invariants(seed: int, rns: bool) -> None:
 
 def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
     """Momentum from finite differences of every body's motion, edge by edge from the stored poses."""
-    problem = floating_problem()
+    problem = paper_floating_problem()
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     Q, B, _ = path_arrays(problem, result)
     c0 = system_com(problem.chain, PAPER_MASS, Q[0], B[0, :4], B[0, 4:])
@@ -103,15 +96,15 @@ def test_zero_momentum_and_fixed_com_along_a_planned_path() -> None:
 
 
 def test_same_seed_same_tree() -> None:
-    problem = floating_problem()
+    problem = paper_floating_problem()
     a = plan_rrt(problem, options_for(problem), np.random.default_rng(4))
     b = plan_rrt(problem, options_for(problem), np.random.default_rng(4))
     assert a.tree_base.tobytes() == b.tree_base.tobytes() and a.tree_q.tobytes() == b.tree_q.tobytes()
 
 
 def test_heavy_spacecraft_plans_like_a_fixed_base() -> None:
-    fixed = dataclasses.replace(floating_problem(), mass=None)
-    heavy = floating_problem(heavier(PAPER_MASS, 1e9))
+    fixed = dataclasses.replace(paper_floating_problem(), mass=None)
+    heavy = paper_floating_problem(heavier(PAPER_MASS, 1e9))
     for seed in range(3):
         a = plan_rrt(fixed, options_for(fixed), np.random.default_rng(seed))
         b = plan_rrt(heavy, options_for(heavy), np.random.default_rng(seed))
@@ -202,7 +195,7 @@ def test_reaction_null_space_step_keeps_the_attitude_and_moves_the_end_effector(
 
 @pytest.mark.slow
 def test_reaction_null_space_lowers_the_planned_attitude_change() -> None:
-    problem = floating_problem()
+    problem = paper_floating_problem()
     change = {}
     for rns in (False, True):
         finals = []
@@ -217,13 +210,13 @@ def test_reaction_null_space_lowers_the_planned_attitude_change() -> None:
 
 
 def test_reaction_null_space_needs_a_floating_base() -> None:
-    fixed = dataclasses.replace(floating_problem(), mass=None)
+    fixed = dataclasses.replace(paper_floating_problem(), mass=None)
     with pytest.raises(ValueError, match="free-floating"):
         plan_rrt(fixed, options_for(fixed, reaction_null_space=True), np.random.default_rng(0))
 
 
 def test_verifier_rejects_tampered_base_poses() -> None:
-    problem = floating_problem()
+    problem = paper_floating_problem()
     result = plan_rrt(problem, options_for(problem), np.random.default_rng(0))
     Q, B, _ = path_arrays(problem, result)
     B2 = B.copy()
@@ -274,7 +267,7 @@ def test_random_floating_arms_plan_verified_paths(data: st.DataObject) -> None:
 
 def test_reaction_null_space_connections_cannot_overfill_the_tree() -> None:
     """Connections add chains of nodes; with an unreachable tolerance they fill the arrays, and stop."""
-    problem = dataclasses.replace(floating_problem(), tolerance=1e-12)
+    problem = dataclasses.replace(paper_floating_problem(), tolerance=1e-12)
     options = dataclasses.replace(
         options_for(problem, reaction_null_space=True), max_iterations=5, goal_bias=0.0, connect_radius=10.0
     )
@@ -289,7 +282,7 @@ def test_verifier_asks_for_more_rk4_steps_when_the_base_is_too_light_for_them() 
     """A long edge under a 50 kg spacecraft integrated in one RK4 step (as the planner would store it
     with rk4_steps 1): the verifier's 4x finer integration differs by more than its tolerance."""
     light = heavier(PAPER_MASS, 0.05)
-    problem = dataclasses.replace(floating_problem(light), rk4_steps=1, obstacles=Shapes())
+    problem = dataclasses.replace(paper_floating_problem(light), rk4_steps=1, obstacles=Shapes())
     q0 = np.array(PAPER_Q_START)
     q1 = q0 + np.array([0.9, -0.6, 0.7, 0.4, -0.8, 0.5, 0.3])
     quats, pos = integrate_edge(problem.chain, light, q0, q1, IDENTITY_POSE[:4], np.zeros(3), 1)

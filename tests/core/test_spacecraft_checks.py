@@ -79,7 +79,7 @@ def test_a_heavy_spacecraft_keeps_its_body_clear() -> None:
     assert all(body for body, _ in planner_accepts(heavy, SWING))
     verification = verified(heavy, SWING)
     assert verification.passed, verification.failures
-    dense = check_floating_path(heavy, SWING, integrate_path(heavy, SWING)).min_body_obstacles
+    dense = check_floating_path(heavy, SWING, integrate_path(heavy, SWING)).body_obstacles.clearance
     assert verification.min_body_clearance is not None
     assert dense * 0.99 - 1e-4 <= verification.min_body_clearance <= dense + 1e-9
     assert verification.closest_body_obstacle == (0, 0)

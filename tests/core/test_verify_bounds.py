@@ -23,7 +23,7 @@ from spacearm_cli.core.verify.geometry import (
     segments_np,
 )
 from spacearm_cli.core.world import Shapes
-from tests.reference import chains, configurations
+from tests.reference import edges
 
 finite = {"allow_nan": False, "allow_infinity": False}
 SAMPLES = 512
@@ -68,14 +68,10 @@ def check_link_bounds(chain: Chain, q0: np.ndarray, q1: np.ndarray) -> None:
 
 
 @settings(max_examples=80, deadline=None)
-@given(st.data())
-def test_link_speed_bounds_hold_on_random_edges(data: st.DataObject) -> None:
+@given(edges(1, 8))
+def test_link_speed_bounds_hold_on_random_edges(edge: tuple[Chain, np.ndarray, np.ndarray]) -> None:
     """Random arms (zero-length rows and on-axis offsets included), edges up to 1.5 rad a joint."""
-    chain = data.draw(chains(1, 8))
-    n = chain.n_joints
-    q0 = data.draw(configurations(n))
-    dq = data.draw(hnp.arrays(np.float64, n, elements=st.floats(-1.5, 1.5, **finite)))
-    check_link_bounds(chain, q0, q0 + dq)
+    check_link_bounds(*edge)
 
 
 def test_link_speed_bound_is_attained_by_a_straight_arm() -> None:
@@ -103,10 +99,7 @@ def test_link_speed_bound_is_attained_by_a_straight_arm() -> None:
 @st.composite
 def scenes(draw: st.DrawFn) -> tuple[Problem, np.ndarray, np.ndarray]:
     """A random arm (3 to 7 joints) among random spheres and a body box, and an edge of it."""
-    chain = draw(chains(3, 7))
-    n = chain.n_joints
-    q0 = draw(configurations(n))
-    q1 = q0 + draw(hnp.arrays(np.float64, n, elements=st.floats(-0.8, 0.8, **finite)))
+    chain, q0, q1 = draw(edges(3, 7, step=0.8))
     m = draw(st.integers(1, 6))
     centres = draw(hnp.arrays(np.float64, (m, 3), elements=st.floats(-1.5, 1.5, **finite)))
     radii = draw(hnp.arrays(np.float64, (m, 1), elements=st.floats(0.01, 0.1, **finite)))

@@ -7,10 +7,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 
 from spacearm_cli.core.floating.base_motion import integrate_edge
-from spacearm_cli.core.floating.mass import MassProperties, plausible_paper_mass_properties
+from spacearm_cli.core.floating.mass import MassProperties
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, attitude_change, placed_joint_positions
 from spacearm_cli.core.planning.rrt.kernel import RRTOptions, plan_rrt
 from spacearm_cli.core.types import Chain, Problem
@@ -30,19 +29,14 @@ from spacearm_cli.core.verify.momentum import base_twists_np, integrate_edge_np,
 from spacearm_cli.core.verify.path import verify_path
 from tests.core.test_floating_base import heavier, mass_properties
 from tests.reference import (
-    PAPER_DH,
-    PAPER_EE,
-    PAPER_OBSTACLES,
+    PAPER_MASS,
     PAPER_Q_START,
     PAPER_TARGET,
-    chains,
-    configurations,
+    edges,
     links_of,
     paper_chain,
+    paper_floating_problem,
 )
-
-finite = {"allow_nan": False, "allow_infinity": False}
-PAPER_MASS = plausible_paper_mass_properties(PAPER_DH, PAPER_EE)
 
 
 def point_velocities(chain: Chain, mass: MassProperties, q0: np.ndarray, q1: np.ndarray, s: np.ndarray):
@@ -93,12 +87,9 @@ def test_point_velocities_are_the_derivative_of_the_planners_integration() -> No
 @given(st.data())
 def test_speed_bound_holds_on_random_edges(data: st.DataObject) -> None:
     """Random arms, spacecraft from 1 to 1000 kg beside links up to 10 kg, edges up to 1.5 rad a joint."""
-    chain = data.draw(chains(1, 7))
-    n = chain.n_joints
-    mass = data.draw(mass_properties(n))
-    q0 = data.draw(configurations(n))
-    dq = data.draw(hnp.arrays(np.float64, n, elements=st.floats(-1.5, 1.5, **finite)))
-    check_speed_bounds(chain, mass, q0, q0 + dq)
+    chain, q0, q1 = data.draw(edges(1, 7))
+    mass = data.draw(mass_properties(chain.n_joints))
+    check_speed_bounds(chain, mass, q0, q1)
 
 
 @pytest.mark.parametrize("factor", [1.0, 0.06, 1e-3, 1e-5])
@@ -208,7 +199,7 @@ def test_deciding_columns_have_their_own_speeds_and_are_tightened_together() -> 
 def test_a_floating_paths_reported_minimum_is_a_tight_lower_bound() -> None:
     """The verifier's least clearance of a planned free-floating path (the paper's Case 2) lies within 1 %
     below the least of a dense sampling of the continuous motion (the planner's RK4, 1024 steps an edge)."""
-    problem = Problem(paper_chain(), PAPER_Q_START, PAPER_TARGET, 0.02, PAPER_OBSTACLES, "ff", PAPER_MASS)
+    problem = paper_floating_problem()
     options = RRTOptions(step=0.2, goal_bias=0.01, max_iterations=20000, connect_radius=0.3)
     result = plan_rrt(problem, options, np.random.default_rng(0))
     Q, B = result.tree_q[result.path], result.tree_base[result.path]
