@@ -7,7 +7,8 @@ Each run is `runner.run_record` of one setting and seed, so that a compare's rec
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Iterable, Iterator, Sequence
+import itertools
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -108,18 +109,17 @@ def compare_settings(
     loaded: LoadedScenario,
     algorithms: list[str],
     bases: list[str],
-    biases: list[float],
-    connects: list[bool | None],
-    rns: list[bool] | None,
+    axes: Mapping[str, Sequence[Any] | None],
     tolerance: float | None = None,
     max_iterations: int | None = None,
     shortcut: bool | None = None,
 ) -> tuple[list[Setting], Problem]:
     """The settings `compare` runs, and the problem (with `tolerance` [m] if given): every planner of
     `algorithms` (default: the file's) on every base of `bases` ("fixed", "free-floating"; default: the
-    file's); and, for a planner whose `compare_axes` name them, every reaction-null-space setting of `rns`
-    (free-floating bases; None: the file's), goal connection of `connects` (None: the file's) and goal
-    bias of `biases`. A setting that cannot be planned is a `ScenarioError` naming the flag."""
+    file's), with every combination of the values `axes` gives for the planner's `compare_axes` (option
+    name -> values; None or absent: the file's), its first axis outermost. An option meaningful on a
+    free-floating base only (`option(floating_only=True)`) takes its default on the fixed base. A setting
+    that cannot be planned is a `ScenarioError` naming the flag."""
     from spacearm_cli.core.planning.registry import planner_spec
     from spacearm_cli.errors import OptionError, ScenarioError, UnsupportedProblemError
     from spacearm_cli.scenario import planner_options
@@ -130,38 +130,55 @@ def compare_settings(
     bases = bases or ["fixed" if problem.mass is None else "free-floating"]
     if "free-floating" in bases and problem.mass is None:
         raise ScenarioError(loaded.path, "needs base: type: free_floating", "--bases free-floating")
-    if rns and any(rns) and "free-floating" not in bases:
-        raise ScenarioError(
-            loaded.path, "needs a free-floating setting (--bases free-floating)", "--reaction-null-space on"
-        )
+    for axis, values in axes.items():
+        if any(values or ()) and "free-floating" not in bases and _floating_only(axis):
+            raise ScenarioError(
+                loaded.path, "needs a free-floating setting (--bases free-floating)", f"{_flag(axis)} on"
+            )
     problems = {"fixed": dataclasses.replace(problem, mass=None), "free-floating": problem}
     settings: list[Setting] = []
     for name in algorithms or [loaded.scenario.planner.algorithm]:
-        axes = planner_spec(name).compare_axes
+        spec = planner_spec(name)
+        defaults = {f.name: f.default for f in dataclasses.fields(spec.options)}
         for base in bases:
-            rns_list: list[bool | None] = [None]
-            if "reaction_null_space" in axes:
-                rns_list = [False] if base == "fixed" else list(rns) if rns else [None]
-            for use_rns in rns_list:
-                gcs: list[bool | None] = list(connects) if "goal_connect" in axes else [None]
-                for gc in gcs:
-                    for b in biases if "goal_bias" in axes else [None]:
-                        try:
-                            options = planner_options(
-                                loaded.scenario,
-                                name,
-                                goal_bias=b,
-                                max_iterations=max_iterations,
-                                goal_connect=gc,
-                                reaction_null_space=use_rns,
-                                shortcut=shortcut,
-                            )
-                            planner_spec(name).validate(problems[base], options)
-                        except (OptionError, UnsupportedProblemError) as exc:
-                            flag = {
-                                "reaction_null_space": "--reaction-null-space",
-                                "shortcut": "--shortcut",
-                            }.get(exc.option)
-                            raise ScenarioError(loaded.path, str(exc), flag or "--algorithms") from None
-                        settings.append((options.compare_label(base), problems[base], options))
+            grid = [
+                [defaults[axis]]
+                if base == "fixed" and _floating_only(axis)
+                else list(axes.get(axis) or [None])
+                for axis in spec.compare_axes
+            ]
+            for values in itertools.product(*grid):
+                try:
+                    options = planner_options(
+                        loaded.scenario,
+                        name,
+                        max_iterations=max_iterations,
+                        shortcut=shortcut,
+                        **dict(zip(spec.compare_axes, values, strict=True)),
+                    )
+                    spec.validate(problems[base], options)
+                except (OptionError, UnsupportedProblemError) as exc:
+                    flag = (
+                        _flag(exc.option)
+                        if exc.option in (*spec.compare_axes, "shortcut")
+                        else "--algorithms"
+                    )
+                    raise ScenarioError(loaded.path, str(exc), flag) from None
+                settings.append((options.compare_label(base), problems[base], options))
     return settings, problem
+
+
+def _floating_only(option: str) -> bool:
+    """Whether a planner's option `option` means something on a free-floating base only."""
+    from spacearm_cli.core.planning.registry import PLANNERS
+
+    return any(
+        f.name == option and f.metadata["floating_only"]
+        for spec in PLANNERS.values()
+        for f in dataclasses.fields(spec.options)
+    )
+
+
+def _flag(option: str) -> str:
+    """The command-line flag of option `option` (goal_bias: --goal-bias)."""
+    return "--" + option.replace("_", "-")

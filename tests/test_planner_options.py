@@ -13,6 +13,7 @@ from typing import Any
 
 import matplotlib.axes
 import pytest
+import typer
 import yaml
 from typer.testing import CliRunner
 
@@ -346,3 +347,18 @@ def test_the_schema_and_the_command_line_offer_the_registered_planners(tmp_path:
         assert result.exit_code in (0, 1), result.output
         assert json.loads((tmp_path / name / "path.json").read_text())["planner"]["algorithm"] == name
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_every_compare_axis_is_an_option_a_flag_and_a_record_column(name: str) -> None:
+    # compare varies an axis through the flag of its name and reports it in a RunRecord column, so a
+    # planner declaring an axis that is none of these fails here, not in a user's compare run.
+    from spacearm_cli.report.records import RunRecord
+
+    spec = PLANNERS[name]
+    flags = {o for p in typer.main.get_command(app).commands["compare"].params for o in p.opts}
+    columns = {f.name for f in dataclasses.fields(RunRecord)}
+    for axis in spec.compare_axes:
+        assert axis in {f.name for f in dataclasses.fields(spec.options)}
+        assert "--" + axis.replace("_", "-") in flags, axis
+        assert axis in columns, axis

@@ -38,11 +38,14 @@ def option(
     le: float | None = None,
     choices: tuple[str, ...] = (),
     in_file: bool = True,
+    floating_only: bool = False,
 ) -> Any:
     """A dataclass field for an option: its default, a one-line description, its unit ("m", "rad", "s",
     "" for none) and bounds (``gt``: > bound, ``ge``: >=, ``le``: <=; ``choices`` for a string); ``in_file``
-    False for options of the Python API only."""
+    False for options of the Python API only; ``floating_only`` for an option that means something on a
+    free-floating base only (its default on a fixed one: what `compare` runs there)."""
     meta = {"doc": doc, "unit": unit, "gt": gt, "ge": ge, "le": le, "choices": choices, "in_file": in_file}
+    meta["floating_only"] = floating_only
     return field(default=default, metadata=meta)
 
 
@@ -194,8 +197,9 @@ class PlannerSpec:
         settings_keys: the keys of path.json's planner block only this planner writes (its `settings`),
             each required in its block and refused in the others'.
         shared_keys: those of `SHARED_SETTINGS_KEYS` it writes with a value (the others it writes null).
-        compare_axes: the options `spacearm compare` varies for it (--goal-bias, --goal-connect,
-            --reaction-null-space); the others' settings are the file's.
+        compare_axes: the options `spacearm compare` varies for it, each through the flag of its name
+            (--goal-bias for goal_bias), the first outermost in compare's grid; the others' settings are
+            the file's.
         needs_shortcut: it shortens paths whatever its options (RRT*'s warm start), so its warm-up
             includes shortcutting.
         details: the class of its own statistics of a run (`PlanResult.details`), which declares the

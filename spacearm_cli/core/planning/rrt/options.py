@@ -52,6 +52,7 @@ class RRTOptions(PlannerOptions):
         False,
         "free-floating base: extend with steps that keep the "
         "spacecraft's attitude where they stay within the joint limits",
+        floating_only=True,
     )
 
     @property
@@ -136,7 +137,7 @@ SPEC = PlannerSpec(
         "reaction_null_space",
     ),
     shared_keys=("step", "goal_bias"),
-    compare_axes=("goal_bias", "goal_connect", "reaction_null_space"),
+    compare_axes=("reaction_null_space", "goal_connect", "goal_bias"),
     details=RRTDetails,
     compile_s=(31.0, 50.0),
     test_options={"max_iterations": 1000, "goal_bias": 0.1, "step": 0.3},
