@@ -8,8 +8,7 @@ import numpy as np
 from spacearm_cli.core import edges as E
 from spacearm_cli.core.collision import touches
 from spacearm_cli.core.planning.floating_edges import EDGE_FREE, floating_edge_free, floating_work
-from tests.core.test_rrt_floating import floating_problem
-from tests.reference import PAPER_OBSTACLES, PAPER_Q_START, paper_chain, problem_of
+from tests.reference import PAPER_OBSTACLES, PAPER_Q_START, paper_chain, paper_floating_problem, problem_of
 
 
 def _edges(count: int, spread: float, seed: int) -> np.ndarray:
@@ -61,7 +60,7 @@ def test_edge_free_counts_its_probes_and_accepts_only_what_the_certificate_does(
 
 
 def test_a_floating_edge_is_one_check_also_when_the_base_rejects_it() -> None:
-    problem = floating_problem()
+    problem = paper_floating_problem()
     arm, scene, base = problem.chain.arrays, problem.scene_arrays(1e-4, 100_000), problem.base_arrays()
     stats = E.new_edge_stats()
     work = floating_work(scene, base, 7, stats)

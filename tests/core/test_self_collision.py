@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import spacearm_cli as sa
 from spacearm_cli.core import collision as C
-from spacearm_cli.core.edges import EdgeStatus
+from spacearm_cli.core.edges import EdgeStatus, check_edge
 from spacearm_cli.core.errors import InvalidInputError
 from spacearm_cli.core.planning.plan import plan
 from spacearm_cli.core.planning.registry import PLANNERS
@@ -99,7 +99,7 @@ def test_a_certified_edge_is_free_at_every_dense_sample(
     n = chain.n_joints
     q0 = data.draw(configurations(n))
     q1 = q0 + np.array(data.draw(st.lists(st.floats(-1.5, 1.5), min_size=n, max_size=n)))
-    status, *_ = C.check_edge(problem, q0, q1, margin=0.0, end_known=end_known)
+    status, *_ = check_edge(problem, q0, q1, margin=0.0, end_known=end_known)
     if status is EdgeStatus.FREE:
         s = np.linspace(0.0, 1.0, 2001)[:, None]
         dense = world_clearance_np(problem, segments_np(chain, q0 + s * (q1 - q0)))
@@ -120,7 +120,7 @@ def test_a_folded_arm_is_a_self_collision_the_check_names() -> None:
     contact = C.configuration_contact(problem, folded)
     P = segments_np(chain, folded[None, :])
     assert float(pair_clearances_np(problem, P).min()) == pytest.approx(contact.clearance, abs=1e-12)
-    status, *_ = C.check_edge(problem, q, folded)
+    status, *_ = check_edge(problem, q, folded)
     assert status is EdgeStatus.COLLISION
 
 
