@@ -295,3 +295,17 @@ def test_what_the_planners_share_imports_no_planner() -> None:
         if any(_in(b, p) for p in packages)
     ]
     assert not reaching, reaching
+
+
+def test_layers_above_core_read_shapes_by_their_kind() -> None:
+    """Above core, a shape is read through its kind (`core.shapes.KINDS`: its mesh, extent, label place,
+    URDF primitives): the figures, the view, the tables and export-urdf never take one kind's rows by
+    name, so a new kind draws, exports and counts with no edit there."""
+    named = [
+        f"{module}:{node.lineno}: .{node.attr}"
+        for module, path in MODULES.items()
+        if _in(module, f"{ROOT}.report")
+        for node in ast.walk(ast.parse(path.read_text(), str(path)))
+        if isinstance(node, ast.Attribute) and node.attr in {"spheres", "capsules", "boxes"}
+    ]
+    assert not named, named

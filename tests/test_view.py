@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from spacearm_cli.cli import app
+from spacearm_cli.core.shapes.capsule import capsule_mesh
 from spacearm_cli.report.figures import label_spots, pose_nodes
-from spacearm_cli.report.motion import MAX_FRAMES, capsule_mesh, motion_of
+from spacearm_cli.report.motion import MAX_FRAMES, motion_of
 from spacearm_cli.report.view import DATA_ID, view_figure
 from spacearm_cli.runner import Plan, run_plan, write_plan
 from spacearm_cli.scenario import load_scenario, planner_options

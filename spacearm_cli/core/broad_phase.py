@@ -17,7 +17,8 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import sub3
 from spacearm_cli.core.records import ShapeArrays, SphereTree
-from spacearm_cli.core.shapes import point_segment_distance_xyz, segment_box_distance, segments_distance
+from spacearm_cli.core.shapes.box import segment_box_distance
+from spacearm_cli.core.shapes.segments import point_segment_distance_xyz, segments_distance
 
 LEAF_SIZE = 4
 # Fewer obstacles than this are checked one by one (the tree's overhead outweighs what it skips).

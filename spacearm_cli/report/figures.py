@@ -12,20 +12,13 @@ import numpy as np
 
 from spacearm_cli.core.floating.base_motion import path_base_motion
 from spacearm_cli.core.floating.pose import attitude_change, roll_pitch_yaw
+from spacearm_cli.core.shapes import each_shape
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FloatArray, FoundPath, PlanResult, Problem
 from spacearm_cli.core.world import Shapes
 from spacearm_cli.errors import OutputError
 from spacearm_cli.report.files import replaced_atomically
-from spacearm_cli.report.motion import (
-    Motion,
-    box_corners,
-    ee_along_path,
-    evenly_spaced,
-    merged,
-    place,
-    shape_meshes,
-)
+from spacearm_cli.report.motion import Motion, ee_along_path, evenly_spaced, merged, place, shape_meshes
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -69,39 +62,16 @@ def _tag(label: str) -> str:
     return ("B" if label.startswith("body") else "O") + label.rsplit(" ", 1)[-1]
 
 
-def _surface(ax: Axes3D, x: FloatArray, y: FloatArray, z: FloatArray, color: str) -> None:
-    ax.plot_surface(x, y, z, color=color, alpha=0.35, linewidth=0, shade=True)
-
-
 def draw_shapes(ax: Axes3D, shapes: Shapes, color: str = "tab:red", labels: bool = True) -> None:
-    """Spheres, capsules and boxes, shaded and named as in messages (O3: obstacle 3, B1: body shape 1).
-    In a dense scene a name is left out where it would overlap one already placed."""
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
-    sx, sy, sz = np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)
+    """Every shape as its kind's surface mesh, shaded, and named as in messages (O3: obstacle 3, B1: body
+    shape 1). In a dense scene a name is left out where it would overlap one already placed."""
     places: list[FloatArray] = []  # where each shape's name goes, in `shapes.labels` order
-    for x, y, z, r in shapes.spheres:
-        _surface(ax, x + r * sx, y + r * sy, z + r * sz, color)
-        places.append(np.array([x, y, z + 1.15 * r]))
-    for row in shapes.capsules:
-        a, b, r = row[:3], row[3:6], row[6]
-        axis = (b - a) / np.linalg.norm(b - a)
-        e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(axis, e1)
-        t, phi = np.meshgrid(np.linspace(0.0, 1.0, 2), np.linspace(0, 2 * np.pi, 24))
-        ring = r * (np.cos(phi)[..., None] * e1 + np.sin(phi)[..., None] * e2)
-        tube = a + t[..., None] * (b - a) + ring
-        _surface(ax, tube[..., 0], tube[..., 1], tube[..., 2], color)
-        for end in (a, b):
-            _surface(ax, end[0] + r * sx, end[1] + r * sy, end[2] + r * sz, color)
-        places.append((a + b) / 2 + np.array([0.0, 0.0, 1.3 * r]))
-    for row in shapes.boxes:
-        corners = box_corners(row)
-        faces = [[corners[i] for i in face] for face in _BOX_FACES]
-        ax.add_collection3d(Poly3DCollection(faces, facecolor=color, edgecolor=color, alpha=0.25, lw=0.5))
-        places.append(np.array([row[0], row[1], corners[:, 2].max() + 0.05]))
+    for kind, row, _ in each_shape(shapes):
+        v, t = kind.mesh(row)
+        ax.plot_trisurf(
+            v[:, 0], v[:, 1], v[:, 2], triangles=t, color=color, alpha=0.35, linewidth=0, shade=True
+        )
+        places.append(kind.label_at(row))
     if labels:
         for k in label_spots(places, shape_extent(shapes)):
             x, y, z = places[k]
@@ -121,20 +91,9 @@ def label_spots(places: list[FloatArray], extent: FloatArray, spacing: float = 0
     return kept
 
 
-# The faces of a box as indices into `box_corners` (bit k of a corner index: the sign along axis k).
-_BOX_FACES = [[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]]
-
-
 def shape_extent(shapes: Shapes) -> FloatArray:
     """Points (K, 3) [m] whose bounding box holds every shape."""
-    parts = [np.empty((0, 3))]
-    for x in shapes.spheres:
-        parts.append(np.array([x[:3] - x[3], x[:3] + x[3]]))
-    for c in shapes.capsules:
-        parts.append(np.array([c[:3] - c[6], c[:3] + c[6], c[3:6] - c[6], c[3:6] + c[6]]))
-    for b in shapes.boxes:
-        parts.append(box_corners(b))
-    return np.concatenate(parts)
+    return np.concatenate([np.empty((0, 3)), *(kind.extent(row) for kind, row, _ in each_shape(shapes))])
 
 
 def draw_arm(

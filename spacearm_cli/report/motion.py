@@ -2,9 +2,10 @@
 
 A `Motion` holds, per displayed frame, the time, where along the path it is (between which nodes),
 the arm's capsule axes and joint positions in the inertial frame Σ_I, and the base pose (the identity
-for a fixed base; integrated along the edge with the momentum model for a free-floating one). Meshes
-for the shapes (spheres, capsules, boxes) are built here too, in plain numpy, so that the HTML and the
-GIF draw the same geometry, and the end-effector's curve along a path, which the figures draw too.
+for a fixed base; integrated along the edge with the momentum model for a free-floating one). The
+shapes' and the arm's meshes are gathered here from each kind's own (`core.shapes`), in plain numpy, so
+that the HTML and the GIF draw the same geometry, and the end-effector's curve along a path, which the
+figures draw too.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.floating.base_motion import path_base_motion
 from spacearm_cli.core.floating.pose import IDENTITY_POSE, placed_joint_positions, quat_matrix_into
 from spacearm_cli.core.kinematics import fk_frames, joint_positions_batch
+from spacearm_cli.core.shapes import each_shape
+from spacearm_cli.core.shapes.capsule import capsule_mesh
 from spacearm_cli.core.trajectory import Trajectory
 from spacearm_cli.core.types import FoundPath, Problem
 from spacearm_cli.core.world import Shapes
@@ -154,73 +157,9 @@ def motion_of(
 # --- meshes: vertices (V, 3) [m] and triangles (T, 3) of the shapes, for Mesh3d and plot_trisurf ---
 
 
-def _perpendiculars(axis: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Two unit vectors completing the unit `axis` to a right-handed frame."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(axis, helper)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(axis, e1)
-
-
-def capsule_mesh(
-    a: FloatArray, b: FloatArray, r: float, around: int = 12, rings: int = 3
-) -> tuple[FloatArray, np.ndarray]:
-    """The surface of the capsule of axis a→b and radius r (a sphere when a = b): two hemispheres of
-    `rings` latitude rings each, joined by the cylinder."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    length = float(np.linalg.norm(b - a))
-    axis = (b - a) / length if length > 1e-12 else np.array([0.0, 0.0, 1.0])
-    e1, e2 = _perpendiculars(axis)
-    lat = np.linspace(-np.pi / 2, 0.0, rings + 1)[1:]  # the bottom hemisphere's rings, equator last
-    heights = np.concatenate([r * np.sin(lat), length - r * np.sin(lat[::-1])])
-    radii = np.concatenate([r * np.cos(lat), r * np.cos(lat[::-1])])
-    phi = np.linspace(0.0, 2 * np.pi, around, endpoint=False)
-    ring = np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2  # (around, 3)
-    body = a + heights[:, None, None] * axis + radii[:, None, None] * ring[None]  # (R, around, 3)
-    verts = np.concatenate([[a - r * axis], body.reshape(-1, 3), [b + r * axis]])
-    n_rings = heights.shape[0]
-    top = 1 + n_rings * around
-    tris = []
-    for j in range(around):
-        jn = (j + 1) % around
-        tris.append((0, 1 + jn, 1 + j))
-        tris.append((top, 1 + (n_rings - 1) * around + j, 1 + (n_rings - 1) * around + jn))
-        for k in range(n_rings - 1):
-            p, q = 1 + k * around, 1 + (k + 1) * around
-            tris.append((p + j, p + jn, q + jn))
-            tris.append((p + j, q + jn, q + j))
-    return verts, np.array(tris, dtype=np.int64)
-
-
-# The 12 triangles of a box over `box_corners`' numbering (bit k of a corner index: its sign on axis k).
-_BOX_TRIANGLES = np.array(
-    [
-        [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3], [0, 4, 5], [0, 5, 1],
-        [2, 3, 7], [2, 7, 6], [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5],
-    ],
-    dtype=np.int64,
-)  # fmt: skip
-
-
-def box_corners(row: FloatArray) -> FloatArray:
-    """The 8 corners (8, 3) [m] of a box row (16,); bit k of the corner's index is its sign on axis k."""
-    R = row[3:12].reshape(3, 3)
-    signs = np.array([[1.0 if (c >> k) & 1 else -1.0 for k in range(3)] for c in range(8)])
-    return row[:3] + (signs * row[12:15]) @ R.T
-
-
 def shape_meshes(shapes: Shapes) -> list[tuple[str, FloatArray, np.ndarray]]:
-    """Every shape as (label, vertices, triangles), in `Shapes`' order (spheres, capsules, boxes)."""
-    labels = iter(shapes.labels)
-    out = []
-    for x, y, z, r in shapes.spheres:
-        c = np.array([x, y, z])
-        out.append((next(labels), *capsule_mesh(c, c, r, around=16, rings=6)))
-    for row in shapes.capsules:
-        out.append((next(labels), *capsule_mesh(row[:3], row[3:6], row[6], around=16, rings=4)))
-    for row in shapes.boxes:
-        out.append((next(labels), box_corners(row), _BOX_TRIANGLES))
-    return out
+    """Every shape as (label, vertices, triangles), in `Shapes`' order (each kind's `ShapeKind.mesh`)."""
+    return [(label, *kind.mesh(row)) for kind, row, label in each_shape(shapes)]
 
 
 def merged(meshes: list[tuple[FloatArray, np.ndarray]]) -> tuple[FloatArray, np.ndarray]:

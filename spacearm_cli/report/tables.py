@@ -23,6 +23,7 @@ from rich.progress import (
 from rich.table import Table
 
 from spacearm_cli.core.planning.registry import planner_spec
+from spacearm_cli.core.shapes import KINDS, rows_of
 
 if TYPE_CHECKING:  # the tables of plans and scenarios import the kernels when they are drawn, not here
     from spacearm_cli.core.world import Shapes
@@ -51,13 +52,8 @@ def _vec(v: np.ndarray) -> str:
 
 def _count_shapes(shapes: Shapes) -> str:
     """ "2 spheres, 1 box": the shapes by kind."""
-    counts = [
-        (len(rows), kind)
-        for kind, rows in (("sphere", shapes.spheres), ("capsule", shapes.capsules), ("box", shapes.boxes))
-    ]
-    return ", ".join(
-        f"{k} {kind}{'es' if kind == 'box' and k != 1 else 's' if k != 1 else ''}" for k, kind in counts if k
-    )
+    counts = [(len(rows_of(shapes, kind)), kind) for kind in KINDS]
+    return ", ".join(f"{k} {kind.name if k == 1 else kind.plural}" for k, kind in counts if k)
 
 
 def scenario_summary(loaded: LoadedScenario) -> Table:

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.joints import transform
+from spacearm_cli.core.shapes import UrdfPrimitive, each_shape
+from spacearm_cli.core.shapes.capsule import capsule_urdf
 from spacearm_cli.core.types import Problem
 
 BASE_LINK = "base"
@@ -44,45 +45,29 @@ def unique_names(names: tuple[str, ...], reserved: set[str]) -> list[str]:
     return out
 
 
-def _capsule_collisions(a: FloatArray, b: FloatArray, r: float, name: str) -> list[object]:
-    """A capsule (axis a-b [m] in the link frame, radius r [m]) as URDF collisions: a cylinder along the
-    axis and a sphere at each end (one sphere when the axis has no length)."""
+def _collisions(parts: list[UrdfPrimitive], name: str) -> list[object]:
+    """A shape's URDF primitives as yourdfpy collisions named `name` and each primitive's suffix."""
     from yourdfpy import urdf as y
 
     out: list[object] = []
-    length = float(np.linalg.norm(b - a))
-    for k, end in enumerate((a, b) if length > 0.0 else (a,)):
-        out.append(y.Collision(f"{name}_end{k}", transform(np.eye(3), end), y.Geometry(sphere=y.Sphere(r))))
-    if length > 0.0:
-        z = (b - a) / length
-        x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
-        x /= np.linalg.norm(x)
-        R = np.column_stack([x, np.cross(z, x), z])
-        geometry = y.Geometry(cylinder=y.Cylinder(r, length))
-        out.append(y.Collision(f"{name}_axis", transform(R, (a + b) / 2), geometry))
+    for part in parts:
+        if part.geometry == "sphere":
+            geometry = y.Geometry(sphere=y.Sphere(part.size[0]))
+        elif part.geometry == "cylinder":
+            geometry = y.Geometry(cylinder=y.Cylinder(*part.size))
+        else:
+            geometry = y.Geometry(box=y.Box(np.array(part.size)))
+        out.append(y.Collision(f"{name}{part.suffix}", transform(part.rotation, part.origin), geometry))
     return out
 
 
 def _body_collisions(problem: Problem) -> list[object]:
     """The spacecraft's body shapes as collisions of the base link (base frame)."""
-    from yourdfpy import urdf as y
-
-    body = problem.body
-    out: list[object] = []
-    labels = iter(body.labels)
-    for row in body.spheres:
-        out.append(
-            y.Collision(
-                urdf_name(next(labels)), transform(np.eye(3), row[:3]), y.Geometry(sphere=y.Sphere(row[3]))
-            )
-        )
-    for row in body.capsules:
-        out += _capsule_collisions(row[:3], row[3:6], float(row[6]), urdf_name(next(labels)))
-    for row in body.boxes:
-        R = row[3:12].reshape(3, 3)
-        geometry = y.Geometry(box=y.Box(2.0 * row[12:15]))
-        out.append(y.Collision(urdf_name(next(labels)), transform(R, row[:3]), geometry))
-    return out
+    return [
+        c
+        for kind, row, label in each_shape(problem.body)
+        for c in _collisions(kind.urdf(row), urdf_name(label))
+    ]
 
 
 def urdf_text(problem: Problem, name: str) -> str:
@@ -104,7 +89,8 @@ def urdf_text(problem: Problem, name: str) -> str:
         collisions: list[object] = []
         for c in np.flatnonzero(chain.capsule_links == i):
             a, b = chain.segments[c]
-            collisions += _capsule_collisions(a, b, float(chain.link_radii[c]), f"{links[i]}_capsule{c + 1}")
+            parts = capsule_urdf(a, b, float(chain.link_radii[c]))
+            collisions += _collisions(parts, f"{links[i]}_capsule{c + 1}")
         inertial = None
         if mass is not None:
             inertial = y.Inertial(

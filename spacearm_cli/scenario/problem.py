@@ -23,8 +23,9 @@ from spacearm_cli.core.floating.mass import MassProperties, slender_link_mass_pr
 from spacearm_cli.core.joints import next_origin_segments
 from spacearm_cli.core.planning.options import PlannerOptions, SamplingBox
 from spacearm_cli.core.planning.registry import planner_spec
+from spacearm_cli.core.shapes import KINDS
 from spacearm_cli.core.types import Chain, Problem
-from spacearm_cli.core.world import Shapes, box_row, rpy_matrix
+from spacearm_cli.core.world import Shapes, rpy_matrix
 from spacearm_cli.scenario.fields import SamplingBounds
 from spacearm_cli.scenario.planner_block import COMMON_OPTIONS, OWN_OPTIONS, section_field
 from spacearm_cli.scenario.schema import (
@@ -195,30 +196,19 @@ def _with_base_link(body: Shapes, capsules: FloatArray, arm: Arm | UrdfArmSpec) 
 
 
 def file_order(shapes: Sequence[Sphere | Box | Capsule]) -> list[int]:
-    """Each core shape index's place in the file's list (`shapes_of` groups the shapes by kind: spheres,
-    capsules, boxes)."""
-    return [k for kind in (Sphere, Capsule, Box) for k, shape in enumerate(shapes) if isinstance(shape, kind)]
+    """Each core shape index's place in the file's list (`shapes_of` groups the shapes by kind, in the
+    order of `core.shapes.KINDS`)."""
+    return [k for kind in KINDS for k, shape in enumerate(shapes) if shape.shape == kind.name]
 
 
 def shapes_of(shapes: Sequence[Sphere | Box | Capsule], label: str) -> Shapes:
     """Core `Shapes` of a list of scenario shapes, each labelled "`label` N" by its place in the file."""
-    kinds: dict[type, list[tuple[int, list[float]]]] = {Sphere: [], Capsule: [], Box: []}
-    for k, shape in enumerate(shapes):
-        if isinstance(shape, Sphere):
-            row = [*shape.center, shape.radius]
-        elif isinstance(shape, Capsule):
-            row = [*shape.start, *shape.end, shape.radius]
-        else:
-            row = list(box_row(shape.center, shape.size, np.radians(shape.rpy)))
-        kinds[type(shape)].append((k, row))
-    spheres, capsules, boxes = ([row for _, row in kinds[kind]] for kind in (Sphere, Capsule, Box))
-    labels = tuple(f"{label} {k + 1}" for kind in (Sphere, Capsule, Box) for k, _ in kinds[kind])
-    return Shapes(
-        np.array(spheres, dtype=np.float64).reshape(-1, 4),
-        np.array(capsules, dtype=np.float64).reshape(-1, 7),
-        np.array(boxes, dtype=np.float64).reshape(-1, 16),
-        labels,
-    )
+    order = file_order(shapes)
+    rows = {kind.name: [shapes[k].row() for k in order if shapes[k].shape == kind.name] for kind in KINDS}
+    arrays = {
+        kind.plural: np.array(rows[kind.name], dtype=np.float64).reshape(-1, kind.columns) for kind in KINDS
+    }
+    return Shapes(**arrays, labels=tuple(f"{label} {k + 1}" for k in order))
 
 
 def _mass_properties(base: FreeFloatingBase, arm: ResolvedArm) -> MassProperties:

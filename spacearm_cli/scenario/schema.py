@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, ConfigDict, Discriminator, Field, Tag, model_validator
 
+from spacearm_cli.core.world import box_row
 from spacearm_cli.scenario.fields import (
     MAX_BODY_SHAPES,
     MAX_JOINTS,
@@ -165,6 +166,10 @@ class Sphere(Model):
     center: Vec3 = Field(description="sphere centre [m]")
     radius: Positive = Field(description="sphere radius [m]")
 
+    def row(self) -> list[float]:
+        """The sphere's row (`core.shapes.sphere`) [m]."""
+        return [*self.center, self.radius]
+
 
 class Box(Model):
     """A solid box: centre, full edge lengths and orientation."""
@@ -179,6 +184,10 @@ class Box(Model):
         description="roll, pitch, yaw [deg] about the fixed x, y, z axes: R = Rz(yaw) Ry(pitch) Rx(roll)",
     )
 
+    def row(self) -> list[float]:
+        """The box's row (`core.shapes.box`) [m]."""
+        return list(box_row(self.center, self.size, np.radians(self.rpy)))
+
 
 class Capsule(Model):
     """The points within `radius` of the segment `from`-`to`."""
@@ -189,6 +198,10 @@ class Capsule(Model):
     start: Vec3 = Field(alias="from", description="one end of the capsule's axis [m]")
     end: Vec3 = Field(alias="to", description="the other end of the axis [m]")
     radius: Positive = Field(description="capsule radius [m]")
+
+    def row(self) -> list[float]:
+        """The capsule's row (`core.shapes.capsule`) [m]."""
+        return [*self.start, *self.end, self.radius]
 
     @model_validator(mode="after")
     def _distinct_ends(self) -> Capsule:

@@ -8,11 +8,14 @@ collision verdict only, since a penetration depth is not what either side comput
 
 from __future__ import annotations
 
+import dataclasses
+
 import coal
 import numpy as np
 import pytest
 
-from spacearm_cli.core.shapes import segment_box_distance, segment_segment_distance
+from spacearm_cli.core.shapes.box import segment_box_distance
+from spacearm_cli.core.shapes.segments import segment_segment_distance
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
 
 PAIRS = 50_000  # per kind: 10⁵ in all
@@ -149,3 +152,40 @@ def test_a_segment_through_a_box_is_at_distance_zero() -> None:
     a, b = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
     assert segment_box_distance(a, b, box[None], 0) == 0.0
     assert float(segment_box_distance_np(a, b, box)) == 0.0
+
+
+def test_every_kind_is_a_field_of_the_world_and_of_the_kernels_records() -> None:
+    from spacearm_cli.core.records import ShapeArrays
+    from spacearm_cli.core.shapes import KINDS
+    from spacearm_cli.core.world import Shapes
+
+    assert [f.name for f in dataclasses.fields(Shapes) if f.name != "labels"] == [k.plural for k in KINDS]
+    assert list(ShapeArrays._fields) == [k.plural for k in KINDS]
+    for kind in KINDS:
+        assert getattr(Shapes(), kind.plural).shape == (0, kind.columns)
+
+
+def test_each_kinds_mesh_lies_on_its_shape_within_its_extent() -> None:
+    # The view and the figures draw a shape from its kind's mesh: every vertex on the surface (the
+    # distance to the core equals the radius, or for a box lies on a face), the extent around them all.
+    from spacearm_cli.core.shapes import each_shape
+    from spacearm_cli.core.world import Shapes, box_row
+
+    rng = np.random.default_rng(4)
+    shapes = Shapes(
+        spheres=np.array([[0.1, -0.2, 0.3, 0.25]]),
+        capsules=np.array([[0.0, 0.0, 0.0, 0.4, 0.1, -0.2, 0.05]]),
+        boxes=np.array([box_row([0.2, 0.1, 0.0], [0.3, 0.2, 0.1], rng.uniform(-np.pi, np.pi, 3))]),
+    )
+    for kind, row, _ in each_shape(shapes):
+        v, t = kind.mesh(row)
+        assert t.min() >= 0 and t.max() < len(v) and len(t) >= 12
+        if kind.name == "box":
+            local = (v - row[:3]) @ row[3:12].reshape(3, 3)  # box coordinates
+            assert np.allclose(np.abs(local), row[12:15], atol=1e-12)
+        else:
+            a, b, r = (row[:3], row[:3], row[3]) if kind.name == "sphere" else (row[:3], row[3:6], row[6])
+            d = [segment_segment_distance_np(x, x, a[None], b[None])[0] for x in v]
+            assert np.allclose(d, r, atol=1e-9)
+        lo, hi = kind.extent(row).min(axis=0), kind.extent(row).max(axis=0)
+        assert np.all(v >= lo - 1e-12) and np.all(v <= hi + 1e-12)

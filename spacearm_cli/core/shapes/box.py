@@ -1,16 +1,7 @@
-"""Exact distances from a link's axis (a segment) to the other primitives, as compiled kernels.
-
-Shapes are rows of plain numbers [m]:
-
-* a sphere ``[x, y, z, r]`` (4);
-* a capsule ``[a (3), b (3), r]`` (7): the points within r of the segment a-b;
-* a box ``[c (3), R (9, row-major), h (3), r]`` (16): the points within r of the solid box centred at c
-  with half edge lengths h and axes the columns of R (R maps box coordinates into the frame of c). A
-  plain box has r = 0; a free-floating base grows r to cover an obstacle's drift along an edge.
-
-A link's clearance to a shape is the distance between their cores (segment, segment or solid box) minus
-both radii; ``<= 0`` is a collision (Eq. 12 of the paper, for every shape).
-"""
+"""A box: the row ``[c (3), R (9, row-major), h (3), r]`` (16) [m], the points within r of the solid box
+centred at c with half edge lengths h and axes the columns of R (R maps box coordinates into the frame of
+c). A plain box has r = 0; a free-floating base grows r to cover an obstacle's drift along an edge. Its
+exact distances to a segment (a link's axis) and to another box, as compiled kernels, and its corners."""
 
 from __future__ import annotations
 
@@ -18,92 +9,43 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.jit import njit
+from spacearm_cli.core.shapes.kind import ShapeKind, UrdfPrimitive
 
-SPHERE_COLUMNS = 4
-CAPSULE_COLUMNS = 7
-BOX_COLUMNS = 16
+COLUMNS = 16
 
-
-@njit(cache=True, inline="always")
-def _clamp01(x: float) -> float:
-    return min(1.0, max(0.0, x))
-
-
-@njit(cache=True, inline="always")
-def point_segment_distance(c: FloatArray, a: FloatArray, b: FloatArray) -> float:
-    """Euclidean distance [m] from point `c` (3,) to the segment `a`-`b` (3,) (Eq. 10-11 of the paper)."""
-    return point_segment_distance_xyz(c[0], c[1], c[2], a, b)
+# The 12 triangles of a box over `box_corners`' numbering (bit k of a corner index: its sign on axis k).
+TRIANGLES = np.array(
+    [
+        [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3], [0, 4, 5], [0, 5, 1],
+        [2, 3, 7], [2, 7, 6], [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5],
+    ],
+    dtype=np.int64,
+)  # fmt: skip
 
 
-@njit(cache=True, inline="always")
-def point_segment_distance_xyz(cx: float, cy: float, cz: float, a: FloatArray, b: FloatArray) -> float:
-    """`point_segment_distance` of the point (cx, cy, cz) [m]."""
-    abx, aby, abz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    acx, acy, acz = cx - a[0], cy - a[1], cz - a[2]
-    ab2 = abx * abx + aby * aby + abz * abz
-    t = 0.0
-    if ab2 > 0.0:
-        t = _clamp01((acx * abx + acy * aby + acz * abz) / ab2)
-    dx = acx - t * abx
-    dy = acy - t * aby
-    dz = acz - t * abz
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
+def box_corners(row: FloatArray) -> FloatArray:
+    """The 8 corners (8, 3) [m] of a box row (16,); bit k of the corner's index is its sign on axis k."""
+    R = row[3:12].reshape(3, 3)
+    signs = np.array([[1.0 if (c >> k) & 1 else -1.0 for k in range(3)] for c in range(8)])
+    return row[:3] + (signs * row[12:15]) @ R.T
 
 
-@njit(cache=True, inline="always")
-def segment_segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> float:
-    """Distance [m] between segments p0-p1 and q0-q1 (3,) each, points allowed (see `segments_distance`)."""
-    return segments_distance(
-        p1[0] - p0[0],
-        p1[1] - p0[1],
-        p1[2] - p0[2],
-        q1[0] - q0[0],
-        q1[1] - q0[1],
-        q1[2] - q0[2],
-        p0[0] - q0[0],
-        p0[1] - q0[1],
-        p0[2] - q0[2],
-    )
+def _urdf(row: FloatArray) -> list[UrdfPrimitive]:
+    """The box as one URDF box of its full edge lengths."""
+    return [
+        UrdfPrimitive("", "box", tuple(float(v) for v in 2.0 * row[12:15]), row[3:12].reshape(3, 3), row[:3])
+    ]
 
 
-@njit(cache=True, inline="always")
-def segments_distance(
-    ux: float, uy: float, uz: float, vx: float, vy: float, vz: float, wx: float, wy: float, wz: float
-) -> float:
-    """Distance [m] between segments p0 + s u and q0 + t v (s, t in [0, 1]) with w = p0 − q0.
-
-    The closest parameters are found by clamping: s from the two lines' normal equations, t as the best
-    for that s, then s again for a clamped t (Ericson, Real-Time Collision Detection, 5.1.9).
-    """
-    a = ux * ux + uy * uy + uz * uz
-    e = vx * vx + vy * vy + vz * vz
-    f = vx * wx + vy * wy + vz * wz
-    s = 0.0
-    t = 0.0
-    if a <= 0.0 and e <= 0.0:
-        pass
-    elif a <= 0.0:
-        t = _clamp01(f / e)
-    else:
-        c = ux * wx + uy * wy + uz * wz
-        if e <= 0.0:
-            s = _clamp01(-c / a)
-        else:
-            b = ux * vx + uy * vy + uz * vz
-            denom = a * e - b * b
-            if denom > 0.0:
-                s = _clamp01((b * f - c * e) / denom)
-            t = (b * s + f) / e
-            if t < 0.0:
-                t = 0.0
-                s = _clamp01(-c / a)
-            elif t > 1.0:
-                t = 1.0
-                s = _clamp01((b - c) / a)
-    dx = wx + s * ux - t * vx
-    dy = wy + s * uy - t * vy
-    dz = wz + s * uz - t * vz
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
+KIND = ShapeKind(
+    name="box",
+    plural="boxes",
+    columns=COLUMNS,
+    mesh=lambda row: (box_corners(row), TRIANGLES),
+    extent=box_corners,
+    label_at=lambda row: np.array([row[0], row[1], box_corners(row)[:, 2].max() + 0.05]),
+    urdf=_urdf,
+)
 
 
 @njit(cache=True)
