@@ -30,7 +30,12 @@ from __future__ import annotations
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.ik.fabrik_paper import _in_plane_norm, _rotate_points_about_axis, in_plane_signed_angle
+from spacearm_cli.core.ik.fabrik_paper import (
+    _in_plane_norm,
+    _rotate_points_about_axis,
+    base_frame_into,
+    in_plane_signed_angle,
+)
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, step_joint_arrays, sub3
 from spacearm_cli.core.records import ArmArrays
@@ -86,11 +91,7 @@ def _end_effector_into(arm: ArmArrays, q: FloatArray, R: FloatArray, o: FloatArr
     """
     rot, trans = arm.rot, arm.trans
     n = q.shape[0]
-    R[:, :] = 0.0
-    R[0, 0] = 1.0
-    R[1, 1] = 1.0
-    R[2, 2] = 1.0
-    o[:] = 0.0
+    base_frame_into(R, o)
     for i in range(n):
         step_joint_arrays(R, o, rot[i], trans[i], np.cos(q[i]), np.sin(q[i]))
     step_joint_arrays(R, o, rot[n], trans[n], 1.0, 0.0)
@@ -128,11 +129,7 @@ def ccd_solve_into(
     err = distance3(target, p_e)
     it = 0
     while it < max_iters and err > tol:
-        R[:, :] = 0.0
-        R[0, 0] = 1.0
-        R[1, 1] = 1.0
-        R[2, 2] = 1.0
-        o[:] = 0.0
+        base_frame_into(R, o)
         for i in range(n):
             _copy_frame(R, o, R_prev, o_prev)
             step_joint_arrays(R, o, rot[i], trans[i], np.cos(q[i]), np.sin(q[i]))

@@ -49,7 +49,7 @@ from typing import NamedTuple
 import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
-from spacearm_cli.core.ik.fabrik_paper import forward_stage_into
+from spacearm_cli.core.ik.fabrik_paper import base_frame_into, forward_stage_into, turn_frame_cs
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import distance3, step_joint_arrays, sub3
 from spacearm_cli.core.records import ArmArrays
@@ -74,16 +74,6 @@ class Work(NamedTuple):
     o: FloatArray
     z: FloatArray
     acc: FloatArray
-
-
-@njit(cache=True)
-def _base_frame(R: FloatArray, o: FloatArray) -> None:
-    """In place: the base frame, R (3, 3) = I and origin o (3,) = 0."""
-    R[:, :] = 0.0
-    R[0, 0] = 1.0
-    R[1, 1] = 1.0
-    R[2, 2] = 1.0
-    o[:] = 0.0
 
 
 @njit(cache=True)
@@ -112,7 +102,7 @@ def _positions_into(
     record passed to a call that is not inlined is copied member by member.
     """
     n = q.shape[0]
-    _base_frame(R, o)
+    base_frame_into(R, o)
     for i in range(n):
         step_joint_arrays(R, o, rot[i], trans[i], np.cos(q[i]), np.sin(q[i]))
         pts[i, 0] = o[0]
@@ -200,22 +190,7 @@ def _turn_joint(
             return
         c = np.cos(applied)
         s = np.sin(applied)
-    for j in range(start, pts.shape[0]):
-        v0 = pts[j, 0] - o[0]
-        v1 = pts[j, 1] - o[1]
-        v2 = pts[j, 2] - o[2]
-        k1 = (z[0] * v0 + z[1] * v1 + z[2] * v2) * (1.0 - c)
-        w0 = z[1] * v2 - z[2] * v1
-        w1 = z[2] * v0 - z[0] * v2
-        w2 = z[0] * v1 - z[1] * v0
-        pts[j, 0] = o[0] + v0 * c + w0 * s + z[0] * k1
-        pts[j, 1] = o[1] + v1 * c + w1 * s + z[1] * k1
-        pts[j, 2] = o[2] + v2 * c + w2 * s + z[2] * k1
-    for r_ in range(3):
-        r0 = R[r_, 0]
-        r1 = R[r_, 1]
-        R[r_, 0] = r0 * c + r1 * s
-        R[r_, 1] = -r0 * s + r1 * c
+    turn_frame_cs(R, pts, start, z, o, c, s)
 
 
 @njit(cache=True)
@@ -239,7 +214,7 @@ def fabrik_operation_into(
     rot, trans, lo, hi = arm.rot, arm.trans, arm.lo, arm.hi
     pts, pf, R, o, z, acc = work.pts, work.pf, work.R, work.o, work.z, work.acc
     forward_stage_into(arm.lengths, pts, target, pf)
-    _base_frame(R, o)
+    base_frame_into(R, o)
     for i in range(n):
         _joint_frame(rot, trans, q, i, R, o, z)
         acc[0] = 0.0
@@ -261,7 +236,7 @@ def approach_sweep_into(arm: ArmArrays, q: FloatArray, target: FloatArray, eps2:
     n = q.shape[0]
     rot, trans, lo, hi = arm.rot, arm.trans, arm.lo, arm.hi
     pts, R, o, z, acc = work.pts, work.R, work.o, work.z, work.acc
-    _base_frame(R, o)
+    base_frame_into(R, o)
     for i in range(n):
         _joint_frame(rot, trans, q, i, R, o, z)
         acc[0] = 0.0

@@ -91,7 +91,32 @@ def _rotate_points_about_axis(
     _rotate_points_cs(pts, start, z, o, np.cos(angle), np.sin(angle))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def base_frame_into(R: FloatArray, o: FloatArray) -> None:
+    """In place: the base frame, R (3, 3) = I and origin o (3,) = 0 [m], where a root-to-tip FK starts."""
+    R[:, :] = 0.0
+    R[0, 0] = 1.0
+    R[1, 1] = 1.0
+    R[2, 2] = 1.0
+    o[:] = 0.0
+
+
+@njit(cache=True, inline="always")
+def turn_frame_cs(
+    R: FloatArray, pts: FloatArray, start: int, z: FloatArray, o: FloatArray, c: float, s: float
+) -> None:
+    """In place: joint frame (R (3, 3), origin o (3,) [m], axis z (3,)) turned about z by the angle of
+    cosine `c` and sine `s`: ``R <- R · RotZ``, and the downstream rows ``pts[start:]`` (K, 3) [m] turned
+    along (Rodrigues); o and z do not change."""
+    _rotate_points_cs(pts, start, z, o, c, s)
+    for r in range(3):
+        r0 = R[r, 0]
+        r1 = R[r, 1]
+        R[r, 0] = r0 * c + r1 * s
+        R[r, 1] = -r0 * s + r1 * c
+
+
+@njit(cache=True, inline="always")
 def _rotate_points_cs(pts: FloatArray, start: int, z: FloatArray, o: FloatArray, c: float, s: float) -> None:
     """`_rotate_points_about_axis` given the angle's cosine `c` and sine `s`."""
     for j in range(start, pts.shape[0]):
@@ -175,11 +200,7 @@ def fabrik_paper_operation_into(
     # for i = 0); pts[i+1:] always holds the downstream points with joints 1..i-1 already updated.
     R = frame[:3]
     o = frame[3]
-    R[:, :] = 0.0
-    R[0, 0] = 1.0
-    R[1, 1] = 1.0
-    R[2, 2] = 1.0
-    o[:] = 0.0
+    base_frame_into(R, o)
     z = frame[4]
     for i in range(n):
         # Frame i with the current angle: its z axis and origin do not depend on q_i (Eq. 1-3).
@@ -209,15 +230,8 @@ def fabrik_paper_operation_into(
         applied = q_new - q_out[i]
         q_out[i] = q_new
         if applied != 0.0:
-            c = np.cos(applied)
-            s = np.sin(applied)
-            _rotate_points_cs(pts, i + 1, z, o, c, s)
-            # Frame i takes its final angle: R_i <- R_i · RotZ(applied); its origin and z are unchanged.
-            for r in range(3):
-                r0 = R[r, 0]
-                r1 = R[r, 1]
-                R[r, 0] = r0 * c + r1 * s
-                R[r, 1] = -r0 * s + r1 * c
+            # Frame i takes its final angle, R_i <- R_i · RotZ(applied), and the points downstream turn.
+            turn_frame_cs(R, pts, i + 1, z, o, np.cos(applied), np.sin(applied))
     # Eq. 30: the joint positions are FK of the backward stage's angles, which pts already holds: each
     # turn rotated the points downstream of its joint by the angle applied (no second FK: a quarter of
     # the operation's time; the positions agree with FK(q_out) to about 1e-15 m).

@@ -18,7 +18,8 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.ccd import _constrained_angle
-from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, _damped_gram
+from spacearm_cli.core.ik.fabrik_paper import base_frame_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import step_joint_arrays
 from spacearm_cli.core.records import ArmArrays
@@ -32,9 +33,8 @@ def end_frame_into(arm: ArmArrays, q: FloatArray, z: FloatArray, p: FloatArray, 
     """Joint axes z (N, 3), joint origins and end-effector p (N+1, 3) [m], and the end-effector
     rotation R (3, 3), all in the base frame, at q (N,) [rad]."""
     n = arm.lengths.shape[0]
-    o = np.zeros(3)
-    R[:, :] = 0.0
-    R[0, 0] = R[1, 1] = R[2, 2] = 1.0
+    o = np.empty(3)
+    base_frame_into(R, o)
     for i in range(n + 1):
         c, s = (np.cos(q[i]), np.sin(q[i])) if i < n else (1.0, 0.0)
         step_joint_arrays(R, o, arm.rot[i], arm.trans[i], c, s)
@@ -114,12 +114,9 @@ def pose_errors(
 ) -> tuple[float, float]:
     """(position error [m], angle error [rad]) of configuration q against the pose (target, rotation)."""
     n = arm.lengths.shape[0]
-    z, p, R = np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3))
+    z, p, R, e = _pose_scratch(n)
     end_frame_into(arm, q, z, p, R)
-    w = np.empty(3)
-    angle = rotation_vector(R, rotation, w)
-    d = p[n] - target
-    return np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2), angle
+    return _pose_error_into(p, R, n, target, rotation, 1.0, e)
 
 
 @njit(cache=True)
@@ -140,6 +137,13 @@ def _pose_error_into(
         e[r] = target[r] - p[n, r]
         e[3 + r] = length * w[r]
     return np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2), angle
+
+
+@njit(cache=True, inline="always")
+def _pose_scratch(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Scratch of a full-pose solve on N joints: z (N, 3), p (N+1, 3) [m], R (3, 3), e (6,); inlined
+    (called, it made the 6-D JT 30 % slower)."""
+    return np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3)), np.empty(6)
 
 
 @njit(cache=True)
@@ -188,10 +192,9 @@ def dls_pose_solve_into(
     """
     lo, hi = arm.lo, arm.hi
     n = arm.lengths.shape[0]
-    z, p, R = np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3))
+    z, p, R, e = _pose_scratch(n)
     J = np.empty((6, n))
     A = np.empty((6, 6))
-    e = np.empty(6)
     y = np.empty(6)
     lam2 = DEFAULT_DAMPING * DEFAULT_DAMPING
     end_frame_into(arm, q, z, p, R)
@@ -202,12 +205,7 @@ def dls_pose_solve_into(
         for a in range(6):
             e[a] *= scale
         _pose_jacobian_into(z, p, n, length, J)
-        for a in range(6):
-            for b in range(6):
-                acc = 0.0
-                for k in range(n):
-                    acc += J[a, k] * J[b, k]
-                A[a, b] = acc + (lam2 if a == b else 0.0)
+        _damped_gram(J, n, lam2, A)
         _cholesky_solve(A, e, y)
         for k in range(n):
             dq = 0.0
@@ -239,8 +237,7 @@ def jt_pose_solve_into(
     times; a stationary point ends the solve). Arguments and returns as `dls_pose_solve_into`."""
     lo, hi = arm.lo, arm.hi
     n = arm.lengths.shape[0]
-    z, p, R = np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3))
-    e = np.empty(6)
+    z, p, R, e = _pose_scratch(n)
     J = np.empty((6, n))
     g = np.empty(n)
     qt = np.empty(n)
@@ -311,8 +308,7 @@ def ccd_pose_solve_into(
     no turn raises the objective. Arguments and returns as `dls_pose_solve_into`."""
     lo, hi = arm.lo, arm.hi
     n = arm.lengths.shape[0]
-    z, p, R = np.empty((n, 3)), np.empty((n + 1, 3)), np.empty((3, 3))
-    e = np.empty(6)
+    z, p, R, e = _pose_scratch(n)
     w2 = length * length
     end_frame_into(arm, q, z, p, R)
     err, angle = _pose_error_into(p, R, n, target, rotation, length, e)
