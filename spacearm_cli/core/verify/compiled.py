@@ -22,7 +22,6 @@ numba's cache (``core/verify/__pycache__``, or ``verify_*`` under ``NUMBA_CACHE_
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,10 +43,8 @@ from spacearm_cli.core.verify.fixed_edges import link_speed_constants_np
 from spacearm_cli.core.verify.floating_edges import FloatingEdges, speed_constants_np
 from spacearm_cli.core.verify.geometry import Evaluations
 from spacearm_cli.core.verify.records import (
-    CapsuleArm,
-    LinkSpeeds,
+    Model,
     Refinement,
-    Scene,
     arm_record,
     floating_record,
     floats,
@@ -58,22 +55,12 @@ from spacearm_cli.core.verify.records import (
 )
 
 
-class _Arrays(NamedTuple):
-    """A problem's records, as every kernel takes them."""
-
-    arm: CapsuleArm
-    scene: Scene
-    consts: LinkSpeeds  # `fixed_edges.link_speed_constants_np`
-
-
 @lru_cache(maxsize=16)
-def _arrays(problem: Problem) -> _Arrays:
+def _arrays(problem: Problem) -> Model:
     """The records of `problem` the kernels take, built once per problem (a `Problem` hashes by
-    identity)."""
+    identity); the speed constants `fixed_edges.link_speed_constants_np`'s."""
     chain = problem.chain
-    return _Arrays(
-        arm_record(chain), scene_record(problem), link_speeds_record(link_speed_constants_np(chain))
-    )
+    return Model(arm_record(chain), scene_record(problem), link_speeds_record(link_speed_constants_np(chain)))
 
 
 _S0 = np.linspace(0.0, 1.0, EDGE_GRID + 1)  # the certificates' first grid (as `certify_columns_np`'s)
@@ -89,14 +76,14 @@ def _refinement() -> Refinement:
 def edge_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `clearances.edge_clearances_np`: (K, C + P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    out = _evaluate(np.int64(FIXED), floats(s), floats(q0), floats(q1), a.arm, a.scene, None, None)
+    out = _evaluate(np.int64(FIXED), floats(s), floats(q0), floats(q1), a, None, None)
     return out[:, :-1]
 
 
 def edge_pair_clearances(problem: Problem, q0: FloatArray, q1: FloatArray, s: FloatArray) -> FloatArray:
     """Compiled `clearances.edge_pair_clearances_np`: (K, P) [m] at parameters s (K,)."""
     a = _arrays(problem)
-    return _evaluate(np.int64(PAIRS), floats(s), floats(q0), floats(q1), a.arm, a.scene, None, None)
+    return _evaluate(np.int64(PAIRS), floats(s), floats(q0), floats(q1), a, None, None)
 
 
 def floating_columns(
@@ -112,7 +99,7 @@ def floating_columns(
     assert problem.mass is not None, "a free-floating problem"
     a = _arrays(problem)
     mass, grid = mass_record(problem.mass), grid_record(quats, pos, twist)
-    return _evaluate(np.int64(FLOATING), floats(s), floats(q0), floats(q1), a.arm, a.scene, mass, grid)
+    return _evaluate(np.int64(FLOATING), floats(s), floats(q0), floats(q1), a, mass, grid)
 
 
 def integrate_edge(
@@ -139,18 +126,14 @@ def certify_edge_parts(
     """Compiled `fixed_edges.certify_edge_parts_np` (bit-equal)."""
     a = _arrays(problem)
     g = np.broadcast_to(np.asarray(gap, dtype=np.float64), (2,))
-    free, bounds = _edge_parts(
-        floats(q0), floats(q1), a.arm, a.scene, a.consts, float(g[0]), float(g[1]), _refinement()
-    )
+    free, bounds = _edge_parts(floats(q0), floats(q1), a, float(g[0]), float(g[1]), _refinement())
     return bool(free), bounds
 
 
 def certify_pairs(problem: Problem, q0: FloatArray, q1: FloatArray) -> tuple[bool, float, tuple[int, int]]:
     """Compiled `fixed_edges.certify_pairs_np` (bit-equal)."""
     a = _arrays(problem)
-    free, bound, p = _pairs_certificate(
-        floats(q0), floats(q1), a.arm, a.scene, a.consts, _S65, BOUND_GAP, _refinement()
-    )
+    free, bound, p = _pairs_certificate(floats(q0), floats(q1), a, _S65, BOUND_GAP, _refinement())
     c, d = problem.pairs[p]
     links = problem.chain.capsule_links
     return bool(free), float(bound), (int(links[c]), int(links[d]))
@@ -160,7 +143,7 @@ def certify_fixed_edges(problem: Problem, Q: FloatArray) -> tuple[NDArray[np.boo
     """Compiled `fixed_edges.certify_fixed_edges_np` (bit-equal)."""
     a = _arrays(problem)
     Q = floats(Q).reshape(-1, problem.chain.n_joints)
-    return _fixed_edges(Q, a.arm, a.scene, a.consts, _refinement())
+    return _fixed_edges(Q, a, _refinement())
 
 
 def certify_floating_edges(
@@ -172,7 +155,7 @@ def certify_floating_edges(
     base = floating_record(problem.mass, speed_constants_np(problem), base_steps, refined)
     Q = floats(Q).reshape(-1, chain.n_joints)
     # BOUND_GAP as imported; BOUND_FRACTION read at each call (`_refinement`), as `certify_columns_np` does
-    edges = _floating_edges(Q, a.arm, a.scene, a.consts, base, BOUND_GAP, float(cap), _refinement())
+    edges = _floating_edges(Q, a, base, BOUND_GAP, float(cap), _refinement())
     return FloatingEdges(*edges)
 
 

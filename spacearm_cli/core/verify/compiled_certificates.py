@@ -22,35 +22,17 @@ from spacearm_cli.core.verify.compiled_columns import (
     _evaluate,
     _link_speeds,
 )
-from spacearm_cli.core.verify.records import (
-    BaseGrid,
-    CapsuleArm,
-    Columns,
-    FloatingBase,
-    LinkSpeeds,
-    MassModel,
-    Refinement,
-    Scene,
-)
+from spacearm_cli.core.verify.records import Columns, EdgeColumns, FloatingBase, Model, Refinement
 
 
 @njit(cache=True)
-def _certify(
-    kind: np.int64,
-    q0: FloatArray,
-    q1: FloatArray,
-    arm: CapsuleArm,
-    scene: Scene,
-    mass: MassModel | None,
-    grid: BaseGrid | None,
-    columns: Columns,
-    refinement: Refinement,
-) -> tuple[bool, FloatArray]:
-    """`bisection.certify_columns_np` of `columns`, the columns `_evaluate(kind, ...)`, from the grid
-    `refinement.s0`: (free, bounds). `mass` and `grid` None for FIXED and PAIRS (as `_evaluate`)."""
+def _certify(edge: EdgeColumns, columns: Columns, refinement: Refinement) -> tuple[bool, FloatArray]:
+    """`bisection.certify_columns_np` of `columns`, the columns `_evaluate` gives with the fields of
+    `edge`, from the grid `refinement.s0`: (free, bounds)."""
+    kind, q0, q1, model, mass, grid = edge
     speeds, gaps, decide, cap = columns
     s0, max_rounds, max_evaluations, fraction = refinement
-    c = _evaluate(kind, s0, q0, q1, arm, scene, mass, grid)
+    c = _evaluate(kind, s0, q0, q1, model, mass, grid)
     cols = c.shape[1]
     lowest = np.full(cols, np.inf)
     for k in range(c.shape[0]):
@@ -86,7 +68,7 @@ def _certify(
         if evaluated > max_evaluations:
             break
         mid = (lo + hi) / 2
-        c_mid = _evaluate(kind, mid, q0, q1, arm, scene, mass, grid)
+        c_mid = _evaluate(kind, mid, q0, q1, model, mass, grid)
         for k in range(c_mid.shape[0]):
             for j in range(cols):
                 lowest[j] = min(lowest[j], c_mid[k, j])
@@ -106,26 +88,19 @@ def _certify(
 
 @njit(cache=True)
 def _edge_parts(
-    q0: FloatArray,
-    q1: FloatArray,
-    arm: CapsuleArm,
-    scene: Scene,
-    consts: LinkSpeeds,
-    gap0: float,
-    gap1: float,
-    refinement: Refinement,
+    q0: FloatArray, q1: FloatArray, model: Model, gap0: float, gap1: float, refinement: Refinement
 ) -> tuple[bool, FloatArray]:
     """`fixed_edges.certify_edge_parts_np`: (free, [bound to everything, the pairs' bound])."""
-    links, pairs = arm.links, scene.pairs
+    links, pairs = model.arm.links, model.scene.pairs
     n, m = links.shape[0], pairs.shape[0]
-    u, w = _link_speeds(q1 - q0, consts, links, pairs)
+    u, w = _link_speeds(q1 - q0, model.consts, links, pairs)
     speeds = np.empty(n + m + 1)
     speeds[:n], speeds[n : n + m] = u, w
     speeds[n + m] = w.max() if m else 0.0
     gaps = np.full(n + m + 1, gap0)
     gaps[n + m] = gap1
     columns = Columns(speeds, gaps, n + m, np.inf)
-    free, bounds = _certify(np.int64(FIXED), q0, q1, arm, scene, None, None, columns, refinement)
+    free, bounds = _certify(EdgeColumns(np.int64(FIXED), q0, q1, model, None, None), columns, refinement)
     pairs_bound = max(bounds[n : n + m].min() if m else np.inf, bounds[n + m])
     out = np.empty(2)
     out[0], out[1] = bounds[: n + m].min(), pairs_bound
@@ -133,30 +108,22 @@ def _edge_parts(
 
 
 @njit(cache=True)
-def _fixed_edges(
-    Q: FloatArray, arm: CapsuleArm, scene: Scene, consts: LinkSpeeds, refinement: Refinement
-) -> tuple[NDArray[np.bool_], FloatArray]:
+def _fixed_edges(Q: FloatArray, model: Model, refinement: Refinement) -> tuple[NDArray[np.bool_], FloatArray]:
     """`fixed_edges.certify_fixed_edges_np`: each edge of Q certified with bounds not tightened."""
     edges = Q.shape[0] - 1
     free, parts = np.zeros(max(edges, 0), dtype=np.bool_), np.empty((max(edges, 0), 2))
     for k in range(edges):
-        free[k], parts[k] = _edge_parts(Q[k], Q[k + 1], arm, scene, consts, np.inf, np.inf, refinement)
+        free[k], parts[k] = _edge_parts(Q[k], Q[k + 1], model, np.inf, np.inf, refinement)
     return free, parts
 
 
 @njit(cache=True)
 def _floating_edges(
-    Q: FloatArray,
-    arm: CapsuleArm,
-    scene: Scene,
-    consts: LinkSpeeds,
-    base: FloatingBase,
-    gap: float,
-    cap: float,
-    refinement: Refinement,
+    Q: FloatArray, model: Model, base: FloatingBase, gap: float, cap: float, refinement: Refinement
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
     """`floating_edges.certify_floating_edges_np`: (free (E,), bounds (E, 3), coarse and fine end poses
     (E, 7), the largest rotation angle at the fine nodes (E,), the attitude certified (E,))."""
+    arm, scene = model.arm, model.scene
     origins, links, pairs = arm.origins, arm.links, scene.pairs
     mass, k_speeds = base.mass, base.speeds
     n, C, m = origins.shape[0] - 1, links.shape[0], pairs.shape[0]
@@ -174,10 +141,11 @@ def _floating_edges(
         coarse[k + 1, :4], coarse[k + 1, 4:] = planned.quats[-1], planned.pos[-1]
         grid = _integrate_edge(origins, n, mass, q0, dq, fine[k, :4], fine[k, 4:], base.refined)
         inertial, relative, omega, drift = _capsule_speeds(dq, k_speeds)
-        _, w = _link_speeds(dq, consts, links, pairs)
+        _, w = _link_speeds(dq, model.consts, links, pairs)
         speeds = np.concatenate((inertial, relative, w, omega * k_speeds.D_body + drift))
         columns = Columns(speeds, gaps, speeds.shape[0], cap)
-        free[k], bounds = _certify(np.int64(FLOATING), q0, q1, arm, scene, mass, grid, columns, refinement)
+        clearances = EdgeColumns(np.int64(FLOATING), q0, q1, model, mass, grid)
+        free[k], bounds = _certify(clearances, columns, refinement)
         parts[k, 0] = bounds.min()
         parts[k, 1] = bounds[2 * C : 2 * C + m].min() if m else np.inf
         parts[k, 2] = bounds[2 * C + m :].min() if B else np.inf
@@ -192,28 +160,22 @@ def _floating_edges(
         if np.isfinite(scene.max_attitude):
             one = np.full(1, omega)
             spin = Columns(one, np.full(1, np.inf), one.shape[0], np.inf)
-            attitude_ok[k], _ = _certify(np.int64(ATTITUDE), q0, q1, arm, scene, mass, grid, spin, refinement)
+            attitude = EdgeColumns(np.int64(ATTITUDE), q0, q1, model, mass, grid)
+            attitude_ok[k], _ = _certify(attitude, spin, refinement)
     return free, parts, coarse[1:], fine[1:], angles, attitude_ok
 
 
 @njit(cache=True)
 def _pairs_certificate(
-    q0: FloatArray,
-    q1: FloatArray,
-    arm: CapsuleArm,
-    scene: Scene,
-    consts: LinkSpeeds,
-    s_closest: FloatArray,
-    gap: float,
-    refinement: Refinement,
+    q0: FloatArray, q1: FloatArray, model: Model, s_closest: FloatArray, gap: float, refinement: Refinement
 ) -> tuple[bool, float, int]:
     """`fixed_edges.certify_pairs_np`: (certified, bound, the closest pair's index in `pairs`)."""
-    links, pairs = arm.links, scene.pairs
+    links, pairs = model.arm.links, model.scene.pairs
     m = pairs.shape[0]
-    _, w = _link_speeds(q1 - q0, consts, links, pairs)
+    _, w = _link_speeds(q1 - q0, model.consts, links, pairs)
     columns = Columns(w, np.full(m, gap), m, np.inf)
-    free, bounds = _certify(np.int64(PAIRS), q0, q1, arm, scene, None, None, columns, refinement)
-    c = _evaluate(np.int64(PAIRS), s_closest, q0, q1, arm, scene, None, None)
+    free, bounds = _certify(EdgeColumns(np.int64(PAIRS), q0, q1, model, None, None), columns, refinement)
+    c = _evaluate(np.int64(PAIRS), s_closest, q0, q1, model, None, None)
     least = np.full(m, np.inf)
     for k in range(c.shape[0]):
         for p in range(m):

@@ -22,7 +22,7 @@ from spacearm_cli.core.verify.compiled_geometry import (
     _shapes_clearance,
 )
 from spacearm_cli.core.verify.momentum import SpeedConstants
-from spacearm_cli.core.verify.records import BaseGrid, CapsuleArm, LinkSpeeds, MassModel, Scene
+from spacearm_cli.core.verify.records import BaseGrid, LinkSpeeds, MassModel, Model
 
 FIXED, PAIRS, FLOATING, ATTITUDE = 0, 1, 2, 3  # what `_evaluate` computes (`clearances.edge_clearances_np`
 # and its pairs' least, `clearances.edge_pair_clearances_np`, `floating_edges.floating_columns_np`, the
@@ -36,8 +36,7 @@ def _evaluate(
     s: FloatArray,
     q0: FloatArray,
     q1: FloatArray,
-    arm: CapsuleArm,
-    scene: Scene,
+    model: Model,
     mass: MassModel | None,
     grid: BaseGrid | None,
 ) -> FloatArray:
@@ -47,7 +46,8 @@ def _evaluate(
     FLOATING (K, 2C + P + B), then each body shape's to the obstacles, with the base poses from `grid`
     (the RK4 nodes' quats, r_b, twists); ATTITUDE (K, 1), the attitude limit less the base's rotation
     angle."""
-    origins, links, segs, radii = arm
+    origins, links, segs, radii = model.arm
+    scene = model.scene
     obstacles, body, checked, pairs = scene.obstacles, scene.body, scene.checked, scene.pairs
     n = origins.shape[0] - 1
     C, P = links.shape[0], pairs.shape[0]

@@ -5,7 +5,7 @@ A kernel's inputs are grouped into a few named tuples of plain arrays and number
 as structs. One type per use: every builder copies its arrays into new writable C-contiguous float64
 (or int64, bool) ones, whatever flags the caller's have, so that a record compiled once (by the warm-up)
 serves every problem. Kernels build `Columns` and `BaseGrid` records themselves too, from new arrays of
-their own (the same types).
+their own (the same types), and `EdgeColumns` from the records they are passed.
 """
 
 from __future__ import annotations
@@ -130,6 +130,38 @@ class BaseGrid(NamedTuple):
     quats: FloatArray
     pos: FloatArray
     twist: FloatArray
+
+
+class Model(NamedTuple):
+    """A problem's records as every certificate kernel takes them, passed as one (built once per problem).
+
+    Attributes:
+        arm: the arm's collision model.
+        scene: everything the arm is checked against.
+        consts: the chain's constants in the fixed-base speed bounds.
+    """
+
+    arm: CapsuleArm
+    scene: Scene
+    consts: LinkSpeeds
+
+
+class EdgeColumns(NamedTuple):
+    """The arguments of `compiled_columns._evaluate` but the parameters, one record for the bisection.
+
+    Attributes:
+        kind: what is evaluated (`compiled_columns.FIXED`, `PAIRS`, `FLOATING` or `ATTITUDE`), as int64.
+        q0, q1: (N,) the edge's end configurations [rad].
+        model: the problem's records.
+        mass, grid: a free-floating base's mass model and RK4 nodes (None for FIXED and PAIRS).
+    """
+
+    kind: np.int64
+    q0: FloatArray
+    q1: FloatArray
+    model: Model
+    mass: MassModel | None
+    grid: BaseGrid | None
 
 
 class Refinement(NamedTuple):
