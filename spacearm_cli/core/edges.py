@@ -245,8 +245,7 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
     conservative advancement its slow walk up to an obstacle in the middle of a long edge. A probe can
     only reject; acceptance is always `edge_check`'s certificate.
     """
-    n = arm.lengths.shape[0]
-    q = np.empty(n)
+    q = np.empty(arm.lengths.shape[0])
     nc = arm.radii.shape[0]
     segments = np.empty((nc, 2, 3))
     per_link = np.empty(nc)
@@ -256,15 +255,49 @@ def edge_free(arm: ArmArrays, scene: SceneArrays, q0: FloatArray, q1: FloatArray
     end_pairs = np.empty(scene.self_pairs.shape[0])
     probes = 0
     for s in _PROBES:
-        for k in range(n):
-            q[k] = q0[k] + s * (q1[k] - q0[k])
-        link_segments_into(arm, q, segments)
         probes += 1
-        if touches(arm, scene, segments, per_link, nearest, per_pair):
+        if touches_at(arm, scene, q0, q1, s, q, segments, per_link, nearest, per_pair):
             return count_edge(stats, False, probes)
         if s == 1.0:  # the end's clearances spare the certificate its last configuration
             end_links[:] = per_link
             end_pairs[:] = per_pair
+    return certified_after_probes(arm, scene, q0, q1, end_links, end_pairs, probes, stats)
+
+
+@njit(cache=True, inline="always")
+def touches_at(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    q0: FloatArray,
+    q1: FloatArray,
+    s: float,
+    q: FloatArray,
+    segments: FloatArray,
+    per_link: FloatArray,
+    nearest: np.ndarray,
+    per_pair: FloatArray,
+) -> bool:
+    """Whether the configuration at parameter s of the edge q0 -> q1 (into `q` (N,)) comes within the
+    margin: `collision.touches` there, its clearances into the scratch `per_link`, `nearest`, `per_pair`."""
+    for k in range(q.shape[0]):
+        q[k] = q0[k] + s * (q1[k] - q0[k])
+    link_segments_into(arm, q, segments)
+    return touches(arm, scene, segments, per_link, nearest, per_pair)
+
+
+@njit(cache=True, inline="always")
+def certified_after_probes(
+    arm: ArmArrays,
+    scene: SceneArrays,
+    q0: FloatArray,
+    q1: FloatArray,
+    end_links: FloatArray,
+    end_pairs: FloatArray,
+    probes: int,
+    stats: np.ndarray,
+) -> bool:
+    """`edge_check_to_known`'s verdict on an edge whose `probes` configurations found nothing, counted in
+    `stats` as one check of the probes' and the certificate's configurations."""
     status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, end_links, end_pairs)
     return count_edge(stats, status == EdgeStatus.FREE, probes + steps)
 

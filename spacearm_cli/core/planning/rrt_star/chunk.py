@@ -16,7 +16,7 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.collision import touches
-from spacearm_cli.core.edges import EDGE_STEPS, EdgeStatus, count_edge, edge_check_to_known, edge_free
+from spacearm_cli.core.edges import EDGE_STEPS, certified_after_probes, count_edge, edge_free, touches_at
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import link_segments_into
 from spacearm_cli.core.planning.joint_space import distance_q, nearest_q, steer_into
@@ -108,17 +108,12 @@ def edge_to_node_free(
     q1 = tree.q[j]
     if not node_clearances_known(arm, scene, tree, j, segments, nearest):
         return edge_free(arm, scene, q0, q1, stats)
-    n = q0.shape[0]
     probes = 0
     for s in _MID_PROBES:
-        for k in range(n):
-            q[k] = q0[k] + s * (q1[k] - q0[k])
-        link_segments_into(arm, q, segments)
         probes += 1
-        if touches(arm, scene, segments, per_link, nearest, per_pair):
+        if touches_at(arm, scene, q0, q1, s, q, segments, per_link, nearest, per_pair):
             return count_edge(stats, False, probes)
-    status, _, _, steps = edge_check_to_known(arm, scene, q0, q1, tree.end_links[j], tree.end_pairs[j])
-    return count_edge(stats, status == EdgeStatus.FREE, probes + steps)
+    return certified_after_probes(arm, scene, q0, q1, tree.end_links[j], tree.end_pairs[j], probes, stats)
 
 
 @njit(cache=True)
