@@ -14,7 +14,7 @@ import yaml
 
 import spacearm_cli as sa
 from spacearm_cli.cli import app
-from spacearm_cli.cli.app import scenario_file
+from spacearm_cli.cli.options import scenario_file
 from spacearm_cli.scenario.loading import packaged_scenario
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,17 +12,19 @@ import typer
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
-    TimeLimitOption,
-    WorkersOption,
     app,
     choices,
-    output_option,
-    planners_option,
     print_error,
-    seeds_option,
     user_errors,
     warm_up_kernels,
     worker_count,
+)
+from spacearm_cli.cli.options import (
+    TimeLimitOption,
+    WorkersOption,
+    output_option,
+    planners_option,
+    seeds_option,
 )
 
 if TYPE_CHECKING:

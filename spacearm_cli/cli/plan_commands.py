@@ -11,22 +11,24 @@ from rich.markup import escape
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
+    app,
+    choices,
+    planner_options_of,
+    print_error,
+    user_errors,
+    warm_up_kernels,
+)
+from spacearm_cli.cli.options import (
     SCENARIO_HELP,
     GoalConnectOption,
     MaxIterationsOption,
     OptionalScenarioArg,
     ScenarioArg,
     TimeLimitOption,
-    app,
-    choices,
     output_option,
-    planner_options_of,
     planners_option,
-    print_error,
     scenario_file,
     shortcut_option,
-    user_errors,
-    warm_up_kernels,
 )
 from spacearm_cli.errors import OutputError, SpacearmError
 

@@ -10,22 +10,24 @@ import typer
 from spacearm_cli.cli.app import (
     PLANNER_LIST,
     PLANNERS,
+    app,
+    choices,
+    floats,
+    user_errors,
+    warm_up_kernels,
+    worker_count,
+)
+from spacearm_cli.cli.options import (
     GoalConnectOption,
     MaxIterationsOption,
     OptionalScenarioArg,
     WorkersOption,
-    app,
-    choices,
-    floats,
     output_option,
     planners_option,
     positive_finite,
     scenario_file,
     seeds_option,
     shortcut_option,
-    user_errors,
-    warm_up_kernels,
-    worker_count,
 )
 
 

@@ -9,7 +9,8 @@ from typing import Annotated
 import typer
 from rich.markup import escape
 
-from spacearm_cli.cli.app import app, output_option, scenario_file, user_errors, warm_up_kernels
+from spacearm_cli.cli.app import app, user_errors, warm_up_kernels
+from spacearm_cli.cli.options import output_option, scenario_file
 from spacearm_cli.errors import ScenarioError
 
 # A path.json larger than this is not one spacearm wrote (a 100 000-node tree is about 10 MB).
