@@ -195,20 +195,19 @@ def _floating_shortcut_kernel(
     scene: SceneArrays,
     base: BaseArrays,
     goal: GoalArrays,
-    Q: FloatArray,
-    B: FloatArray,
+    path: tuple[FloatArray, FloatArray],
     rounds: int,
     rng: np.random.Generator,
-    buf: tuple[FloatArray, FloatArray],
-    trial: tuple[FloatArray, FloatArray],
+    rows: tuple[tuple[FloatArray, FloatArray], tuple[FloatArray, FloatArray]],
     counts: np.ndarray,
     edge_stats: np.ndarray,
 ) -> int:
-    """`_shortcut_kernel` on a free-floating base: each candidate is the path with the stretch replaced
-    (or the node dropped), replayed from the change on (`_replay`), and taken when it certifies and is
-    shorter (the final pass: no longer). Writes ``buf[:m]`` (configurations, base poses); returns m."""
-    buf_q, buf_b = buf
-    try_q, try_b = trial
+    """`_shortcut_kernel` on a free-floating base: each candidate is the path (Q (P, N), its base poses B
+    (P, 7)) with the stretch replaced (or the node dropped), replayed from the change on (`_replay`), and
+    taken when it certifies and is shorter (the final pass: no longer). `rows` = (buf, trial), each
+    (configurations, base poses): writes ``buf[:m]``; returns m."""
+    Q, B = path
+    (buf_q, buf_b), (try_q, try_b) = rows
     p_in, n = Q.shape[0], Q.shape[1]
     work = floating_work(scene, base, n, edge_stats)
     buf_q[:p_in] = Q
@@ -317,10 +316,10 @@ def shortcut_floating_path(
     trial = (np.empty((rows, Q.shape[1])), np.empty((rows, 7)))
     counts, edge_stats = np.zeros(2, dtype=np.int64), new_edge_stats()
     scene = problem.scene_arrays(margin, max_steps)
+    arm, base, goal = problem.chain.arrays, problem.base_arrays(), problem.goal_arrays()
     m = _floating_shortcut_kernel(
-        problem.chain.arrays, scene, problem.base_arrays(), problem.goal_arrays(), Q, B, max(rounds, 0), rng,
-        buf, trial, counts, edge_stats,
-    )  # fmt: skip
+        arm, scene, base, goal, (Q, B), max(rounds, 0), rng, (buf, trial), counts, edge_stats
+    )
     out_q, out_b = buf[0][:m].copy(), buf[1][:m].copy()
     if joint_path_length(out_q) > joint_path_length(Q):  # rounding only: keep the original
         out_q, out_b = Q.copy(), B.copy()
