@@ -44,11 +44,11 @@ def _solve_sym3(A: FloatArray, b: FloatArray, x: FloatArray) -> None:
 
 @njit(cache=True, inline="always")
 def _damped_gram(J: FloatArray, n: int, lam2: float, A: FloatArray) -> None:
-    """``A <- J Jᵀ + λ² I`` (M, M) for a Jacobian `J` (M, N) of `n` joints: M = 3 rows [m/rad] for a
-    position, 6 for a full pose (`ik.pose`); λ² [m²]."""
-    m = A.shape[0]
-    for r in range(m):
-        for c in range(m):
+    """``A <- J Jᵀ + λ² I`` (3 x 3) for the position Jacobian `J` (3, N) of `n` joints (the constant
+    bounds let the compiler unroll it: a loop to ``A.shape[0]``, shared with the 6-row pose solve, made the
+    position DLS ~10 % slower)."""
+    for r in range(3):
+        for c in range(3):
             acc = 0.0
             for k in range(n):
                 acc += J[r, k] * J[c, k]

@@ -18,7 +18,7 @@ import numpy as np
 
 from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.ik.ccd import _constrained_angle
-from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP, _damped_gram
+from spacearm_cli.core.ik.dls import DEFAULT_DAMPING, DEFAULT_MAX_ERROR_STEP
 from spacearm_cli.core.ik.fabrik_paper import base_frame_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import step_joint_arrays
@@ -205,7 +205,12 @@ def dls_pose_solve_into(
         for a in range(6):
             e[a] *= scale
         _pose_jacobian_into(z, p, n, length, J)
-        _damped_gram(J, n, lam2, A)
+        for a in range(6):
+            for b in range(6):
+                acc = 0.0
+                for k in range(n):
+                    acc += J[a, k] * J[b, k]
+                A[a, b] = acc + (lam2 if a == b else 0.0)
         _cholesky_solve(A, e, y)
         for k in range(n):
             dq = 0.0
