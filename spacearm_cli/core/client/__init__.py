@@ -1,0 +1,1 @@
+"""A client spacecraft to capture: its free-tumbling motion (`motion`)."""
