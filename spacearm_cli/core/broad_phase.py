@@ -17,7 +17,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.kinematics import sub3
 from spacearm_cli.core.records import ShapeArrays, SphereTree
-from spacearm_cli.core.shapes.box import segment_box_distance
+from spacearm_cli.core.shapes.box_distance import segment_box_distance
 from spacearm_cli.core.shapes.segments import point_segment_distance_xyz, segments_distance
 
 LEAF_SIZE = 4

@@ -20,7 +20,7 @@ from spacearm_cli.core.arrays import FloatArray
 from spacearm_cli.core.broad_phase import tree_nearest_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.records import ArmArrays, SceneArrays
-from spacearm_cli.core.shapes.box import segment_box_distance
+from spacearm_cli.core.shapes.box_distance import segment_box_distance
 from spacearm_cli.core.shapes.segments import (
     point_segment_distance,
     segment_segment_distance,

@@ -15,7 +15,7 @@ import pytest
 
 from spacearm_cli.core.broad_phase import sphere_tree
 from spacearm_cli.core.floating.spacecraft import body_touches, shape_pair_clearance
-from spacearm_cli.core.shapes.box import box_box_distance
+from spacearm_cli.core.shapes.box_distance import box_box_distance
 from spacearm_cli.core.verify.distances import (
     _CORNERS,
     _EDGES,

@@ -14,7 +14,7 @@ import coal
 import numpy as np
 import pytest
 
-from spacearm_cli.core.shapes.box import segment_box_distance
+from spacearm_cli.core.shapes.box_distance import segment_box_distance
 from spacearm_cli.core.shapes.segments import segment_segment_distance
 from spacearm_cli.core.verify.distances import segment_box_distance_np, segment_segment_distance_np
 

@@ -24,7 +24,7 @@ from spacearm_cli.core.broad_phase import refit_tree_into
 from spacearm_cli.core.floating.pose import obstacles_in_base_into
 from spacearm_cli.core.jit import njit
 from spacearm_cli.core.records import BaseArrays, EdgeMotion, SceneArrays, ShapeArrays, SphereTree
-from spacearm_cli.core.shapes.box import box_box_distance, segment_box_distance
+from spacearm_cli.core.shapes.box_distance import box_box_distance, segment_box_distance
 from spacearm_cli.core.shapes.segments import point_segment_distance, segment_segment_distance
 
 _STACK = 128  # tree traversal stack (as `broad_phase`'s)

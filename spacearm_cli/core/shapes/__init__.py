@@ -1,12 +1,13 @@
 """The primitive shapes of a scene, one module per kind: `sphere`, `capsule`, `box` (`KINDS`, in the
-order a scene's shapes are indexed), and the segment distances they share (`segments`).
+order a scene's shapes are indexed), the segment distances they share (`segments`) and the box's own
+(`box_distance`); reading the kinds loads no compiled code.
 
 Shapes are rows of plain numbers [m], one array per kind (`world.Shapes`, `records.ShapeArrays`); each
-kind's module gives its row's layout, its compiled distances, and what the layers above the kernels read
-through its `ShapeKind`: its surface mesh (view.html and the figures), its extent and label place (the
-figures), and its URDF primitives (export-urdf). A link's clearance to a shape is the distance between
-their cores (segment, segment or solid box) minus both radii; ``<= 0`` is a collision (Eq. 12 of the
-paper, for every shape).
+kind's module gives its row's layout (its distances are compiled in `segments` and `box_distance`) and
+what the layers above the kernels read through its `ShapeKind`: its surface mesh (view.html and the
+figures), its extent and label place (the figures), and its URDF primitives (export-urdf). A link's
+clearance to a shape is the distance between their cores (segment, segment or solid box) minus both
+radii; ``<= 0`` is a collision (Eq. 12 of the paper, for every shape).
 
 The compiled kernels take one typed array per kind, so a new kind also adds its field to `world.Shapes`
 (named by its plural, of its width) and `records.ShapeArrays`, its file model to the scenario schema's
