@@ -1,15 +1,16 @@
-"""A tumbling client's torque-free motion against scipy's `solve_ivp` (rtol 1e-12), against the closed
-form of a symmetric body, its conserved energy and angular momentum, and the bound on its points' speed."""
+"""A tumbling client's torque-free motion against the verifier's own prediction (scipy's `solve_ivp` at
+rtol 1e-12, integrating the rotation matrix), against the closed form of a symmetric body (both), its
+conserved energy and angular momentum, and the bound on its points' speed."""
 
 from __future__ import annotations
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from spacearm_cli.core.client.motion import TumblingTable, client_pose_into, speed_bound, tumbling_table
+from spacearm_cli.core.verify.client import client_poses_np
 
 
 def _wxyz_matrix(q: np.ndarray) -> np.ndarray:
@@ -29,23 +30,6 @@ def _random_body(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.n
     omega = rng.normal(size=3)
     omega *= np.radians(rng.uniform(1.0, 20.0)) / np.linalg.norm(omega)
     return inertia, q / np.linalg.norm(q), omega
-
-
-def _reference(
-    inertia: np.ndarray, q0: np.ndarray, w0: np.ndarray, times: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Attitude matrices (K, 3, 3) and body angular velocities (K, 3) by scipy (DOP853, rtol 1e-12),
-    integrating R itself (no quaternion) so that it shares nothing with the code under test."""
-    inv = np.linalg.inv(inertia)
-
-    def f(_t: float, y: np.ndarray) -> np.ndarray:
-        R, w = y[:9].reshape(3, 3), y[9:]
-        W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-        return np.concatenate([(R @ W).ravel(), inv @ -np.cross(w, inertia @ w)])
-
-    y0 = np.concatenate([_wxyz_matrix(q0).ravel(), w0])
-    sol = solve_ivp(f, (0.0, times[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-14, t_eval=times)
-    return sol.y[:9].T.reshape(-1, 3, 3), sol.y[9:].T
 
 
 def _poses(table: TumblingTable, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -69,7 +53,7 @@ def test_the_motion_matches_solve_ivp_and_conserves_energy_and_momentum(seed: in
     table = tumbling_table(inertia, q0, w0, p0, v, 60.0)
     times = np.sort(np.concatenate([[0.0, 60.0], rng.uniform(0.0, 60.0, 40)]))  # between the nodes too
     R, w, p = _poses(table, times)
-    R_ref, w_ref = _reference(inertia, q0, w0, times)
+    R_ref, w_ref, _ = client_poses_np(inertia, _wxyz_matrix(q0), w0, p0, v, times)
     angle = np.linalg.norm(Rotation.from_matrix(np.einsum("kba,kbc->kac", R_ref, R)).as_rotvec(), axis=1)
     assert angle.max() < 1e-8  # [rad]
     assert np.abs(w - w_ref).max() < 1e-9 * np.linalg.norm(w0) + 1e-14
@@ -92,6 +76,7 @@ def test_a_symmetric_body_follows_its_closed_form() -> None:
     table = tumbling_table(inertia, q0, w0, np.zeros(3), np.zeros(3), 90.0)
     times = np.linspace(0.0, 90.0, 31)
     R, w, _ = _poses(table, times)
+    R_np, w_np, _ = client_poses_np(inertia, _wxyz_matrix(q0), w0, np.zeros(3), np.zeros(3), times)
     lam = (c - a) * w0[2] / a
     R0 = _wxyz_matrix(q0)
     L = R0 @ inertia @ w0
@@ -105,6 +90,7 @@ def test_a_symmetric_body_follows_its_closed_form() -> None:
             @ Rotation.from_rotvec([0.0, 0.0, -lam * t]).as_matrix()
         )
         assert np.abs(R[k] - closed).max() < 1e-9
+        assert np.abs(R_np[k] - closed).max() < 1e-9 and np.abs(w_np[k] - w[k]).max() < 1e-12
 
 
 def test_no_point_of_the_client_moves_faster_than_the_bound() -> None:
